@@ -1,0 +1,78 @@
+/**
+ * @file common.h
+ * @brief Status codes, error strings, version queries and the conventions
+ *        shared by every libgranjet handle.
+ *
+ * Conventions (they hold for every module):
+ * - Every fallible call returns a ::gj_status: 0 (#GJ_OK) on success, a
+ *   negative code on failure. Codes are frozen once released.
+ * - Handles are opaque. `gj_<object>_create(&h)` allocates and applies
+ *   defaults; `gj_<object>_destroy(h)` frees, and is a no-op on NULL.
+ * - On failure a handle records a message naming the offending value, read
+ *   with `gj_<object>_errmsg(h)`; it stays valid until the next failure on
+ *   the same handle. A failed call leaves the handle usable and its
+ *   parameters unchanged.
+ * - Parameters are read and written by name (`gj_<object>_set/get`), with
+ *   their bounds and a one-line description queryable, so that command
+ *   lines, config files and Python need no copied tables.
+ * - Bulk data crosses the API as caller-owned arrays with explicit counts;
+ *   the library never keeps a pointer to them after the call returns.
+ * - One handle is used by one thread at a time; distinct handles are
+ *   independent. The library has no mutable global state.
+ * - Lengths are in units of the mean grain radius (mean radius = 1).
+ */
+#ifndef GRANJET_COMMON_H
+#define GRANJET_COMMON_H
+
+#include <stddef.h>
+#include "granjet/version.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(_WIN32)
+#define GJ_API
+#elif defined(__GNUC__)
+#define GJ_API __attribute__((visibility("default")))
+#else
+#define GJ_API
+#endif
+
+/** Status code returned by every fallible call: 0 on success, < 0 on error. */
+typedef int gj_status;
+
+/** Values are part of the ABI: never renumbered, only appended. */
+enum {
+    GJ_OK = 0,                 /**< success */
+    GJ_ERR_NULL = -1,          /**< a required pointer argument was NULL */
+    GJ_ERR_INVALID = -2,       /**< an argument is outside its domain (NaN, out of bounds, ...) */
+    GJ_ERR_NOMEM = -3,         /**< memory allocation failed */
+    GJ_ERR_SIZE = -4,          /**< a count is zero, too large, or an output buffer is too small */
+    GJ_ERR_UNKNOWN_PARAM = -5, /**< no parameter of that name on this handle */
+    GJ_ERR_STATE = -6,         /**< the call is not valid in the handle's current state */
+    GJ_ERR_NUMERIC = -7,       /**< a numerical method did not reach its tolerance */
+    GJ_ERR_RANGE = -8,         /**< an index is past the end (also ends enumerations) */
+    GJ_ERR_PARSE = -9          /**< a text value could not be parsed */
+};
+
+/** Capacity of a handle's error message, including the terminating NUL. */
+#define GJ_ERRMSG_SIZE 256
+
+/**
+ * A static, human-readable description of a status code. Never NULL; unknown
+ * codes give "unknown status code".
+ */
+GJ_API const char *gj_strerror(gj_status status);
+
+/** Run-time library version as major * 10000 + minor * 100 + patch. */
+GJ_API int gj_version_number(void);
+
+/** Run-time library version as "major.minor.patch" (static string). */
+GJ_API const char *gj_version_string(void);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

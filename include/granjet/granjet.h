@@ -1,0 +1,17 @@
+/**
+ * @file granjet.h
+ * @brief Umbrella header: includes every public libgranjet header.
+ *
+ * @code
+ * #include <granjet/granjet.h>
+ * @endcode
+ * and link with `pkg-config --cflags --libs granjet`.
+ */
+#ifndef GRANJET_GRANJET_H
+#define GRANJET_GRANJET_H
+
+#include "granjet/version.h"
+#include "granjet/common.h"
+#include "granjet/pb.h"
+
+#endif

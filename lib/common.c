@@ -1,0 +1,28 @@
+#include "granjet/common.h"
+
+GJ_API const char *gj_strerror(gj_status status)
+{
+    switch (status) {
+    case GJ_OK: return "success";
+    case GJ_ERR_NULL: return "a required pointer argument is NULL";
+    case GJ_ERR_INVALID: return "an argument is outside its valid domain";
+    case GJ_ERR_NOMEM: return "out of memory";
+    case GJ_ERR_SIZE: return "a count is zero or too large, or a buffer is too small";
+    case GJ_ERR_UNKNOWN_PARAM: return "no parameter of that name";
+    case GJ_ERR_STATE: return "call not valid in the current state";
+    case GJ_ERR_NUMERIC: return "a numerical method did not reach its tolerance";
+    case GJ_ERR_RANGE: return "index out of range";
+    case GJ_ERR_PARSE: return "text could not be parsed";
+    default: return "unknown status code";
+    }
+}
+
+GJ_API int gj_version_number(void)
+{
+    return GJ_VERSION_NUMBER;
+}
+
+GJ_API const char *gj_version_string(void)
+{
+    return GJ_VERSION_STRING;
+}

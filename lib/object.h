@@ -1,0 +1,99 @@
+/* Private: the base every handle embeds (error message + parameter table),
+ * and the by-name parameter machinery shared by all handles. */
+#ifndef GJ_LIB_OBJECT_H
+#define GJ_LIB_OBJECT_H
+
+#include <stddef.h>
+#include "granjet/common.h"
+
+typedef enum {
+    GJ_PARAM_REAL,   /* any double in [lo, hi] (inf allowed if hi is inf) */
+    GJ_PARAM_INT,    /* an integral value in [lo, hi] */
+    GJ_PARAM_CHOICE  /* an index into choices[], set by index or by name */
+} gj_param_kind;
+
+typedef struct {
+    const char *name;
+    const char *doc;
+    gj_param_kind kind;
+    double lo, hi;          /* inclusive bounds */
+    int lo_open, hi_open;   /* nonzero: the bound itself is excluded */
+    double default_value;
+    size_t offset;          /* offset of the double in the owning struct */
+    const char *const *choices; /* GJ_PARAM_CHOICE: NULL-terminated names */
+} gj_param_desc;
+
+typedef struct {
+    const gj_param_desc *params;
+    size_t count;
+} gj_param_table;
+
+/* Embedded as the first member of every handle. */
+typedef struct {
+    char errmsg[GJ_ERRMSG_SIZE];
+    const gj_param_table *table;
+} gj_object;
+
+/* Records a printf-style message on obj (may be NULL) and returns status. */
+gj_status gj_fail(gj_object *obj, gj_status status, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+void gj_object_init(gj_object *obj, const gj_param_table *table);
+const char *gj_object_errmsg(const gj_object *obj);
+
+gj_status gj_object_set(gj_object *obj, const char *name, double value);
+gj_status gj_object_get(gj_object *obj, const char *name, double *value);
+gj_status gj_object_set_text(gj_object *obj, const char *name, const char *text);
+gj_status gj_object_get_text(gj_object *obj, const char *name, char *buf, size_t size);
+gj_status gj_object_param_count(gj_object *obj, size_t *count);
+gj_status gj_object_param_name(gj_object *obj, size_t index, const char **name);
+gj_status gj_object_param_bounds(gj_object *obj, const char *name, double *lo, double *hi);
+gj_status gj_object_param_doc(gj_object *obj, const char *name, const char **doc);
+
+/* Parses a real number: decimal/hex floats, "inf", "-inf" ("nan" is refused).
+ * Returns 0 on success. Used by set_text and by the examples' CLIs. */
+int gj_parse_real(const char *text, double *out);
+
+/* Argument checks that record a message naming the value. */
+#define GJ_CHECK_HANDLE(h, what)                                              \
+    do {                                                                      \
+        if ((h) == NULL) return GJ_ERR_NULL;                                  \
+    } while (0)
+
+#define GJ_CHECK_PTR(obj, p)                                                  \
+    do {                                                                      \
+        if ((p) == NULL)                                                      \
+            return gj_fail((obj), GJ_ERR_NULL, "%s must not be NULL", #p);    \
+    } while (0)
+
+/* Defines the nine by-name parameter functions of one public handle type:
+ * gj_<obj>_errmsg, _set, _get, _set_text, _get_text, _param_count,
+ * _param_name, _param_bounds, _param_doc. The handle struct must begin with
+ * a gj_object named `base`. */
+#define GJ_DEFINE_OBJECT_API(prefix, type)                                    \
+    GJ_API const char *prefix##_errmsg(const type *h)                         \
+    { return h ? gj_object_errmsg(&h->base) : "handle is NULL"; }             \
+    GJ_API gj_status prefix##_set(type *h, const char *name, double value)    \
+    { GJ_CHECK_HANDLE(h, #type); return gj_object_set(&h->base, name, value); } \
+    GJ_API gj_status prefix##_get(type *h, const char *name, double *value)   \
+    { GJ_CHECK_HANDLE(h, #type); return gj_object_get(&h->base, name, value); } \
+    GJ_API gj_status prefix##_set_text(type *h, const char *name, const char *text) \
+    { GJ_CHECK_HANDLE(h, #type); return gj_object_set_text(&h->base, name, text); } \
+    GJ_API gj_status prefix##_get_text(type *h, const char *name, char *buf, size_t size) \
+    { GJ_CHECK_HANDLE(h, #type); return gj_object_get_text(&h->base, name, buf, size); } \
+    GJ_API gj_status prefix##_param_count(type *h, size_t *count)             \
+    { GJ_CHECK_HANDLE(h, #type); return gj_object_param_count(&h->base, count); } \
+    GJ_API gj_status prefix##_param_name(type *h, size_t index, const char **name) \
+    { GJ_CHECK_HANDLE(h, #type); return gj_object_param_name(&h->base, index, name); } \
+    GJ_API gj_status prefix##_param_bounds(type *h, const char *name, double *lo, double *hi) \
+    { GJ_CHECK_HANDLE(h, #type); return gj_object_param_bounds(&h->base, name, lo, hi); } \
+    GJ_API gj_status prefix##_param_doc(type *h, const char *name, const char **doc) \
+    { GJ_CHECK_HANDLE(h, #type); return gj_object_param_doc(&h->base, name, doc); }
+
+/* Shorthand for the parameter value stored at desc->offset in obj. */
+#define GJ_PARAM_SLOT(obj, desc) ((double *)((char *)(obj) + (desc)->offset))
+
+#endif

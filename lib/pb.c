@@ -1,0 +1,184 @@
+/* P(b): analytic monodisperse distribution, the polydisperse expectation and
+ * its Monte Carlo sampler. Formulas: include/granjet/pb.h, doc/theory.md. */
+#include "granjet/pb.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "object.h"
+#include "pb_math.h"
+#include "quad.h"
+#include "rng.h"
+
+struct gj_pb {
+    gj_object base;
+    double lambda, gap, r_min, r_max;
+};
+
+static const gj_param_desc pb_params[] = {
+    {"lambda", "centre spacing in mean radii for the monodisperse P(b); 2 = dense limit",
+     GJ_PARAM_REAL, 2.0, INFINITY, 0, 0, 2.1, offsetof(gj_pb, lambda), NULL},
+    {"gap", "surface gap in mean radii for the polydisperse model",
+     GJ_PARAM_REAL, 0.0, INFINITY, 0, 0, 0.1, offsetof(gj_pb, gap), NULL},
+    {"r_min", "smallest grain radius in mean radii (polydisperse model)",
+     GJ_PARAM_REAL, 0.0, INFINITY, 1, 1, 0.8, offsetof(gj_pb, r_min), NULL},
+    {"r_max", "largest grain radius in mean radii (polydisperse model)",
+     GJ_PARAM_REAL, 0.0, INFINITY, 1, 1, 1.2, offsetof(gj_pb, r_max), NULL},
+};
+static const gj_param_table pb_table = {pb_params, sizeof pb_params / sizeof pb_params[0]};
+
+GJ_API gj_status gj_pb_create(gj_pb **out)
+{
+    if (out == NULL) return GJ_ERR_NULL;
+    *out = NULL;
+    gj_pb *pb = malloc(sizeof *pb);
+    if (pb == NULL) return GJ_ERR_NOMEM;
+    gj_object_init(&pb->base, &pb_table);
+    *out = pb;
+    return GJ_OK;
+}
+
+GJ_API void gj_pb_destroy(gj_pb *pb)
+{
+    free(pb);
+}
+
+GJ_DEFINE_OBJECT_API(gj_pb, gj_pb)
+
+static gj_status check_b(gj_pb *pb, const char *what, double b)
+{
+    if (!(b >= 0.0 && b <= 1.0))
+        return gj_fail(&pb->base, GJ_ERR_INVALID, "%s must be in [0, 1], got %.17g", what, b);
+    return GJ_OK;
+}
+
+static gj_status check_bin(gj_pb *pb, double b_lo, double b_hi)
+{
+    gj_status st = check_b(pb, "b_lo", b_lo);
+    if (st == GJ_OK) st = check_b(pb, "b_hi", b_hi);
+    if (st == GJ_OK && b_lo > b_hi)
+        st = gj_fail(&pb->base, GJ_ERR_INVALID, "b_lo (%.17g) must not exceed b_hi (%.17g)", b_lo,
+                     b_hi);
+    return st;
+}
+
+static gj_status check_radii(gj_pb *pb)
+{
+    if (pb->r_min > pb->r_max)
+        return gj_fail(&pb->base, GJ_ERR_INVALID, "r_min (%.17g) must not exceed r_max (%.17g)",
+                       pb->r_min, pb->r_max);
+    return GJ_OK;
+}
+
+GJ_API gj_status gj_pb_density(gj_pb *pb, double b, double *density)
+{
+    GJ_CHECK_HANDLE(pb, "gj_pb");
+    GJ_CHECK_PTR(&pb->base, density);
+    gj_status st = check_b(pb, "b", b);
+    if (st != GJ_OK) return st;
+    *density = gj_pb_mono_density(0.5 * pb->lambda, b);
+    return GJ_OK;
+}
+
+GJ_API gj_status gj_pb_bin(gj_pb *pb, double b_lo, double b_hi, double *probability)
+{
+    GJ_CHECK_HANDLE(pb, "gj_pb");
+    GJ_CHECK_PTR(&pb->base, probability);
+    gj_status st = check_bin(pb, b_lo, b_hi);
+    if (st != GJ_OK) return st;
+    *probability = gj_pb_mono_bin(0.5 * pb->lambda, b_lo, b_hi);
+    return GJ_OK;
+}
+
+GJ_API gj_status gj_pb_histogram(gj_pb *pb, size_t nbins, double *density)
+{
+    GJ_CHECK_HANDLE(pb, "gj_pb");
+    GJ_CHECK_PTR(&pb->base, density);
+    if (nbins == 0) return gj_fail(&pb->base, GJ_ERR_SIZE, "nbins must be >= 1, got 0");
+    double L = 0.5 * pb->lambda;
+    for (size_t i = 0; i < nbins; i++) {
+        double lo = (double)i / (double)nbins;
+        double hi = (double)(i + 1) / (double)nbins;
+        density[i] = gj_pb_mono_bin(L, lo, hi) * (double)nbins;
+    }
+    return GJ_OK;
+}
+
+/* The integrand over the pair's contact distance S = r_i + r_j: its
+ * triangular density times the pair's monodisperse bin probability. */
+typedef struct {
+    double s_mid, half_width, gap, lo, hi;
+} poly_params;
+
+static double poly_integrand(double s, void *vp)
+{
+    const poly_params *p = vp;
+    double weight = (p->half_width - fabs(s - p->s_mid)) / (p->half_width * p->half_width);
+    double L = isinf(p->gap) ? INFINITY : (s + p->gap) / s;
+    return weight * gj_pb_mono_bin(L, p->lo, p->hi);
+}
+
+GJ_API gj_status gj_pb_bin_polydisperse(gj_pb *pb, double b_lo, double b_hi,
+                                        double *probability, double *abserr)
+{
+    GJ_CHECK_HANDLE(pb, "gj_pb");
+    GJ_CHECK_PTR(&pb->base, probability);
+    gj_status st = check_bin(pb, b_lo, b_hi);
+    if (st == GJ_OK) st = check_radii(pb);
+    if (st != GJ_OK) return st;
+    poly_params p = {pb->r_min + pb->r_max, pb->r_max - pb->r_min, pb->gap, b_lo, b_hi};
+    double value, err = 0;
+    if (p.half_width == 0.0) {
+        value = poly_integrand(p.s_mid, &(poly_params){p.s_mid, 1.0, p.gap, b_lo, b_hi});
+    } else {
+        /* Two pieces: the triangle has its kink at s_mid. */
+        double v1, e1, v2, e2;
+        gj_status s1 = gj_quad(poly_integrand, &p, p.s_mid - p.half_width, p.s_mid, 1e-15, 1e-13,
+                               &v1, &e1);
+        gj_status s2 = gj_quad(poly_integrand, &p, p.s_mid, p.s_mid + p.half_width, 1e-15, 1e-13,
+                               &v2, &e2);
+        value = v1 + v2;
+        err = e1 + e2;
+        if (s1 != GJ_OK || s2 != GJ_OK)
+            return gj_fail(&pb->base, GJ_ERR_NUMERIC,
+                           "polydisperse bin [%.17g, %.17g]: quadrature error %.3g above tolerance",
+                           b_lo, b_hi, err);
+    }
+    *probability = value;
+    if (abserr != NULL) *abserr = err;
+    return GJ_OK;
+}
+
+GJ_API gj_status gj_pb_sample(gj_pb *pb, uint64_t seed, uint64_t nsamples, size_t nbins,
+                              uint64_t *counts)
+{
+    GJ_CHECK_HANDLE(pb, "gj_pb");
+    GJ_CHECK_PTR(&pb->base, counts);
+    if (nbins == 0) return gj_fail(&pb->base, GJ_ERR_SIZE, "nbins must be >= 1, got 0");
+    if (nsamples == 0) return gj_fail(&pb->base, GJ_ERR_SIZE, "nsamples must be >= 1, got 0");
+    gj_status st = check_radii(pb);
+    if (st != GJ_OK) return st;
+    gsl_rng *rng = gj_rng_new(seed);
+    if (rng == NULL) return gj_fail(&pb->base, GJ_ERR_NOMEM, "out of memory for the random stream");
+
+    memset(counts, 0, nbins * sizeof *counts);
+    const double r_min = pb->r_min, r_span = pb->r_max - pb->r_min, gap = pb->gap;
+    const double scale = (double)nbins;
+    for (uint64_t k = 0; k < nsamples; k++) {
+        double s = 2.0 * r_min + r_span * (gsl_rng_uniform(rng) + gsl_rng_uniform(rng));
+        double theta_u = gsl_rng_uniform(rng);
+        double b;
+        if (isinf(gap)) {
+            /* Dilute limit: the impact parameter is uniform. */
+            b = theta_u;
+        } else {
+            double L = (s + gap) / s;
+            b = L * sin(theta_u * asin(1.0 / L));
+        }
+        size_t bin = (size_t)(b * scale);
+        counts[bin < nbins ? bin : nbins - 1]++;
+    }
+    gj_rng_free(rng);
+    return GJ_OK;
+}

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs the build into a temporary prefix, then builds and runs a C and a
+# C++ consumer using only `pkg-config --cflags --libs granjet`.
+set -euo pipefail
+build=$1
+src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+prefix="$tmp/prefix"
+meson install -C "$build" --no-rebuild --quiet --destdir "$tmp/dest" >/dev/null
+# The .pc file records the configured prefix; point it at the staged copy.
+configured_prefix=$(meson introspect "$build" --buildoptions | /usr/bin/python3 -c \
+  'import json,sys; print([o["value"] for o in json.load(sys.stdin) if o["name"]=="prefix"][0])')
+mv "$tmp/dest$configured_prefix" "$prefix"
+pcdir=$(dirname "$(find "$prefix" -name granjet.pc | head -1)")
+export PKG_CONFIG_PATH="$pcdir"
+pc="pkg-config --define-variable=prefix=$prefix"
+[ -f "$prefix/include/granjet/granjet.h" ] || { echo "granjet.h not installed under include/granjet"; exit 1; }
+[ -f "$prefix/include/granjet/version.h" ] || { echo "version.h not installed"; exit 1; }
+if grep -rl 'gsl/' "$prefix/include/granjet" >/dev/null; then echo "a public header includes GSL"; exit 1; fi
+cc -std=c11 -Wall -Wextra -Wpedantic -Werror "$src/consumer.c" -o "$tmp/c_consumer" $($pc --cflags --libs granjet)
+c++ -std=c++11 -Wall -Wextra -Wpedantic -Werror "$src/consumer.cpp" -o "$tmp/cpp_consumer" $($pc --cflags --libs granjet)
+libdir=$($pc --variable=libdir granjet)
+LD_LIBRARY_PATH="$libdir" "$tmp/c_consumer"
+LD_LIBRARY_PATH="$libdir" "$tmp/cpp_consumer"
+# The soname carries the ABI major.
+readelf -d "$libdir/libgranjet.so" | grep -q "SONAME.*libgranjet.so.$(echo "$($pc --modversion granjet)" | cut -d. -f1)" \
+  || { echo "soname does not carry the ABI major"; exit 1; }
+echo "install + pkg-config consumers OK"

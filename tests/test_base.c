@@ -1,0 +1,111 @@
+/* Base API: status strings, versions, the by-name parameter machinery. */
+#include "gj_test.h"
+#include <granjet/granjet.h>
+
+static void strerror_covers_codes(void **state)
+{
+    (void)state;
+    const int codes[] = {GJ_OK, GJ_ERR_NULL, GJ_ERR_INVALID, GJ_ERR_NOMEM, GJ_ERR_SIZE,
+                         GJ_ERR_UNKNOWN_PARAM, GJ_ERR_STATE, GJ_ERR_NUMERIC, GJ_ERR_RANGE,
+                         GJ_ERR_PARSE};
+    for (size_t i = 0; i < sizeof codes / sizeof codes[0]; i++) {
+        const char *s = gj_strerror(codes[i]);
+        assert_non_null(s);
+        assert_string_not_equal(s, "unknown status code");
+        for (size_t j = 0; j < i; j++) assert_string_not_equal(s, gj_strerror(codes[j]));
+    }
+    assert_string_equal(gj_strerror(-9999), "unknown status code");
+    assert_string_equal(gj_strerror(42), "unknown status code");
+}
+
+static void version_matches_headers(void **state)
+{
+    (void)state;
+    char expect[32];
+    snprintf(expect, sizeof expect, "%d.%d.%d", GJ_VERSION_MAJOR, GJ_VERSION_MINOR,
+             GJ_VERSION_PATCH);
+    assert_string_equal(gj_version_string(), expect);
+    assert_string_equal(gj_version_string(), GJ_VERSION_STRING);
+    assert_string_equal(gj_version_string(), GJ_TEST_PROJECT_VERSION);
+    assert_int_equal(gj_version_number(), GJ_VERSION_NUMBER);
+    assert_int_equal(gj_version_number(),
+                     GJ_VERSION_MAJOR * 10000 + GJ_VERSION_MINOR * 100 + GJ_VERSION_PATCH);
+}
+
+static void params_by_name(void **state)
+{
+    (void)state;
+    gj_pb *pb = NULL;
+    assert_int_equal(gj_pb_create(&pb), GJ_OK);
+    double v = 0;
+    assert_int_equal(gj_pb_get(pb, "lambda", &v), GJ_OK);
+    assert_true(v == 2.1);
+    assert_int_equal(gj_pb_set(pb, "lambda", 3.5), GJ_OK);
+    assert_int_equal(gj_pb_get(pb, "lambda", &v), GJ_OK);
+    assert_true(v == 3.5);
+
+    /* Out of bounds: refused, value unchanged, message names value and bound. */
+    gj_assert_fails(gj_pb_set(pb, "lambda", 1.5), GJ_ERR_INVALID, gj_pb_errmsg(pb), "1.5");
+    assert_non_null(strstr(gj_pb_errmsg(pb), "lambda must be in [2, inf]"));
+    assert_int_equal(gj_pb_get(pb, "lambda", &v), GJ_OK);
+    assert_true(v == 3.5);
+    gj_assert_fails(gj_pb_set(pb, "lambda", NAN), GJ_ERR_INVALID, gj_pb_errmsg(pb), "NaN");
+    gj_assert_fails(gj_pb_set(pb, "r_min", 0.0), GJ_ERR_INVALID, gj_pb_errmsg(pb), "(0, inf)");
+    gj_assert_fails(gj_pb_set(pb, "lamda", 2.0), GJ_ERR_UNKNOWN_PARAM, gj_pb_errmsg(pb), "lamda");
+    gj_assert_fails(gj_pb_get(pb, "nope", &v), GJ_ERR_UNKNOWN_PARAM, gj_pb_errmsg(pb), "nope");
+    gj_assert_fails(gj_pb_set(pb, NULL, 2.0), GJ_ERR_NULL, gj_pb_errmsg(pb), "name");
+    gj_assert_fails(gj_pb_get(pb, "lambda", NULL), GJ_ERR_NULL, gj_pb_errmsg(pb), "value");
+
+    /* Text values: numbers, inf; junk refused. */
+    assert_int_equal(gj_pb_set_text(pb, "lambda", "inf"), GJ_OK);
+    assert_int_equal(gj_pb_get(pb, "lambda", &v), GJ_OK);
+    assert_true(isinf(v));
+    assert_int_equal(gj_pb_set_text(pb, "lambda", " 2.25 "), GJ_OK);
+    char buf[64];
+    assert_int_equal(gj_pb_get_text(pb, "lambda", buf, sizeof buf), GJ_OK);
+    assert_string_equal(buf, "2.25");
+    gj_assert_fails(gj_pb_get_text(pb, "lambda", buf, 3), GJ_ERR_SIZE, gj_pb_errmsg(pb), "small");
+    gj_assert_fails(gj_pb_set_text(pb, "lambda", "2.1x"), GJ_ERR_PARSE, gj_pb_errmsg(pb), "2.1x");
+    gj_assert_fails(gj_pb_set_text(pb, "lambda", ""), GJ_ERR_PARSE, gj_pb_errmsg(pb), "lambda");
+    gj_assert_fails(gj_pb_set_text(pb, "lambda", "nan"), GJ_ERR_PARSE, gj_pb_errmsg(pb), "nan");
+    gj_assert_fails(gj_pb_set_text(pb, "lambda", "1e999"), GJ_ERR_PARSE, gj_pb_errmsg(pb), "1e999");
+    gj_assert_fails(gj_pb_set_text(pb, "lambda", "1.0"), GJ_ERR_INVALID, gj_pb_errmsg(pb), "1");
+
+    /* Enumeration and metadata. */
+    size_t n = 0;
+    assert_int_equal(gj_pb_param_count(pb, &n), GJ_OK);
+    assert_int_equal(n, 4);
+    for (size_t i = 0; i < n; i++) {
+        const char *name = NULL, *doc = NULL;
+        double lo, hi;
+        assert_int_equal(gj_pb_param_name(pb, i, &name), GJ_OK);
+        assert_int_equal(gj_pb_param_bounds(pb, name, &lo, &hi), GJ_OK);
+        assert_true(lo <= hi);
+        assert_int_equal(gj_pb_param_doc(pb, name, &doc), GJ_OK);
+        assert_true(strlen(doc) > 10);
+    }
+    const char *name;
+    gj_assert_fails(gj_pb_param_name(pb, n, &name), GJ_ERR_RANGE, gj_pb_errmsg(pb), "index 4");
+    double lo, hi;
+    assert_int_equal(gj_pb_param_bounds(pb, "lambda", &lo, &hi), GJ_OK);
+    assert_true(lo == 2.0 && isinf(hi));
+
+    /* NULL handles: error code, never a crash. */
+    assert_int_equal(gj_pb_set(NULL, "lambda", 2.0), GJ_ERR_NULL);
+    assert_int_equal(gj_pb_get(NULL, "lambda", &v), GJ_ERR_NULL);
+    assert_int_equal(gj_pb_param_count(NULL, &n), GJ_ERR_NULL);
+    assert_string_equal(gj_pb_errmsg(NULL), "handle is NULL");
+    assert_int_equal(gj_pb_create(NULL), GJ_ERR_NULL);
+    gj_pb_destroy(NULL);
+    gj_pb_destroy(pb);
+}
+
+static const struct CMUnitTest status_tests[] = {
+    cmocka_unit_test(strerror_covers_codes),
+    cmocka_unit_test(version_matches_headers),
+};
+static const struct CMUnitTest params_tests[] = {
+    cmocka_unit_test(params_by_name),
+};
+
+GJ_TEST_MAIN(GJ_GROUP("status", status_tests), GJ_GROUP("params", params_tests))
