@@ -8,6 +8,15 @@
 #include <stdlib.h>
 #include <string.h>
 
+const char *gj_fmt(char *buf, double v)
+{
+    for (int prec = 1; prec <= 17; prec++) {
+        snprintf(buf, 32, "%.*g", prec, v);
+        if (isnan(v) || strtod(buf, NULL) == v) break;
+    }
+    return buf;
+}
+
 gj_status gj_fail(gj_object *obj, gj_status status, const char *fmt, ...)
 {
     if (obj != NULL) {
@@ -61,7 +70,7 @@ static size_t choice_count(const gj_param_desc *d)
 /* Formats a bound as a mathematician writes the interval. */
 static void describe_interval(const gj_param_desc *d, char *buf, size_t size)
 {
-    snprintf(buf, size, "%c%.17g, %.17g%c", d->lo_open ? '(' : '[', d->lo, d->hi,
+    snprintf(buf, size, "%c%s, %s%c", d->lo_open ? '(' : '[', GJ_NUM(d->lo), GJ_NUM(d->hi),
              d->hi_open ? ')' : ']');
 }
 
@@ -73,18 +82,18 @@ static gj_status check_value(gj_object *obj, const gj_param_desc *d, double valu
     if (d->kind == GJ_PARAM_CHOICE) {
         size_t n = choice_count(d);
         if (value < 0 || value >= (double)n || value != floor(value))
-            return gj_fail(obj, GJ_ERR_INVALID, "%s must be a choice index in [0, %zu], got %.17g",
-                           d->name, n - 1, value);
+            return gj_fail(obj, GJ_ERR_INVALID, "%s must be a choice index in [0, %zu], got %s",
+                           d->name, n - 1, GJ_NUM(value));
         return GJ_OK;
     }
     int below = d->lo_open ? !(value > d->lo) : !(value >= d->lo);
     int above = d->hi_open ? !(value < d->hi) : !(value <= d->hi);
     if (below || above) {
         describe_interval(d, interval, sizeof interval);
-        return gj_fail(obj, GJ_ERR_INVALID, "%s must be in %s, got %.17g", d->name, interval, value);
+        return gj_fail(obj, GJ_ERR_INVALID, "%s must be in %s, got %s", d->name, interval, GJ_NUM(value));
     }
     if (d->kind == GJ_PARAM_INT && value != floor(value))
-        return gj_fail(obj, GJ_ERR_INVALID, "%s must be an integer, got %.17g", d->name, value);
+        return gj_fail(obj, GJ_ERR_INVALID, "%s must be an integer, got %s", d->name, GJ_NUM(value));
     return GJ_OK;
 }
 
@@ -161,7 +170,7 @@ gj_status gj_object_get_text(gj_object *obj, const char *name, char *buf, size_t
     if (d->kind == GJ_PARAM_CHOICE)
         snprintf(tmp, sizeof tmp, "%s", d->choices[(size_t)v]);
     else
-        snprintf(tmp, sizeof tmp, "%.17g", v);
+        gj_fmt(tmp, v);
     size_t need = strlen(tmp) + 1;
     if (size < need)
         return gj_fail(obj, GJ_ERR_SIZE, "buffer of %zu bytes is too small for %s (needs %zu)",

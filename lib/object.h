@@ -53,6 +53,13 @@ gj_status gj_object_param_name(gj_object *obj, size_t index, const char **name);
 gj_status gj_object_param_bounds(gj_object *obj, const char *name, double *lo, double *hi);
 gj_status gj_object_param_doc(gj_object *obj, const char *name, const char **doc);
 
+/* Writes the shortest decimal form of v that reads back to the same double
+ * ("0.6", not "0.59999999999999998"), or inf/-inf/nan, into buf[32] and
+ * returns buf. GJ_NUM(v) gives a temporary buffer valid for the enclosing
+ * full expression, for use in gj_fail() arguments with "%s". */
+const char *gj_fmt(char *buf, double v);
+#define GJ_NUM(v) gj_fmt((char[32]){0}, (v))
+
 /* Parses a real number: decimal/hex floats, "inf", "-inf" ("nan" is refused).
  * Returns 0 on success. Used by set_text and by the examples' CLIs. */
 int gj_parse_real(const char *text, double *out);

@@ -49,7 +49,7 @@ GJ_DEFINE_OBJECT_API(gj_pb, gj_pb)
 static gj_status check_b(gj_pb *pb, const char *what, double b)
 {
     if (!(b >= 0.0 && b <= 1.0))
-        return gj_fail(&pb->base, GJ_ERR_INVALID, "%s must be in [0, 1], got %.17g", what, b);
+        return gj_fail(&pb->base, GJ_ERR_INVALID, "%s must be in [0, 1], got %s", what, GJ_NUM(b));
     return GJ_OK;
 }
 
@@ -58,16 +58,16 @@ static gj_status check_bin(gj_pb *pb, double b_lo, double b_hi)
     gj_status st = check_b(pb, "b_lo", b_lo);
     if (st == GJ_OK) st = check_b(pb, "b_hi", b_hi);
     if (st == GJ_OK && b_lo > b_hi)
-        st = gj_fail(&pb->base, GJ_ERR_INVALID, "b_lo (%.17g) must not exceed b_hi (%.17g)", b_lo,
-                     b_hi);
+        st = gj_fail(&pb->base, GJ_ERR_INVALID, "b_lo (%s) must not exceed b_hi (%s)", GJ_NUM(b_lo),
+                     GJ_NUM(b_hi));
     return st;
 }
 
 static gj_status check_radii(gj_pb *pb)
 {
     if (pb->r_min > pb->r_max)
-        return gj_fail(&pb->base, GJ_ERR_INVALID, "r_min (%.17g) must not exceed r_max (%.17g)",
-                       pb->r_min, pb->r_max);
+        return gj_fail(&pb->base, GJ_ERR_INVALID, "r_min (%s) must not exceed r_max (%s)",
+                       GJ_NUM(pb->r_min), GJ_NUM(pb->r_max));
     return GJ_OK;
 }
 
@@ -142,8 +142,8 @@ GJ_API gj_status gj_pb_bin_polydisperse(gj_pb *pb, double b_lo, double b_hi,
         err = e1 + e2;
         if (s1 != GJ_OK || s2 != GJ_OK)
             return gj_fail(&pb->base, GJ_ERR_NUMERIC,
-                           "polydisperse bin [%.17g, %.17g]: quadrature error %.3g above tolerance",
-                           b_lo, b_hi, err);
+                           "polydisperse bin [%s, %s]: quadrature error %.3g above tolerance",
+                           GJ_NUM(b_lo), GJ_NUM(b_hi), err);
     }
     *probability = value;
     if (abserr != NULL) *abserr = err;

@@ -12,6 +12,7 @@
 
 #include "granjet/version.h"
 #include "granjet/common.h"
+#include "granjet/dissipation.h"
 #include "granjet/pb.h"
 
 #endif

@@ -1,0 +1,230 @@
+/* gamma(b) and D(mu): formulas in include/granjet/dissipation.h, derivation
+ * in doc/theory.md. */
+#include "granjet/dissipation.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+
+#include "object.h"
+#include "pb_math.h"
+#include "quad.h"
+
+#define GJ_D_EPSREL 1e-13
+
+struct gj_dissipation {
+    gj_object base;
+    double eps, lambda, q, beta0, energy;
+};
+
+static const char *const energy_choices[] = {"translational", "total", NULL};
+
+static const gj_param_desc dissipation_params[] = {
+    {"eps", "normal coefficient of restitution", GJ_PARAM_REAL, 0.0, 1.0, 0, 0, 0.9,
+     offsetof(gj_dissipation, eps), NULL},
+    {"lambda", "centre spacing in mean radii for P(b); 2 = dense limit", GJ_PARAM_REAL, 2.0,
+     INFINITY, 0, 0, 2.0, offsetof(gj_dissipation, lambda), NULL},
+    {"q", "inertia factor 1/(1 + m r^2/I): 1/3 discs, 2/7 spheres, 1/2 rings", GJ_PARAM_REAL, 0.0,
+     1.0, 0, 0, 1.0 / 3.0, offsetof(gj_dissipation, q), NULL},
+    {"beta0", "tangential restitution of a sticking contact (0: contact point stops)",
+     GJ_PARAM_REAL, -1.0, 1.0, 0, 0, 0.0, offsetof(gj_dissipation, beta0), NULL},
+    {"energy", "energy counted: translational (paper) or total (spin kept)", GJ_PARAM_CHOICE, 0, 0,
+     0, 0, GJ_ENERGY_TRANSLATIONAL, offsetof(gj_dissipation, energy), energy_choices},
+};
+static const gj_param_table dissipation_table = {
+    dissipation_params, sizeof dissipation_params / sizeof dissipation_params[0]};
+
+GJ_API gj_status gj_dissipation_create(gj_dissipation **out)
+{
+    if (out == NULL) return GJ_ERR_NULL;
+    *out = NULL;
+    gj_dissipation *d = malloc(sizeof *d);
+    if (d == NULL) return GJ_ERR_NOMEM;
+    gj_object_init(&d->base, &dissipation_table);
+    *out = d;
+    return GJ_OK;
+}
+
+GJ_API void gj_dissipation_destroy(gj_dissipation *d)
+{
+    free(d);
+}
+
+GJ_DEFINE_OBJECT_API(gj_dissipation, gj_dissipation)
+
+/* The coefficients of gamma's two branches for one mu, in terms of
+ * c = cos(phi), s = sin(phi) with |b| = s:
+ *   stick: e c^2 + stick_b2 s^2
+ *   slip:  e c^2 + 2 a s c - slip_c2 c^2 */
+typedef struct {
+    double e;        /* 1 - eps^2 */
+    double a;        /* mu (1 + eps) */
+    double k;        /* (1 + beta0) q */
+    double stick_b2; /* 2k - k^2, or (1 - beta0^2) q */
+    double slip_c2;  /* a^2, or a^2 / q */
+    double phi_star; /* switch angle: stick for phi <= phi_star */
+} branches;
+
+static branches make_branches(const gj_dissipation *d, double mu)
+{
+    branches br;
+    br.e = (1.0 - d->eps) * (1.0 + d->eps);
+    br.a = mu * (1.0 + d->eps);
+    br.k = (1.0 + d->beta0) * d->q;
+    int total = d->energy == GJ_ENERGY_TOTAL;
+    br.stick_b2 = total ? (1.0 - d->beta0) * (1.0 + d->beta0) * d->q : br.k * (2.0 - br.k);
+    /* With q = 0 or beta0 = -1 no tangential impulse exists: always "stick"
+     * (J_t = 0), so the slip branch is never used. */
+    if (br.k == 0.0) {
+        br.phi_star = GJ_PI_2;
+        br.slip_c2 = 0.0;
+    } else {
+        /* tan(phi*) = a / k; atan2 keeps phi* exact for a = 0 and a = inf. */
+        br.phi_star = atan2(br.a, br.k);
+        br.slip_c2 = isinf(br.a) ? INFINITY : (total ? br.a * br.a / d->q : br.a * br.a);
+    }
+    return br;
+}
+
+static double stick_gamma(const branches *br, double s, double c)
+{
+    return br->e * c * c + br->stick_b2 * s * s;
+}
+
+static double slip_gamma(const branches *br, double s, double c)
+{
+    return br->e * c * c + 2.0 * br->a * s * c - br->slip_c2 * c * c;
+}
+
+static gj_status check_mu(gj_dissipation *d, double mu)
+{
+    if (!(mu >= 0.0))
+        return gj_fail(&d->base, GJ_ERR_INVALID, "mu must be >= 0 (inf allowed), got %s", GJ_NUM(mu));
+    return GJ_OK;
+}
+
+GJ_API gj_status gj_dissipation_bstar(gj_dissipation *d, double mu, double *bstar)
+{
+    GJ_CHECK_HANDLE(d, "gj_dissipation");
+    GJ_CHECK_PTR(&d->base, bstar);
+    gj_status st = check_mu(d, mu);
+    if (st != GJ_OK) return st;
+    branches br = make_branches(d, mu);
+    *bstar = br.phi_star == GJ_PI_2 ? 1.0 : sin(br.phi_star);
+    return GJ_OK;
+}
+
+static double gamma_of(const branches *br, double b)
+{
+    double s = fabs(b);
+    double c = sqrt((1.0 - s) * (1.0 + s));
+    /* Compare k|b| <= a sqrt(1 - b^2) directly rather than through b*, so
+     * that the branch choice is exact at the switch. */
+    int sticks = br->k == 0.0 || isinf(br->a) || br->k * s <= br->a * c;
+    return sticks ? stick_gamma(br, s, c) : slip_gamma(br, s, c);
+}
+
+GJ_API gj_status gj_dissipation_gamma(gj_dissipation *d, double mu, double b, double *gamma)
+{
+    return gj_dissipation_gamma_array(d, mu, 1, &b, gamma);
+}
+
+GJ_API gj_status gj_dissipation_gamma_array(gj_dissipation *d, double mu, size_t n,
+                                            const double *b, double *gamma)
+{
+    GJ_CHECK_HANDLE(d, "gj_dissipation");
+    GJ_CHECK_PTR(&d->base, b);
+    GJ_CHECK_PTR(&d->base, gamma);
+    if (n == 0) return gj_fail(&d->base, GJ_ERR_SIZE, "n must be >= 1, got 0");
+    gj_status st = check_mu(d, mu);
+    if (st != GJ_OK) return st;
+    for (size_t i = 0; i < n; i++)
+        if (!(b[i] >= -1.0 && b[i] <= 1.0))
+            return gj_fail(&d->base, GJ_ERR_INVALID, "b[%zu] must be in [-1, 1], got %s", i,
+                           GJ_NUM(b[i]));
+    branches br = make_branches(d, mu);
+    for (size_t i = 0; i < n; i++) gamma[i] = gamma_of(&br, b[i]);
+    return GJ_OK;
+}
+
+/* The integrand in phi (|b| = sin phi): gamma times P(b) db/dphi. */
+typedef struct {
+    const branches *br;
+    int slip;
+    double L, band, c2; /* L = lambda/2, band = asin(1/L), c2 = L^2 - 1 */
+} integrand_params;
+
+static double weight(const integrand_params *p, double s, double c)
+{
+    if (isinf(p->L)) return c;         /* P(b) = 1 */
+    if (p->c2 == 0.0) return 1.0 / p->band; /* dense: P db = dphi / (pi/2) */
+    if (p->L < 2.0) return c / (p->band * sqrt(p->c2 + c * c));
+    return c / (p->band * p->L * sqrt((1.0 - s / p->L) * (1.0 + s / p->L)));
+}
+
+static double integrand(double phi, void *vp)
+{
+    const integrand_params *p = vp;
+    double s = sin(phi), c = cos(phi);
+    double g = p->slip ? slip_gamma(p->br, s, c) : stick_gamma(p->br, s, c);
+    return g * weight(p, s, c);
+}
+
+static gj_status integrate_piece(integrand_params *p, int slip, double lo, double hi,
+                                 double *value, double *err)
+{
+    *value = 0.0;
+    *err = 0.0;
+    if (!(hi > lo)) return GJ_OK;
+    p->slip = slip;
+    return gj_quad(integrand, p, lo, hi, 0.0, GJ_D_EPSREL, value, err);
+}
+
+static gj_status integral_one(gj_dissipation *d, double mu, double *value, double *abserr,
+                              double *bstar)
+{
+    branches br = make_branches(d, mu);
+    double L = 0.5 * d->lambda;
+    integrand_params p = {&br, 0, L, gj_pb_band(L), isinf(L) ? INFINITY : (L - 1.0) * (L + 1.0)};
+    double v1, e1, v2, e2;
+    gj_status s1 = integrate_piece(&p, 0, 0.0, br.phi_star, &v1, &e1);
+    gj_status s2 = integrate_piece(&p, 1, br.phi_star, GJ_PI_2, &v2, &e2);
+    double v = v1 + v2;
+    /* Quadrature estimate plus the rounding of the final sum. */
+    double err = e1 + e2 + 4.0 * DBL_EPSILON * (fabs(v1) + fabs(v2));
+    *value = v;
+    if (abserr != NULL) *abserr = err;
+    if (bstar != NULL) *bstar = br.phi_star == GJ_PI_2 ? 1.0 : sin(br.phi_star);
+    if (s1 != GJ_OK || s2 != GJ_OK || !(err <= 1e-10 * fabs(v) + DBL_MIN))
+        return gj_fail(&d->base, GJ_ERR_NUMERIC,
+                       "D(mu = %s): quadrature error %.3g exceeds the tolerance", GJ_NUM(mu), err);
+    return GJ_OK;
+}
+
+GJ_API gj_status gj_dissipation_integral(gj_dissipation *d, double mu, double *value,
+                                         double *abserr, double *bstar)
+{
+    GJ_CHECK_HANDLE(d, "gj_dissipation");
+    GJ_CHECK_PTR(&d->base, value);
+    gj_status st = check_mu(d, mu);
+    if (st != GJ_OK) return st;
+    return integral_one(d, mu, value, abserr, bstar);
+}
+
+GJ_API gj_status gj_dissipation_integral_array(gj_dissipation *d, size_t n, const double *mu,
+                                               double *value, double *abserr, double *bstar)
+{
+    GJ_CHECK_HANDLE(d, "gj_dissipation");
+    GJ_CHECK_PTR(&d->base, mu);
+    GJ_CHECK_PTR(&d->base, value);
+    if (n == 0) return gj_fail(&d->base, GJ_ERR_SIZE, "n must be >= 1, got 0");
+    for (size_t i = 0; i < n; i++) {
+        if (!(mu[i] >= 0.0))
+            return gj_fail(&d->base, GJ_ERR_INVALID, "mu[%zu] must be >= 0 (inf allowed), got %s",
+                           i, GJ_NUM(mu[i]));
+        gj_status st = integral_one(d, mu[i], &value[i], abserr ? &abserr[i] : NULL,
+                                    bstar ? &bstar[i] : NULL);
+        if (st != GJ_OK) return st;
+    }
+    return GJ_OK;
+}
