@@ -5,6 +5,7 @@ gj_test_c_args = ['-D_DEFAULT_SOURCE',
 gj_unit_tests = {
   'test_base': [files('test_base.c'), ['status', 'params']],
   'test_pb': [files('test_pb.c'), ['density', 'montecarlo', 'errors']],
+  'test_dissipation': [files('test_dissipation.c'), ['gamma', 'integral', 'errors'], [gsl_dep]],
 }
 foreach name, spec : gj_unit_tests
   exe = executable(name, spec[0],
