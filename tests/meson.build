@@ -30,3 +30,8 @@ if get_option('default_library') != 'static'
   test('exports-gj-only', find_program('check_exports.sh'), args : [libgranjet],
     suite : 'install')
 endif
+
+# Benchmarks: `meson test -C build --benchmark` (timings never go in tests).
+bench_theory = executable('bench_theory', 'bench_theory.c', c_args : gj_test_c_args,
+  dependencies : [granjet_dep, m_dep], build_by_default : true)
+benchmark('theory', bench_theory, timeout : 300)
