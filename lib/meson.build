@@ -1,5 +1,7 @@
 gj_sources = files(
   'common.c',
+  'fit.c',
+  'fit_stats.c',
   'object.c',
   'pb.c',
   'quad.c',

@@ -4,6 +4,10 @@ gj_test_c_args = ['-D_DEFAULT_SOURCE',
   '-DGJ_TEST_PROJECT_VERSION="' + meson.project_version() + '"']
 gj_unit_tests = {
   'test_base': [files('test_base.c'), ['status', 'params']],
+  'test_fit': [files('test_fit.c'),
+    ['exact', 'covariance', 'conditioning', 'noise', 'joint', 'slope_test', 'relative',
+     'tails', 'errors'],
+    [granjet_internal_dep]],
 }
 foreach name, spec : gj_unit_tests
   exe = executable(name, spec[0],
