@@ -1,6 +1,8 @@
 gj_sources = files(
   'common.c',
   'dissipation.c',
+  'fit.c',
+  'fit_stats.c',
   'object.c',
   'pb.c',
   'quad.c',

@@ -1,16 +1,25 @@
 # Each cmocka binary holds named groups; each group is its own meson test.
-# Add a module's tests as: 'binary-name': [['source.c'], ['group', ...], extra_deps]
+# Add a module's tests as: 'binary-name': [files('source.c'), ['group', ...], extra_deps].
+# A test that needs private symbols lists granjet_internal_dep in extra_deps
+# and then links the library's objects statically instead of the shared
+# library (never both: the same code twice in one process).
 gj_test_c_args = ['-D_DEFAULT_SOURCE',
   '-DGJ_TEST_PROJECT_VERSION="' + meson.project_version() + '"']
 gj_unit_tests = {
   'test_base': [files('test_base.c'), ['status', 'params']],
   'test_pb': [files('test_pb.c'), ['density', 'montecarlo', 'errors']],
   'test_dissipation': [files('test_dissipation.c'), ['gamma', 'integral', 'errors'], [gsl_dep]],
+  'test_fit': [files('test_fit.c'),
+    ['exact', 'covariance', 'conditioning', 'noise', 'joint', 'slope_test', 'relative',
+     'tails', 'errors'],
+    [granjet_internal_dep]],
 }
 foreach name, spec : gj_unit_tests
+  extra = spec.length() > 2 ? spec[2] : []
+  internal = extra.contains(granjet_internal_dep)
   exe = executable(name, spec[0],
     c_args : gj_test_c_args,
-    dependencies : [granjet_dep, cmocka_dep, m_dep] + (spec.length() > 2 ? spec[2] : []),
+    dependencies : [cmocka_dep, m_dep] + extra + (internal ? [] : [granjet_dep]),
     build_by_default : true)
   foreach group : spec[1]
     test(name.substring(5) + '-' + group, exe, args : [group],

@@ -14,5 +14,6 @@
 #include "granjet/common.h"
 #include "granjet/dissipation.h"
 #include "granjet/pb.h"
+#include "granjet/fit.h"
 
 #endif

@@ -11,6 +11,7 @@ gj_public_headers = files(
   'granjet.h',
   'common.h',
   'dissipation.h',
+  'fit.h',
   'pb.h',
 )
 install_headers(gj_public_headers, subdir : 'granjet')
