@@ -2,18 +2,43 @@
 #include "object.h"
 
 #include <errno.h>
+#include <locale.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+/* Numbers cross the API as text in the C locale whatever the host process
+ * chose (a host in a comma-decimal locale must still read "0.5"): switch this
+ * thread to the C numeric locale for the duration of the conversion. */
+typedef struct {
+    locale_t c, previous;
+} c_numeric;
+
+static int c_numeric_enter(c_numeric *s)
+{
+    s->c = newlocale(LC_NUMERIC_MASK, "C", (locale_t)0);
+    if (s->c == (locale_t)0) return -1;
+    s->previous = uselocale(s->c);
+    return 0;
+}
+
+static void c_numeric_leave(c_numeric *s)
+{
+    uselocale(s->previous);
+    freelocale(s->c);
+}
+
 const char *gj_fmt(char *buf, double v)
 {
+    c_numeric loc;
+    int switched = c_numeric_enter(&loc) == 0;
     for (int prec = 1; prec <= 17; prec++) {
         snprintf(buf, 32, "%.*g", prec, v);
         if (isnan(v) || strtod(buf, NULL) == v) break;
     }
+    if (switched) c_numeric_leave(&loc);
     return buf;
 }
 
@@ -123,15 +148,19 @@ int gj_parse_real(const char *text, double *out)
     char *end;
     while (*text == ' ' || *text == '\t') text++;
     if (*text == '\0') return -1;
+    c_numeric loc;
+    if (c_numeric_enter(&loc) != 0) return -1;
     errno = 0;
     double v = strtod(text, &end);
+    int overflow = errno == ERANGE && isinf(v);
+    c_numeric_leave(&loc);
     if (end == text) return -1;
     while (*end == ' ' || *end == '\t') end++;
     if (*end != '\0' || isnan(v)) return -1;
     /* strtod reports overflow with ERANGE and +-HUGE_VAL; a literal "inf" is
      * fine, "1e999" is not what the caller meant. Underflow to a subnormal or
      * zero is accepted. */
-    if (errno == ERANGE && isinf(v)) return -1;
+    if (overflow) return -1;
     *out = v;
     return 0;
 }

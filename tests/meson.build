@@ -25,6 +25,10 @@ foreach name, spec : gj_unit_tests
     test(name.substring(5) + '-' + group, exe, args : [group],
       suite : 'unit', timeout : 120)
   endforeach
+  if name == 'test_base'
+    test('base-locale', find_program('with_comma_locale.sh'), args : [exe, 'locale'],
+      suite : 'unit')
+  endif
 endforeach
 
 # Install into a temporary prefix and build C and C++ consumers with pkg-config.

@@ -1,6 +1,8 @@
 /* Base API: status strings, versions, the by-name parameter machinery. */
 #include "gj_test.h"
 #include <granjet/granjet.h>
+#include <locale.h>
+#include <stdlib.h>
 
 static void strerror_covers_codes(void **state)
 {
@@ -100,6 +102,32 @@ static void params_by_name(void **state)
     gj_pb_destroy(pb);
 }
 
+/* A host process in a comma-decimal locale: text values still use '.'. */
+static void numbers_ignore_host_locale(void **state)
+{
+    (void)state;
+    const char *name = getenv("GJ_TEST_LOCALE");
+    assert_non_null(name); /* run through with_comma_locale.sh */
+    assert_non_null(setlocale(LC_ALL, name));
+    char probe[16];
+    snprintf(probe, sizeof probe, "%.1f", 0.5);
+    assert_string_equal(probe, "0,5"); /* the locale really is active */
+    gj_pb *pb = NULL;
+    assert_int_equal(gj_pb_create(&pb), GJ_OK);
+    assert_int_equal(gj_pb_set_text(pb, "lambda", "2.5"), GJ_OK);
+    char buf[32];
+    assert_int_equal(gj_pb_get_text(pb, "lambda", buf, sizeof buf), GJ_OK);
+    assert_string_equal(buf, "2.5");
+    gj_assert_fails(gj_pb_set_text(pb, "lambda", "2,5"), GJ_ERR_PARSE, gj_pb_errmsg(pb), "2,5");
+    gj_assert_fails(gj_pb_set(pb, "lambda", 1.25), GJ_ERR_INVALID, gj_pb_errmsg(pb), "got 1.25");
+    gj_pb_destroy(pb);
+    setlocale(LC_ALL, "C");
+}
+
+static const struct CMUnitTest locale_tests[] = {
+    cmocka_unit_test(numbers_ignore_host_locale),
+};
+
 static const struct CMUnitTest status_tests[] = {
     cmocka_unit_test(strerror_covers_codes),
     cmocka_unit_test(version_matches_headers),
@@ -108,4 +136,5 @@ static const struct CMUnitTest params_tests[] = {
     cmocka_unit_test(params_by_name),
 };
 
-GJ_TEST_MAIN(GJ_GROUP("status", status_tests), GJ_GROUP("params", params_tests))
+GJ_TEST_MAIN(GJ_GROUP("status", status_tests), GJ_GROUP("params", params_tests),
+             GJ_GROUP("locale", locale_tests))

@@ -69,16 +69,25 @@ GJ_API void gj_dissipation_destroy(gj_dissipation *d);
 
 /** @name By-name parameters and errors (conventions in common.h)
  *  @{ */
+/** The last error message recorded on d ("handle is NULL" for NULL). */
 GJ_API const char *gj_dissipation_errmsg(const gj_dissipation *d);
+/** Sets parameter `name` to `value` (checked against its bounds; unchanged on error). */
 GJ_API gj_status gj_dissipation_set(gj_dissipation *d, const char *name, double value);
+/** Reads parameter `name` into *value. */
 GJ_API gj_status gj_dissipation_get(gj_dissipation *d, const char *name, double *value);
+/** Sets parameter `name` from text: a number, "inf", or a choice name. */
 GJ_API gj_status gj_dissipation_set_text(gj_dissipation *d, const char *name, const char *text);
+/** Writes the text form of parameter `name` (shortest round-trip number or choice name) into buf. */
 GJ_API gj_status gj_dissipation_get_text(gj_dissipation *d, const char *name, char *buf,
                                          size_t size);
+/** Number of parameters of the handle. */
 GJ_API gj_status gj_dissipation_param_count(gj_dissipation *d, size_t *count);
+/** Name of parameter number `index` (static string); #GJ_ERR_RANGE past the end. */
 GJ_API gj_status gj_dissipation_param_name(gj_dissipation *d, size_t index, const char **name);
+/** Lower and upper bound of parameter `name` (the header table says which ends are open). */
 GJ_API gj_status gj_dissipation_param_bounds(gj_dissipation *d, const char *name, double *lo,
                                              double *hi);
+/** One-line description of parameter `name` (static string). */
 GJ_API gj_status gj_dissipation_param_doc(gj_dissipation *d, const char *name, const char **doc);
 /** @} */
 

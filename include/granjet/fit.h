@@ -66,19 +66,19 @@ GJ_API void gj_fit_destroy(gj_fit *fit);
  *  @{ */
 /** The last error message recorded on fit ("handle is NULL" for NULL). */
 GJ_API const char *gj_fit_errmsg(const gj_fit *fit);
-/** Sets parameter `name` to `value` (checked against its bounds). */
+/** Sets parameter `name` to `value` (checked against its bounds; unchanged on error). */
 GJ_API gj_status gj_fit_set(gj_fit *fit, const char *name, double value);
 /** Reads parameter `name` into *value. */
 GJ_API gj_status gj_fit_get(gj_fit *fit, const char *name, double *value);
-/** Sets parameter `name` from its text form (e.g. "0"). */
+/** Sets parameter `name` from text: a number, "inf", or a choice name. */
 GJ_API gj_status gj_fit_set_text(gj_fit *fit, const char *name, const char *text);
-/** Writes the text form of parameter `name` into buf (size bytes). */
+/** Writes the text form of parameter `name` (shortest round-trip number or choice name) into buf. */
 GJ_API gj_status gj_fit_get_text(gj_fit *fit, const char *name, char *buf, size_t size);
 /** Number of parameters of the handle. */
 GJ_API gj_status gj_fit_param_count(gj_fit *fit, size_t *count);
 /** Name of parameter number `index` (static string); #GJ_ERR_RANGE past the end. */
 GJ_API gj_status gj_fit_param_name(gj_fit *fit, size_t index, const char **name);
-/** Inclusive bounds of parameter `name`. */
+/** Lower and upper bound of parameter `name` (the header table says which ends are open). */
 GJ_API gj_status gj_fit_param_bounds(gj_fit *fit, const char *name, double *lo, double *hi);
 /** One-line description of parameter `name` (static string). */
 GJ_API gj_status gj_fit_param_doc(gj_fit *fit, const char *name, const char **doc);

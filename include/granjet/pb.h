@@ -49,14 +49,23 @@ GJ_API void gj_pb_destroy(gj_pb *pb);
 
 /** @name By-name parameters and errors (conventions in common.h)
  *  @{ */
+/** The last error message recorded on pb ("handle is NULL" for NULL). */
 GJ_API const char *gj_pb_errmsg(const gj_pb *pb);
+/** Sets parameter `name` to `value` (checked against its bounds; unchanged on error). */
 GJ_API gj_status gj_pb_set(gj_pb *pb, const char *name, double value);
+/** Reads parameter `name` into *value. */
 GJ_API gj_status gj_pb_get(gj_pb *pb, const char *name, double *value);
+/** Sets parameter `name` from text: a number, "inf", or a choice name. */
 GJ_API gj_status gj_pb_set_text(gj_pb *pb, const char *name, const char *text);
+/** Writes the text form of parameter `name` (shortest round-trip number or choice name) into buf. */
 GJ_API gj_status gj_pb_get_text(gj_pb *pb, const char *name, char *buf, size_t size);
+/** Number of parameters of the handle. */
 GJ_API gj_status gj_pb_param_count(gj_pb *pb, size_t *count);
+/** Name of parameter number `index` (static string); #GJ_ERR_RANGE past the end. */
 GJ_API gj_status gj_pb_param_name(gj_pb *pb, size_t index, const char **name);
+/** Lower and upper bound of parameter `name` (the header table says which ends are open). */
 GJ_API gj_status gj_pb_param_bounds(gj_pb *pb, const char *name, double *lo, double *hi);
+/** One-line description of parameter `name` (static string). */
 GJ_API gj_status gj_pb_param_doc(gj_pb *pb, const char *name, const char **doc);
 /** @} */
 
@@ -91,8 +100,8 @@ GJ_API gj_status gj_pb_bin_polydisperse(gj_pb *pb, double b_lo, double b_hi,
  * Monte Carlo of nsamples mean-field collisions under the polydisperse model,
  * histogrammed on nbins equal bins of [0, 1]: counts[i] is the number of
  * samples with |b| in bin i (the last bin includes b = 1). The same seed
- * gives the same counts on every platform with the same GSL. Runs at about
- * 2e7 samples per second on one core (doc/performance.md).
+ * gives the same counts on every platform with the same GSL. The paper's
+ * 5e7 samples take about 4 s on one core (doc/performance.md).
  */
 GJ_API gj_status gj_pb_sample(gj_pb *pb, uint64_t seed, uint64_t nsamples, size_t nbins,
                               uint64_t *counts);
