@@ -4,6 +4,7 @@ gj_test_c_args = ['-D_DEFAULT_SOURCE',
   '-DGJ_TEST_PROJECT_VERSION="' + meson.project_version() + '"']
 gj_unit_tests = {
   'test_base': [files('test_base.c'), ['status', 'params']],
+  'test_euler': [files('test_euler.c'), ['values', 'inverse', 'limits', 'api']],
 }
 foreach name, spec : gj_unit_tests
   exe = executable(name, spec[0],

@@ -13,5 +13,6 @@
 #include "granjet/version.h"
 #include "granjet/common.h"
 #include "granjet/pb.h"
+#include "granjet/euler.h"
 
 #endif
