@@ -1,5 +1,6 @@
 gj_sources = files(
   'common.c',
+  'cone.c',
   'euler.c',
   'object.c',
   'pb.c',

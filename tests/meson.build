@@ -5,6 +5,7 @@ gj_test_c_args = ['-D_DEFAULT_SOURCE',
 gj_unit_tests = {
   'test_base': [files('test_base.c'), ['status', 'params']],
   'test_euler': [files('test_euler.c'), ['values', 'inverse', 'limits', 'api']],
+  'test_cone': [files('test_cone.c'), ['convert', 'estimate', 'windows', 'errors']],
 }
 foreach name, spec : gj_unit_tests
   exe = executable(name, spec[0],

@@ -243,12 +243,22 @@ static void momentum_balance(void **state)
 {
     (void)state;
     gj_euler *h = new_euler();
+    gj_cone *cone = NULL;
+    assert_int_equal(gj_cone_create(&cone), GJ_OK);
+    double worst = 0;
     for (int k = -60; k <= 13; k++) {
         double chi = pow(10.0, 0.1 * k); /* 1e-6 .. 20 */
         double t = theta_of(h, chi), a = a_of(h, chi);
         /* Force balance: A chi = 1 - cos theta (long double reference). */
         assert_rel(a * chi, (double)(1.0L - cosl((long double)t)), 1e-13);
+        /* B = 0: the cone model with A_Euler returns the Euler angle. */
+        double psi0 = -1;
+        assert_int_equal(gj_cone_psi0_from_ab(cone, a, chi, &psi0), GJ_OK);
+        worst = fmax(worst, fabs(psi0 - t));
     }
+    print_message("cone psi0_from_ab(A_Euler, chi) vs theta: worst %.3g rad\n", worst);
+    assert_true(worst <= 1e-12);
+    gj_cone_destroy(cone);
     gj_euler_destroy(h);
 }
 

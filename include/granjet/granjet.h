@@ -14,5 +14,6 @@
 #include "granjet/common.h"
 #include "granjet/pb.h"
 #include "granjet/euler.h"
+#include "granjet/cone.h"
 
 #endif
