@@ -18,6 +18,20 @@ foreach name, spec : gj_unit_tests
   endforeach
 endforeach
 
+# Allocation failures: the library's objects linked statically, so that
+# -Wl,--wrap reaches the malloc/realloc calls inside them (TOOLCHAIN.md).
+gj_wrap_args = ['-Wl,--wrap=malloc', '-Wl,--wrap=realloc']
+if cc.has_multi_link_arguments(gj_wrap_args)
+  nomem_exe = executable('test_nomem', files('test_nomem.c'),
+    c_args : gj_test_c_args,
+    link_args : gj_wrap_args,
+    dependencies : [granjet_internal_dep, cmocka_dep, m_dep],
+    build_by_default : true)
+  foreach group : ['cone']
+    test('nomem-' + group, nomem_exe, args : [group], suite : 'unit', timeout : 120)
+  endforeach
+endif
+
 # Install into a temporary prefix and build C and C++ consumers with pkg-config.
 if get_option('default_library') != 'static'
   test('install-consume', find_program('install_consume.sh'),
