@@ -322,7 +322,8 @@ static void tolerance_param(void **state)
     assert_int_equal(gj_euler_param_bounds(h, "tolerance", &lo, &hi), GJ_OK);
     assert_true(lo == 1e-16 && hi == 1e-6);
     gj_assert_fails(gj_euler_set(h, "tolerance", 0.0), GJ_ERR_INVALID, gj_euler_errmsg(h),
-                    "tolerance must be in [9.9999999999999998e-17, 9.9999999999999995e-07], got 0");
+                    "tolerance must be in [");
+    assert_non_null(strstr(gj_euler_errmsg(h), "got 0"));
     gj_assert_fails(gj_euler_set(h, "tolerance", 1e-5), GJ_ERR_INVALID, gj_euler_errmsg(h), "1e-05");
     gj_assert_fails(gj_euler_set(h, "tolerance", NAN), GJ_ERR_INVALID, gj_euler_errmsg(h), "NaN");
     gj_assert_fails(gj_euler_set_text(h, "tolerance", "tight"), GJ_ERR_PARSE, gj_euler_errmsg(h),

@@ -119,7 +119,8 @@ GJ_API gj_status gj_cone_ab_from_psi0_small(gj_cone *cone, double psi0, double c
  * Errors: GJ_ERR_SIZE for n = 0; GJ_ERR_INVALID for a NaN or infinite entry
  * (the message names the array and index) or a negative mass; GJ_ERR_STATE
  * if no grain passes the cut, if their total mass is 0 or their mean
- * velocity is 0 (no angle). Every entry is checked, not only the selected.
+ * velocity is 0 (no angle); GJ_ERR_NUMERIC if the sums overflow. Every entry
+ * is checked, not only the selected.
  */
 GJ_API gj_status gj_cone_estimate(gj_cone *cone, size_t n, const double *x, const double *y,
                                   const double *vx, const double *vy, const double *m,
