@@ -1,6 +1,8 @@
 gj_sources = files(
   'common.c',
+  'cone.c',
   'dissipation.c',
+  'euler.c',
   'fit.c',
   'fit_stats.c',
   'object.c',

@@ -13,6 +13,9 @@ gj_unit_tests = {
     ['exact', 'covariance', 'conditioning', 'noise', 'joint', 'slope_test', 'relative',
      'tails', 'errors'],
     [granjet_internal_dep]],
+  'test_euler': [files('test_euler.c'), ['values', 'inverse', 'limits', 'api']],
+  'test_cone': [files('test_cone.c'), ['convert', 'estimate', 'windows', 'errors']],
+  'test_gsl_guard': [files('test_gsl_guard.c'), ['handler'], [gsl_dep]],
 }
 foreach name, spec : gj_unit_tests
   extra = spec.length() > 2 ? spec[2] : []
@@ -29,6 +32,27 @@ foreach name, spec : gj_unit_tests
     test('base-locale', find_program('with_comma_locale.sh'), args : [exe, 'locale'],
       suite : 'unit')
   endif
+endforeach
+
+# Allocation failures: the library's objects linked statically, so that
+# -Wl,--wrap reaches the malloc/realloc calls inside them (TOOLCHAIN.md).
+gj_wrap_args = ['-Wl,--wrap=malloc', '-Wl,--wrap=realloc']
+if cc.has_multi_link_arguments(gj_wrap_args)
+  nomem_exe = executable('test_nomem', files('test_nomem.c'),
+    c_args : gj_test_c_args,
+    link_args : gj_wrap_args,
+    dependencies : [granjet_internal_dep, cmocka_dep, m_dep],
+    build_by_default : true)
+  foreach group : ['cone']
+    test('nomem-' + group, nomem_exe, args : [group], suite : 'unit', timeout : 120)
+  endforeach
+endif
+
+# The example program's command line: outputs and errors.
+python3 = find_program('/usr/bin/python3', 'python3')
+foreach group : ['output', 'errors']
+  test('cli-' + group, python3, args : [files('test_cli.py'), granjet_theory, group],
+    suite : 'examples', timeout : 120)
 endforeach
 
 # Install into a temporary prefix and build C and C++ consumers with pkg-config.

@@ -15,5 +15,7 @@
 #include "granjet/dissipation.h"
 #include "granjet/pb.h"
 #include "granjet/fit.h"
+#include "granjet/euler.h"
+#include "granjet/cone.h"
 
 #endif

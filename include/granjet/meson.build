@@ -12,6 +12,8 @@ gj_public_headers = files(
   'common.h',
   'dissipation.h',
   'fit.h',
+  'cone.h',
+  'euler.h',
   'pb.h',
 )
 install_headers(gj_public_headers, subdir : 'granjet')
