@@ -433,21 +433,24 @@ static int summary(void)
     }
     enum { MC_BINS = 20 };
     uint64_t counts[MC_BINS];
-    const uint64_t nmc = 2000000;
+    const double nmc = 2e6;
     st = st ? st : gj_pb_set(pb, "gap", 0.1);
     st = st ? st : gj_pb_set(pb, "lambda", 2.1);
-    st = st ? st : gj_pb_sample(pb, 1, nmc, MC_BINS, counts);
-    double worst = 0;
+    st = st ? st : gj_pb_sample(pb, 1, (uint64_t)nmc, MC_BINS, counts);
+    double chi2_mono = 0, chi2_poly = 0;
     for (int k = 0; k < MC_BINS && st == GJ_OK; k++) {
-        double mono;
-        st = gj_pb_bin(pb, k / (double)MC_BINS, (k + 1) / (double)MC_BINS, &mono);
-        double dev = fabs((double)counts[k] / (double)nmc - mono) / mono;
-        if (dev > worst) worst = dev;
+        double lo = k / (double)MC_BINS, hi = (k + 1) / (double)MC_BINS, mono, poly;
+        st = gj_pb_bin(pb, lo, hi, &mono);
+        st = st ? st : gj_pb_bin_polydisperse(pb, lo, hi, &poly, NULL);
+        double c = (double)counts[k];
+        chi2_mono += (c - nmc * mono) * (c - nmc * mono) / (nmc * mono);
+        chi2_poly += (c - nmc * poly) * (c - nmc * poly) / (nmc * poly);
     }
     if (st == GJ_OK)
-        printf("  Monte Carlo, 2e6 polydisperse collisions (radii 0.8-1.2, gap 0.1r): largest\n"
-               "  relative deviation from the monodisperse P(b) at 2.1r over 20 bins: %.2f%%\n\n",
-               100 * worst);
+        printf("  Monte Carlo of 2e6 polydisperse collisions (radii 0.8-1.2, gap 0.1r), 20 bins:\n"
+               "  chi-squared %.1f against the monodisperse P(b) at 2.1r, %.1f against the exact\n"
+               "  polydisperse expectation (19 dof: ~19 +- 6 means indistinguishable)\n\n",
+               chi2_mono, chi2_poly);
 
     printf("Dissipation D(mu) = integral P(b) gamma(b), dense limit (paper Fig. 7 theory)\n");
     printf("  %8s  %10s  %10s  %8s\n", "mu", "D", "D (spin)", "b*");

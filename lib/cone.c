@@ -9,7 +9,7 @@
 #include <stdlib.h>
 
 #include "object.h"
-#include "pb_math.h" /* GJ_PI */
+#include "mathconst.h"
 
 /* Mass and outward/axial momentum of the grains that passed the cut. */
 typedef struct {
@@ -120,7 +120,7 @@ static double one_minus_cos(double psi)
 
 GJ_API gj_status gj_cone_psi0_from_ab(gj_cone *cone, double ab, double chi, double *psi0)
 {
-    GJ_CHECK_HANDLE(cone, "gj_cone");
+    GJ_CHECK_HANDLE(cone);
     GJ_CHECK_PTR(&cone->base, psi0);
     double x;
     gj_status st = check_ab(cone, ab, chi, 2.0, &x);
@@ -132,7 +132,7 @@ GJ_API gj_status gj_cone_psi0_from_ab(gj_cone *cone, double ab, double chi, doub
 
 GJ_API gj_status gj_cone_psi0_from_ab_small(gj_cone *cone, double ab, double chi, double *psi0)
 {
-    GJ_CHECK_HANDLE(cone, "gj_cone");
+    GJ_CHECK_HANDLE(cone);
     GJ_CHECK_PTR(&cone->base, psi0);
     double x;
     gj_status st = check_ab(cone, ab, chi, INFINITY, &x);
@@ -143,7 +143,7 @@ GJ_API gj_status gj_cone_psi0_from_ab_small(gj_cone *cone, double ab, double chi
 
 GJ_API gj_status gj_cone_ab_from_psi0(gj_cone *cone, double psi0, double chi, double *ab)
 {
-    GJ_CHECK_HANDLE(cone, "gj_cone");
+    GJ_CHECK_HANDLE(cone);
     GJ_CHECK_PTR(&cone->base, ab);
     gj_status st = check_psi0(cone, psi0, chi);
     if (st != GJ_OK) return st;
@@ -153,7 +153,7 @@ GJ_API gj_status gj_cone_ab_from_psi0(gj_cone *cone, double psi0, double chi, do
 
 GJ_API gj_status gj_cone_ab_from_psi0_small(gj_cone *cone, double psi0, double chi, double *ab)
 {
-    GJ_CHECK_HANDLE(cone, "gj_cone");
+    GJ_CHECK_HANDLE(cone);
     GJ_CHECK_PTR(&cone->base, ab);
     gj_status st = check_psi0(cone, psi0, chi);
     if (st != GJ_OK) return st;
@@ -254,7 +254,7 @@ GJ_API gj_status gj_cone_estimate(gj_cone *cone, size_t n, const double *x, cons
                                   const double *vx, const double *vy, const double *m,
                                   double *psi0, size_t *selected)
 {
-    GJ_CHECK_HANDLE(cone, "gj_cone");
+    GJ_CHECK_HANDLE(cone);
     GJ_CHECK_PTR(&cone->base, psi0);
     gj_status st = check_frame(cone, n, x, y, vx, vy, m);
     if (st != GJ_OK) return st;
@@ -268,7 +268,7 @@ GJ_API gj_status gj_cone_estimate(gj_cone *cone, size_t n, const double *x, cons
 GJ_API gj_status gj_cone_accumulate(gj_cone *cone, size_t n, const double *x, const double *y,
                                     const double *vx, const double *vy, const double *m)
 {
-    GJ_CHECK_HANDLE(cone, "gj_cone");
+    GJ_CHECK_HANDLE(cone);
     gj_status st = check_frame(cone, n, x, y, vx, vy, m);
     if (st != GJ_OK) return st;
     /* Summing each frame first, then the frames, keeps the rounding of long
@@ -283,7 +283,7 @@ GJ_API gj_status gj_cone_accumulate(gj_cone *cone, size_t n, const double *x, co
 
 GJ_API gj_status gj_cone_open_count(gj_cone *cone, size_t *selected)
 {
-    GJ_CHECK_HANDLE(cone, "gj_cone");
+    GJ_CHECK_HANDLE(cone);
     GJ_CHECK_PTR(&cone->base, selected);
     *selected = cone->open.count;
     return GJ_OK;
@@ -308,7 +308,7 @@ static gj_status reserve_window(gj_cone *h)
 
 GJ_API gj_status gj_cone_close_window(gj_cone *cone)
 {
-    GJ_CHECK_HANDLE(cone, "gj_cone");
+    GJ_CHECK_HANDLE(cone);
     double psi0;
     gj_status st = sums_angle(cone, &cone->open, "close_window", &psi0);
     if (st == GJ_OK) st = reserve_window(cone);
@@ -320,7 +320,7 @@ GJ_API gj_status gj_cone_close_window(gj_cone *cone)
 
 GJ_API gj_status gj_cone_window_count(gj_cone *cone, size_t *count)
 {
-    GJ_CHECK_HANDLE(cone, "gj_cone");
+    GJ_CHECK_HANDLE(cone);
     GJ_CHECK_PTR(&cone->base, count);
     *count = cone->nwindows;
     return GJ_OK;
@@ -328,7 +328,7 @@ GJ_API gj_status gj_cone_window_count(gj_cone *cone, size_t *count)
 
 GJ_API gj_status gj_cone_window(gj_cone *cone, size_t i, double *psi0, double *ab)
 {
-    GJ_CHECK_HANDLE(cone, "gj_cone");
+    GJ_CHECK_HANDLE(cone);
     GJ_CHECK_PTR(&cone->base, psi0);
     GJ_CHECK_PTR(&cone->base, ab);
     if (i >= cone->nwindows)
@@ -342,7 +342,7 @@ GJ_API gj_status gj_cone_window(gj_cone *cone, size_t i, double *psi0, double *a
 GJ_API gj_status gj_cone_summary(gj_cone *cone, double *psi0_mean, double *psi0_std,
                                  double *ab_mean, double *ab_std)
 {
-    GJ_CHECK_HANDLE(cone, "gj_cone");
+    GJ_CHECK_HANDLE(cone);
     GJ_CHECK_PTR(&cone->base, psi0_mean);
     GJ_CHECK_PTR(&cone->base, psi0_std);
     GJ_CHECK_PTR(&cone->base, ab_mean);
@@ -373,7 +373,7 @@ GJ_API gj_status gj_cone_summary(gj_cone *cone, double *psi0_mean, double *psi0_
 
 GJ_API gj_status gj_cone_reset(gj_cone *cone)
 {
-    GJ_CHECK_HANDLE(cone, "gj_cone");
+    GJ_CHECK_HANDLE(cone);
     cone->open = (cone_sums){0.0, 0.0, 0.0, 0};
     cone->nwindows = 0;
     return GJ_OK;

@@ -105,7 +105,7 @@ static gj_status check_mu(gj_dissipation *d, double mu)
 
 GJ_API gj_status gj_dissipation_bstar(gj_dissipation *d, double mu, double *bstar)
 {
-    GJ_CHECK_HANDLE(d, "gj_dissipation");
+    GJ_CHECK_HANDLE(d);
     GJ_CHECK_PTR(&d->base, bstar);
     gj_status st = check_mu(d, mu);
     if (st != GJ_OK) return st;
@@ -132,7 +132,7 @@ GJ_API gj_status gj_dissipation_gamma(gj_dissipation *d, double mu, double b, do
 GJ_API gj_status gj_dissipation_gamma_array(gj_dissipation *d, double mu, size_t n,
                                             const double *b, double *gamma)
 {
-    GJ_CHECK_HANDLE(d, "gj_dissipation");
+    GJ_CHECK_HANDLE(d);
     GJ_CHECK_PTR(&d->base, b);
     GJ_CHECK_PTR(&d->base, gamma);
     if (n == 0) return gj_fail(&d->base, GJ_ERR_SIZE, "n must be >= 1, got 0");
@@ -204,7 +204,7 @@ static gj_status integral_one(gj_dissipation *d, double mu, double *value, doubl
 GJ_API gj_status gj_dissipation_integral(gj_dissipation *d, double mu, double *value,
                                          double *abserr, double *bstar)
 {
-    GJ_CHECK_HANDLE(d, "gj_dissipation");
+    GJ_CHECK_HANDLE(d);
     GJ_CHECK_PTR(&d->base, value);
     gj_status st = check_mu(d, mu);
     if (st != GJ_OK) return st;
@@ -214,7 +214,7 @@ GJ_API gj_status gj_dissipation_integral(gj_dissipation *d, double mu, double *v
 GJ_API gj_status gj_dissipation_integral_array(gj_dissipation *d, size_t n, const double *mu,
                                                double *value, double *abserr, double *bstar)
 {
-    GJ_CHECK_HANDLE(d, "gj_dissipation");
+    GJ_CHECK_HANDLE(d);
     GJ_CHECK_PTR(&d->base, mu);
     GJ_CHECK_PTR(&d->base, value);
     if (n == 0) return gj_fail(&d->base, GJ_ERR_SIZE, "n must be >= 1, got 0");

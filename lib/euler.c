@@ -8,7 +8,7 @@
 #include <stdlib.h>
 
 #include "object.h"
-#include "pb_math.h" /* GJ_PI, GJ_PI_2 */
+#include "mathconst.h"
 
 struct gj_euler {
     gj_object base;
@@ -158,7 +158,7 @@ static gj_status check_chi(gj_euler *h, double chi)
 
 GJ_API gj_status gj_euler_theta(gj_euler *euler, double chi, double *theta)
 {
-    GJ_CHECK_HANDLE(euler, "gj_euler");
+    GJ_CHECK_HANDLE(euler);
     GJ_CHECK_PTR(&euler->base, theta);
     gj_status st = check_chi(euler, chi);
     if (st != GJ_OK) return st;
@@ -167,7 +167,7 @@ GJ_API gj_status gj_euler_theta(gj_euler *euler, double chi, double *theta)
 
 GJ_API gj_status gj_euler_chi(gj_euler *euler, double theta, double *chi)
 {
-    GJ_CHECK_HANDLE(euler, "gj_euler");
+    GJ_CHECK_HANDLE(euler);
     GJ_CHECK_PTR(&euler->base, chi);
     if (!(theta >= 0.0 && theta <= GJ_PI_2))
         return gj_fail(&euler->base, GJ_ERR_INVALID, "theta must be in [0, pi/2], got %.17g",
@@ -178,7 +178,7 @@ GJ_API gj_status gj_euler_chi(gj_euler *euler, double theta, double *chi)
 
 GJ_API gj_status gj_euler_a(gj_euler *euler, double chi, double *a_euler)
 {
-    GJ_CHECK_HANDLE(euler, "gj_euler");
+    GJ_CHECK_HANDLE(euler);
     GJ_CHECK_PTR(&euler->base, a_euler);
     gj_status st = check_chi(euler, chi);
     if (st != GJ_OK) return st;
@@ -192,7 +192,7 @@ GJ_API gj_status gj_euler_a(gj_euler *euler, double chi, double *a_euler)
 GJ_API gj_status gj_euler_eval(gj_euler *euler, size_t n, const double *chi, double *theta,
                                double *a_euler)
 {
-    GJ_CHECK_HANDLE(euler, "gj_euler");
+    GJ_CHECK_HANDLE(euler);
     GJ_CHECK_PTR(&euler->base, chi);
     if (theta == NULL && a_euler == NULL)
         return gj_fail(&euler->base, GJ_ERR_NULL, "theta and a_euler must not both be NULL");

@@ -190,7 +190,7 @@ static gj_status overflow(gj_fit *fit, const char *what)
 GJ_API gj_status gj_fit_line(gj_fit *fit, size_t n, const double *x, const double *y,
                              const double *sigma, double coef[2], double cov[4], double *chi2)
 {
-    GJ_CHECK_HANDLE(fit, "gj_fit");
+    GJ_CHECK_HANDLE(fit);
     GJ_CHECK_PTR(&fit->base, x);
     GJ_CHECK_PTR(&fit->base, y);
     GJ_CHECK_PTR(&fit->base, sigma);
@@ -258,7 +258,7 @@ GJ_API gj_status gj_fit_joint(gj_fit *fit, size_t n, const double *x, const doub
                               const double *sigma, const int *group, double coef[3], double cov[9],
                               double *chi2)
 {
-    GJ_CHECK_HANDLE(fit, "gj_fit");
+    GJ_CHECK_HANDLE(fit);
     GJ_CHECK_PTR(&fit->base, coef);
     double s0;
     group_sums gs[2];
@@ -310,7 +310,7 @@ GJ_API gj_status gj_fit_shared_slope_test(gj_fit *fit, size_t n, const double *x
                                           const double *sigma, const int *group, double *delta_chi2,
                                           double *p_chi2, double *f_stat, double *p_f)
 {
-    GJ_CHECK_HANDLE(fit, "gj_fit");
+    GJ_CHECK_HANDLE(fit);
     double s0;
     group_sums gs[2];
     gj_status st =

@@ -65,7 +65,8 @@ const char *gj_fmt(char *buf, double v);
 int gj_parse_real(const char *text, double *out);
 
 /* Argument checks that record a message naming the value. */
-#define GJ_CHECK_HANDLE(h, what)                                              \
+/* A NULL handle has nowhere to keep a message: the code says it all. */
+#define GJ_CHECK_HANDLE(h)                                              \
     do {                                                                      \
         if ((h) == NULL) return GJ_ERR_NULL;                                  \
     } while (0)
@@ -84,21 +85,21 @@ int gj_parse_real(const char *text, double *out);
     GJ_API const char *prefix##_errmsg(const type *h)                         \
     { return h ? gj_object_errmsg(&h->base) : "handle is NULL"; }             \
     GJ_API gj_status prefix##_set(type *h, const char *name, double value)    \
-    { GJ_CHECK_HANDLE(h, #type); return gj_object_set(&h->base, name, value); } \
+    { GJ_CHECK_HANDLE(h); return gj_object_set(&h->base, name, value); } \
     GJ_API gj_status prefix##_get(type *h, const char *name, double *value)   \
-    { GJ_CHECK_HANDLE(h, #type); return gj_object_get(&h->base, name, value); } \
+    { GJ_CHECK_HANDLE(h); return gj_object_get(&h->base, name, value); } \
     GJ_API gj_status prefix##_set_text(type *h, const char *name, const char *text) \
-    { GJ_CHECK_HANDLE(h, #type); return gj_object_set_text(&h->base, name, text); } \
+    { GJ_CHECK_HANDLE(h); return gj_object_set_text(&h->base, name, text); } \
     GJ_API gj_status prefix##_get_text(type *h, const char *name, char *buf, size_t size) \
-    { GJ_CHECK_HANDLE(h, #type); return gj_object_get_text(&h->base, name, buf, size); } \
+    { GJ_CHECK_HANDLE(h); return gj_object_get_text(&h->base, name, buf, size); } \
     GJ_API gj_status prefix##_param_count(type *h, size_t *count)             \
-    { GJ_CHECK_HANDLE(h, #type); return gj_object_param_count(&h->base, count); } \
+    { GJ_CHECK_HANDLE(h); return gj_object_param_count(&h->base, count); } \
     GJ_API gj_status prefix##_param_name(type *h, size_t index, const char **name) \
-    { GJ_CHECK_HANDLE(h, #type); return gj_object_param_name(&h->base, index, name); } \
+    { GJ_CHECK_HANDLE(h); return gj_object_param_name(&h->base, index, name); } \
     GJ_API gj_status prefix##_param_bounds(type *h, const char *name, double *lo, double *hi) \
-    { GJ_CHECK_HANDLE(h, #type); return gj_object_param_bounds(&h->base, name, lo, hi); } \
+    { GJ_CHECK_HANDLE(h); return gj_object_param_bounds(&h->base, name, lo, hi); } \
     GJ_API gj_status prefix##_param_doc(type *h, const char *name, const char **doc) \
-    { GJ_CHECK_HANDLE(h, #type); return gj_object_param_doc(&h->base, name, doc); }
+    { GJ_CHECK_HANDLE(h); return gj_object_param_doc(&h->base, name, doc); }
 
 /* Shorthand for the parameter value stored at desc->offset in obj. */
 #define GJ_PARAM_SLOT(obj, desc) ((double *)((char *)(obj) + (desc)->offset))

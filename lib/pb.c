@@ -73,7 +73,7 @@ static gj_status check_radii(gj_pb *pb)
 
 GJ_API gj_status gj_pb_density(gj_pb *pb, double b, double *density)
 {
-    GJ_CHECK_HANDLE(pb, "gj_pb");
+    GJ_CHECK_HANDLE(pb);
     GJ_CHECK_PTR(&pb->base, density);
     gj_status st = check_b(pb, "b", b);
     if (st != GJ_OK) return st;
@@ -83,7 +83,7 @@ GJ_API gj_status gj_pb_density(gj_pb *pb, double b, double *density)
 
 GJ_API gj_status gj_pb_bin(gj_pb *pb, double b_lo, double b_hi, double *probability)
 {
-    GJ_CHECK_HANDLE(pb, "gj_pb");
+    GJ_CHECK_HANDLE(pb);
     GJ_CHECK_PTR(&pb->base, probability);
     gj_status st = check_bin(pb, b_lo, b_hi);
     if (st != GJ_OK) return st;
@@ -93,7 +93,7 @@ GJ_API gj_status gj_pb_bin(gj_pb *pb, double b_lo, double b_hi, double *probabil
 
 GJ_API gj_status gj_pb_histogram(gj_pb *pb, size_t nbins, double *density)
 {
-    GJ_CHECK_HANDLE(pb, "gj_pb");
+    GJ_CHECK_HANDLE(pb);
     GJ_CHECK_PTR(&pb->base, density);
     if (nbins == 0) return gj_fail(&pb->base, GJ_ERR_SIZE, "nbins must be >= 1, got 0");
     double L = 0.5 * pb->lambda;
@@ -122,7 +122,7 @@ static double poly_integrand(double s, void *vp)
 GJ_API gj_status gj_pb_bin_polydisperse(gj_pb *pb, double b_lo, double b_hi,
                                         double *probability, double *abserr)
 {
-    GJ_CHECK_HANDLE(pb, "gj_pb");
+    GJ_CHECK_HANDLE(pb);
     GJ_CHECK_PTR(&pb->base, probability);
     gj_status st = check_bin(pb, b_lo, b_hi);
     if (st == GJ_OK) st = check_radii(pb);
@@ -153,7 +153,7 @@ GJ_API gj_status gj_pb_bin_polydisperse(gj_pb *pb, double b_lo, double b_hi,
 GJ_API gj_status gj_pb_sample(gj_pb *pb, uint64_t seed, uint64_t nsamples, size_t nbins,
                               uint64_t *counts)
 {
-    GJ_CHECK_HANDLE(pb, "gj_pb");
+    GJ_CHECK_HANDLE(pb);
     GJ_CHECK_PTR(&pb->base, counts);
     if (nbins == 0) return gj_fail(&pb->base, GJ_ERR_SIZE, "nbins must be >= 1, got 0");
     if (nsamples == 0) return gj_fail(&pb->base, GJ_ERR_SIZE, "nsamples must be >= 1, got 0");

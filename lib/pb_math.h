@@ -6,8 +6,7 @@
 
 #include <math.h>
 
-#define GJ_PI 3.14159265358979323846264338327950288
-#define GJ_PI_2 1.57079632679489661923132169163975144
+#include "mathconst.h"
 
 /* Width of the colliding band of approach angles, asin(1/L). */
 static inline double gj_pb_band(double L)

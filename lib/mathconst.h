@@ -1,0 +1,8 @@
+/* Private: mathematical constants (c_std=c11 hides M_PI). */
+#ifndef GJ_LIB_MATHCONST_H
+#define GJ_LIB_MATHCONST_H
+
+#define GJ_PI 3.14159265358979323846264338327950288
+#define GJ_PI_2 1.57079632679489661923132169163975144
+
+#endif
