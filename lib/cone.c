@@ -1,5 +1,5 @@
 /* Cone angle Psi0 of the outflow, A - B, and their time-window statistics.
- * Formulas: include/granjet/cone.h, doc/notes-euler-cone.md. Plain libm
+ * Formulas: include/granjet/cone.h, doc/theory.md, sections 4-5. Plain libm
  * only (no GSL, so no error handler). */
 #include "granjet/cone.h"
 

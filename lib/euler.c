@@ -1,6 +1,6 @@
 /* The 2D Euler free-streamline jet on a flat plate: chi(theta), its inverse
  * and A_Euler. Formulas and accuracy: include/granjet/euler.h,
- * doc/notes-euler-cone.md. Plain libm only (no GSL, so no error handler). */
+ * doc/theory.md, sections 4-5. Plain libm only (no GSL, so no error handler). */
 #include "granjet/euler.h"
 
 #include <float.h>
@@ -26,7 +26,7 @@ static const gj_param_table euler_table = {euler_params,
 /* 1/2 + 2/pi: chi ~ EULER_C2 theta^2 for small theta. */
 #define EULER_C2 (0.5 + 2.0 / GJ_PI)
 /* Newton from the starting guesses below converges in <= 6 steps over the
- * whole range (doc/notes-euler-cone.md); the cap only guards the loop. */
+ * whole range (doc/theory.md, sections 4-5); the cap only guards the loop. */
 #define EULER_MAX_ITER 100
 
 GJ_API gj_status gj_euler_create(gj_euler **out)

@@ -1,6 +1,6 @@
 /* Weighted straight-line fits of A - B against D(mu): one line, stick and
  * slip with a shared slope, and the test of the shared slope. Formulas:
- * include/granjet/fit.h, doc/notes-fit.md.
+ * include/granjet/fit.h, doc/theory.md, section 6.
  *
  * Method: weighted centring per group (corrected two-pass means), so no
  * normal equations are formed and the conditioning is that of the centred

@@ -1,7 +1,7 @@
 /* Private: the distribution tails the fit module needs, written out so that
  * no GSL routine that can call the (aborting) GSL error handler is used.
  * Pure functions: no state, safe from any thread. Derivations and accuracy:
- * doc/notes-fit.md. */
+ * doc/theory.md, section 6. */
 #ifndef GJ_LIB_FIT_STATS_H
 #define GJ_LIB_FIT_STATS_H
 

@@ -96,7 +96,7 @@ static void chi_matches_independent(void **state)
         assert_rel(chi_of(h, small[i]), (double)chi_series_ld(small[i]), 1e-14);
     /* The two independent forms agree where both hold (checks the checkers). */
     assert_rel((double)chi_series_ld(0.3L), (double)chi_paper_ld(0.3L), 1e-15);
-    /* mpmath, 50 digits, the paper's form (doc/notes-euler-cone.md). */
+    /* mpmath, 50 digits, the paper's form (doc/theory.md, sections 4-5). */
     assert_rel(chi_of(h, 0.001), 1.136619730700930259729e-6, 1e-15);
     assert_rel(chi_of(h, 0.1), 0.01136204663331160017593, 1e-15);
     assert_rel(chi_of(h, 1.0), 1.116564707713071990897, 1e-15);

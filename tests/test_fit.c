@@ -5,7 +5,7 @@
  * their tolerances are 4 standard errors of the estimated quantity (derived
  * beside each check), i.e. the seeds are not tuned: any seed passes with
  * probability ~ 1 - 6e-5 per check. The measured numbers are printed on
- * stderr (see the meson test log) and recorded in doc/notes-fit.md. */
+ * stderr (see the meson test log) and recorded in doc/theory.md, section 6. */
 #include "gj_test.h"
 #include <granjet/granjet.h>
 
@@ -734,7 +734,7 @@ static void tails_chi2(void **state)
     /* Near the 10%, 5%, 1%, 0.1% points, and deep in the tail: the
      * references are erfc(sqrt(x / 2)) at these exact doubles x, evaluated
      * independently to 100 digits (Python decimal, erf power series; the
-     * script is in doc/notes-fit.md). */
+     * script is in doc/theory.md, section 6). */
     const double x[] = {2.7055434540954106, 3.8414588206941236, 6.634896601021211,
                         10.827566170662935, 100.0};
     const double p[] = {1.00000000000000241474e-01, 5.00000000000000721645e-02,
@@ -786,7 +786,7 @@ static void tails_f(void **state)
         }
     }
     /* Even nu, deep tails included: the same series evaluated in exact
-     * decimal arithmetic with 200 digits (script in doc/notes-fit.md). */
+     * decimal arithmetic with 200 digits (script in doc/theory.md, section 6). */
     static const struct {
         int nu;
         double f, p;

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Checks gj_euler_theta/chi/a against mpmath (doc/notes-euler-cone.md).
+"""Checks gj_euler_theta/chi/a against mpmath (doc/theory.md, sections 4-5).
 
 Usage: check_euler_mpmath.py BUILD/lib/libgranjet.so [tolerance]
 Needs mpmath (Debian: python3-mpmath). Not part of the test suite: the
