@@ -36,14 +36,14 @@ endforeach
 
 # Allocation failures: the library's objects linked statically, so that
 # -Wl,--wrap reaches the malloc/realloc calls inside them (TOOLCHAIN.md).
-gj_wrap_args = ['-Wl,--wrap=malloc', '-Wl,--wrap=realloc']
+gj_wrap_args = ['-Wl,--wrap=malloc', '-Wl,--wrap=realloc', '-Wl,--wrap=calloc']
 if cc.has_multi_link_arguments(gj_wrap_args)
   nomem_exe = executable('test_nomem', files('test_nomem.c'),
     c_args : gj_test_c_args,
     link_args : gj_wrap_args,
     dependencies : [granjet_internal_dep, cmocka_dep, m_dep],
     build_by_default : true)
-  foreach group : ['cone']
+  foreach group : ['cone', 'theory']
     test('nomem-' + group, nomem_exe, args : [group], suite : 'unit', timeout : 120)
   endforeach
 endif

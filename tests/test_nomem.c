@@ -6,11 +6,21 @@
 
 void *__real_malloc(size_t size);
 void *__real_realloc(void *p, size_t size);
+void *__real_calloc(size_t n, size_t size);
 void *__wrap_malloc(size_t size);
 void *__wrap_realloc(void *p, size_t size);
+void *__wrap_calloc(size_t n, size_t size);
 
-/* Allocations still allowed before the next one fails; < 0: never fail. */
+/* Allocations still allowed before the next one fails; < 0: never fail.
+ * malloc and calloc share one budget. */
 static int malloc_budget = -1, realloc_budget = -1;
+
+void *__wrap_calloc(size_t n, size_t size)
+{
+    if (malloc_budget == 0) return NULL;
+    if (malloc_budget > 0) malloc_budget--;
+    return __real_calloc(n, size);
+}
 
 void *__wrap_malloc(size_t size)
 {
@@ -43,6 +53,44 @@ static void cone_create_fails(void **state)
     assert_int_equal(gj_euler_create(&e), GJ_ERR_NOMEM);
     malloc_budget = -1;
     assert_null(e);
+}
+
+/* Every other handle: creation fails cleanly, and the Monte Carlo sampler's
+ * random stream (two allocations) fails with NOMEM, a message, and the
+ * caller's counts untouched. */
+static void theory_allocations_fail(void **state)
+{
+    (void)state;
+    gj_pb *pb = (gj_pb *)&pb;
+    gj_dissipation *d = (gj_dissipation *)&d;
+    gj_fit *f = (gj_fit *)&f;
+    malloc_budget = 0;
+    assert_int_equal(gj_pb_create(&pb), GJ_ERR_NOMEM);
+    malloc_budget = 0;
+    assert_int_equal(gj_dissipation_create(&d), GJ_ERR_NOMEM);
+    malloc_budget = 0;
+    assert_int_equal(gj_fit_create(&f), GJ_ERR_NOMEM);
+    malloc_budget = -1;
+    assert_null(pb);
+    assert_null(d);
+    assert_null(f);
+
+    assert_int_equal(gj_pb_create(&pb), GJ_OK);
+    uint64_t counts[4] = {7, 7, 7, 7}, fresh[4];
+    for (int budget = 0; budget < 2; budget++) {
+        malloc_budget = budget;
+        gj_assert_fails(gj_pb_sample(pb, 1, 1000, 4, counts), GJ_ERR_NOMEM, gj_pb_errmsg(pb),
+                        "out of memory");
+        malloc_budget = -1;
+        for (int i = 0; i < 4; i++) assert_int_equal(counts[i], 7);
+    }
+    /* Memory back: the handle works and gives the stream of a fresh run. */
+    assert_int_equal(gj_pb_sample(pb, 1, 1000, 4, counts), GJ_OK);
+    gj_pb_destroy(pb);
+    assert_int_equal(gj_pb_create(&pb), GJ_OK);
+    assert_int_equal(gj_pb_sample(pb, 1, 1000, 4, fresh), GJ_OK);
+    assert_memory_equal(counts, fresh, sizeof counts);
+    gj_pb_destroy(pb);
 }
 
 static void add_window(gj_cone *h, double psi)
@@ -95,4 +143,8 @@ static const struct CMUnitTest cone_tests[] = {
     cmocka_unit_test(cone_window_growth_fails),
 };
 
-GJ_TEST_MAIN(GJ_GROUP("cone", cone_tests))
+static const struct CMUnitTest theory_tests[] = {
+    cmocka_unit_test(theory_allocations_fail),
+};
+
+GJ_TEST_MAIN(GJ_GROUP("cone", cone_tests), GJ_GROUP("theory", theory_tests))
