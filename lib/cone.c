@@ -83,7 +83,7 @@ GJ_DEFINE_OBJECT_API(gj_cone, gj_cone)
 static gj_status check_chi(gj_cone *h, double chi)
 {
     if (!(chi > 0.0 && chi < INFINITY))
-        return gj_fail(&h->base, GJ_ERR_INVALID, "chi must be finite and > 0, got %.17g", chi);
+        return gj_fail(&h->base, GJ_ERR_INVALID, "chi must be finite and > 0, got %s", GJ_NUM(chi));
     return GJ_OK;
 }
 
@@ -93,12 +93,12 @@ static gj_status check_ab(gj_cone *h, double ab, double chi, double hi, double *
     gj_status st = check_chi(h, chi);
     if (st != GJ_OK) return st;
     if (!isfinite(ab))
-        return gj_fail(&h->base, GJ_ERR_INVALID, "ab must be finite, got %.17g", ab);
+        return gj_fail(&h->base, GJ_ERR_INVALID, "ab must be finite, got %s", GJ_NUM(ab));
     *x = ab * chi;
     if (!(*x >= 0.0 && *x <= hi))
         return gj_fail(&h->base, GJ_ERR_INVALID,
-                       "ab * chi must be in [0, %g], got %.17g (ab = %.17g, chi = %.17g)", hi, *x,
-                       ab, chi);
+                       "ab * chi must be in [0, %g], got %s (ab = %s, chi = %s)", hi, GJ_NUM(*x),
+                       GJ_NUM(ab), GJ_NUM(chi));
     return GJ_OK;
 }
 
@@ -107,7 +107,7 @@ static gj_status check_psi0(gj_cone *h, double psi0, double chi)
     gj_status st = check_chi(h, chi);
     if (st != GJ_OK) return st;
     if (!(psi0 >= 0.0 && psi0 <= GJ_PI))
-        return gj_fail(&h->base, GJ_ERR_INVALID, "psi0 must be in [0, pi], got %.17g", psi0);
+        return gj_fail(&h->base, GJ_ERR_INVALID, "psi0 must be in [0, pi], got %s", GJ_NUM(psi0));
     return GJ_OK;
 }
 
@@ -184,13 +184,13 @@ static gj_status check_frame(gj_cone *h, size_t n, const double *x, const double
     for (size_t a = 0; a < 4; a++)
         for (size_t i = 0; i < n; i++)
             if (!isfinite(arrays[a][i]))
-                return gj_fail(&h->base, GJ_ERR_INVALID, "%s[%zu] must be finite, got %.17g",
-                               names[a], i, arrays[a][i]);
+                return gj_fail(&h->base, GJ_ERR_INVALID, "%s[%zu] must be finite, got %s",
+                               names[a], i, GJ_NUM(arrays[a][i]));
     if (m != NULL)
         for (size_t i = 0; i < n; i++)
             if (!(m[i] >= 0.0 && m[i] < INFINITY))
-                return gj_fail(&h->base, GJ_ERR_INVALID, "m[%zu] must be finite and >= 0, got %.17g",
-                               i, m[i]);
+                return gj_fail(&h->base, GJ_ERR_INVALID, "m[%zu] must be finite and >= 0, got %s",
+                               i, GJ_NUM(m[i]));
     return GJ_OK;
 }
 
@@ -220,9 +220,9 @@ static cone_sums tally(const gj_cone *h, size_t n, const double *x, const double
 static void describe_cut(const gj_cone *h, char *buf, size_t size)
 {
     if (cone_lateral(h))
-        snprintf(buf, size, "lateral mode: |x - %.17g| >= %.17g", h->centre_x, h->cut_dx);
+        snprintf(buf, size, "lateral mode: |x - %s| >= %s", GJ_NUM(h->centre_x), GJ_NUM(h->cut_dx));
     else
-        snprintf(buf, size, "downstream mode: y <= %.17g", h->cut_y);
+        snprintf(buf, size, "downstream mode: y <= %s", GJ_NUM(h->cut_y));
 }
 
 /* Psi0 = atan2(V_out, -V_y) of the sums; the common factor 1 / mass of the

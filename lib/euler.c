@@ -122,8 +122,8 @@ static gj_status euler_solve(gj_euler *h, double chi, double *theta)
         }
     }
     return gj_fail(&h->base, GJ_ERR_NUMERIC,
-                   "theta(chi = %.17g): no convergence in %d iterations (bracket [%.17g, %.17g])",
-                   chi, EULER_MAX_ITER, lo, hi);
+                   "theta(chi = %s): no convergence in %d iterations (bracket [%s, %s])",
+                   GJ_NUM(chi), EULER_MAX_ITER, GJ_NUM(lo), GJ_NUM(hi));
 }
 
 /* chi in [0, +inf]; the caller has checked it. */
@@ -152,7 +152,7 @@ static double euler_a_of(double chi, double theta)
 static gj_status check_chi(gj_euler *h, double chi)
 {
     if (!(chi >= 0.0))
-        return gj_fail(&h->base, GJ_ERR_INVALID, "chi must be in [0, inf], got %.17g", chi);
+        return gj_fail(&h->base, GJ_ERR_INVALID, "chi must be in [0, inf], got %s", GJ_NUM(chi));
     return GJ_OK;
 }
 
@@ -170,8 +170,8 @@ GJ_API gj_status gj_euler_chi(gj_euler *euler, double theta, double *chi)
     GJ_CHECK_HANDLE(euler);
     GJ_CHECK_PTR(&euler->base, chi);
     if (!(theta >= 0.0 && theta <= GJ_PI_2))
-        return gj_fail(&euler->base, GJ_ERR_INVALID, "theta must be in [0, pi/2], got %.17g",
-                       theta);
+        return gj_fail(&euler->base, GJ_ERR_INVALID, "theta must be in [0, pi/2], got %s",
+                       GJ_NUM(theta));
     *chi = theta == GJ_PI_2 ? INFINITY : euler_chi_of(theta, NULL);
     return GJ_OK;
 }
@@ -199,8 +199,8 @@ GJ_API gj_status gj_euler_eval(gj_euler *euler, size_t n, const double *chi, dou
     if (n == 0) return gj_fail(&euler->base, GJ_ERR_SIZE, "n must be >= 1, got 0");
     for (size_t i = 0; i < n; i++)
         if (!(chi[i] >= 0.0))
-            return gj_fail(&euler->base, GJ_ERR_INVALID, "chi[%zu] must be in [0, inf], got %.17g",
-                           i, chi[i]);
+            return gj_fail(&euler->base, GJ_ERR_INVALID, "chi[%zu] must be in [0, inf], got %s",
+                           i, GJ_NUM(chi[i]));
     for (size_t i = 0; i < n; i++) {
         double c = chi[i], t; /* read first: an output may alias chi */
         gj_status st = euler_theta_of(euler, c, &t);

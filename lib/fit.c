@@ -50,22 +50,6 @@ GJ_DEFINE_OBJECT_API(gj_fit, gj_fit)
 
 /* ---- argument checks ---------------------------------------------------- */
 
-/* The shortest of 15, 16 or 17 significant digits that reads back as v, so
- * that messages say "0.7" rather than "0.69999999999999996" and stay exact. */
-typedef struct {
-    char s[32];
-} real_text;
-
-static real_text fmt_real(double v)
-{
-    real_text t;
-    for (int digits = 15; digits <= 17; digits++) {
-        snprintf(t.s, sizeof t.s, "%.*g", digits, v);
-        if (strtod(t.s, NULL) == v) break;
-    }
-    return t;
-}
-
 /* Checks the values of x, y, sigma (and group, if not NULL); the pointers
  * have been checked already. On success *s0 is the smallest sigma. */
 static gj_status check_data(gj_fit *fit, size_t n, const double *x, const double *y,
@@ -75,13 +59,13 @@ static gj_status check_data(gj_fit *fit, size_t n, const double *x, const double
     for (size_t i = 0; i < n; i++) {
         if (!isfinite(x[i]))
             return gj_fail(&fit->base, GJ_ERR_INVALID, "x[%zu] must be finite, got %s", i,
-                           fmt_real(x[i]).s);
+                           GJ_NUM(x[i]));
         if (!isfinite(y[i]))
             return gj_fail(&fit->base, GJ_ERR_INVALID, "y[%zu] must be finite, got %s", i,
-                           fmt_real(y[i]).s);
+                           GJ_NUM(y[i]));
         if (!(isfinite(sigma[i]) && sigma[i] > 0.0))
             return gj_fail(&fit->base, GJ_ERR_INVALID, "sigma[%zu] must be finite and > 0, got %s",
-                           i, fmt_real(sigma[i]).s);
+                           i, GJ_NUM(sigma[i]));
         if (group != NULL && group[i] != 0 && group[i] != 1)
             return gj_fail(&fit->base, GJ_ERR_INVALID,
                            "group[%zu] must be 0 (stick) or 1 (slip), got %d", i, group[i]);
@@ -207,7 +191,7 @@ GJ_API gj_status gj_fit_line(gj_fit *fit, size_t n, const double *x, const doubl
     if (!gs.distinct)
         return gj_fail(&fit->base, GJ_ERR_INVALID,
                        "x must take at least two distinct values; all %zu are %s", n,
-                       fmt_real(gs.x_first).s);
+                       GJ_NUM(gs.x_first));
     if (!isfinite(gs.sxx)) return overflow(fit, "gj_fit_line");
     if (!(gs.sxx > 0.0))
         return gj_fail(&fit->base, GJ_ERR_NUMERIC,
@@ -274,7 +258,7 @@ GJ_API gj_status gj_fit_joint(gj_fit *fit, size_t n, const double *x, const doub
         return gj_fail(&fit->base, GJ_ERR_INVALID,
                        "C1 is undetermined: neither group has two distinct x (stick: all %s, "
                        "slip: all %s)",
-                       fmt_real(gs[0].x_first).s, fmt_real(gs[1].x_first).s);
+                       GJ_NUM(gs[0].x_first), GJ_NUM(gs[1].x_first));
     const double sxx = gs[0].sxx + gs[1].sxx;
     if (!isfinite(sxx)) return overflow(fit, "gj_fit_joint");
     if (!(sxx > 0.0))
@@ -326,7 +310,7 @@ GJ_API gj_status gj_fit_shared_slope_test(gj_fit *fit, size_t n, const double *x
             return gj_fail(&fit->base, GJ_ERR_INVALID,
                            "group %d (%s) needs two distinct x for its own slope; all %zu are "
                            "%s",
-                           g, group_names[g], gs[g].count, fmt_real(gs[g].x_first).s);
+                           g, group_names[g], gs[g].count, GJ_NUM(gs[g].x_first));
         if (!isfinite(gs[g].sxx)) return overflow(fit, "gj_fit_shared_slope_test");
         if (!(gs[g].sxx > 0.0))
             return gj_fail(&fit->base, GJ_ERR_NUMERIC,
@@ -357,7 +341,7 @@ GJ_API gj_status gj_fit_shared_slope_test(gj_fit *fit, size_t n, const double *x
         if (gj_stat_f1_q(f, dof, &pf) != 0)
             return gj_fail(&fit->base, GJ_ERR_NUMERIC,
                            "F(1, %.0f) tail at f = %s: the continued fraction did not converge",
-                           dof, fmt_real(f).s);
+                           dof, GJ_NUM(f));
     }
 
     if (delta_chi2 != NULL) *delta_chi2 = delta;

@@ -34,10 +34,19 @@ const char *gj_fmt(char *buf, double v)
 {
     c_numeric loc;
     int switched = c_numeric_enter(&loc) == 0;
-    for (int prec = 1; prec <= 17; prec++) {
+    int prec = 1;
+    for (; prec < 17; prec++) {
         snprintf(buf, 32, "%.*g", prec, v);
         if (isnan(v) || strtod(buf, NULL) == v) break;
     }
+    /* Whole numbers below 1e17 keep all their integer digits: "-200", not
+     * "-2e+02". */
+    double mag = fabs(v);
+    if (mag >= 10.0 && mag < 1e17) {
+        int int_digits = (int)floor(log10(mag)) + 1;
+        if (int_digits > prec) prec = int_digits;
+    }
+    snprintf(buf, 32, "%.*g", prec, v);
     if (switched) c_numeric_leave(&loc);
     return buf;
 }
