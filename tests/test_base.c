@@ -102,6 +102,117 @@ static void params_by_name(void **state)
     gj_pb_destroy(pb);
 }
 
+/* Every handle type offers the same by-name functions; drive all of them
+ * through one table so that a new handle cannot skip a check. */
+typedef struct {
+    const char *type;
+    gj_status (*create)(void **);
+    void (*destroy)(void *);
+    const char *(*errmsg)(const void *);
+    gj_status (*set)(void *, const char *, double);
+    gj_status (*get)(void *, const char *, double *);
+    gj_status (*set_text)(void *, const char *, const char *);
+    gj_status (*get_text)(void *, const char *, char *, size_t);
+    gj_status (*count)(void *, size_t *);
+    gj_status (*name)(void *, size_t, const char **);
+    gj_status (*bounds)(void *, const char *, double *, double *);
+    gj_status (*doc)(void *, const char *, const char **);
+} handle_api;
+
+/* Typed wrappers (no calls through mismatched function pointer types). */
+#define HANDLE_WRAPPERS(t)                                                                      \
+    static gj_status t##_w_create(void **h) { return gj_##t##_create((gj_##t **)h); }           \
+    static void t##_w_destroy(void *h) { gj_##t##_destroy(h); }                                 \
+    static const char *t##_w_errmsg(const void *h) { return gj_##t##_errmsg(h); }               \
+    static gj_status t##_w_set(void *h, const char *n, double v) { return gj_##t##_set(h, n, v); } \
+    static gj_status t##_w_get(void *h, const char *n, double *v) { return gj_##t##_get(h, n, v); } \
+    static gj_status t##_w_set_text(void *h, const char *n, const char *v)                      \
+    { return gj_##t##_set_text(h, n, v); }                                                      \
+    static gj_status t##_w_get_text(void *h, const char *n, char *b, size_t s)                  \
+    { return gj_##t##_get_text(h, n, b, s); }                                                   \
+    static gj_status t##_w_count(void *h, size_t *c) { return gj_##t##_param_count(h, c); }     \
+    static gj_status t##_w_name(void *h, size_t i, const char **n)                              \
+    { return gj_##t##_param_name(h, i, n); }                                                    \
+    static gj_status t##_w_bounds(void *h, const char *n, double *lo, double *hi)               \
+    { return gj_##t##_param_bounds(h, n, lo, hi); }                                             \
+    static gj_status t##_w_doc(void *h, const char *n, const char **d)                          \
+    { return gj_##t##_param_doc(h, n, d); }
+
+HANDLE_WRAPPERS(pb)
+HANDLE_WRAPPERS(dissipation)
+HANDLE_WRAPPERS(euler)
+HANDLE_WRAPPERS(cone)
+HANDLE_WRAPPERS(fit)
+
+#define HANDLE_API(t)                                                                           \
+    {#t, t##_w_create, t##_w_destroy, t##_w_errmsg, t##_w_set, t##_w_get, t##_w_set_text,      \
+     t##_w_get_text, t##_w_count, t##_w_name, t##_w_bounds, t##_w_doc}
+
+static void every_handle_by_name(void **state)
+{
+    (void)state;
+    const handle_api apis[] = {HANDLE_API(pb), HANDLE_API(dissipation), HANDLE_API(euler),
+                               HANDLE_API(cone), HANDLE_API(fit)};
+    for (size_t a = 0; a < sizeof apis / sizeof apis[0]; a++) {
+        const handle_api *api = &apis[a];
+        void *h = NULL;
+        double v, lo, hi;
+        char buf[64];
+        const char *text;
+        size_t n = 0;
+        print_message("handle %s\n", api->type);
+        assert_int_equal(api->create(&h), GJ_OK);
+        assert_non_null(h);
+        assert_int_equal(api->create(NULL), GJ_ERR_NULL);
+        /* NULL handle: an error code from every function, never a crash. */
+        assert_int_equal(api->set(NULL, "x", 1.0), GJ_ERR_NULL);
+        assert_int_equal(api->get(NULL, "x", &v), GJ_ERR_NULL);
+        assert_int_equal(api->set_text(NULL, "x", "1"), GJ_ERR_NULL);
+        assert_int_equal(api->get_text(NULL, "x", buf, sizeof buf), GJ_ERR_NULL);
+        assert_int_equal(api->count(NULL, &n), GJ_ERR_NULL);
+        assert_int_equal(api->name(NULL, 0, &text), GJ_ERR_NULL);
+        assert_int_equal(api->bounds(NULL, "x", &lo, &hi), GJ_ERR_NULL);
+        assert_int_equal(api->doc(NULL, "x", &text), GJ_ERR_NULL);
+        assert_string_equal(api->errmsg(NULL), "handle is NULL");
+        /* Unknown names and NULL arguments. */
+        gj_assert_fails(api->set(h, "no_such", 1.0), GJ_ERR_UNKNOWN_PARAM, api->errmsg(h), "no_such");
+        gj_assert_fails(api->get(h, "no_such", &v), GJ_ERR_UNKNOWN_PARAM, api->errmsg(h), "no_such");
+        gj_assert_fails(api->set_text(h, "no_such", "1"), GJ_ERR_UNKNOWN_PARAM, api->errmsg(h), "no_such");
+        gj_assert_fails(api->bounds(h, "no_such", &lo, &hi), GJ_ERR_UNKNOWN_PARAM, api->errmsg(h), "no_such");
+        gj_assert_fails(api->doc(h, "no_such", &text), GJ_ERR_UNKNOWN_PARAM, api->errmsg(h), "no_such");
+        gj_assert_fails(api->set(h, NULL, 1.0), GJ_ERR_NULL, api->errmsg(h), "name");
+        gj_assert_fails(api->count(h, NULL), GJ_ERR_NULL, api->errmsg(h), "count");
+        /* Every parameter: described, default within its bounds, round trips
+         * through text bit for bit, refuses NaN and values past its bounds. */
+        assert_int_equal(api->count(h, &n), GJ_OK);
+        assert_true(n >= 1);
+        for (size_t i = 0; i < n; i++) {
+            const char *name, *doc;
+            assert_int_equal(api->name(h, i, &name), GJ_OK);
+            assert_int_equal(api->doc(h, name, &doc), GJ_OK);
+            assert_true(strlen(doc) >= 10);
+            assert_int_equal(api->bounds(h, name, &lo, &hi), GJ_OK);
+            assert_true(lo <= hi);
+            double def, back;
+            assert_int_equal(api->get(h, name, &def), GJ_OK);
+            assert_true(def >= lo && def <= hi);
+            assert_int_equal(api->set(h, name, def), GJ_OK);
+            assert_int_equal(api->get_text(h, name, buf, sizeof buf), GJ_OK);
+            assert_int_equal(api->set_text(h, name, buf), GJ_OK);
+            assert_int_equal(api->get(h, name, &back), GJ_OK);
+            assert_memory_equal(&def, &back, sizeof def);
+            gj_assert_fails(api->set(h, name, NAN), GJ_ERR_INVALID, api->errmsg(h), name);
+            if (isfinite(hi)) gj_assert_fails(api->set(h, name, hi + 1.0), GJ_ERR_INVALID, api->errmsg(h), name);
+            if (isfinite(lo)) gj_assert_fails(api->set(h, name, lo - 1.0), GJ_ERR_INVALID, api->errmsg(h), name);
+            assert_int_equal(api->get(h, name, &back), GJ_OK);
+            assert_memory_equal(&def, &back, sizeof def); /* unchanged by the failures */
+        }
+        gj_assert_fails(api->name(h, n, &text), GJ_ERR_RANGE, api->errmsg(h), "past the last");
+        api->destroy(h);
+        api->destroy(NULL);
+    }
+}
+
 /* A host process in a comma-decimal locale: text values still use '.'. */
 static void numbers_ignore_host_locale(void **state)
 {
@@ -134,6 +245,7 @@ static const struct CMUnitTest status_tests[] = {
 };
 static const struct CMUnitTest params_tests[] = {
     cmocka_unit_test(params_by_name),
+    cmocka_unit_test(every_handle_by_name),
 };
 
 GJ_TEST_MAIN(GJ_GROUP("status", status_tests), GJ_GROUP("params", params_tests),
