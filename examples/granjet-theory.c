@@ -120,10 +120,16 @@ static int parse_list(const char *name, const char *text, double *values, size_t
     if (strlen(text) >= sizeof buf) return bad_args("--%s: list too long%s", name, "");
     strcpy(buf, text);
     *n = 0;
-    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
+    /* Split by hand: strtok would silently skip empty items ("2,,3"). */
+    for (char *tok = buf;; ) {
+        char *comma = strchr(tok, ',');
+        if (comma) *comma = '\0';
+        if (*tok == '\0') return bad_args("--%s: empty item in '%s'", name, text);
         if (*n == MAX_LIST) return bad_args("--%s: more than 4096 values%s", name, "");
         if (parse_number(name, tok, &values[*n]) != 0) return 2;
         (*n)++;
+        if (!comma) break;
+        tok = comma + 1;
     }
     if (*n == 0) return bad_args("--%s: empty list%s", name, "");
     return 0;
@@ -226,9 +232,19 @@ static int cmd_pb_mc(int argc, char **argv)
     if (opt(&o, "bins") && parse_count("bins", opt(&o, "bins"), 1, 1e6, &bins)) return 2;
     gj_pb *pb;
     if (gj_pb_create(&pb) != GJ_OK) return lib_error("pb-mc", GJ_ERR_NOMEM, NULL);
-    int st = gj_pb_set_text(pb, "gap", gap);
-    if (st == GJ_OK && opt(&o, "pmin")) st = gj_pb_set_text(pb, "r_min", opt(&o, "pmin"));
-    if (st == GJ_OK && opt(&o, "pmax")) st = gj_pb_set_text(pb, "r_max", opt(&o, "pmax"));
+    /* The library names its own parameters; say which option was wrong. */
+    static const char *const option_of[][2] = {{"gap", "gap"}, {"pmin", "r_min"}, {"pmax", "r_max"}};
+    int st = GJ_OK;
+    for (size_t i = 0; i < 3 && st == GJ_OK; i++) {
+        const char *text = i == 0 ? gap : opt(&o, option_of[i][0]);
+        if (text == NULL) continue;
+        st = gj_pb_set_text(pb, option_of[i][1], text);
+        if (st != GJ_OK) {
+            fprintf(stderr, PROG ": --%s: %s\n", option_of[i][0], gj_pb_errmsg(pb));
+            gj_pb_destroy(pb);
+            return 2;
+        }
+    }
     double r_min = 0, r_max = 0, g = 0;
     if (st == GJ_OK) {
         gj_pb_get(pb, "r_min", &r_min);

@@ -111,6 +111,16 @@ static gj_status check_psi0(gj_cone *h, double psi0, double chi)
     return GJ_OK;
 }
 
+/* A - B overflows for a tiny chi: refuse rather than return inf. */
+static gj_status store_ab(gj_cone *h, double value, double psi0, double chi, double *ab)
+{
+    if (!isfinite(value))
+        return gj_fail(&h->base, GJ_ERR_NUMERIC, "A - B overflows for psi0 = %s at chi = %s",
+                       GJ_NUM(psi0), GJ_NUM(chi));
+    *ab = value;
+    return GJ_OK;
+}
+
 /* 1 - cos psi = 2 sin^2(psi/2) without the cancellation near 0. */
 static double one_minus_cos(double psi)
 {
@@ -147,8 +157,7 @@ GJ_API gj_status gj_cone_ab_from_psi0(gj_cone *cone, double psi0, double chi, do
     GJ_CHECK_PTR(&cone->base, ab);
     gj_status st = check_psi0(cone, psi0, chi);
     if (st != GJ_OK) return st;
-    *ab = one_minus_cos(psi0) / chi;
-    return GJ_OK;
+    return store_ab(cone, one_minus_cos(psi0) / chi, psi0, chi, ab);
 }
 
 GJ_API gj_status gj_cone_ab_from_psi0_small(gj_cone *cone, double psi0, double chi, double *ab)
@@ -157,8 +166,7 @@ GJ_API gj_status gj_cone_ab_from_psi0_small(gj_cone *cone, double psi0, double c
     GJ_CHECK_PTR(&cone->base, ab);
     gj_status st = check_psi0(cone, psi0, chi);
     if (st != GJ_OK) return st;
-    *ab = psi0 * psi0 / (2.0 * chi);
-    return GJ_OK;
+    return store_ab(cone, psi0 * psi0 / (2.0 * chi), psi0, chi, ab);
 }
 
 /* ---- Measurement ------------------------------------------------------- */

@@ -61,7 +61,7 @@ const char *gj_fmt(char *buf, double v);
 #define GJ_NUM(v) gj_fmt((char[32]){0}, (v))
 
 /* Parses a real number: decimal/hex floats, "inf", "-inf" ("nan" is refused).
- * Returns 0 on success. Used by set_text and by the examples' CLIs. */
+ * Returns 0 on success. Used by set_text. */
 int gj_parse_real(const char *text, double *out);
 
 /* Argument checks that record a message naming the value. */

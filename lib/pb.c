@@ -63,6 +63,19 @@ static gj_status check_bin(gj_pb *pb, double b_lo, double b_hi)
     return st;
 }
 
+/* Histograms are caller arrays indexed by floor(b * nbins); past 2^32 bins
+ * the double arithmetic of the index and the byte count of the array would
+ * no longer be exact. */
+#define GJ_PB_MAX_BINS (UINT64_C(1) << 32)
+
+static gj_status check_nbins(gj_pb *pb, size_t nbins)
+{
+    if (nbins == 0) return gj_fail(&pb->base, GJ_ERR_SIZE, "nbins must be >= 1, got 0");
+    if ((uint64_t)nbins > GJ_PB_MAX_BINS)
+        return gj_fail(&pb->base, GJ_ERR_SIZE, "nbins must be <= 2^32, got %zu", nbins);
+    return GJ_OK;
+}
+
 static gj_status check_radii(gj_pb *pb)
 {
     if (pb->r_min > pb->r_max)
@@ -95,7 +108,8 @@ GJ_API gj_status gj_pb_histogram(gj_pb *pb, size_t nbins, double *density)
 {
     GJ_CHECK_HANDLE(pb);
     GJ_CHECK_PTR(&pb->base, density);
-    if (nbins == 0) return gj_fail(&pb->base, GJ_ERR_SIZE, "nbins must be >= 1, got 0");
+    gj_status st = check_nbins(pb, nbins);
+    if (st != GJ_OK) return st;
     double L = 0.5 * pb->lambda;
     for (size_t i = 0; i < nbins; i++) {
         double lo = (double)i / (double)nbins;
@@ -105,18 +119,27 @@ GJ_API gj_status gj_pb_histogram(gj_pb *pb, size_t nbins, double *density)
     return GJ_OK;
 }
 
-/* The integrand over the pair's contact distance S = r_i + r_j: its
- * triangular density times the pair's monodisperse bin probability. */
+/* The pair's L for contact distance s = r_i + r_j at surface gap g; an
+ * overflow (huge gap over tiny grains) is the dilute limit it approaches. */
+static double pair_L(double s, double gap)
+{
+    double L = (s + gap) / s;
+    return isinf(L) || isnan(L) ? INFINITY : L;
+}
+
+/* The integrand over t = (s - s_mid) / half_width in [-1, 1]: the triangular
+ * density of s = r_i + r_j (1 - |t|) times the pair's monodisperse bin
+ * probability. Written in t, the density needs no division by the width,
+ * so nearly monodisperse and huge radii are both fine. */
 typedef struct {
     double s_mid, half_width, gap, lo, hi;
 } poly_params;
 
-static double poly_integrand(double s, void *vp)
+static double poly_integrand(double t, void *vp)
 {
     const poly_params *p = vp;
-    double weight = (p->half_width - fabs(s - p->s_mid)) / (p->half_width * p->half_width);
-    double L = isinf(p->gap) ? INFINITY : (s + p->gap) / s;
-    return weight * gj_pb_mono_bin(L, p->lo, p->hi);
+    double s = p->s_mid + p->half_width * t;
+    return (1.0 - fabs(t)) * gj_pb_mono_bin(pair_L(s, p->gap), p->lo, p->hi);
 }
 
 GJ_API gj_status gj_pb_bin_polydisperse(gj_pb *pb, double b_lo, double b_hi,
@@ -127,17 +150,19 @@ GJ_API gj_status gj_pb_bin_polydisperse(gj_pb *pb, double b_lo, double b_hi,
     gj_status st = check_bin(pb, b_lo, b_hi);
     if (st == GJ_OK) st = check_radii(pb);
     if (st != GJ_OK) return st;
-    poly_params p = {pb->r_min + pb->r_max, pb->r_max - pb->r_min, pb->gap, b_lo, b_hi};
+    /* r_min + r_max in two halves cannot overflow where the sum would. */
+    poly_params p = {0.5 * pb->r_min + 0.5 * pb->r_max, 0.5 * pb->r_max - 0.5 * pb->r_min,
+                     pb->gap, b_lo, b_hi};
+    p.s_mid *= 2.0;
+    p.half_width *= 2.0;
     double value, err = 0;
     if (p.half_width == 0.0) {
-        value = poly_integrand(p.s_mid, &(poly_params){p.s_mid, 1.0, p.gap, b_lo, b_hi});
+        value = gj_pb_mono_bin(pair_L(p.s_mid, p.gap), b_lo, b_hi);
     } else {
-        /* Two pieces: the triangle has its kink at s_mid. */
+        /* Two pieces: the triangle has its kink at t = 0. */
         double v1, e1, v2, e2;
-        gj_status s1 = gj_quad(poly_integrand, &p, p.s_mid - p.half_width, p.s_mid, 1e-15, 1e-13,
-                               &v1, &e1);
-        gj_status s2 = gj_quad(poly_integrand, &p, p.s_mid, p.s_mid + p.half_width, 1e-15, 1e-13,
-                               &v2, &e2);
+        gj_status s1 = gj_quad(poly_integrand, &p, -1.0, 0.0, 1e-16, 1e-13, &v1, &e1);
+        gj_status s2 = gj_quad(poly_integrand, &p, 0.0, 1.0, 1e-16, 1e-13, &v2, &e2);
         value = v1 + v2;
         err = e1 + e2;
         if (s1 != GJ_OK || s2 != GJ_OK)
@@ -155,9 +180,10 @@ GJ_API gj_status gj_pb_sample(gj_pb *pb, uint64_t seed, uint64_t nsamples, size_
 {
     GJ_CHECK_HANDLE(pb);
     GJ_CHECK_PTR(&pb->base, counts);
-    if (nbins == 0) return gj_fail(&pb->base, GJ_ERR_SIZE, "nbins must be >= 1, got 0");
+    gj_status st = check_nbins(pb, nbins);
+    if (st != GJ_OK) return st;
     if (nsamples == 0) return gj_fail(&pb->base, GJ_ERR_SIZE, "nsamples must be >= 1, got 0");
-    gj_status st = check_radii(pb);
+    st = check_radii(pb);
     if (st != GJ_OK) return st;
     gsl_rng *rng = gj_rng_new(seed);
     if (rng == NULL) return gj_fail(&pb->base, GJ_ERR_NOMEM, "out of memory for the random stream");
@@ -168,14 +194,9 @@ GJ_API gj_status gj_pb_sample(gj_pb *pb, uint64_t seed, uint64_t nsamples, size_
     for (uint64_t k = 0; k < nsamples; k++) {
         double s = 2.0 * r_min + r_span * (gsl_rng_uniform(rng) + gsl_rng_uniform(rng));
         double theta_u = gsl_rng_uniform(rng);
-        double b;
-        if (isinf(gap)) {
-            /* Dilute limit: the impact parameter is uniform. */
-            b = theta_u;
-        } else {
-            double L = (s + gap) / s;
-            b = L * sin(theta_u * asin(1.0 / L));
-        }
+        double L = pair_L(s, gap);
+        /* Dilute limit: the impact parameter is uniform. */
+        double b = isinf(L) ? theta_u : L * sin(theta_u * gj_pb_band(L));
         size_t bin = (size_t)(b * scale);
         counts[bin < nbins ? bin : nbins - 1]++;
     }

@@ -55,6 +55,15 @@ foreach group : ['output', 'errors']
     suite : 'examples', timeout : 120)
 endforeach
 
+# D(mu) against an independent 30-digit mpmath quadrature (through ctypes,
+# so not in the sanitized run: a sanitized library cannot be dlopen'ed by a
+# plain interpreter).
+if get_option('default_library') != 'static'
+  test('dissipation-mpmath', python3,
+    args : [files('check_dissipation_mpmath.py'), libgranjet.full_path()],
+    depends : [libgranjet], suite : 'ctypes', timeout : 300)
+endif
+
 # Install into a temporary prefix and build C and C++ consumers with pkg-config.
 if get_option('default_library') != 'static'
   test('install-consume', find_program('install_consume.sh'),

@@ -2,6 +2,7 @@
  * quadrature, limits, monotonicity, continuity, bad inputs. */
 #include "gj_test.h"
 #include <granjet/granjet.h>
+#include <float.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
 
@@ -93,11 +94,11 @@ static void gamma_continuous_nonnegative(void **state)
     (void)state;
     const double qs[] = {1.0 / 3.0, 2.0 / 7.0, 0.5, 1.0, 0.0};
     const double betas[] = {-1.0, -0.3, 0.0, 0.5, 1.0};
-    const double mus[] = {0.0, 1e-3, 0.05, 0.3, 1.0, 10.0, 1e3, INFINITY};
+    const double mus[] = {0.0, 1e-3, 0.05, 0.3, 1.0, 10.0, 1e3, 1e200, 1e307, INFINITY};
     for (int energy = 0; energy < 2; energy++)
         for (size_t iq = 0; iq < 5; iq++)
             for (size_t ib = 0; ib < 5; ib++)
-                for (size_t im = 0; im < 8; im++) {
+                for (size_t im = 0; im < 10; im++) {
                     gj_dissipation *d = new_d(0.7, 2.0, qs[iq], betas[ib], energy);
                     double bstar;
                     assert_int_equal(gj_dissipation_bstar(d, mus[im], &bstar), GJ_OK);
@@ -267,14 +268,15 @@ static void integral_monotonic_in_mu(void **state)
     for (size_t il = 0; il < 3; il++)
         for (int total = 0; total < 2; total++) {
             gj_dissipation *d = new_d(0.9, lambdas[il], 1.0 / 3.0, 0.0, total);
-            enum { N = 402 };
+            enum { N = 602 };
             double mu[N], D[N];
             mu[0] = 0.0;
-            for (int i = 1; i < N - 1; i++) mu[i] = pow(10.0, -5.0 + 10.0 * (i - 1) / (N - 3));
+            for (int i = 1; i < N - 1; i++) mu[i] = pow(10.0, -5.0 + 20.0 * (i - 1) / (N - 3));
             mu[N - 1] = INFINITY;
             assert_int_equal(gj_dissipation_integral_array(d, N, mu, D, NULL, NULL), GJ_OK);
-            for (int i = 1; i < N; i++) assert_true(D[i] >= D[i - 1]);
-            assert_true(D[N - 1] - D[N - 2] < 1e-5); /* mu = 1e5 is nearly infinite */
+            /* Non-decreasing up to rounding (D saturates at large mu). */
+            for (int i = 1; i < N; i++) assert_true(D[i] >= D[i - 1] * (1.0 - 4.0 * DBL_EPSILON));
+            assert_true(D[N - 1] - D[N - 2] < 1e-12); /* mu = 1e15 is nearly infinite */
             gj_dissipation_destroy(d);
         }
 }
@@ -300,7 +302,7 @@ static void bad_inputs(void **state)
     gj_assert_fails(gj_dissipation_integral(d, 0.1, NULL, NULL, NULL), GJ_ERR_NULL, MSG, "value");
     double mus[3] = {0.1, -2.0, 0.3}, D[3] = {0, 0, 0};
     gj_assert_fails(gj_dissipation_integral_array(d, 3, mus, D, NULL, NULL), GJ_ERR_INVALID, MSG, "mu[1] must be >= 0");
-    assert_true(D[0] > 0.0 && D[2] == 0.0); /* nothing past the bad element */
+    assert_true(D[0] == 0.0 && D[2] == 0.0); /* every mu checked before any work */
     gj_assert_fails(gj_dissipation_integral_array(d, 0, mus, D, NULL, NULL), GJ_ERR_SIZE, MSG, "n must be >= 1");
     gj_assert_fails(gj_dissipation_integral_array(d, 3, NULL, D, NULL, NULL), GJ_ERR_NULL, MSG, "mu");
     gj_assert_fails(gj_dissipation_set(d, "eps", 1.1), GJ_ERR_INVALID, MSG, "eps must be in [0, 1], got 1.1");

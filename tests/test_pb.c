@@ -48,6 +48,77 @@ static void normalised_for_every_lambda(void **state)
     }
 }
 
+/* Narrow bins keep full relative accuracy anywhere: against composite
+ * Simpson on the density, 8 panels (its own relative error, of order
+ * (width/8)^4 P''''/P, is below 1e-15 for these bins even next to the
+ * dense-limit singularity; mpmath agrees with gj_pb_bin to 2e-16 there). */
+static void narrow_bins_and_extremes(void **state)
+{
+    (void)state;
+    const double ls[] = {2.0, 2.0 + 1e-9, 2.2, 7.0, 1e6};
+    const double centres[] = {0.0, 0.3, 0.7, 0.999, 0.9999};
+    const double widths[] = {1e-7, 1e-9, 1e-12};
+    double worst = 0;
+    for (size_t il = 0; il < 5; il++) {
+        gj_pb *pb = new_pb(ls[il]);
+        for (size_t ic = 0; ic < 5; ic++)
+            for (size_t iw = 0; iw < 3; iw++) {
+                double lo = centres[ic], hi = lo + widths[iw], p, d = 0;
+                assert_int_equal(gj_pb_bin(pb, lo, hi, &p), GJ_OK);
+                enum { PANELS = 8 };
+                for (int k = 0; k <= 2 * PANELS; k++) {
+                    double dk, wk = (k == 0 || k == 2 * PANELS) ? 1 : (k % 2 ? 4 : 2);
+                    assert_int_equal(gj_pb_density(pb, lo + (hi - lo) * k / (2.0 * PANELS), &dk), GJ_OK);
+                    d += wk * dk / (6.0 * PANELS);
+                }
+                double rel = fabs(p / ((hi - lo) * d) - 1.0);
+                if (rel > worst) worst = rel;
+                if (!(rel < 1e-11))
+                    print_error("lambda %.17g [%.17g, %.17g]: P %.17g, density x width %.17g\n",
+                                ls[il], lo, hi, p, (hi - lo) * d);
+                assert_true(rel < 1e-13);
+            }
+        gj_pb_destroy(pb);
+    }
+    print_message("narrow bins: largest relative deviation from Simpson on the density %.2e\n", worst);
+    /* Huge spacings: no overflow of L^2, the density tends to 1. */
+    const double huge[] = {1e200, 1e308};
+    for (size_t i = 0; i < 2; i++) {
+        gj_pb *pb = new_pb(huge[i]);
+        double d, p;
+        assert_int_equal(gj_pb_density(pb, 0.5, &d), GJ_OK);
+        gj_assert_close(d, 1.0, 1e-15);
+        assert_int_equal(gj_pb_bin(pb, 0.0, 1.0, &p), GJ_OK);
+        gj_assert_close(p, 1.0, 1e-15);
+        gj_pb_destroy(pb);
+    }
+    /* Nearly monodisperse, and enormous radii: the polydisperse expectation
+     * still integrates to 1. */
+    const double spans[][2] = {{1.0 - 5e-16, 1.0 + 5e-16}, {1.0 - 1e-13, 1.0 + 1e-13},
+                               {0.99999, 1.00001}, {1e150, 3e150}, {1e-300, 1e-299}};
+    for (size_t i = 0; i < 5; i++) {
+        gj_pb *pb = new_pb(2.1);
+        double p, err;
+        assert_int_equal(gj_pb_set(pb, "r_min", spans[i][0]), GJ_OK);
+        assert_int_equal(gj_pb_set(pb, "r_max", spans[i][1]), GJ_OK);
+        assert_int_equal(gj_pb_bin_polydisperse(pb, 0.0, 1.0, &p, &err), GJ_OK);
+        gj_assert_close(p, 1.0, 1e-13);
+        gj_pb_destroy(pb);
+    }
+    /* A gap that overflows L for tiny grains: the dilute limit, uniform. */
+    gj_pb *pb = new_pb(2.1);
+    assert_int_equal(gj_pb_set(pb, "gap", 1e308), GJ_OK);
+    assert_int_equal(gj_pb_set(pb, "r_min", 1e-3), GJ_OK);
+    assert_int_equal(gj_pb_set(pb, "r_max", 2e-3), GJ_OK);
+    uint64_t counts[10];
+    assert_int_equal(gj_pb_sample(pb, 5, 100000, 10, counts), GJ_OK);
+    for (int i = 0; i < 10; i++) assert_true(counts[i] > 9000 && counts[i] < 11000);
+    double p;
+    assert_int_equal(gj_pb_bin_polydisperse(pb, 0.2, 0.5, &p, NULL), GJ_OK);
+    gj_assert_close(p, 0.3, 1e-13);
+    gj_pb_destroy(pb);
+}
+
 static void dense_limit(void **state)
 {
     (void)state;
@@ -97,8 +168,10 @@ static double chi_squared(const uint64_t *counts, const double *prob, size_t nbi
 }
 
 /* 50 bins: 49 degrees of freedom, mean 49, sd 9.9. The bound 49 + 5 sd is
- * exceeded by chance with probability about 1e-5; a wrong distribution
- * (e.g. the monodisperse one for p = 0.4 at 1e7 samples) gives thousands. */
+ * exceeded by chance with probability about 1e-5. At the paper's p = 0.4 the
+ * monodisperse P(b) is too close to tell apart (doc/theory.md, section 1);
+ * the wide-radius case below is where a sampler that ignored the radii
+ * would fail. */
 #define NBINS 50
 #define CHI2_BOUND (49.0 + 5.0 * 9.9)
 
@@ -154,6 +227,35 @@ static void montecarlo_polydisperse(void **state)
     gj_pb_destroy(pb);
 }
 
+/* Radii on [0.2, 1.8]: the exact polydisperse expectation differs from the
+ * monodisperse P(b) by 4.2e-5 in chi-squared per sample, so at 4e6 samples
+ * the monodisperse comparison must fail (expected chi-squared about 217)
+ * while the exact one passes. */
+static void montecarlo_wide_radii(void **state)
+{
+    (void)state;
+    gj_pb *pb = new_pb(2.1);
+    assert_int_equal(gj_pb_set(pb, "gap", 0.1), GJ_OK);
+    assert_int_equal(gj_pb_set(pb, "r_min", 0.2), GJ_OK);
+    assert_int_equal(gj_pb_set(pb, "r_max", 1.8), GJ_OK);
+    uint64_t counts[NBINS];
+    double prob[NBINS], mono[NBINS];
+    const uint64_t n = 4000000;
+    assert_int_equal(gj_pb_sample(pb, 11, n, NBINS, counts), GJ_OK);
+    for (size_t i = 0; i < NBINS; i++) {
+        assert_int_equal(gj_pb_bin_polydisperse(pb, (double)i / NBINS, (double)(i + 1) / NBINS,
+                                                &prob[i], NULL), GJ_OK);
+        assert_int_equal(gj_pb_bin(pb, (double)i / NBINS, (double)(i + 1) / NBINS, &mono[i]), GJ_OK);
+    }
+    double chi2 = chi_squared(counts, prob, NBINS, (double)n);
+    double chi2_mono = chi_squared(counts, mono, NBINS, (double)n);
+    print_message("radii 0.2-1.8, gap 0.1: chi2 = %.1f against the exact expectation, %.1f "
+                  "against the monodisperse P(b) (49 dof, 4e6 samples)\n", chi2, chi2_mono);
+    assert_true(chi2 < CHI2_BOUND);
+    assert_true(chi2_mono > CHI2_BOUND);
+    gj_pb_destroy(pb);
+}
+
 static void montecarlo_deterministic(void **state)
 {
     (void)state;
@@ -199,6 +301,10 @@ static void bad_inputs(void **state)
     gj_assert_fails(gj_pb_bin(pb, 0.0, 1.0, NULL), GJ_ERR_NULL, gj_pb_errmsg(pb), "probability");
     gj_assert_fails(gj_pb_histogram(pb, 0, dens), GJ_ERR_SIZE, gj_pb_errmsg(pb), "nbins");
     gj_assert_fails(gj_pb_histogram(pb, 4, NULL), GJ_ERR_NULL, gj_pb_errmsg(pb), "density");
+    /* Counts whose byte size would overflow are refused before any write. */
+    gj_assert_fails(gj_pb_histogram(pb, SIZE_MAX, dens), GJ_ERR_SIZE, gj_pb_errmsg(pb), "nbins must be <= 2^32");
+    gj_assert_fails(gj_pb_sample(pb, 1, 10, SIZE_MAX, counts), GJ_ERR_SIZE, gj_pb_errmsg(pb), "2^32");
+    gj_assert_fails(gj_pb_sample(pb, 1, 10, ((size_t)1 << 61) + 1, counts), GJ_ERR_SIZE, gj_pb_errmsg(pb), "2^32");
     gj_assert_fails(gj_pb_sample(pb, 1, 0, 4, counts), GJ_ERR_SIZE, gj_pb_errmsg(pb), "nsamples");
     gj_assert_fails(gj_pb_sample(pb, 1, 10, 0, counts), GJ_ERR_SIZE, gj_pb_errmsg(pb), "nbins");
     gj_assert_fails(gj_pb_sample(pb, 1, 10, 4, NULL), GJ_ERR_NULL, gj_pb_errmsg(pb), "counts");
@@ -222,10 +328,12 @@ static void bad_inputs(void **state)
 static const struct CMUnitTest density_tests[] = {
     cmocka_unit_test(normalised_for_every_lambda),
     cmocka_unit_test(dense_limit),
+    cmocka_unit_test(narrow_bins_and_extremes),
 };
 static const struct CMUnitTest montecarlo_tests[] = {
     cmocka_unit_test(montecarlo_monodisperse),
     cmocka_unit_test(montecarlo_polydisperse),
+    cmocka_unit_test(montecarlo_wide_radii),
     cmocka_unit_test(montecarlo_deterministic),
 };
 static const struct CMUnitTest error_tests[] = {

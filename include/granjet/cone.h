@@ -22,9 +22,11 @@
  * - selection: "downstream" mode takes the grains with y <= cut_y (past the
  *   target: cut_y is an absolute coordinate, so put it the wanted distance
  *   below the target's downstream face); "lateral" mode, for chi >= 2 where
- *   the outflow stays beside the target, takes |x - centre_x| >= cut_dx
- *   (grains that travelled at least cut_dx from the centre line along the
- *   target surface); "auto" is lateral when chi >= 2, downstream otherwise;
+ *   the outflow stays beside the target, takes |x - centre_x| >= cut_dx.
+ *   cut_dx is measured from the centre line, not from the target's edge:
+ *   for grains that travelled at least s along the surface of a target of
+ *   half-width h (PHYSICS.md: s = 200 radii), set cut_dx = h + s;
+ *   "auto" is lateral when chi >= 2, downstream otherwise;
  * - split at the centre line x = centre_x: the outward velocity is +vx right
  *   of it and -vx left of it (0 for a grain exactly on the line);
  * - with mass-weighted means V_out of the outward vx and V_y of vy,

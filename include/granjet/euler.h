@@ -16,7 +16,7 @@
  *
  * Limits: theta ~ sqrt(chi / (1/2 + 2/pi)) and A_Euler -> pi / (pi + 4) as
  * chi -> 0; theta -> pi/2 and A_Euler ~ 1/chi as chi -> infinity.
- * Derivations and measured accuracy: doc/notes-euler-cone.md.
+ * Derivations and measured accuracy: doc/theory.md, section 4.
  *
  * Angles are in radians. pi/2 itself is not a double: the double nearest
  * it (M_PI_2, 6e-17 below pi/2) stands for pi/2, so gj_euler_chi() maps it
@@ -79,7 +79,7 @@ GJ_API gj_status gj_euler_param_doc(gj_euler *euler, const char *name, const cha
  * Deflection angle theta(chi) of the outgoing jets, the inverse of
  * gj_euler_chi(): chi in [0, +inf], theta(0) = 0, theta(+inf) = pi/2.
  * Safeguarded Newton iteration inside a bracket; absolute error below 1e-15
- * and relative error a few ulps for small chi (doc/notes-euler-cone.md).
+ * and relative error a few ulps for small chi (doc/theory.md, section 4).
  * Returns GJ_ERR_INVALID for NaN or negative chi, GJ_ERR_NUMERIC if the
  * iteration fails to converge (not observed).
  */

@@ -22,7 +22,7 @@
  *
  * The estimators use weighted centring (no normal equations are formed), so
  * data with x clustered in a narrow range are fitted to close to working
- * precision. Formulas and their verification: doc/notes-fit.md.
+ * precision. Formulas and their verification: doc/theory.md, section 6.
  *
  * Arrays are caller-owned and only read during the call; nothing is kept.
  * On failure the outputs are left unchanged and the handle's message
