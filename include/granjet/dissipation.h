@@ -22,11 +22,13 @@
  * paper's formulas as corrected in PHYSICS.md.
  *
  * D(mu) integrates gamma against the monodisperse P(b) at spacing lambda
- * (pb.h). It is computed by adaptive Gauss-Kronrod quadrature in phi with
- * b = sin(phi), which removes the square-root singularities of both P (dense
+ * (pb.h). It is computed by adaptive Gauss-Kronrod quadrature in u with
+ * |b| = cos(u), which removes the square-root singularities of both P (dense
  * limit) and gamma (at b = 1), split at the stick/slip switch so that each
- * piece is analytic. Relative accuracy better than 1e-12 is verified in the
- * tests against closed forms and an independent quadrature (doc/theory.md).
+ * piece is analytic, with breakpoints for the boundary layer near the dense
+ * limit. Verified against a 30-digit mpmath quadrature over 540 cases from
+ * the dense limit to lambda = inf and mu from 0 to inf: relative error below
+ * 1e-15, always within the returned estimate (doc/theory.md, section 3).
  *
  * Limits in the dense limit lambda = 2, translational convention:
  * D(0) = (1 - eps^2)/2 and D(inf) = (1 - eps^2)/2 + (2k - k^2)/2.
