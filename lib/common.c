@@ -17,6 +17,23 @@ GJ_API const char *gj_strerror(gj_status status)
     }
 }
 
+GJ_API const char *gj_status_name(gj_status status)
+{
+    switch (status) {
+    case GJ_OK: return "GJ_OK";
+    case GJ_ERR_NULL: return "GJ_ERR_NULL";
+    case GJ_ERR_INVALID: return "GJ_ERR_INVALID";
+    case GJ_ERR_NOMEM: return "GJ_ERR_NOMEM";
+    case GJ_ERR_SIZE: return "GJ_ERR_SIZE";
+    case GJ_ERR_UNKNOWN_PARAM: return "GJ_ERR_UNKNOWN_PARAM";
+    case GJ_ERR_STATE: return "GJ_ERR_STATE";
+    case GJ_ERR_NUMERIC: return "GJ_ERR_NUMERIC";
+    case GJ_ERR_RANGE: return "GJ_ERR_RANGE";
+    case GJ_ERR_PARSE: return "GJ_ERR_PARSE";
+    default: return NULL;
+    }
+}
+
 GJ_API int gj_version_number(void)
 {
     return GJ_VERSION_NUMBER;

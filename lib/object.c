@@ -261,3 +261,37 @@ gj_status gj_object_param_doc(gj_object *obj, const char *name, const char **doc
     *doc = d->doc;
     return GJ_OK;
 }
+
+gj_status gj_object_param_info(gj_object *obj, const char *name, int *kind, int *lo_open,
+                               int *hi_open)
+{
+    const gj_param_desc *d;
+    gj_status st = lookup(obj, name, &d);
+    if (st != GJ_OK) return st;
+    GJ_CHECK_PTR(obj, kind);
+    *kind = d->kind == GJ_PARAM_REAL    ? GJ_PARAM_KIND_REAL
+            : d->kind == GJ_PARAM_INT ? GJ_PARAM_KIND_INTEGER
+                                      : GJ_PARAM_KIND_CHOICE;
+    /* Choice indices are a closed range; lo_open/hi_open may be NULL. */
+    int choice = d->kind == GJ_PARAM_CHOICE;
+    if (lo_open != NULL) *lo_open = choice ? 0 : d->lo_open;
+    if (hi_open != NULL) *hi_open = choice ? 0 : d->hi_open;
+    return GJ_OK;
+}
+
+gj_status gj_object_param_choice(gj_object *obj, const char *name, size_t index,
+                                 const char **choice)
+{
+    const gj_param_desc *d;
+    gj_status st = lookup(obj, name, &d);
+    if (st != GJ_OK) return st;
+    GJ_CHECK_PTR(obj, choice);
+    if (d->kind != GJ_PARAM_CHOICE)
+        return gj_fail(obj, GJ_ERR_STATE, "%s is not a choice parameter", d->name);
+    size_t n = choice_count(d);
+    if (index >= n)
+        return gj_fail(obj, GJ_ERR_RANGE, "%s: choice index %zu is past the last (%zu choices)",
+                       d->name, index, n);
+    *choice = d->choices[index];
+    return GJ_OK;
+}

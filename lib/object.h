@@ -52,6 +52,10 @@ gj_status gj_object_param_count(gj_object *obj, size_t *count);
 gj_status gj_object_param_name(gj_object *obj, size_t index, const char **name);
 gj_status gj_object_param_bounds(gj_object *obj, const char *name, double *lo, double *hi);
 gj_status gj_object_param_doc(gj_object *obj, const char *name, const char **doc);
+gj_status gj_object_param_info(gj_object *obj, const char *name, int *kind, int *lo_open,
+                               int *hi_open);
+gj_status gj_object_param_choice(gj_object *obj, const char *name, size_t index,
+                                 const char **choice);
 
 /* Writes the shortest decimal form of v that reads back to the same double
  * ("0.6", not "0.59999999999999998"), or inf/-inf/nan, into buf[32] and
@@ -77,9 +81,10 @@ int gj_parse_real(const char *text, double *out);
             return gj_fail((obj), GJ_ERR_NULL, "%s must not be NULL", #p);    \
     } while (0)
 
-/* Defines the nine by-name parameter functions of one public handle type:
+/* Defines the by-name parameter functions of one public handle type:
  * gj_<obj>_errmsg, _set, _get, _set_text, _get_text, _param_count,
- * _param_name, _param_bounds, _param_doc. The handle struct must begin with
+ * _param_name, _param_bounds, _param_doc, _param_info, _param_choice (eleven
+ * in all). The handle struct must begin with
  * a gj_object named `base`. */
 #define GJ_DEFINE_OBJECT_API(prefix, type)                                    \
     GJ_API const char *prefix##_errmsg(const type *h)                         \
@@ -99,7 +104,13 @@ int gj_parse_real(const char *text, double *out);
     GJ_API gj_status prefix##_param_bounds(type *h, const char *name, double *lo, double *hi) \
     { GJ_CHECK_HANDLE(h); return gj_object_param_bounds(&h->base, name, lo, hi); } \
     GJ_API gj_status prefix##_param_doc(type *h, const char *name, const char **doc) \
-    { GJ_CHECK_HANDLE(h); return gj_object_param_doc(&h->base, name, doc); }
+    { GJ_CHECK_HANDLE(h); return gj_object_param_doc(&h->base, name, doc); }     \
+    GJ_API gj_status prefix##_param_info(type *h, const char *name, int *kind,   \
+                                         int *lo_open, int *hi_open)             \
+    { GJ_CHECK_HANDLE(h); return gj_object_param_info(&h->base, name, kind, lo_open, hi_open); } \
+    GJ_API gj_status prefix##_param_choice(type *h, const char *name, size_t index, \
+                                           const char **choice)                  \
+    { GJ_CHECK_HANDLE(h); return gj_object_param_choice(&h->base, name, index, choice); }
 
 /* Shorthand for the parameter value stored at desc->offset in obj. */
 #define GJ_PARAM_SLOT(obj, desc) ((double *)((char *)(obj) + (desc)->offset))

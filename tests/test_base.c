@@ -17,6 +17,12 @@ static void strerror_covers_codes(void **state)
         for (size_t j = 0; j < i; j++) assert_string_not_equal(s, gj_strerror(codes[j]));
     }
     assert_string_equal(gj_strerror(-9999), "unknown status code");
+    assert_string_equal(gj_status_name(GJ_OK), "GJ_OK");
+    assert_string_equal(gj_status_name(GJ_ERR_INVALID), "GJ_ERR_INVALID");
+    assert_string_equal(gj_status_name(GJ_ERR_PARSE), "GJ_ERR_PARSE");
+    for (size_t i = 0; i < sizeof codes / sizeof codes[0]; i++)
+        assert_non_null(gj_status_name(codes[i]));
+    assert_null(gj_status_name(-9999));
     assert_string_equal(gj_strerror(42), "unknown status code");
 }
 
@@ -117,6 +123,8 @@ typedef struct {
     gj_status (*name)(void *, size_t, const char **);
     gj_status (*bounds)(void *, const char *, double *, double *);
     gj_status (*doc)(void *, const char *, const char **);
+    gj_status (*info)(void *, const char *, int *, int *, int *);
+    gj_status (*choice)(void *, const char *, size_t, const char **);
 } handle_api;
 
 /* Typed wrappers (no calls through mismatched function pointer types). */
@@ -136,7 +144,11 @@ typedef struct {
     static gj_status t##_w_bounds(void *h, const char *n, double *lo, double *hi)               \
     { return gj_##t##_param_bounds(h, n, lo, hi); }                                             \
     static gj_status t##_w_doc(void *h, const char *n, const char **d)                          \
-    { return gj_##t##_param_doc(h, n, d); }
+    { return gj_##t##_param_doc(h, n, d); }                                                     \
+    static gj_status t##_w_info(void *h, const char *n, int *k, int *lo, int *hi)               \
+    { return gj_##t##_param_info(h, n, k, lo, hi); }                                            \
+    static gj_status t##_w_choice(void *h, const char *n, size_t i, const char **c)             \
+    { return gj_##t##_param_choice(h, n, i, c); }
 
 HANDLE_WRAPPERS(pb)
 HANDLE_WRAPPERS(dissipation)
@@ -146,7 +158,8 @@ HANDLE_WRAPPERS(fit)
 
 #define HANDLE_API(t)                                                                           \
     {#t, t##_w_create, t##_w_destroy, t##_w_errmsg, t##_w_set, t##_w_get, t##_w_set_text,      \
-     t##_w_get_text, t##_w_count, t##_w_name, t##_w_bounds, t##_w_doc}
+     t##_w_get_text, t##_w_count, t##_w_name, t##_w_bounds, t##_w_doc, t##_w_info,          \
+     t##_w_choice}
 
 static void every_handle_by_name(void **state)
 {
@@ -173,6 +186,8 @@ static void every_handle_by_name(void **state)
         assert_int_equal(api->name(NULL, 0, &text), GJ_ERR_NULL);
         assert_int_equal(api->bounds(NULL, "x", &lo, &hi), GJ_ERR_NULL);
         assert_int_equal(api->doc(NULL, "x", &text), GJ_ERR_NULL);
+        assert_int_equal(api->info(NULL, "x", NULL, NULL, NULL), GJ_ERR_NULL);
+        assert_int_equal(api->choice(NULL, "x", 0, &text), GJ_ERR_NULL);
         assert_string_equal(api->errmsg(NULL), "handle is NULL");
         /* Unknown names and NULL arguments. */
         gj_assert_fails(api->set(h, "no_such", 1.0), GJ_ERR_UNKNOWN_PARAM, api->errmsg(h), "no_such");
@@ -206,6 +221,28 @@ static void every_handle_by_name(void **state)
             if (isfinite(lo)) gj_assert_fails(api->set(h, name, lo - 1.0), GJ_ERR_INVALID, api->errmsg(h), name);
             assert_int_equal(api->get(h, name, &back), GJ_OK);
             assert_memory_equal(&def, &back, sizeof def); /* unchanged by the failures */
+            /* Kind and open ends agree with what set() accepts. */
+            int kind = -1, lo_open = -1, hi_open = -1;
+            assert_int_equal(api->info(h, name, &kind, &lo_open, &hi_open), GJ_OK);
+            assert_true(kind >= GJ_PARAM_KIND_REAL && kind <= GJ_PARAM_KIND_CHOICE);
+            if (isfinite(lo)) assert_int_equal(api->set(h, name, lo) == GJ_OK, !lo_open);
+            if (isfinite(hi)) assert_int_equal(api->set(h, name, hi) == GJ_OK, !hi_open);
+            if (kind == GJ_PARAM_KIND_INTEGER || kind == GJ_PARAM_KIND_CHOICE)
+                gj_assert_fails(api->set(h, name, lo + 0.5), GJ_ERR_INVALID, api->errmsg(h), name);
+            if (kind == GJ_PARAM_KIND_CHOICE) {
+                /* Every choice name sets its index; the list ends at hi. */
+                for (size_t c = 0; c <= (size_t)hi; c++) {
+                    const char *choice;
+                    assert_int_equal(api->choice(h, name, c, &choice), GJ_OK);
+                    assert_int_equal(api->set_text(h, name, choice), GJ_OK);
+                    assert_int_equal(api->get(h, name, &back), GJ_OK);
+                    assert_true(back == (double)c);
+                }
+                gj_assert_fails(api->choice(h, name, (size_t)hi + 1, &text), GJ_ERR_RANGE, api->errmsg(h), "past the last");
+            } else {
+                gj_assert_fails(api->choice(h, name, 0, &text), GJ_ERR_STATE, api->errmsg(h), "not a choice");
+            }
+            assert_int_equal(api->set(h, name, def), GJ_OK);
         }
         gj_assert_fails(api->name(h, n, &text), GJ_ERR_RANGE, api->errmsg(h), "past the last");
         api->destroy(h);

@@ -56,6 +56,13 @@ enum {
     GJ_ERR_PARSE = -9          /**< a text value could not be parsed */
 };
 
+/** Kinds of by-name parameters, from `gj_<object>_param_info`. Frozen values. */
+enum {
+    GJ_PARAM_KIND_REAL = 0,   /**< a real number in its bounds (inf where the bound allows) */
+    GJ_PARAM_KIND_INTEGER = 1, /**< an integral value in its bounds */
+    GJ_PARAM_KIND_CHOICE = 2  /**< an index into named choices (`gj_<object>_param_choice`) */
+};
+
 /** Capacity of a handle's error message, including the terminating NUL. */
 #define GJ_ERRMSG_SIZE 256
 
@@ -64,6 +71,13 @@ enum {
  * codes give "unknown status code".
  */
 GJ_API const char *gj_strerror(gj_status status);
+
+/**
+ * The enumerator's name of a status code ("GJ_OK", "GJ_ERR_INVALID", ...), a
+ * static string, so that bindings need not copy the table; NULL for an
+ * unknown code.
+ */
+GJ_API const char *gj_status_name(gj_status status);
 
 /** Run-time library version as major * 10000 + minor * 100 + patch. */
 GJ_API int gj_version_number(void);
