@@ -5,6 +5,7 @@ gj_sources = files(
   'euler.c',
   'fit.c',
   'fit_stats.c',
+  'grains.c',
   'object.c',
   'pb.c',
   'quad.c',

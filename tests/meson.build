@@ -16,6 +16,8 @@ gj_unit_tests = {
   'test_euler': [files('test_euler.c'), ['values', 'inverse', 'limits', 'api']],
   'test_cone': [files('test_cone.c'), ['convert', 'estimate', 'windows', 'errors']],
   'test_gsl_guard': [files('test_gsl_guard.c'), ['handler'], [gsl_dep]],
+  'test_grains': [files('test_grains.c'),
+    ['add', 'remove', 'bulk', 'frozen', 'sort', 'kinetic', 'errors']],
 }
 foreach name, spec : gj_unit_tests
   extra = spec.length() > 2 ? spec[2] : []

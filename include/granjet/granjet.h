@@ -17,5 +17,6 @@
 #include "granjet/fit.h"
 #include "granjet/euler.h"
 #include "granjet/cone.h"
+#include "granjet/grains.h"
 
 #endif

@@ -15,5 +15,6 @@ gj_public_headers = files(
   'cone.h',
   'euler.h',
   'pb.h',
+  'grains.h',
 )
 install_headers(gj_public_headers, subdir : 'granjet')
