@@ -10,6 +10,7 @@ gj_sources = files(
   'pb.c',
   'quad.c',
   'rng.c',
+  'target.c',
 )
 
 gj_inc = include_directories('..' / 'include')

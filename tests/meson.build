@@ -18,6 +18,7 @@ gj_unit_tests = {
   'test_gsl_guard': [files('test_gsl_guard.c'), ['handler'], [gsl_dep]],
   'test_grains': [files('test_grains.c'),
     ['add', 'remove', 'bulk', 'frozen', 'sort', 'kinetic', 'errors']],
+  'test_target': [files('test_target.c'), ['box', 'disc', 'gradient', 'array', 'errors']],
 }
 foreach name, spec : gj_unit_tests
   extra = spec.length() > 2 ? spec[2] : []

@@ -144,6 +144,7 @@ HANDLE_WRAPPERS(euler)
 HANDLE_WRAPPERS(cone)
 HANDLE_WRAPPERS(fit)
 HANDLE_WRAPPERS(grains)
+HANDLE_WRAPPERS(target)
 
 #define HANDLE_API(t)                                                                           \
     {#t, t##_w_create, t##_w_destroy, t##_w_errmsg, t##_w_set, t##_w_get, t##_w_set_text,      \
@@ -154,7 +155,7 @@ static void every_handle_by_name(void **state)
     (void)state;
     const handle_api apis[] = {HANDLE_API(pb), HANDLE_API(dissipation), HANDLE_API(euler),
                                HANDLE_API(cone), HANDLE_API(fit),
-                               HANDLE_API(grains)};
+                               HANDLE_API(grains), HANDLE_API(target)};
     for (size_t a = 0; a < sizeof apis / sizeof apis[0]; a++) {
         const handle_api *api = &apis[a];
         void *h = NULL;

@@ -18,5 +18,6 @@
 #include "granjet/euler.h"
 #include "granjet/cone.h"
 #include "granjet/grains.h"
+#include "granjet/target.h"
 
 #endif

@@ -16,5 +16,6 @@ gj_public_headers = files(
   'euler.h',
   'pb.h',
   'grains.h',
+  'target.h',
 )
 install_headers(gj_public_headers, subdir : 'granjet')
