@@ -19,6 +19,8 @@ gj_unit_tests = {
   'test_grains': [files('test_grains.c'),
     ['add', 'remove', 'bulk', 'frozen', 'sort', 'kinetic', 'errors']],
   'test_target': [files('test_target.c'), ['box', 'disc', 'gradient', 'array', 'errors']],
+  'test_engine_internal': [files('test_engine_internal.c'),
+    ['grains_layout', 'grains_random', 'target_kernels'], [granjet_internal_dep]],
 }
 foreach name, spec : gj_unit_tests
   extra = spec.length() > 2 ? spec[2] : []
