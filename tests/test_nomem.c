@@ -138,6 +138,160 @@ static void cone_window_growth_fails(void **state)
     gj_cone_destroy(h);
 }
 
+/* ---- grains and target -------------------------------------------------- */
+
+static void grains_snapshot(gj_grains *g, double *fields, uint64_t *ids, uint32_t *flags, size_t n)
+{
+    for (int f = GJ_FIELD_X; f <= GJ_FIELD_I; f++)
+        assert_int_equal(gj_grains_get_field(g, f, n, fields + (size_t)f * n), GJ_OK);
+    assert_int_equal(gj_grains_get_ids(g, n, ids), GJ_OK);
+    assert_int_equal(gj_grains_get_flags(g, n, flags), GJ_OK);
+}
+
+static void grains_create_fails(void **state)
+{
+    (void)state;
+    gj_grains *g = (gj_grains *)&g;
+    malloc_budget = 0;
+    assert_int_equal(gj_grains_create(&g), GJ_ERR_NOMEM);
+    malloc_budget = -1;
+    assert_null(g);
+    gj_target *t = (gj_target *)&t;
+    malloc_budget = 0;
+    assert_int_equal(gj_target_create(&t), GJ_ERR_NOMEM);
+    malloc_budget = -1;
+    assert_null(t);
+    /* Creating allocates the handle only: the block comes with the first
+     * grain or reserve. */
+    malloc_budget = 1;
+    assert_int_equal(gj_grains_create(&g), GJ_OK);
+    gj_assert_fails(gj_grains_reserve(g, 10), GJ_ERR_NOMEM, gj_grains_errmsg(g), "out of memory");
+    malloc_budget = -1;
+    size_t cap = 99;
+    assert_int_equal(gj_grains_capacity(g, &cap), GJ_OK);
+    assert_int_equal(cap, 0);
+    gj_grains_destroy(g);
+}
+
+/* A failed growth leaves every grain, id, flag and the id counter as they
+ * were, and the handle works once memory is back. */
+static void grains_growth_fails(void **state)
+{
+    (void)state;
+    enum { N = 16 };
+    gj_grains *g = NULL;
+    assert_int_equal(gj_grains_create(&g), GJ_OK);
+    double x[N + 1], y[N + 1], vx[N + 1], r[N + 1];
+    for (int i = 0; i <= N; i++) {
+        x[i] = i;
+        y[i] = -i;
+        vx[i] = 0.5 * i;
+        r[i] = 0.8 + 0.01 * i;
+    }
+    assert_int_equal(gj_grains_add(g, N, x, y, vx, NULL, NULL, r, NULL), GJ_OK);
+    assert_int_equal(gj_grains_freeze(g, 3), GJ_OK);
+    assert_int_equal(gj_grains_remove(g, 5), GJ_OK);
+    assert_int_equal(gj_grains_add(g, 1, x, y, vx, NULL, NULL, r, NULL), GJ_OK); /* id 16: full */
+    size_t cap = 0, n = 0;
+    assert_int_equal(gj_grains_capacity(g, &cap), GJ_OK);
+    assert_int_equal(cap, N);
+    double before[8 * N], after[8 * N];
+    uint64_t ids0[N], ids1[N];
+    uint32_t fl0[N], fl1[N];
+    grains_snapshot(g, before, ids0, fl0, N);
+
+    uint64_t out[2] = {77, 77};
+    for (int k = 0; k < 2; k++) {
+        malloc_budget = 0;
+        if (k == 0)
+            gj_assert_fails(gj_grains_add(g, 2, x, y, vx, NULL, NULL, r, out), GJ_ERR_NOMEM,
+                            gj_grains_errmsg(g), "out of memory growing to 32 grains");
+        else
+            gj_assert_fails(gj_grains_reserve(g, 1000), GJ_ERR_NOMEM, gj_grains_errmsg(g),
+                            "out of memory growing to 1000 grains");
+        malloc_budget = -1;
+        assert_int_equal(gj_grains_count(g, &n), GJ_OK);
+        assert_int_equal(n, N);
+        assert_int_equal(gj_grains_capacity(g, &cap), GJ_OK);
+        assert_int_equal(cap, N);
+        assert_true(out[0] == 77 && out[1] == 77);
+        grains_snapshot(g, after, ids1, fl1, N);
+        assert_memory_equal(before, after, sizeof before);
+        assert_memory_equal(ids0, ids1, sizeof ids0);
+        assert_memory_equal(fl0, fl1, sizeof fl0);
+    }
+    /* Still usable in place, and growth works with memory back; no id was
+     * consumed by the failures. */
+    assert_int_equal(gj_grains_sort_spatial(g, 2.0), GJ_OK);
+    assert_int_equal(gj_grains_remove(g, 16), GJ_OK);
+    assert_int_equal(gj_grains_add(g, 2, x, y, vx, NULL, NULL, r, out), GJ_OK);
+    assert_int_equal(out[0], 17);
+    assert_int_equal(out[1], 18);
+    assert_int_equal(gj_grains_capacity(g, &cap), GJ_OK);
+    assert_int_equal(cap, 2 * N);
+    size_t index;
+    assert_int_equal(gj_grains_index_of(g, 3, &index), GJ_OK);
+    double m[2 * N];
+    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_M, 2 * N, m), GJ_OK);
+    gj_assert_close(m[index], r[3] * r[3], 1e-15);
+    gj_grains_destroy(g);
+}
+
+/* Within the reserved capacity nothing allocates: every operation works
+ * with allocation forbidden (the stepper's steady state relies on it). */
+static void grains_steady_state_allocates_nothing(void **state)
+{
+    (void)state;
+    enum { CAP = 1000 };
+    gj_grains *g = NULL;
+    assert_int_equal(gj_grains_create(&g), GJ_OK);
+    assert_int_equal(gj_grains_reserve(g, CAP), GJ_OK);
+    static double x[CAP], y[CAP], r[CAP], v[CAP];
+    static uint32_t fl[CAP];
+    static uint64_t ids[CAP];
+    for (int i = 0; i < CAP; i++) {
+        x[i] = (i * 37) % 101;
+        y[i] = (i * 53) % 97;
+        r[i] = 1.0;
+    }
+    malloc_budget = 0;
+    realloc_budget = 0;
+    for (int round = 0; round < 5; round++) {
+        size_t n = 0;
+        assert_int_equal(gj_grains_add(g, CAP / 2, x, y, NULL, NULL, NULL, r, ids), GJ_OK);
+        assert_int_equal(gj_grains_add(g, CAP / 2, x, y, NULL, NULL, NULL, r, NULL), GJ_OK);
+        assert_int_equal(gj_grains_count(g, &n), GJ_OK);
+        assert_int_equal(n, CAP);
+        assert_int_equal(gj_grains_sort_spatial(g, 2.0), GJ_OK);
+        for (size_t i = 0; i < n; i++) v[i] = 0.25;
+        assert_int_equal(gj_grains_set_field(g, GJ_FIELD_VX, n, v), GJ_OK);
+        for (size_t i = 0; i < n; i++) fl[i] = i % 5 == 0 ? GJ_GRAIN_FROZEN : 0;
+        assert_int_equal(gj_grains_set_flags(g, n, fl), GJ_OK);
+        assert_int_equal(gj_grains_set_field(g, GJ_FIELD_R, n, r), GJ_OK);
+        assert_int_equal(gj_grains_remove_many(g, 100, ids), GJ_OK);
+        assert_int_equal(gj_grains_remove(g, ids[200]), GJ_OK);
+        assert_int_equal(gj_grains_freeze(g, ids[300]), GJ_OK);
+        assert_int_equal(gj_grains_unfreeze(g, ids[300]), GJ_OK);
+        double e[2], p[3];
+        assert_int_equal(gj_grains_kinetic_energy(g, &e[0], &e[1]), GJ_OK);
+        assert_int_equal(gj_grains_momentum(g, &p[0], &p[1], &p[2]), GJ_OK);
+        assert_true(e[0] > 0.0);
+        /* Errors allocate nothing either. */
+        assert_int_equal(gj_grains_remove(g, ids[200]), GJ_ERR_INVALID);
+        assert_int_equal(gj_grains_clear(g), GJ_OK);
+    }
+    gj_target *t = NULL;
+    malloc_budget = -1;
+    assert_int_equal(gj_target_create(&t), GJ_OK);
+    malloc_budget = 0;
+    double d[CAP];
+    assert_int_equal(gj_target_distance_array(t, CAP, x, y, d, NULL, NULL), GJ_OK);
+    malloc_budget = -1;
+    realloc_budget = -1;
+    gj_target_destroy(t);
+    gj_grains_destroy(g);
+}
+
 static const struct CMUnitTest cone_tests[] = {
     cmocka_unit_test(cone_create_fails),
     cmocka_unit_test(cone_window_growth_fails),
@@ -147,4 +301,11 @@ static const struct CMUnitTest theory_tests[] = {
     cmocka_unit_test(theory_allocations_fail),
 };
 
-GJ_TEST_MAIN(GJ_GROUP("cone", cone_tests), GJ_GROUP("theory", theory_tests))
+static const struct CMUnitTest grains_tests[] = {
+    cmocka_unit_test(grains_create_fails),
+    cmocka_unit_test(grains_growth_fails),
+    cmocka_unit_test(grains_steady_state_allocates_nothing),
+};
+
+GJ_TEST_MAIN(GJ_GROUP("cone", cone_tests), GJ_GROUP("theory", theory_tests),
+             GJ_GROUP("grains", grains_tests))
