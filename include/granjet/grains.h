@@ -216,7 +216,10 @@ GJ_API gj_status gj_grains_index_of(gj_grains *g, uint64_t id, size_t *index);
 GJ_API gj_status gj_grains_id_at(gj_grains *g, size_t index, uint64_t *id);
 /**
  * Writes the ids of all grains in index order into out[0 .. count - 1].
- * @param n room in out: must be >= count (#GJ_ERR_SIZE otherwise)
+ * @param g   the handle
+ * @param n   room in out: must be >= count (#GJ_ERR_SIZE otherwise)
+ * @param out caller array of at least n ids
+ * @return #GJ_OK, #GJ_ERR_NULL, #GJ_ERR_SIZE.
  */
 GJ_API gj_status gj_grains_get_ids(gj_grains *g, size_t n, uint64_t *out);
 /** @} */
@@ -228,9 +231,11 @@ GJ_API gj_status gj_grains_get_ids(gj_grains *g, size_t n, uint64_t *out);
  * For frozen grains, #GJ_FIELD_M and #GJ_FIELD_I give the grain's own mass
  * and inertia (its effective ones are infinite), #GJ_FIELD_VX, VY and W give
  * 0.
+ * @param g     the handle
  * @param field one of ::gj_grains_field (#GJ_ERR_INVALID otherwise)
  * @param n     room in out: must be >= count (#GJ_ERR_SIZE otherwise)
  * @param out   caller array of at least n doubles
+ * @return #GJ_OK, #GJ_ERR_NULL, #GJ_ERR_INVALID, #GJ_ERR_SIZE.
  */
 GJ_API gj_status gj_grains_get_field(gj_grains *g, int field, size_t n, double *out);
 /**
@@ -247,6 +252,7 @@ GJ_API gj_status gj_grains_get_field(gj_grains *g, int field, size_t n, double *
  *   quantity itself and its inverse change (I is not rescaled with m). On a
  *   frozen grain it sets the value it has again once unfrozen.
  *
+ * @param g     the handle
  * @param field one of ::gj_grains_field (#GJ_ERR_INVALID otherwise)
  * @param n     number of values in `in`: must equal count (#GJ_ERR_SIZE otherwise)
  * @param in    caller array of n doubles
@@ -256,7 +262,10 @@ GJ_API gj_status gj_grains_get_field(gj_grains *g, int field, size_t n, double *
 GJ_API gj_status gj_grains_set_field(gj_grains *g, int field, size_t n, const double *in);
 /**
  * Writes the flags of all grains in index order into out[0 .. count - 1].
- * @param n room in out: must be >= count (#GJ_ERR_SIZE otherwise)
+ * @param g   the handle
+ * @param n   room in out: must be >= count (#GJ_ERR_SIZE otherwise)
+ * @param out caller array of at least n flag words
+ * @return #GJ_OK, #GJ_ERR_NULL, #GJ_ERR_SIZE.
  */
 GJ_API gj_status gj_grains_get_flags(gj_grains *g, size_t n, uint32_t *out);
 /**
@@ -264,8 +273,10 @@ GJ_API gj_status gj_grains_get_flags(gj_grains *g, size_t n, uint32_t *out);
  * becomes frozen loses its velocity and spin (set to 0) and gets infinite
  * effective mass and inertia; a grain that stops being frozen gets its
  * finite mass and inertia back, at rest. Other grains are untouched.
+ * @param g  the handle
  * @param n  number of values in `in`: must equal count (#GJ_ERR_SIZE otherwise)
- * @return #GJ_OK; #GJ_ERR_INVALID if an entry has a reserved bit set (any
+ * @param in caller array of n flag words
+ * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_INVALID if an entry has a reserved bit set (any
  *         bit other than #GJ_GRAIN_FROZEN): then nothing changes.
  */
 GJ_API gj_status gj_grains_set_flags(gj_grains *g, size_t n, const uint32_t *in);
@@ -301,6 +312,7 @@ GJ_API gj_status gj_grains_unfreeze(gj_grains *g, uint64_t id);
  * Cost: O(count) (a radix sort on the cell keys, then one gather per array),
  * in scratch space owned by the handle: no allocation. Indices change; use
  * ids to follow grains.
+ * @param g         the handle
  * @param cell_size finite and > 0 (typically the stepper's contact cell:
  *        about the largest diameter)
  * @return #GJ_OK; #GJ_ERR_INVALID for a bad cell_size.

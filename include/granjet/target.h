@@ -114,8 +114,10 @@ GJ_API gj_status gj_target_param_doc(gj_target *t, const char *name, const char 
  * Signed distance from (x, y) to the target's surface (negative inside) and
  * the unit outward normal of the closest surface point (rules and
  * tie-breaks above).
- * @param distance required
- * @param nx, ny   may be NULL (not wanted)
+ * @param t        the handle
+ * @param x, y     the point (finite)
+ * @param distance receives the signed distance (required)
+ * @param nx, ny   receive the normal; either may be NULL (not wanted)
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_INVALID for a NaN or infinite
  *         coordinate; #GJ_ERR_NUMERIC if the distance overflows.
  */
@@ -125,6 +127,7 @@ GJ_API gj_status gj_target_distance(gj_target *t, double x, double y, double *di
 /**
  * gj_target_distance() for n points: distance[i], nx[i], ny[i] for
  * (x[i], y[i]). Every point is checked first; on error no output is written.
+ * @param t        the handle
  * @param n        number of points (0 is a no-op)
  * @param x, y     n coordinates each (required)
  * @param distance room for n values (required)
