@@ -672,30 +672,44 @@ GJ_API gj_status gj_grains_sort_spatial(gj_grains *g, double cell_size)
                        GJ_NUM(cell_size));
     const size_t n = g->count;
     if (n < 2) return GJ_OK;
+    gj_grains_sort_pair *a = g->sort_a, *b = g->sort_b;
 
-    /* Cell coordinates floor(x / cell_size), counted from the lowest
-     * occupied cell (two passes: the lowest first). */
+    /* Pass 1: the cells floor(x / cell_size), floor(y / cell_size), kept
+     * as doubles in b (16 bytes per grain), and the lowest of each. */
+    double *cell = (double *)(void *)b;
     double lo_x = INFINITY, lo_y = INFINITY;
     for (size_t i = 0; i < n; i++) {
         double cx = floor(g->x[i] / cell_size), cy = floor(g->y[i] / cell_size);
+        cell[2 * i] = cx;
+        cell[2 * i + 1] = cy;
         if (cx < lo_x) lo_x = cx;
         if (cy < lo_y) lo_y = cy;
     }
-    gj_grains_sort_pair *a = g->sort_a, *b = g->sort_b;
+    /* Pass 2: Morton keys counted from the lowest cell, whether they are
+     * already in order (then the stable sort is the identity: nothing to
+     * do, the common case of a periodic re-sort), and which bits occur. */
+    int sorted = 1;
+    uint64_t prev = 0, bits = 0;
     for (size_t i = 0; i < n; i++) {
-        uint64_t ux = cell_offset(floor(g->x[i] / cell_size), lo_x);
-        uint64_t uy = cell_offset(floor(g->y[i] / cell_size), lo_y);
-        a[i].key = spread_bits(ux) | (spread_bits(uy) << 1);
+        uint64_t key = spread_bits(cell_offset(cell[2 * i], lo_x)) |
+                       (spread_bits(cell_offset(cell[2 * i + 1], lo_y)) << 1);
+        a[i].key = key;
         a[i].index = i;
+        sorted &= key >= prev;
+        prev = key;
+        bits |= key;
     }
+    if (sorted) return GJ_OK;
 
-    /* LSD radix sort, 8 bits per pass (stable), skipping the passes in
-     * which every key has the same digit. */
+    /* LSD radix sort, 8 bits per pass (stable), over the bytes in use; a
+     * pass in which every key has the same digit is skipped. */
+    int digits = 0;
+    while (digits < 8 && (bits >> (8 * digits)) != 0) digits++;
     size_t hist[8][256];
-    memset(hist, 0, sizeof hist);
+    memset(hist, 0, (size_t)digits * sizeof hist[0]);
     for (size_t i = 0; i < n; i++)
-        for (int d = 0; d < 8; d++) hist[d][(a[i].key >> (8 * d)) & 0xFF]++;
-    for (int d = 0; d < 8; d++) {
+        for (int d = 0; d < digits; d++) hist[d][(a[i].key >> (8 * d)) & 0xFF]++;
+    for (int d = 0; d < digits; d++) {
         size_t *h = hist[d];
         if (h[(a[0].key >> (8 * d)) & 0xFF] == n) continue;
         size_t sum = 0;
@@ -731,7 +745,13 @@ GJ_API gj_status gj_grains_sort_spatial(gj_grains *g, double cell_size)
     for (size_t i = 0; i < n; i++) tmp64[i] = g->id[a[i].index];
     memcpy(g->id, tmp64, n * sizeof *tmp64);
 
-    for (size_t i = 0; i < n; i++) g->map[gj_grains_map_find(g, g->id[i])].index = i;
+    /* The map: one sequential sweep through the slots with the inverse
+     * permutation (new index of each old one, in b, now free), instead of
+     * a lookup per grain at a random slot. */
+    size_t *moved_to = (size_t *)(void *)b;
+    for (size_t i = 0; i < n; i++) moved_to[a[i].index] = i;
+    for (size_t s = 0; s <= g->map_mask; s++)
+        if (g->map[s].index != GJ_GRAINS_EMPTY) g->map[s].index = moved_to[g->map[s].index];
     return GJ_OK;
 }
 

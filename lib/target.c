@@ -96,10 +96,17 @@ GJ_API gj_status gj_target_distance_array(gj_target *t, size_t n, const double *
         return gj_fail(&t->base, GJ_ERR_SIZE, "n = %zu doubles overflow size_t", n);
     gj_target_geom g;
     gj_target_geom_of(t, &g);
-    /* Check every point (and that no distance overflows) before writing. */
+    /* Check every point (and that no distance overflows) before writing.
+     * With every coordinate and size below BIG in magnitude no distance
+     * can exceed 5 BIG, so only points or targets beyond it need the
+     * kernel run twice. */
+    const double BIG = 1e300;
+    const int small_target = fabs(g.cx) < BIG && fabs(g.cy) < BIG && g.hx < BIG && g.hy < BIG &&
+                             g.radius < BIG;
     for (size_t i = 0; i < n; i++) {
         gj_status st = check_point(t, "x", "y", i, 1, x[i], y[i]);
         if (st != GJ_OK) return st;
+        if (small_target && fabs(x[i]) < BIG && fabs(y[i]) < BIG) continue;
         double n_x, n_y;
         if (!isfinite(gj_target_geom_distance(&g, x[i], y[i], &n_x, &n_y)))
             return gj_fail(&t->base, GJ_ERR_NUMERIC,

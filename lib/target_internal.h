@@ -9,9 +9,8 @@
  * relative to the centre. The kernels do not check their input: finite
  * coordinates in, finite results out, except within a factor of ~2 of
  * DBL_MAX (the public functions report that as GJ_ERR_NUMERIC). Each costs a
- * few comparisons, a sqrt only outside a corner (box) or always (disc), and a
- * division only where the normal needs one; hypot only near the ends of the
- * double range. */
+ * few comparisons, and a sqrt and one division only outside a corner (box)
+ * or always (disc); hypot only near the ends of the double range. */
 #ifndef GJ_LIB_TARGET_INTERNAL_H
 #define GJ_LIB_TARGET_INTERNAL_H
 
@@ -61,9 +60,9 @@ static inline double gj_target_box_distance(double hx, double hy, double u, doub
     const double su = u < 0.0 ? -1.0 : 1.0, sv = v < 0.0 ? -1.0 : 1.0;
     const double qx = fabs(u) - hx, qy = fabs(v) - hy;
     if (qx > 0.0 && qy > 0.0) { /* outside a corner */
-        double d = gj_target_norm(qx, qy);
-        *nx = su * (qx / d);
-        *ny = sv * (qy / d);
+        const double d = gj_target_norm(qx, qy), inv = 1.0 / d;
+        *nx = su * (qx * inv);
+        *ny = sv * (qy * inv);
         return d;
     }
     /* Beside a face, inside, or on the surface: the nearest face. */
@@ -78,8 +77,9 @@ static inline double gj_target_disc_distance(double R, double u, double v, doubl
 {
     const double rho = gj_target_norm(fabs(u), fabs(v));
     if (rho > 0.0) {
-        *nx = u / rho;
-        *ny = v / rho;
+        const double inv = 1.0 / rho;
+        *nx = u * inv;
+        *ny = v * inv;
     } else {
         *nx = 1.0;
         *ny = 0.0;
