@@ -5,10 +5,12 @@ gj_sources = files(
   'euler.c',
   'fit.c',
   'fit_stats.c',
+  'grains.c',
   'object.c',
   'pb.c',
   'quad.c',
   'rng.c',
+  'target.c',
 )
 
 gj_inc = include_directories('..' / 'include')

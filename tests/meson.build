@@ -16,6 +16,11 @@ gj_unit_tests = {
   'test_euler': [files('test_euler.c'), ['values', 'inverse', 'limits', 'api']],
   'test_cone': [files('test_cone.c'), ['convert', 'estimate', 'windows', 'errors']],
   'test_gsl_guard': [files('test_gsl_guard.c'), ['handler'], [gsl_dep]],
+  'test_grains': [files('test_grains.c'),
+    ['add', 'remove', 'bulk', 'frozen', 'sort', 'kinetic', 'errors']],
+  'test_target': [files('test_target.c'), ['box', 'disc', 'gradient', 'array', 'errors']],
+  'test_engine_internal': [files('test_engine_internal.c'),
+    ['grains_layout', 'grains_random', 'target_kernels'], [granjet_internal_dep]],
 }
 foreach name, spec : gj_unit_tests
   extra = spec.length() > 2 ? spec[2] : []
@@ -43,7 +48,7 @@ if cc.has_multi_link_arguments(gj_wrap_args)
     link_args : gj_wrap_args,
     dependencies : [granjet_internal_dep, cmocka_dep, m_dep],
     build_by_default : true)
-  foreach group : ['cone', 'theory']
+  foreach group : ['cone', 'theory', 'grains']
     test('nomem-' + group, nomem_exe, args : [group], suite : 'unit', timeout : 120)
   endforeach
 endif
@@ -81,3 +86,6 @@ endif
 bench_theory = executable('bench_theory', 'bench_theory.c', c_args : gj_test_c_args,
   dependencies : [granjet_dep, m_dep], build_by_default : true)
 benchmark('theory', bench_theory, timeout : 300)
+bench_engine = executable('bench_engine', 'bench_engine.c', c_args : gj_test_c_args,
+  dependencies : [granjet_dep, m_dep], build_by_default : true)
+benchmark('engine', bench_engine, timeout : 300)
