@@ -32,6 +32,10 @@ static void c_numeric_leave(c_numeric *s)
 
 const char *gj_fmt(char *buf, double v)
 {
+    if (isnan(v)) { /* one spelling, whatever the sign bit */
+        memcpy(buf, "nan", 4);
+        return buf;
+    }
     c_numeric loc;
     int switched = c_numeric_enter(&loc) == 0;
     int prec = 1;
@@ -112,7 +116,7 @@ static gj_status check_value(gj_object *obj, const gj_param_desc *d, double valu
 {
     char interval[96];
     if (isnan(value))
-        return gj_fail(obj, GJ_ERR_INVALID, "%s must be a number, got NaN", d->name);
+        return gj_fail(obj, GJ_ERR_INVALID, "%s must be a number, got nan", d->name);
     if (d->kind == GJ_PARAM_CHOICE) {
         size_t n = choice_count(d);
         if (value < 0 || value >= (double)n || value != floor(value))

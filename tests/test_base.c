@@ -57,7 +57,8 @@ static void params_by_name(void **state)
     assert_non_null(strstr(gj_pb_errmsg(pb), "lambda must be in [2, inf]"));
     assert_int_equal(gj_pb_get(pb, "lambda", &v), GJ_OK);
     assert_true(v == 3.5);
-    gj_assert_fails(gj_pb_set(pb, "lambda", NAN), GJ_ERR_INVALID, gj_pb_errmsg(pb), "NaN");
+    gj_assert_fails(gj_pb_set(pb, "lambda", NAN), GJ_ERR_INVALID, gj_pb_errmsg(pb), "got nan");
+    gj_assert_fails(gj_pb_set(pb, "lambda", -NAN), GJ_ERR_INVALID, gj_pb_errmsg(pb), "got nan");
     gj_assert_fails(gj_pb_set(pb, "r_min", 0.0), GJ_ERR_INVALID, gj_pb_errmsg(pb), "(0, inf)");
     gj_assert_fails(gj_pb_set(pb, "lamda", 2.0), GJ_ERR_UNKNOWN_PARAM, gj_pb_errmsg(pb), "lamda");
     gj_assert_fails(gj_pb_get(pb, "nope", &v), GJ_ERR_UNKNOWN_PARAM, gj_pb_errmsg(pb), "nope");

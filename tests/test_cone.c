@@ -698,7 +698,7 @@ static void parameters(void **state)
                     "cut_dx must be in [0, inf), got -1");
     gj_assert_fails(gj_cone_set(h, "cut_y", -INFINITY), GJ_ERR_INVALID, gj_cone_errmsg(h),
                     "cut_y must be in (-inf, inf), got -inf");
-    gj_assert_fails(gj_cone_set(h, "centre_x", NAN), GJ_ERR_INVALID, gj_cone_errmsg(h), "NaN");
+    gj_assert_fails(gj_cone_set(h, "centre_x", NAN), GJ_ERR_INVALID, gj_cone_errmsg(h), "got nan");
     gj_assert_fails(gj_cone_set(h, "center_x", 1.0), GJ_ERR_UNKNOWN_PARAM, gj_cone_errmsg(h),
                     "center_x");
     assert_int_equal(gj_cone_get(h, "chi", &v), GJ_OK);

@@ -325,7 +325,7 @@ static void tolerance_param(void **state)
                     "tolerance must be in [");
     assert_non_null(strstr(gj_euler_errmsg(h), "got 0"));
     gj_assert_fails(gj_euler_set(h, "tolerance", 1e-5), GJ_ERR_INVALID, gj_euler_errmsg(h), "1e-05");
-    gj_assert_fails(gj_euler_set(h, "tolerance", NAN), GJ_ERR_INVALID, gj_euler_errmsg(h), "NaN");
+    gj_assert_fails(gj_euler_set(h, "tolerance", NAN), GJ_ERR_INVALID, gj_euler_errmsg(h), "got nan");
     gj_assert_fails(gj_euler_set_text(h, "tolerance", "tight"), GJ_ERR_PARSE, gj_euler_errmsg(h),
                     "tight");
     gj_assert_fails(gj_euler_set(h, "tol", 1e-10), GJ_ERR_UNKNOWN_PARAM, gj_euler_errmsg(h), "tol");

@@ -108,6 +108,14 @@ GJ_API gj_status gj_target_param_name(gj_target *t, size_t index, const char **n
 GJ_API gj_status gj_target_param_bounds(gj_target *t, const char *name, double *lo, double *hi);
 /** One-line description of parameter `name` (static string). */
 GJ_API gj_status gj_target_param_doc(gj_target *t, const char *name, const char **doc);
+/** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
+ *  excluded (lo_open, hi_open may be NULL). */
+GJ_API gj_status gj_target_param_info(gj_target *t, const char *name, int *kind, int *lo_open,
+                                   int *hi_open);
+/** Name of choice number `index` of choice parameter `name` (static string);
+ *  #GJ_ERR_RANGE past the end, #GJ_ERR_STATE if `name` is not a choice. */
+GJ_API gj_status gj_target_param_choice(gj_target *t, const char *name, size_t index,
+                                     const char **choice);
 /** @} */
 
 /**
