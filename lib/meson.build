@@ -1,5 +1,6 @@
 gj_sources = files(
   'common.c',
+  'cells.c',
   'cone.c',
   'dissipation.c',
   'euler.c',

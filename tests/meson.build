@@ -16,6 +16,7 @@ gj_unit_tests = {
   'test_euler': [files('test_euler.c'), ['values', 'inverse', 'limits', 'api']],
   'test_cone': [files('test_cone.c'), ['convert', 'estimate', 'windows', 'errors']],
   'test_gsl_guard': [files('test_gsl_guard.c'), ['handler'], [gsl_dep]],
+  'test_cells': [files('test_cells.c'), ['pairs'], [granjet_internal_dep]],
   'test_grains': [files('test_grains.c'),
     ['add', 'remove', 'bulk', 'frozen', 'sort', 'kinetic', 'errors']],
   'test_target': [files('test_target.c'), ['box', 'disc', 'gradient', 'array', 'errors']],
@@ -48,7 +49,7 @@ if cc.has_multi_link_arguments(gj_wrap_args)
     link_args : gj_wrap_args,
     dependencies : [granjet_internal_dep, cmocka_dep, m_dep],
     build_by_default : true)
-  foreach group : ['cone', 'theory', 'grains']
+  foreach group : ['cone', 'theory', 'grains', 'cells']
     test('nomem-' + group, nomem_exe, args : [group], suite : 'unit', timeout : 120)
   endforeach
 endif

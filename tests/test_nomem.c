@@ -4,6 +4,8 @@
 #include "gj_test.h"
 #include <granjet/granjet.h>
 
+#include "cells.h"
+
 void *__real_malloc(size_t size);
 void *__real_realloc(void *p, size_t size);
 void *__real_calloc(size_t n, size_t size);
@@ -307,5 +309,57 @@ static const struct CMUnitTest grains_tests[] = {
     cmocka_unit_test(grains_steady_state_allocates_nothing),
 };
 
+/* The cell grid: a build or search that cannot grow fails with NOMEM and
+ * leaves the previous grid and pair list usable; once grown, rebuilding
+ * and searching the same grains allocates nothing. */
+static void cells_growth_fails(void **state)
+{
+    (void)state;
+    gj_cells cells;
+    gj_cell_pairs pairs;
+    gj_cells_init(&cells);
+    gj_cell_pairs_init(&pairs);
+    enum { N = 400 };
+    double x[N], y[N], r[N];
+    for (int k = 0; k < N; k++) {
+        x[k] = 1.9 * (k % 20);
+        y[k] = 1.9 * (k / 20);
+        r[k] = 1.0;
+    }
+    assert_int_equal(gj_cells_build(&cells, 100, x, y, 2.0, 0.0, 0.0), GJ_OK);
+    assert_int_equal(gj_cells_pairs(&cells, x, y, r, 0.0, &pairs), GJ_OK);
+    size_t small = pairs.count;
+    for (int budget = 0; budget < 3; budget++) {
+        realloc_budget = budget;
+        gj_status st = gj_cells_build(&cells, N, x, y, 2.0, 0.0, 0.0);
+        realloc_budget = -1;
+        if (st == GJ_OK) break;
+        assert_int_equal(st, GJ_ERR_NOMEM);
+        assert_int_equal(cells.n, 100); /* the old grid is intact */
+        assert_int_equal(gj_cells_pairs(&cells, x, y, r, 0.0, &pairs), GJ_OK);
+        assert_int_equal(pairs.count, small);
+    }
+    assert_int_equal(gj_cells_build(&cells, N, x, y, 2.0, 0.0, 0.0), GJ_OK);
+    realloc_budget = 0;
+    gj_status st = gj_cells_pairs(&cells, x, y, r, 0.0, &pairs);
+    realloc_budget = -1;
+    assert_int_equal(st, GJ_ERR_NOMEM); /* the pair list must grow */
+    assert_int_equal(gj_cells_pairs(&cells, x, y, r, 0.0, &pairs), GJ_OK);
+    size_t full = pairs.count;
+    assert_true(full > small);
+    /* Steady state: no allocation at all. */
+    malloc_budget = realloc_budget = 0;
+    assert_int_equal(gj_cells_build(&cells, N, x, y, 2.0, 0.0, 0.0), GJ_OK);
+    assert_int_equal(gj_cells_pairs(&cells, x, y, r, 0.0, &pairs), GJ_OK);
+    malloc_budget = realloc_budget = -1;
+    assert_int_equal(pairs.count, full);
+    gj_cell_pairs_free(&pairs);
+    gj_cells_free(&cells);
+}
+
+static const struct CMUnitTest cells_tests[] = {
+    cmocka_unit_test(cells_growth_fails),
+};
+
 GJ_TEST_MAIN(GJ_GROUP("cone", cone_tests), GJ_GROUP("theory", theory_tests),
-             GJ_GROUP("grains", grains_tests))
+             GJ_GROUP("grains", grains_tests), GJ_GROUP("cells", cells_tests))

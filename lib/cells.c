@@ -1,0 +1,214 @@
+/* Uniform cell grid and neighbour-pair search; see cells.h. */
+#include "cells.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void gj_cells_init(gj_cells *c)
+{
+    memset(c, 0, sizeof *c);
+}
+
+void gj_cells_free(gj_cells *c)
+{
+    free(c->start);
+    free(c->order);
+    free(c->cell_of);
+    gj_cells_init(c);
+}
+
+void gj_cell_pairs_init(gj_cell_pairs *p)
+{
+    memset(p, 0, sizeof *p);
+}
+
+void gj_cell_pairs_free(gj_cell_pairs *p)
+{
+    free(p->pairs);
+    gj_cell_pairs_init(p);
+}
+
+/* Grows *buf to hold `need` elements of `size` bytes (doubling); 0 on
+ * success, -1 (nothing changed) when out of memory or on overflow. */
+static int grow(void **buf, size_t *cap, size_t need, size_t size)
+{
+    if (need <= *cap) return 0;
+    size_t n = *cap ? *cap : 64;
+    while (n < need) {
+        if (n > SIZE_MAX / 2) return -1;
+        n *= 2;
+    }
+    if (n > SIZE_MAX / size) return -1;
+    void *p = realloc(*buf, n * size);
+    if (p == NULL) return -1;
+    *buf = p;
+    *cap = n;
+    return 0;
+}
+
+/* Cells of side `cell` that cover an open extent. */
+static size_t cells_along(double extent, double cell)
+{
+    double n = floor(extent / cell) + 1.0;
+    return n < 1.0 ? 1 : (size_t)n;
+}
+
+gj_status gj_cells_build(gj_cells *c, size_t n, const double *x, const double *y,
+                         double min_cell, double lx, double ly)
+{
+    c->periodic_x = lx > 0.0;
+    c->periodic_y = ly > 0.0;
+    double xmin = 0.0, xmax = 0.0, ymin = 0.0, ymax = 0.0;
+    if (n > 0) {
+        xmin = xmax = x[0];
+        ymin = ymax = y[0];
+        for (size_t k = 1; k < n; k++) {
+            xmin = fmin(xmin, x[k]);
+            xmax = fmax(xmax, x[k]);
+            ymin = fmin(ymin, y[k]);
+            ymax = fmax(ymax, y[k]);
+        }
+    }
+    /* A periodic direction divides its period into floor(L / min_cell)
+     * cells, which must be at least 3 so that the stencil meets no cell
+     * twice. */
+    if ((c->periodic_x && floor(lx / min_cell) < 3.0) || (c->periodic_y && floor(ly / min_cell) < 3.0))
+        return GJ_ERR_INVALID;
+    double cell = min_cell;
+    size_t budget = GJ_CELLS_MAX_PER_GRAIN * (n > 256 ? n : 256);
+    size_t nx, ny;
+    for (;;) {
+        nx = c->periodic_x ? (size_t)floor(lx / cell) : cells_along(xmax - xmin, cell);
+        ny = c->periodic_y ? (size_t)floor(ly / cell) : cells_along(ymax - ymin, cell);
+        int periodic_too_coarse = (c->periodic_x && nx < 3) || (c->periodic_y && ny < 3);
+        if ((double)nx * (double)ny <= (double)budget || periodic_too_coarse) {
+            if (periodic_too_coarse) { /* back off to the last valid side */
+                cell *= 0.5;
+                nx = c->periodic_x ? (size_t)floor(lx / cell) : cells_along(xmax - xmin, cell);
+                ny = c->periodic_y ? (size_t)floor(ly / cell) : cells_along(ymax - ymin, cell);
+            }
+            c->cell = cell;
+            c->x0 = c->periodic_x ? 0.0 : xmin;
+            c->y0 = c->periodic_y ? 0.0 : ymin;
+            c->lx = lx;
+            c->ly = ly;
+            break;
+        }
+        cell *= 2.0;
+    }
+    size_t ncells = nx * ny;
+    size_t cap_cells = c->cap_cells, cap_grains = c->cap_grains;
+    void *start = c->start, *order = c->order, *cell_of = c->cell_of;
+    if (grow(&start, &cap_cells, ncells + 1, sizeof(size_t)) != 0) return GJ_ERR_NOMEM;
+    c->start = start;
+    c->cap_cells = cap_cells;
+    size_t cap2 = cap_grains;
+    if (grow(&order, &cap2, n, sizeof(size_t)) != 0) return GJ_ERR_NOMEM;
+    c->order = order;
+    size_t cap3 = cap_grains;
+    if (grow(&cell_of, &cap3, n, sizeof(size_t)) != 0) {
+        c->cap_grains = cap2 < cap3 ? cap2 : cap3;
+        return GJ_ERR_NOMEM;
+    }
+    c->cell_of = cell_of;
+    c->cap_grains = cap2 < cap3 ? cap2 : cap3;
+    c->nx = nx;
+    c->ny = ny;
+    c->n = n;
+
+    /* Counting sort by cell. Periodic cells use the period's own division
+     * (lx / nx); open cells use the common side. */
+    double sx = c->periodic_x ? lx / (double)nx : c->cell;
+    double sy = c->periodic_y ? ly / (double)ny : c->cell;
+    memset(c->start, 0, (ncells + 1) * sizeof(size_t));
+    for (size_t k = 0; k < n; k++) {
+        double fx = floor((x[k] - c->x0) / sx), fy = floor((y[k] - c->y0) / sy);
+        size_t ix = fx < 0.0 ? 0 : (fx >= (double)nx ? nx - 1 : (size_t)fx);
+        size_t iy = fy < 0.0 ? 0 : (fy >= (double)ny ? ny - 1 : (size_t)fy);
+        size_t cidx = iy * nx + ix;
+        c->cell_of[k] = cidx;
+        c->start[cidx + 1]++;
+    }
+    for (size_t k = 0; k < ncells; k++) c->start[k + 1] += c->start[k];
+    /* Place grains in ascending index order within each cell, using start[]
+     * as the running cursor. */
+    for (size_t k = 0; k < n; k++) c->order[c->start[c->cell_of[k]]++] = k;
+    /* start[cell] now points one past the cell's last grain: shift back. */
+    for (size_t k = ncells; k > 0; k--) c->start[k] = c->start[k - 1];
+    c->start[0] = 0;
+    return GJ_OK;
+}
+
+/* Appends one pair; -1 when out of memory. */
+static int push(gj_cell_pairs *out, size_t i, size_t j, double dx, double dy)
+{
+    if (out->count == out->capacity) {
+        void *buf = out->pairs;
+        size_t cap = out->capacity;
+        if (grow(&buf, &cap, out->count + 1, sizeof(gj_cell_pair)) != 0) return -1;
+        out->pairs = buf;
+        out->capacity = cap;
+    }
+    gj_cell_pair *p = &out->pairs[out->count++];
+    if (i < j) {
+        p->i = i;
+        p->j = j;
+        p->dx = dx;
+        p->dy = dy;
+    } else {
+        p->i = j;
+        p->j = i;
+        p->dx = -dx;
+        p->dy = -dy;
+    }
+    return 0;
+}
+
+/* Minimum-image wrap of a separation in a periodic direction. */
+static double wrap(double d, double period)
+{
+    if (period <= 0.0) return d;
+    if (d > 0.5 * period) return d - period;
+    if (d < -0.5 * period) return d + period;
+    return d;
+}
+
+gj_status gj_cells_pairs(const gj_cells *c, const double *x, const double *y, const double *r,
+                         double margin, gj_cell_pairs *out)
+{
+    out->count = 0;
+    const size_t nx = c->nx, ny = c->ny;
+    const double lx = c->periodic_x ? c->lx : 0.0, ly = c->periodic_y ? c->ly : 0.0;
+    /* The half stencil: the cell itself, then right, up-left, up, up-right. */
+    static const int stencil[5][2] = {{0, 0}, {1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+    for (size_t cy = 0; cy < ny; cy++)
+        for (size_t cx = 0; cx < nx; cx++) {
+            size_t home = cy * nx + cx;
+            for (int s = 0; s < 5; s++) {
+                long ox = (long)cx + stencil[s][0], oy = (long)cy + stencil[s][1];
+                if (ox < 0 || ox >= (long)nx) {
+                    if (!c->periodic_x) continue;
+                    ox = (ox + (long)nx) % (long)nx;
+                }
+                if (oy >= (long)ny) {
+                    if (!c->periodic_y) continue;
+                    oy -= (long)ny;
+                }
+                size_t other = (size_t)oy * nx + (size_t)ox;
+                for (size_t a = c->start[home]; a < c->start[home + 1]; a++) {
+                    size_t i = c->order[a];
+                    /* Within the home cell, each pair once: b after a. */
+                    size_t b0 = s == 0 ? a + 1 : c->start[other];
+                    for (size_t b = b0; b < c->start[other + 1]; b++) {
+                        size_t j = c->order[b];
+                        double dx = wrap(x[j] - x[i], lx), dy = wrap(y[j] - y[i], ly);
+                        double reach = r[i] + r[j] + margin;
+                        if (dx * dx + dy * dy < reach * reach && push(out, i, j, dx, dy) != 0)
+                            return GJ_ERR_NOMEM;
+                    }
+                }
+            }
+        }
+    return GJ_OK;
+}
