@@ -1,6 +1,7 @@
 gj_sources = files(
   'common.c',
   'cells.c',
+  'collide.c',
   'cone.c',
   'dissipation.c',
   'euler.c',

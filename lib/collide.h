@@ -1,0 +1,79 @@
+/* Private: the collision solve of the stepper (issue 3): impulses at a set
+ * of contacts under the rule of PHYSICS.md, with restitution applied once
+ * per collision (Poisson's hypothesis) and Coulomb friction.
+ *
+ * The solve has two phases over the same contacts:
+ *  1. compression: sequential impulses (projected Gauss-Seidel) drive every
+ *     contact's normal approach speed to zero (P_n >= 0 accumulated) and its
+ *     tangential slip to zero within |P_t| <= mu P_n;
+ *  2. restitution: each new collision receives eps times its compression
+ *     impulse along the normal, once; then the tangential impulses are
+ *     iterated again towards the sticking target -beta0 g_t0 within the
+ *     bound mu P_n of the total normal impulse.
+ * For an isolated pair this reproduces the analytic rule exactly
+ * (J_n = (1 + eps) m_n g_n, J_t = clamp((1 + beta0) m_t g_t, mu J_n)); for
+ * many contacts it is the standard rigid-body LCP with Poisson restitution.
+ * With beta0 = 0 (the paper's value) it never adds kinetic energy for
+ * eps < 1: every sweep step is an exact line minimisation of the kinetic
+ * energy within its bound, and phase 2 returns eps^2 of what phase 1
+ * removed along the normals (exactly so at the converged compression
+ * solution; for eps = 1 the energy is kept to the solver's tolerance).
+ * beta0 != 0 targets -beta0 g_t0 from the start of the step: exact for an
+ * isolated pair, with no energy guarantee for simultaneous contacts.
+ *
+ * Linear momentum is conserved exactly by every impulse; angular momentum
+ * about any point too, because each impulse acts at the contact point:
+ * lever arms li, lj with li + lj equal to the centre distance.
+ *
+ * Known limits, measured by tests/test_collide.c on 60-disc clusters with
+ * overlaps (344 contacts): projected Gauss-Seidel converges slowly there
+ * (frictionless: residual approach 5e-3 after 100 sweeps, 1e-4 after 1000,
+ * 6e-11 after 10000); phase 2 sweeps only the friction, so its impulses can
+ * leave some neighbours approaching again (reported as the residual); with
+ * mu = inf a rigid cluster's redundant contacts keep the residual near 0.1.
+ * The stepper that uses this solve must budget its sweeps or warm-start.
+ *
+ * A contact's partner j may be GJ_CONTACT_WALL: a fixed surface with
+ * infinite mass (the target); then inv_m_j = inv_I_j = 0 and lj = 0. */
+#ifndef GJ_LIB_COLLIDE_H
+#define GJ_LIB_COLLIDE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define GJ_CONTACT_WALL SIZE_MAX
+
+typedef struct {
+    size_t i, j;      /* grain indices; j may be GJ_CONTACT_WALL */
+    double nx, ny;    /* unit normal from i towards j (into the wall) */
+    double li, lj;    /* lever arms: centre to contact point */
+    double eps, mu, beta0;
+    int fresh;        /* 1: a new collision (restitution applies), 0: an enduring contact */
+    /* filled by gj_collide_prepare */
+    double inv_mn, inv_mt; /* 1/m_n and 1/m_t (0: both sides immovable) */
+    double gn0, gt0;       /* approach and slip speeds before the solve */
+    /* accumulated impulses, and the compression part of the normal one */
+    double pn, pt, pn_compression;
+} gj_contact;
+
+/* The arrays the solve reads and changes (the grains' SoA). */
+typedef struct {
+    double *vx, *vy, *w;
+    const double *inv_m, *inv_I;
+} gj_collide_state;
+
+typedef struct {
+    size_t iterations;  /* Gauss-Seidel sweeps done (both phases) */
+    double residual;    /* largest remaining approach speed at an active contact */
+} gj_collide_stats;
+
+/* Computes the effective masses and the initial speeds; resets impulses. */
+void gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s);
+
+/* Runs both phases with at most max_iterations sweeps each, stopping a
+ * phase early when no impulse changes by more than tol times the largest
+ * accumulated impulse. */
+void gj_collide_solve(gj_contact *c, size_t n, const gj_collide_state *s, size_t max_iterations,
+                      double tol, gj_collide_stats *stats);
+
+#endif
