@@ -51,9 +51,13 @@ void gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s)
     }
 }
 
-/* One sweep of the normal constraint towards approach speed target_gn
- * (0 in compression) with P_n >= 0; returns the largest impulse change. */
-static double sweep_normal(gj_contact *c, size_t n, const gj_collide_state *s)
+/* One sweep of the normal constraint towards zero approach speed with
+ * P_n >= floor: 0 in compression; in the restitution phase the impulse after
+ * the restitution kick (it may grow, so that no contact approaches again,
+ * but never shrink, which would undo the bounce). Each step is an exact
+ * line minimisation of the kinetic energy within its bound. Returns the
+ * largest impulse change. */
+static double sweep_normal(gj_contact *c, size_t n, const gj_collide_state *s, int restitution)
 {
     double biggest = 0.0;
     for (size_t k = 0; k < n; k++) {
@@ -61,7 +65,8 @@ static double sweep_normal(gj_contact *c, size_t n, const gj_collide_state *s)
         if (ct->inv_mn == 0.0) continue;
         double gn, gt;
         contact_speeds(ct, s, &gn, &gt);
-        double pn = fmax(0.0, ct->pn + gn / ct->inv_mn);
+        double floor_pn = restitution ? ct->pn_floor : 0.0;
+        double pn = fmax(floor_pn, ct->pn + gn / ct->inv_mn);
         double d = pn - ct->pn;
         if (d != 0.0) {
             ct->pn = pn;
@@ -110,7 +115,7 @@ void gj_collide_solve(gj_contact *c, size_t n, const gj_collide_state *s, size_t
     size_t sweeps = 0;
     /* Phase 1: compression. */
     for (size_t it = 0; it < max_iterations; it++) {
-        double change = sweep_normal(c, n, s);
+        double change = sweep_normal(c, n, s, 0);
         change = fmax(change, sweep_tangent(c, n, s, 0));
         sweeps++;
         if (change <= tol * largest_impulse(c, n)) break;
@@ -120,13 +125,16 @@ void gj_collide_solve(gj_contact *c, size_t n, const gj_collide_state *s, size_t
     for (size_t k = 0; k < n; k++) {
         gj_contact *ct = &c[k];
         ct->pn_compression = ct->pn;
+        ct->pn_floor = ct->pn;
         if (!ct->fresh || ct->eps == 0.0 || ct->pn == 0.0) continue;
         double d = ct->eps * ct->pn;
         ct->pn += d;
+        ct->pn_floor = ct->pn;
         apply(ct, s, d, 0.0);
     }
     for (size_t it = 0; it < max_iterations; it++) {
-        double change = sweep_tangent(c, n, s, 1);
+        double change = sweep_normal(c, n, s, 1);
+        change = fmax(change, sweep_tangent(c, n, s, 1));
         sweeps++;
         if (change <= tol * largest_impulse(c, n)) break;
     }

@@ -7,17 +7,21 @@
  *     contact's normal approach speed to zero (P_n >= 0 accumulated) and its
  *     tangential slip to zero within |P_t| <= mu P_n;
  *  2. restitution: each new collision receives eps times its compression
- *     impulse along the normal, once; then the tangential impulses are
- *     iterated again towards the sticking target -beta0 g_t0 within the
- *     bound mu P_n of the total normal impulse.
+ *     impulse along the normal, once; then normal and tangential sweeps
+ *     continue, the normal impulses only growing (so that no contact
+ *     approaches again) and the tangential ones towards the sticking target
+ *     -beta0 g_t0 within the bound mu P_n of the total normal impulse.
  * For an isolated pair this reproduces the analytic rule exactly
  * (J_n = (1 + eps) m_n g_n, J_t = clamp((1 + beta0) m_t g_t, mu J_n)); for
  * many contacts it is the standard rigid-body LCP with Poisson restitution.
  * With beta0 = 0 (the paper's value) it never adds kinetic energy for
- * eps < 1: every sweep step is an exact line minimisation of the kinetic
- * energy within its bound, and phase 2 returns eps^2 of what phase 1
- * removed along the normals (exactly so at the converged compression
- * solution; for eps = 1 the energy is kept to the solver's tolerance).
+ * eps <= 1: every sweep step is an exact line minimisation of the kinetic
+ * energy within its bound, and the restitution kick returns at most eps^2
+ * of what the compression removed along the normals. A contact that a
+ * neighbour's bounce makes approach again within the same step is held
+ * inelastically (restitution is applied once per collision), so even for
+ * eps = 1 a cluster of simultaneous contacts loses energy; binary
+ * collisions keep it exactly.
  * beta0 != 0 targets -beta0 g_t0 from the start of the step: exact for an
  * isolated pair, with no energy guarantee for simultaneous contacts.
  *
@@ -54,6 +58,7 @@ typedef struct {
     double gn0, gt0;       /* approach and slip speeds before the solve */
     /* accumulated impulses, and the compression part of the normal one */
     double pn, pt, pn_compression;
+    double pn_floor; /* restitution phase: P_n may grow from here, never shrink */
 } gj_contact;
 
 /* The arrays the solve reads and changes (the grains' SoA). */

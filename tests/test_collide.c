@@ -86,7 +86,7 @@ static void two_body_matches_the_rule(void **state)
         q = p;
         analytic(&q, kind == 2, nx, ny, eps, mu, beta0);
         gj_contact c = {0, kind == 2 ? GJ_CONTACT_WALL : 1, nx, ny, p.r[0], kind == 2 ? 0 : p.r[1],
-                        eps, mu, beta0, 1, 0, 0, 0, 0, 0, 0, 0};
+                        eps, mu, beta0, 1, 0, 0, 0, 0, 0, 0, 0, 0};
         gj_collide_state s = {p.vx, p.vy, p.w, p.inv_m, p.inv_I};
         gj_collide_prepare(&c, 1, &s);
         gj_collide_stats stats;
@@ -143,7 +143,7 @@ static void make_cluster(cluster *cl, double eps, double mu, double beta0)
             if (d > s + 1e-9) continue;
             gj_contact *c = &cl->c[cl->nc++];
             *c = (gj_contact){(size_t)i, (size_t)j, dx / d, dy / d, cl->r[i] * d / s, cl->r[j] * d / s,
-                              eps, mu, beta0, 1, 0, 0, 0, 0, 0, 0, 0};
+                              eps, mu, beta0, 1, 0, 0, 0, 0, 0, 0, 0, 0};
         }
 }
 
@@ -185,27 +185,26 @@ static void many_contacts_conserve_and_dissipate(void **state)
         if (eps == 0.0 && mu == 0.0) worst_residual = fmax(worst_residual, stats.residual);
         assert_true(fabs(p1x - p0x) < 1e-13 * scale && fabs(p1y - p0y) < 1e-13 * scale);
         assert_true(fabs(L1 - L0) < 1e-11 * scale * 100);
-        /* Energy (collide.h): with beta0 = 0, eps < 1 never gains; eps = 1
-         * loses exactly 0 at the converged compression solution, so allow
-         * what the stopping tolerance leaves. beta0 != 0 is exact for binary
-         * collisions only and carries no guarantee for simultaneous ones. */
+        /* Energy (collide.h): with beta0 = 0 no gain for any eps <= 1.
+         * beta0 != 0 is exact for binary collisions only and carries no
+         * guarantee for simultaneous ones. */
         if (beta0 != 0.0) continue;
-        double allowed = eps < 1.0 ? 1e-13 : 1e-6;
-        if (eps == 1.0 && mu == 0.0) worst_elastic = fmax(worst_elastic, fabs(E1 - E0) / E0);
-        else worst_gain = fmax(worst_gain, (E1 - E0) / E0);
+        double allowed = 1e-13;
+        if (eps == 1.0 && mu == 0.0) worst_elastic = fmax(worst_elastic, (E0 - E1) / E0);
+        worst_gain = fmax(worst_gain, (E1 - E0) / E0);
         if (!(E1 <= E0 * (1 + allowed)))
             print_error("eps %g mu %g beta0 %g: energy %.17g -> %.17g (%zu sweeps)\n", eps, mu, beta0,
                         E0, E1, stats.iterations);
         assert_true(E1 <= E0 * (1 + allowed));
     }
     print_message("%zu contacts in 48 clusters: momentum error %.1e, angular momentum %.1e "
-                  "(relative); beta0 = 0 and eps < 1: largest relative energy change %.2e; "
-                  "eps = 1, mu = 0: largest |change| %.2e; residual approach at eps = mu = 0 "
-                  "after 2000 sweeps: %.1e\n",
+                  "(relative); beta0 = 0: largest relative energy change %.2e (a gain would be "
+                  "> 0); eps = 1, mu = 0: largest loss %.2e (secondary contacts inelastic); "
+                  "residual approach at eps = mu = 0: %.1e\n",
                   contacts, worst_p, worst_L, worst_gain, worst_elastic, worst_residual);
     assert_true(contacts > 2000);
-    assert_true(worst_elastic < 1e-6);
-    assert_true(worst_residual < 1e-3); /* slow Gauss-Seidel convergence: see collide.h */
+    assert_true(worst_gain <= 1e-13);
+    assert_true(worst_residual < 1e-9);
 }
 
 /* An enduring contact takes no restitution: pushed together again, the
@@ -219,7 +218,7 @@ static void enduring_contacts_do_not_bounce(void **state)
         p.vx[0] = 1;
         p.vx[1] = -1;
         p.vy[0] = p.vy[1] = p.w[0] = p.w[1] = 0;
-        gj_contact c = {0, 1, 1, 0, p.r[0], p.r[1], 0.9, 0.5, 0, fresh, 0, 0, 0, 0, 0, 0, 0};
+        gj_contact c = {0, 1, 1, 0, p.r[0], p.r[1], 0.9, 0.5, 0, fresh, 0, 0, 0, 0, 0, 0, 0, 0};
         gj_collide_state s = {p.vx, p.vy, p.w, p.inv_m, p.inv_I};
         gj_collide_prepare(&c, 1, &s);
         gj_collide_solve(&c, 1, &s, 10, 1e-15, NULL);
