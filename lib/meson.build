@@ -11,6 +11,7 @@ gj_sources = files(
   'object.c',
   'pb.c',
   'quad.c',
+  'separate.c',
   'rng.c',
   'target.c',
 )

@@ -18,6 +18,7 @@ gj_unit_tests = {
   'test_gsl_guard': [files('test_gsl_guard.c'), ['handler'], [gsl_dep]],
   'test_cells': [files('test_cells.c'), ['pairs'], [granjet_internal_dep]],
   'test_collide': [files('test_collide.c'), ['solve'], [granjet_internal_dep]],
+  'test_separate': [files('test_separate.c'), ['separate'], [granjet_internal_dep]],
   'test_grains': [files('test_grains.c'),
     ['add', 'remove', 'bulk', 'frozen', 'sort', 'kinetic', 'errors']],
   'test_target': [files('test_target.c'), ['box', 'disc', 'gradient', 'array', 'errors']],

@@ -1,0 +1,30 @@
+/* Private: overlap removal at the position level for the stepper
+ * (issue 3). Overlapping pairs are pushed apart along their centre line,
+ * each grain by its share of the inverse mass, in Gauss-Seidel passes that
+ * recompute the distance of every pair. Velocities are not touched, so the
+ * kinetic energy cannot change, and every push keeps the centre of mass
+ * (m_i dx_i = -m_j dx_j); frozen grains (inv_m = 0) never move. Angular
+ * momentum sum m x cross v changes by the push times the pair's relative
+ * tangential velocity: the price of positional correction, bounded by the
+ * overlap left by one step. */
+#ifndef GJ_LIB_SEPARATE_H
+#define GJ_LIB_SEPARATE_H
+
+#include <stddef.h>
+
+#include "cells.h"
+
+typedef struct {
+    size_t passes;      /* passes done */
+    double max_overlap; /* largest remaining overlap over the smaller radius */
+} gj_separate_stats;
+
+/* Pushes the pairs apart until no overlap exceeds slop times the smaller
+ * radius of its pair, or max_passes passes. Each pass removes the overlap
+ * beyond slop of each pair in turn. lx, ly > 0: periodic (the caller wraps
+ * positions afterwards). The pairs' separations are recomputed from x, y. */
+void gj_separate(const gj_cell_pair *pairs, size_t npairs, double *x, double *y, const double *r,
+                 const double *inv_m, double lx, double ly, size_t max_passes, double slop,
+                 gj_separate_stats *stats);
+
+#endif
