@@ -12,6 +12,7 @@ gj_sources = files(
   'pb.c',
   'quad.c',
   'separate.c',
+  'step.c',
   'rng.c',
   'target.c',
 )

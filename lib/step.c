@@ -1,0 +1,207 @@
+/* One timestep of the hard-disc engine; the method is in step.h. */
+#include "step.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "separate.h"
+
+void gj_step_init(gj_step *s)
+{
+    memset(s, 0, sizeof *s);
+    gj_cells_init(&s->cells);
+    gj_cell_pairs_init(&s->pairs);
+    s->dt = 0.01;
+    s->eps = 0.9;
+    s->mu = 0.5;
+    s->beta0 = 0.0;
+    s->slop = 1e-3;
+    s->tol = 1e-10;
+    s->sweeps = 50;
+    s->passes = 20;
+}
+
+void gj_step_free(gj_step *s)
+{
+    gj_cells_free(&s->cells);
+    gj_cell_pairs_free(&s->pairs);
+    free(s->contacts);
+    free(s->tau);
+    free(s->prev);
+    free(s->next);
+    gj_step_init(s);
+}
+
+static int grow_scratch(gj_step *s, size_t need)
+{
+    if (need <= s->cap_contacts && need <= s->cap_keys) return 0;
+    size_t cap = s->cap_contacts > 64 ? s->cap_contacts : 64;
+    while (cap < need) {
+        if (cap > SIZE_MAX / 2 / sizeof(gj_contact)) return -1;
+        cap *= 2;
+    }
+    gj_contact *c = realloc(s->contacts, cap * sizeof *c);
+    if (c == NULL) return -1;
+    s->contacts = c;
+    double *tau = realloc(s->tau, cap * sizeof *tau);
+    if (tau == NULL) return -1;
+    s->tau = tau;
+    s->cap_contacts = cap;
+    gj_step_key *next = realloc(s->next, cap * sizeof *next);
+    if (next == NULL) return -1;
+    s->next = next;
+    /* prev keeps its content: grow it separately, preserving nprev keys. */
+    gj_step_key *prev = realloc(s->prev, cap * sizeof *prev);
+    if (prev == NULL) return -1;
+    s->prev = prev;
+    s->cap_keys = cap;
+    return 0;
+}
+
+static int key_less(gj_step_key a, gj_step_key b)
+{
+    return a.a < b.a || (a.a == b.a && a.b < b.b);
+}
+
+static int cmp_key(const void *pa, const void *pb)
+{
+    gj_step_key a = *(const gj_step_key *)pa, b = *(const gj_step_key *)pb;
+    return key_less(a, b) ? -1 : key_less(b, a) ? 1 : 0;
+}
+
+static int was_touching(const gj_step *s, gj_step_key k)
+{
+    size_t lo = 0, hi = s->nprev;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (key_less(s->prev[mid], k)) lo = mid + 1;
+        else hi = mid;
+    }
+    return lo < s->nprev && s->prev[lo].a == k.a && s->prev[lo].b == k.b;
+}
+
+static void wrap_all(gj_grains *g, double lx, double ly)
+{
+    for (size_t k = 0; k < g->count; k++) {
+        if (lx > 0.0) {
+            g->x[k] -= lx * floor(g->x[k] / lx);
+            if (g->x[k] >= lx) g->x[k] = 0.0; /* -tiny wraps to lx in rounding */
+        }
+        if (ly > 0.0) {
+            g->y[k] -= ly * floor(g->y[k] / ly);
+            if (g->y[k] >= ly) g->y[k] = 0.0;
+        }
+    }
+}
+
+/* Time tau in [0, dt] since the pair touched, going back along the
+ * straight relative motion: |dr - dv tau| = sigma, dr = x_j - x_i now. */
+static double backtrack(double dx, double dy, double dvx, double dvy, double sigma, double dt)
+{
+    double a = dvx * dvx + dvy * dvy, b = dx * dvx + dy * dvy;
+    double c = dx * dx + dy * dy - sigma * sigma; /* < 0: overlapping */
+    if (a == 0.0 || c >= 0.0) return 0.0;
+    /* a tau^2 - 2 b tau + c = 0, positive root (c < 0 gives one). */
+    double disc = b * b - a * c;
+    double tau = (b + sqrt(disc)) / a;
+    return tau < 0.0 ? 0.0 : (tau > dt ? dt : tau);
+}
+
+gj_status gj_step_run(gj_step *s, gj_grains *g)
+{
+    const size_t n = g->count;
+    const double dt = s->dt;
+    memset(&s->diag, 0, sizeof s->diag);
+    for (size_t k = 0; k < n; k++) {
+        g->x[k] += g->vx[k] * dt;
+        g->y[k] += g->vy[k] * dt;
+    }
+    wrap_all(g, s->lx, s->ly);
+    if (n < 2) return GJ_OK;
+
+    double rmax = 0.0;
+    for (size_t k = 0; k < n; k++) rmax = fmax(rmax, g->r[k]);
+    gj_status st = gj_cells_build(&s->cells, n, g->x, g->y, 2.0 * rmax, s->lx, s->ly);
+    if (st != GJ_OK) return st;
+    st = gj_cells_pairs(&s->cells, g->x, g->y, g->r, 0.0, &s->pairs);
+    if (st != GJ_OK) return st;
+    if (grow_scratch(s, s->pairs.count + 1) != 0) return GJ_ERR_NOMEM;
+
+    /* Contacts: every overlapping pair with something movable. */
+    size_t nc = 0;
+    double overlap_sum = 0.0;
+    for (size_t k = 0; k < s->pairs.count; k++) {
+        const gj_cell_pair *p = &s->pairs.pairs[k];
+        size_t i = p->i, j = p->j;
+        if (g->inv_m[i] == 0.0 && g->inv_m[j] == 0.0) continue;
+        double d = sqrt(p->dx * p->dx + p->dy * p->dy), sigma = g->r[i] + g->r[j];
+        double rel = (sigma - d) / fmin(g->r[i], g->r[j]);
+        s->diag.max_overlap = fmax(s->diag.max_overlap, rel);
+        overlap_sum += rel;
+        gj_step_key key = {g->id[i] < g->id[j] ? g->id[i] : g->id[j],
+                           g->id[i] < g->id[j] ? g->id[j] : g->id[i]};
+        int fresh = !was_touching(s, key);
+        s->next[nc] = key;
+        double dx = p->dx, dy = p->dy, tau = 0.0;
+        if (fresh) {
+            /* Normal and lever arms at the touching instant. */
+            tau = backtrack(dx, dy, g->vx[j] - g->vx[i], g->vy[j] - g->vy[i], sigma, dt);
+            dx -= (g->vx[j] - g->vx[i]) * tau;
+            dy -= (g->vy[j] - g->vy[i]) * tau;
+        }
+        double dn = sqrt(dx * dx + dy * dy);
+        if (dn == 0.0) { /* coincident centres: a fixed direction */
+            dx = 1.0;
+            dy = 0.0;
+            dn = 1.0;
+        }
+        s->contacts[nc] = (gj_contact){i, j, dx / dn, dy / dn, g->r[i] * dn / sigma,
+                                        g->r[j] * dn / sigma, s->eps, s->mu, s->beta0, fresh,
+                                        0, 0, 0, 0, 0, 0, 0, 0};
+        s->tau[nc] = tau;
+        nc++;
+    }
+    s->diag.contacts = nc;
+    s->diag.mean_overlap = nc ? overlap_sum / (double)nc : 0.0;
+
+    gj_collide_state cs = {g->vx, g->vy, g->w, g->inv_m, g->inv_I};
+    gj_collide_prepare(s->contacts, nc, &cs);
+    gj_collide_stats stats = {0, 0};
+    if (nc > 0) gj_collide_solve(s->contacts, nc, &cs, s->sweeps, s->tol, &stats);
+    s->diag.sweeps = stats.iterations;
+    s->diag.residual = stats.residual;
+
+    /* New collisions: move each grain by its velocity change times tau,
+     * which puts an isolated pair on its continuous-time trajectory. */
+    for (size_t k = 0; k < nc; k++) {
+        const gj_contact *c = &s->contacts[k];
+        if (c->gn0 > 0.0 && c->fresh) s->diag.collisions++;
+        s->diag.virial += (c->li + c->lj) * c->pn;
+        double tau = s->tau[k];
+        if (tau == 0.0 || (c->pn == 0.0 && c->pt == 0.0)) continue;
+        double px = c->pn * c->nx - c->pt * c->ny, py = c->pn * c->ny + c->pt * c->nx;
+        g->x[c->i] -= px * g->inv_m[c->i] * tau;
+        g->y[c->i] -= py * g->inv_m[c->i] * tau;
+        g->x[c->j] += px * g->inv_m[c->j] * tau;
+        g->y[c->j] += py * g->inv_m[c->j] * tau;
+    }
+
+    /* What overlap remains is pushed out, velocities untouched. The pair
+     * list is the overlapping one; compact it in place. */
+    size_t np = 0;
+    for (size_t k = 0; k < nc; k++)
+        s->pairs.pairs[np++] = (gj_cell_pair){s->contacts[k].i, s->contacts[k].j, 0.0, 0.0};
+    gj_separate_stats sep;
+    gj_separate(s->pairs.pairs, np, g->x, g->y, g->r, g->inv_m, s->lx, s->ly, s->passes, s->slop,
+                &sep);
+    wrap_all(g, s->lx, s->ly);
+
+    /* This step's contacts are the next step's enduring ones. */
+    qsort(s->next, nc, sizeof *s->next, cmp_key);
+    gj_step_key *t = s->prev;
+    s->prev = s->next;
+    s->next = t;
+    s->nprev = nc;
+    return GJ_OK;
+}

@@ -1,0 +1,73 @@
+/* Private: one timestep of the hard-disc engine (issue 3), assembled from
+ * the cell grid (cells.h), the collision solve (collide.h) and the overlap
+ * removal (separate.h), on a grains handle. The public stepper handle, the
+ * target and the boundary rules are built on this next; for now it serves
+ * periodic and open boxes without a target.
+ *
+ * One step of length dt:
+ *  1. drift: every grain moves ballistically, x += v dt (frozen grains have
+ *     v = 0); periodic coordinates are wrapped into [0, L);
+ *  2. contacts: the pairs that now overlap (cell grid); a pair that did not
+ *     overlap at the end of the previous step is a new collision;
+ *  3. for a new collision the touching instant is found by backtracking the
+ *     straight relative motion (time tau before the end of the step), and
+ *     its normal and lever arms are taken there, so that an isolated binary
+ *     collision gets exactly the analytic impulse;
+ *  4. the collision solve (restitution once per collision, Coulomb
+ *     friction);
+ *  5. for new collisions, each grain moves by its velocity change times
+ *     tau (summed over its new contacts): an isolated pair ends exactly
+ *     where the continuous-time trajectory puts it;
+ *  6. what overlap remains (enduring contacts, many-body clusters) is
+ *     pushed out at the position level, which never changes velocities.
+ * Deterministic: the same input gives the same bits. Allocates only to grow
+ * its scratch. */
+#ifndef GJ_LIB_STEP_H
+#define GJ_LIB_STEP_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "cells.h"
+#include "collide.h"
+#include "grains_internal.h"
+
+typedef struct {
+    uint64_t a, b; /* the two grains' ids, a < b */
+} gj_step_key;
+
+typedef struct {
+    size_t contacts;      /* overlapping pairs after the drift */
+    size_t collisions;    /* new collisions that were approaching */
+    double max_overlap;   /* largest overlap after the drift, over the smaller radius */
+    double mean_overlap;  /* mean over the contacts */
+    double residual;      /* largest approach speed left by the solve */
+    double virial;        /* sum over contacts of (centre distance) x (normal impulse) */
+    size_t sweeps;        /* collision-solve sweeps */
+} gj_step_diag;
+
+typedef struct {
+    double dt, eps, mu, beta0;
+    double lx, ly;        /* periodic box (0: open) */
+    double slop;          /* overlap tolerated by the position correction, over the smaller radius */
+    double tol;           /* relative tolerance of the collision solve */
+    size_t sweeps, passes;
+    /* scratch, grown on demand */
+    gj_cells cells;
+    gj_cell_pairs pairs;
+    gj_contact *contacts;
+    double *tau;
+    size_t cap_contacts;
+    gj_step_key *prev, *next;
+    size_t nprev, cap_keys;
+    gj_step_diag diag;
+} gj_step;
+
+void gj_step_init(gj_step *s);
+void gj_step_free(gj_step *s);
+
+/* Advances g by s->dt. GJ_ERR_NOMEM leaves the grains as they were at the
+ * failing stage (drifted, possibly) and the scratch usable. */
+gj_status gj_step_run(gj_step *s, gj_grains *g);
+
+#endif
