@@ -165,15 +165,6 @@ static int push(gj_cell_pairs *out, size_t i, size_t j, double dx, double dy)
     return 0;
 }
 
-/* Minimum-image wrap of a separation in a periodic direction. */
-static double wrap(double d, double period)
-{
-    if (period <= 0.0) return d;
-    if (d > 0.5 * period) return d - period;
-    if (d < -0.5 * period) return d + period;
-    return d;
-}
-
 gj_status gj_cells_pairs(const gj_cells *c, const double *x, const double *y, const double *r,
                          double margin, gj_cell_pairs *out)
 {
@@ -202,7 +193,7 @@ gj_status gj_cells_pairs(const gj_cells *c, const double *x, const double *y, co
                     size_t b0 = s == 0 ? a + 1 : c->start[other];
                     for (size_t b = b0; b < c->start[other + 1]; b++) {
                         size_t j = c->order[b];
-                        double dx = wrap(x[j] - x[i], lx), dy = wrap(y[j] - y[i], ly);
+                        double dx = gj_min_image(x[j] - x[i], lx), dy = gj_min_image(y[j] - y[i], ly);
                         double reach = r[i] + r[j] + margin;
                         if (dx * dx + dy * dy < reach * reach && push(out, i, j, dx, dy) != 0)
                             return GJ_ERR_NOMEM;

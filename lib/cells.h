@@ -58,6 +58,15 @@ typedef struct {
     size_t count, capacity;
 } gj_cell_pairs;
 
+/* Minimum-image separation along a periodic direction (period <= 0: open). */
+static inline double gj_min_image(double d, double period)
+{
+    if (period <= 0.0) return d;
+    if (d > 0.5 * period) return d - period;
+    if (d < -0.5 * period) return d + period;
+    return d;
+}
+
 void gj_cells_init(gj_cells *c);
 void gj_cells_free(gj_cells *c);
 void gj_cell_pairs_init(gj_cell_pairs *p);

@@ -3,21 +3,13 @@
 
 #include <math.h>
 
-static double wrap(double d, double period)
-{
-    if (period <= 0.0) return d;
-    if (d > 0.5 * period) return d - period;
-    if (d < -0.5 * period) return d + period;
-    return d;
-}
-
 /* Overlap of a pair over its smaller radius, and the push that removes the
  * part beyond slop. */
 static double pair_overlap(const gj_cell_pair *p, const double *x, const double *y,
                            const double *r, double lx, double ly, double *ux, double *uy,
                            double *depth)
 {
-    double dx = wrap(x[p->j] - x[p->i], lx), dy = wrap(y[p->j] - y[p->i], ly);
+    double dx = gj_min_image(x[p->j] - x[p->i], lx), dy = gj_min_image(y[p->j] - y[p->i], ly);
     double d = sqrt(dx * dx + dy * dy), sum = r[p->i] + r[p->j];
     *depth = sum - d;
     if (d > 0.0) {
