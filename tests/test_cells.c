@@ -49,7 +49,7 @@ static size_t compare(size_t n, const double *x, const double *y, const double *
             if (dx * dx + dy * dy < reach * reach) brute[expect++] = (gj_cell_pair){i, j, dx, dy};
         }
     assert_int_equal(found->count, expect);
-    qsort(found->pairs, found->count, sizeof *found->pairs, cmp_pair);
+    if (found->count > 0) qsort(found->pairs, found->count, sizeof *found->pairs, cmp_pair);
     for (size_t k = 0; k < expect; k++) {
         assert_int_equal(found->pairs[k].i, brute[k].i);
         assert_int_equal(found->pairs[k].j, brute[k].j);
