@@ -252,4 +252,135 @@ static const struct CMUnitTest step_tests[] = {
     cmocka_unit_test(deterministic_and_scale_invariant),
 };
 
-GJ_TEST_MAIN(GJ_GROUP("step", step_tests))
+
+/* ---- Physics validation (PHYSICS.md, "Published references") ---------- */
+
+/* Monodisperse elastic discs, periodic box, zero total momentum. */
+static gj_grains *mono_gas(size_t side, double phi, double *box)
+{
+    size_t n = side * side;
+    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *vx = malloc(n * sizeof *vx),
+           *vy = malloc(n * sizeof *vy), *r = malloc(n * sizeof *r);
+    double L = sqrt((double)n * 3.141592653589793 / phi), a = L / (double)side, px = 0, py = 0;
+    for (size_t k = 0; k < n; k++) {
+        r[k] = 1.0;
+        x[k] = a * (0.5 + (double)(k % side));
+        y[k] = a * (0.5 + (double)(k / side));
+        vx[k] = 2 * uniform() - 1;
+        vy[k] = 2 * uniform() - 1;
+        px += vx[k];
+        py += vy[k];
+    }
+    for (size_t k = 0; k < n; k++) {
+        vx[k] -= px / (double)n;
+        vy[k] -= py / (double)n;
+    }
+    gj_grains *g = make_grains(n, x, y, vx, vy, NULL, r);
+    free(x);
+    free(y);
+    free(vx);
+    free(vy);
+    free(r);
+    *box = L;
+    return g;
+}
+
+/* Luding 2001, fluid branch: Z = 1 + 2 phi g2(phi) with
+ * g2 = (1 - 7 phi/16)/(1 - phi)^2 - phi^3 / (128 (1 - phi)^4). */
+static double luding_Z(double phi)
+{
+    double g2 = (1 - 7 * phi / 16) / ((1 - phi) * (1 - phi)) - phi * phi * phi / (128 * pow(1 - phi, 4));
+    return 1 + 2 * phi * g2;
+}
+
+/* Z = PA/(N T) from the collision virial: PA = N T + W / (2 t), with W the
+ * sum over collisions of (contact distance) x (normal impulse) and
+ * T = m <v^2> / 2 per grain. */
+static double measure_Z(double phi, double dt, double t_equilibrate, double t_measure)
+{
+    double L;
+    gj_grains *g = mono_gas(50, phi, &L);
+    gj_step s;
+    gj_step_init(&s);
+    s.lx = s.ly = L;
+    s.dt = dt;
+    s.eps = 1.0;
+    s.mu = 0.0;
+    for (long k = 0; k < (long)(t_equilibrate / dt); k++) assert_int_equal(gj_step_run(&s, g), GJ_OK);
+    long steps = (long)(t_measure / dt);
+    double virial = 0, T = 0;
+    for (long k = 0; k < steps; k++) {
+        assert_int_equal(gj_step_run(&s, g), GJ_OK);
+        virial += s.diag.virial;
+        double tr, rot;
+        assert_int_equal(gj_grains_kinetic_energy(g, &tr, &rot), GJ_OK);
+        T += tr / (double)g->count;
+    }
+    T /= (double)steps;
+    double Z = 1 + virial / (2 * dt * (double)steps * (double)g->count * T);
+    gj_step_free(&s);
+    gj_grains_destroy(g);
+    return Z;
+}
+
+static void equation_of_state(void **state)
+{
+    (void)state;
+    const double phis[] = {0.3, 0.5}, dts[] = {0.02, 0.01, 0.005};
+    for (int i = 0; i < 2; i++) {
+        double ref = luding_Z(phis[i]);
+        double henderson = (1 + phis[i] * phis[i] / 8) / ((1 - phis[i]) * (1 - phis[i]));
+        for (int j = 0; j < 3; j++) {
+            double Z = measure_Z(phis[i], dts[j], 10.0, 60.0);
+            print_message("phi %.1f dt %.3f: Z = %.4f, Luding 2001 %.4f (%+.2f%%), Henderson 1975 "
+                          "%.4f (%+.2f%%)\n", phis[i], dts[j], Z, ref, 100 * (Z / ref - 1),
+                          henderson, 100 * (Z / henderson - 1));
+            assert_true(fabs(Z / ref - 1) < 0.01);
+        }
+    }
+}
+
+/* Haff's law for smooth inelastic discs: per collision per grain the
+ * temperature falls as exp(-(1 - eps^2) c / 2). Early decay only: cooling
+ * gases cluster. */
+static void haff_law(void **state)
+{
+    (void)state;
+    double L;
+    gj_grains *g = mono_gas(40, 0.25, &L);
+    gj_step s;
+    gj_step_init(&s);
+    s.lx = s.ly = L;
+    s.dt = 0.005;
+    s.eps = 0.9;
+    s.mu = 0.0;
+    double tr0, rot, tr;
+    assert_int_equal(gj_grains_kinetic_energy(g, &tr0, &rot), GJ_OK);
+    double c = 0, worst = 0;
+    int checked = 0;
+    for (double next = 1.0; next <= 8.0;) {
+        assert_int_equal(gj_step_run(&s, g), GJ_OK);
+        c += 2.0 * (double)s.diag.collisions / (double)g->count;
+        if (c >= next) {
+            assert_int_equal(gj_grains_kinetic_energy(g, &tr, &rot), GJ_OK);
+            double expect = exp(-(1 - 0.81) * c / 2);
+            double dev = tr / tr0 / expect - 1;
+            worst = fmax(worst, fabs(dev));
+            assert_true(fabs(dev) < 0.03);
+            checked++;
+            next += 1.0;
+        }
+    }
+    print_message("Haff: T_tr against collisions per grain, c = 1 .. 8: largest deviation from "
+                  "exp(-(1 - eps^2) c / 2) %.2f%%\n", 100 * worst);
+    assert_int_equal(checked, 8);
+    gj_step_free(&s);
+    gj_grains_destroy(g);
+}
+
+static const struct CMUnitTest physics_tests[] = {
+    cmocka_unit_test(equation_of_state),
+    cmocka_unit_test(haff_law),
+};
+
+GJ_TEST_MAIN(GJ_GROUP("step", step_tests), GJ_GROUP("physics", physics_tests))
