@@ -13,6 +13,7 @@ gj_sources = files(
   'quad.c',
   'separate.c',
   'step.c',
+  'stepper.c',
   'rng.c',
   'target.c',
 )

@@ -20,6 +20,7 @@ gj_unit_tests = {
   'test_collide': [files('test_collide.c'), ['solve'], [granjet_internal_dep]],
   'test_separate': [files('test_separate.c'), ['separate'], [granjet_internal_dep]],
   'test_step': [files('test_step.c'), ['step', 'physics'], [granjet_internal_dep]],
+  'test_stepper': [files('test_stepper.c'), ['api']],
   'test_grains': [files('test_grains.c'),
     ['add', 'remove', 'bulk', 'frozen', 'sort', 'kinetic', 'errors']],
   'test_target': [files('test_target.c'), ['box', 'disc', 'gradient', 'array', 'errors']],

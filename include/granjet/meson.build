@@ -15,6 +15,7 @@ gj_public_headers = files(
   'cone.h',
   'euler.h',
   'pb.h',
+  'stepper.h',
   'grains.h',
   'target.h',
 )

@@ -1,0 +1,121 @@
+/**
+ * @file stepper.h
+ * @brief Collision stepping: one call advances a set of grains by one
+ *        timestep of the timestep-driven hard-sphere method (issue 3).
+ *
+ * Each step: ballistic drift; the pairs that now overlap are the contacts;
+ * for a new collision (a pair that did not overlap at the end of the
+ * previous step) the touching instant is found by backtracking the straight
+ * relative motion, and its normal is used; the collision impulses are solved
+ * with the rule of PHYSICS.md (restitution applied once per collision,
+ * Coulomb friction with sticking, spin); each grain of a new collision is
+ * moved by its velocity change times the backtracked time, so that an
+ * isolated pair ends exactly on its continuous-time trajectory; what overlap
+ * remains is pushed out at the position level, which never changes a
+ * velocity and so never adds kinetic energy. The method, its error sources
+ * and what was verified: doc/method.md.
+ *
+ * This release steps periodic and open boxes without a target; the target
+ * and the boundary rules attach to the stepper in a later release.
+ *
+ * Parameters (by name, see common.h):
+ * | name      | meaning                                                    | default | bounds     |
+ * |-----------|------------------------------------------------------------|---------|------------|
+ * | dt        | timestep (time units: mean radius / speed unit)            | 0.01    | (0, inf)   |
+ * | eps       | normal coefficient of restitution                          | 0.9     | [0, 1]     |
+ * | mu        | Coulomb friction coefficient (inf: always stick)           | 0.5     | [0, inf]   |
+ * | beta0     | tangential restitution of a sticking contact               | 0       | [-1, 1]    |
+ * | box_x     | period in x (0: open)                                      | 0       | [0, inf)   |
+ * | box_y     | period in y (0: open)                                      | 0       | [0, inf)   |
+ * | sweeps    | maximum collision-solve sweeps per phase                   | 50      | [1, 1e6]   |
+ * | tolerance | the solve stops when no impulse changes by more than this, relative | 1e-10 | [0, 1) |
+ * | slop      | overlap left by the position correction, over the smaller radius | 1e-3 | [0, 1) |
+ * | passes    | maximum position-correction passes                         | 20      | [0, 1e6]   |
+ *
+ * Ownership: the stepper keeps no pointer to the grains between calls; it
+ * owns its scratch (cell lists, contacts), which grows with the largest
+ * system stepped and is never reallocated in a steady state. One stepper per
+ * thread at a time. The contact memory (which pairs touched at the end of
+ * the last step) refers to grain ids: step one set of grains per stepper,
+ * or call gj_stepper_reset() when switching.
+ */
+#ifndef GRANJET_STEPPER_H
+#define GRANJET_STEPPER_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "granjet/common.h"
+#include "granjet/grains.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Opaque handle: step parameters, scratch, contact memory, diagnostics. */
+typedef struct gj_stepper gj_stepper;
+
+/** Creates a stepper with the defaults above. *out is NULL on failure. */
+GJ_API gj_status gj_stepper_create(gj_stepper **out);
+/** Frees the stepper and its scratch; NULL is a no-op. */
+GJ_API void gj_stepper_destroy(gj_stepper *stepper);
+
+/** @name By-name parameters and errors (conventions in common.h)
+ *  @{ */
+/** The last error message recorded on stepper ("handle is NULL" for NULL). */
+GJ_API const char *gj_stepper_errmsg(const gj_stepper *stepper);
+/** Sets parameter `name` to `value` (checked against its bounds; unchanged on error). */
+GJ_API gj_status gj_stepper_set(gj_stepper *stepper, const char *name, double value);
+/** Reads parameter `name` into *value. */
+GJ_API gj_status gj_stepper_get(gj_stepper *stepper, const char *name, double *value);
+/** Sets parameter `name` from text: a number, "inf", or a choice name. */
+GJ_API gj_status gj_stepper_set_text(gj_stepper *stepper, const char *name, const char *text);
+/** Writes the text form of parameter `name` (shortest round-trip number or choice name) into buf. */
+GJ_API gj_status gj_stepper_get_text(gj_stepper *stepper, const char *name, char *buf,
+                                     size_t size);
+/** Number of parameters of the handle. */
+GJ_API gj_status gj_stepper_param_count(gj_stepper *stepper, size_t *count);
+/** Name of parameter number `index` (static string); #GJ_ERR_RANGE past the end. */
+GJ_API gj_status gj_stepper_param_name(gj_stepper *stepper, size_t index, const char **name);
+/** Lower and upper bound of parameter `name` (the header table says which ends are open). */
+GJ_API gj_status gj_stepper_param_bounds(gj_stepper *stepper, const char *name, double *lo,
+                                         double *hi);
+/** One-line description of parameter `name` (static string). */
+GJ_API gj_status gj_stepper_param_doc(gj_stepper *stepper, const char *name, const char **doc);
+/** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
+ *  excluded (lo_open, hi_open may be NULL). */
+GJ_API gj_status gj_stepper_param_info(gj_stepper *stepper, const char *name, int *kind,
+                                       int *lo_open, int *hi_open);
+/** Name of choice number `index` of choice parameter `name` (static string);
+ *  #GJ_ERR_RANGE past the end, #GJ_ERR_STATE if `name` is not a choice. */
+GJ_API gj_status gj_stepper_param_choice(gj_stepper *stepper, const char *name, size_t index,
+                                         const char **choice);
+/** @} */
+
+/**
+ * Advances the grains by `steps` timesteps of length dt (steps >= 1). In a
+ * periodic direction positions are wrapped into [0, period) first; the
+ * period must be at least 3 times the largest diameter (GJ_ERR_INVALID).
+ * GJ_ERR_NOMEM (scratch growth) stops at the failing step: the grains are
+ * then mid-step (drifted, not yet collided) and the message says which step.
+ */
+GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint64_t steps);
+
+/**
+ * A diagnostic of the last step, by name: "contacts" (overlapping pairs
+ * after the drift), "collisions" (new collisions that were approaching),
+ * "max_overlap" and "mean_overlap" (after the drift, over the smaller
+ * radius), "residual" (largest approach speed left by the solve), "virial"
+ * (sum of contact distance x normal impulse: PA = N T + virial / (2 dt) per
+ * step), "sweeps" (solve sweeps), and cumulative "time" and "steps" since
+ * creation or reset.
+ */
+GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, double *value);
+
+/** Forgets the contact memory and the cumulative time and step count. */
+GJ_API gj_status gj_stepper_reset(gj_stepper *stepper);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,136 @@
+/* The public stepper: parameters by name around the private timestep
+ * (step.h), with argument checks and diagnostics. */
+#include "granjet/stepper.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "grains_internal.h"
+#include "object.h"
+#include "step.h"
+
+struct gj_stepper {
+    gj_object base;
+    double dt, eps, mu, beta0, box_x, box_y, sweeps, tolerance, slop, passes;
+    gj_step step;
+    double time;
+    uint64_t steps;
+};
+
+static const gj_param_desc stepper_params[] = {
+    {"dt", "timestep (time units)", GJ_PARAM_REAL, 0.0, INFINITY, 1, 1, 0.01, offsetof(gj_stepper, dt), NULL},
+    {"eps", "normal coefficient of restitution", GJ_PARAM_REAL, 0.0, 1.0, 0, 0, 0.9,
+     offsetof(gj_stepper, eps), NULL},
+    {"mu", "Coulomb friction coefficient (inf: always stick)", GJ_PARAM_REAL, 0.0, INFINITY, 0, 0,
+     0.5, offsetof(gj_stepper, mu), NULL},
+    {"beta0", "tangential restitution of a sticking contact", GJ_PARAM_REAL, -1.0, 1.0, 0, 0, 0.0,
+     offsetof(gj_stepper, beta0), NULL},
+    {"box_x", "period in x (0: open)", GJ_PARAM_REAL, 0.0, INFINITY, 0, 1, 0.0,
+     offsetof(gj_stepper, box_x), NULL},
+    {"box_y", "period in y (0: open)", GJ_PARAM_REAL, 0.0, INFINITY, 0, 1, 0.0,
+     offsetof(gj_stepper, box_y), NULL},
+    {"sweeps", "maximum collision-solve sweeps per phase", GJ_PARAM_INT, 1.0, 1e6, 0, 0, 50.0,
+     offsetof(gj_stepper, sweeps), NULL},
+    {"tolerance", "relative impulse change at which the collision solve stops", GJ_PARAM_REAL, 0.0,
+     1.0, 0, 1, 1e-10, offsetof(gj_stepper, tolerance), NULL},
+    {"slop", "overlap left by the position correction, over the smaller radius", GJ_PARAM_REAL,
+     0.0, 1.0, 0, 1, 1e-3, offsetof(gj_stepper, slop), NULL},
+    {"passes", "maximum position-correction passes", GJ_PARAM_INT, 0.0, 1e6, 0, 0, 20.0,
+     offsetof(gj_stepper, passes), NULL},
+};
+static const gj_param_table stepper_table = {stepper_params,
+                                             sizeof stepper_params / sizeof stepper_params[0]};
+
+GJ_API gj_status gj_stepper_create(gj_stepper **out)
+{
+    if (out == NULL) return GJ_ERR_NULL;
+    *out = NULL;
+    gj_stepper *s = malloc(sizeof *s);
+    if (s == NULL) return GJ_ERR_NOMEM;
+    gj_object_init(&s->base, &stepper_table);
+    gj_step_init(&s->step);
+    s->time = 0.0;
+    s->steps = 0;
+    *out = s;
+    return GJ_OK;
+}
+
+GJ_API void gj_stepper_destroy(gj_stepper *stepper)
+{
+    if (stepper == NULL) return;
+    gj_step_free(&stepper->step);
+    free(stepper);
+}
+
+GJ_DEFINE_OBJECT_API(gj_stepper, gj_stepper)
+
+GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint64_t steps)
+{
+    GJ_CHECK_HANDLE(stepper);
+    GJ_CHECK_PTR(&stepper->base, grains);
+    if (steps == 0) return gj_fail(&stepper->base, GJ_ERR_SIZE, "steps must be >= 1, got 0");
+    double rmax = 0.0;
+    for (size_t k = 0; k < grains->count; k++) rmax = fmax(rmax, grains->r[k]);
+    const char *axis[2] = {"box_x", "box_y"};
+    const double period[2] = {stepper->box_x, stepper->box_y};
+    for (int a = 0; a < 2; a++)
+        if (period[a] > 0.0 && period[a] < 6.0 * rmax)
+            return gj_fail(&stepper->base, GJ_ERR_INVALID,
+                           "%s (%s) must be at least 3 largest diameters (%s) or 0 for open",
+                           axis[a], GJ_NUM(period[a]), GJ_NUM(6.0 * rmax));
+    gj_step *st = &stepper->step;
+    st->dt = stepper->dt;
+    st->eps = stepper->eps;
+    st->mu = stepper->mu;
+    st->beta0 = stepper->beta0;
+    st->lx = stepper->box_x;
+    st->ly = stepper->box_y;
+    st->sweeps = (size_t)stepper->sweeps;
+    st->tol = stepper->tolerance;
+    st->slop = stepper->slop;
+    st->passes = (size_t)stepper->passes;
+    for (uint64_t k = 0; k < steps; k++) {
+        gj_status s = gj_step_run(st, grains);
+        if (s != GJ_OK)
+            return gj_fail(&stepper->base, s, "step %llu of %llu: %s",
+                           (unsigned long long)(k + 1), (unsigned long long)steps, gj_strerror(s));
+        stepper->time += stepper->dt;
+        stepper->steps++;
+    }
+    return GJ_OK;
+}
+
+GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, double *value)
+{
+    GJ_CHECK_HANDLE(stepper);
+    GJ_CHECK_PTR(&stepper->base, name);
+    GJ_CHECK_PTR(&stepper->base, value);
+    const gj_step_diag *d = &stepper->step.diag;
+    const struct {
+        const char *name;
+        double value;
+    } table[] = {
+        {"contacts", (double)d->contacts},  {"collisions", (double)d->collisions},
+        {"max_overlap", d->max_overlap},    {"mean_overlap", d->mean_overlap},
+        {"residual", d->residual},          {"virial", d->virial},
+        {"sweeps", (double)d->sweeps},      {"time", stepper->time},
+        {"steps", (double)stepper->steps},
+    };
+    for (size_t k = 0; k < sizeof table / sizeof table[0]; k++)
+        if (strcmp(table[k].name, name) == 0) {
+            *value = table[k].value;
+            return GJ_OK;
+        }
+    return gj_fail(&stepper->base, GJ_ERR_UNKNOWN_PARAM, "no diagnostic named '%.64s'", name);
+}
+
+GJ_API gj_status gj_stepper_reset(gj_stepper *stepper)
+{
+    GJ_CHECK_HANDLE(stepper);
+    stepper->step.nprev = 0;
+    memset(&stepper->step.diag, 0, sizeof stepper->step.diag);
+    stepper->time = 0.0;
+    stepper->steps = 0;
+    return GJ_OK;
+}
