@@ -12,7 +12,8 @@
 
 struct gj_stepper {
     gj_object base;
-    double dt, eps, mu, beta0, box_x, box_y, sweeps, tolerance, slop, passes;
+    double dt, max_displacement, eps, mu, beta0, box_x, box_y, sweeps, tolerance, slop, passes;
+    double last_dt;
     gj_step step;
     double time;
     uint64_t steps;
@@ -20,6 +21,8 @@ struct gj_stepper {
 
 static const gj_param_desc stepper_params[] = {
     {"dt", "timestep (time units)", GJ_PARAM_REAL, 0.0, INFINITY, 1, 1, 0.01, offsetof(gj_stepper, dt), NULL},
+    {"max_displacement", "if > 0: dt = min(dt, this x smallest radius / fastest speed) per step",
+     GJ_PARAM_REAL, 0.0, INFINITY, 0, 1, 0.0, offsetof(gj_stepper, max_displacement), NULL},
     {"eps", "normal coefficient of restitution", GJ_PARAM_REAL, 0.0, 1.0, 0, 0, 0.9,
      offsetof(gj_stepper, eps), NULL},
     {"mu", "Coulomb friction coefficient (inf: always stick)", GJ_PARAM_REAL, 0.0, INFINITY, 0, 0,
@@ -51,6 +54,7 @@ GJ_API gj_status gj_stepper_create(gj_stepper **out)
     gj_object_init(&s->base, &stepper_table);
     gj_step_init(&s->step);
     s->time = 0.0;
+    s->last_dt = 0.0;
     s->steps = 0;
     *out = s;
     return GJ_OK;
@@ -91,11 +95,23 @@ GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint
     st->slop = stepper->slop;
     st->passes = (size_t)stepper->passes;
     for (uint64_t k = 0; k < steps; k++) {
+        st->dt = stepper->dt;
+        if (stepper->max_displacement > 0.0 && grains->count > 0) {
+            /* The fastest grain moves at most max_displacement x the
+             * smallest radius in one step. */
+            double v2 = 0.0, rmin = INFINITY;
+            for (size_t i = 0; i < grains->count; i++) {
+                v2 = fmax(v2, grains->vx[i] * grains->vx[i] + grains->vy[i] * grains->vy[i]);
+                rmin = fmin(rmin, grains->r[i]);
+            }
+            if (v2 > 0.0) st->dt = fmin(st->dt, stepper->max_displacement * rmin / sqrt(v2));
+        }
         gj_status s = gj_step_run(st, grains);
         if (s != GJ_OK)
             return gj_fail(&stepper->base, s, "step %llu of %llu: %s",
                            (unsigned long long)(k + 1), (unsigned long long)steps, gj_strerror(s));
-        stepper->time += stepper->dt;
+        stepper->time += st->dt;
+        stepper->last_dt = st->dt;
         stepper->steps++;
     }
     return GJ_OK;
@@ -115,6 +131,7 @@ GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, do
         {"max_overlap", d->max_overlap},    {"mean_overlap", d->mean_overlap},
         {"residual", d->residual},          {"virial", d->virial},
         {"sweeps", (double)d->sweeps},      {"time", stepper->time},
+        {"dt", stepper->last_dt},
         {"steps", (double)stepper->steps},
     };
     for (size_t k = 0; k < sizeof table / sizeof table[0]; k++)
@@ -131,6 +148,7 @@ GJ_API gj_status gj_stepper_reset(gj_stepper *stepper)
     stepper->step.nprev = 0;
     memset(&stepper->step.diag, 0, sizeof stepper->step.diag);
     stepper->time = 0.0;
+    stepper->last_dt = 0.0;
     stepper->steps = 0;
     return GJ_OK;
 }

@@ -65,6 +65,9 @@ foreach group : ['output', 'errors']
     suite : 'examples', timeout : 120)
 endforeach
 
+test('gas-cli', python3, args : [files('test_gas_cli.py'), granjet_gas],
+  suite : 'examples', timeout : 120)
+
 # D(mu) against an independent 30-digit mpmath quadrature (through ctypes,
 # so not in the sanitized run: a sanitized library cannot be dlopen'ed by a
 # plain interpreter).

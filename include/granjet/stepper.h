@@ -22,6 +22,7 @@
  * | name      | meaning                                                    | default | bounds     |
  * |-----------|------------------------------------------------------------|---------|------------|
  * | dt        | timestep (time units: mean radius / speed unit)            | 0.01    | (0, inf)   |
+ * | max_displacement | if > 0, each step's dt = min(dt, this x smallest radius / fastest speed) | 0 | [0, inf) |
  * | eps       | normal coefficient of restitution                          | 0.9     | [0, 1]     |
  * | mu        | Coulomb friction coefficient (inf: always stick)           | 0.5     | [0, inf]   |
  * | beta0     | tangential restitution of a sticking contact               | 0       | [-1, 1]    |
@@ -92,7 +93,8 @@ GJ_API gj_status gj_stepper_param_choice(gj_stepper *stepper, const char *name, 
 /** @} */
 
 /**
- * Advances the grains by `steps` timesteps of length dt (steps >= 1). In a
+ * Advances the grains by `steps` timesteps of length dt, or shorter under
+ * max_displacement (steps >= 1). In a
  * periodic direction positions are wrapped into [0, period) first; the
  * period must be at least 3 times the largest diameter (GJ_ERR_INVALID).
  * GJ_ERR_NOMEM (scratch growth) stops at the failing step: the grains are
@@ -106,8 +108,8 @@ GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint
  * "max_overlap" and "mean_overlap" (after the drift, over the smaller
  * radius), "residual" (largest approach speed left by the solve), "virial"
  * (sum of contact distance x normal impulse: PA = N T + virial / (2 dt) per
- * step), "sweeps" (solve sweeps), and cumulative "time" and "steps" since
- * creation or reset.
+ * step), "sweeps" (solve sweeps), "dt" (the last step's length), and
+ * cumulative "time" and "steps" since creation or reset.
  */
 GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, double *value);
 
