@@ -104,7 +104,13 @@ int main(int argc, char **argv)
     size_t N = (size_t)n;
     double *x = malloc(N * sizeof *x), *y = malloc(N * sizeof *y), *vx = malloc(N * sizeof *vx),
            *vy = malloc(N * sizeof *vy), *w = malloc(N * sizeof *w), *r = malloc(N * sizeof *r);
-    if (!x || !y || !vx || !vy || !w || !r) return fail("out of memory for %s grains", argv[0]);
+    int rc = 0;
+    gj_grains *g = NULL;
+    gj_stepper *s = NULL;
+    if (!x || !y || !vx || !vy || !w || !r) {
+        rc = fail("out of memory for %s", "the grains");
+        goto done;
+    }
     state = (uint64_t)seed;
     double area = 0, rmax = 0;
     for (size_t k = 0; k < N; k++) {
@@ -122,7 +128,8 @@ int main(int argc, char **argv)
         char msg[160];
         snprintf(msg, sizeof msg, "phi %g is too high to place %zu grains without overlap on a "
                  "lattice (at most %.3f here)", phi, N, phi_max * (1.0 - 1e-9));
-        return fail("%s", msg);
+        rc = fail("%s", msg);
+        goto done;
     }
     double Lx = (double)cols * a, Ly = (double)rows * a * sqrt(3.0) / 2.0;
     double P[2] = {0, 0}, M = 0;
@@ -154,16 +161,18 @@ int main(int argc, char **argv)
         w[k] *= srot;
     }
 
-    gj_grains *g;
-    gj_stepper *s;
-    if (gj_grains_create(&g) != GJ_OK || gj_stepper_create(&s) != GJ_OK) return fail("%s", "out of memory");
+    if (gj_grains_create(&g) != GJ_OK || gj_stepper_create(&s) != GJ_OK) {
+        rc = fail("%s", "out of memory");
+        goto done;
+    }
     int st = gj_grains_add(g, N, x, y, vx, vy, w, r, NULL);
     const char *names[] = {"eps", "mu", "beta0", "box_x", "box_y", "sweeps", "dt", "max_displacement"};
     double values[] = {eps, mu, beta0, Lx, Ly, iterations, dt, max_disp};
     for (size_t k = 0; k < 8 && st == GJ_OK; k++) st = gj_stepper_set(s, names[k], values[k]);
     if (st != GJ_OK) {
         fprintf(stderr, PROG ": %s %s\n", gj_grains_errmsg(g), gj_stepper_errmsg(s));
-        return 1;
+        rc = 1;
+        goto done;
     }
     puts("t,collisions_per_grain,T_tr,T_rot,Z,max_overlap,mean_overlap,px,py,L");
     double collisions = 0, virial = 0, T_sum = 0, interval = 0, t = 0;
@@ -188,7 +197,8 @@ int main(int argc, char **argv)
         st = gj_stepper_advance(s, g, 1);
         if (st != GJ_OK) {
             fprintf(stderr, PROG ": %s\n", gj_stepper_errmsg(s));
-            return 1;
+            rc = 1;
+            goto done;
         }
         double step_dt;
         gj_stepper_diagnostic(s, "dt", &step_dt);
@@ -202,6 +212,7 @@ int main(int argc, char **argv)
         t += step_dt;
         since++;
     }
+done:
     gj_stepper_destroy(s);
     gj_grains_destroy(g);
     free(x);
@@ -210,5 +221,5 @@ int main(int argc, char **argv)
     free(vy);
     free(w);
     free(r);
-    return 0;
+    return rc;
 }

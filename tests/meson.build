@@ -94,6 +94,9 @@ endif
 bench_theory = executable('bench_theory', 'bench_theory.c', c_args : gj_test_c_args,
   dependencies : [granjet_dep, m_dep], build_by_default : true)
 benchmark('theory', bench_theory, timeout : 300)
+bench_stepper = executable('bench_stepper', 'bench_stepper.c', c_args : gj_test_c_args,
+  dependencies : [granjet_dep, m_dep], build_by_default : true)
+benchmark('stepper', bench_stepper, timeout : 600)
 bench_engine = executable('bench_engine', 'bench_engine.c', c_args : gj_test_c_args,
   dependencies : [granjet_dep, m_dep], build_by_default : true)
 benchmark('engine', bench_engine, timeout : 300)
