@@ -2,7 +2,7 @@
  * a triangular lattice (radii 0.8-1.2, T = 1, eps 0.9, mu 0.5, dt 0.02):
  * ms per step, grain-steps per second, simulated time per wall second.
  * usage: bench_stepper [N [phi [steps]]] (default: 20000 and 140000 at phi
- * 0.5 and 0.7, 200 steps). */
+ * 0.5 and 0.6, 200 steps). */
 #include <granjet/granjet.h>
 
 #include <math.h>
@@ -87,7 +87,7 @@ int main(int argc, char **argv)
     if (argc > 1)
         return run((size_t)atof(argv[1]), argc > 2 ? atof(argv[2]) : 0.5, argc > 3 ? atoi(argv[3]) : 200);
     const size_t ns[] = {20000, 140000};
-    const double phis[] = {0.5, 0.7};
+    const double phis[] = {0.5, 0.6};
     for (int i = 0; i < 2; i++)
         for (int j = 0; j < 2; j++)
             if (run(ns[i], phis[j], 200)) return 1;
