@@ -20,6 +20,7 @@ void gj_step_init(gj_step *s)
     s->tol = 1e-10;
     s->sweeps = 50;
     s->passes = 20;
+    s->stamp = 1;
 }
 
 void gj_step_free(gj_step *s)
@@ -30,6 +31,7 @@ void gj_step_free(gj_step *s)
     free(s->tau);
     free(s->prev);
     free(s->next);
+    free(s->seen);
     gj_step_init(s);
 }
 
@@ -108,6 +110,27 @@ static double backtrack(double dx, double dy, double dvx, double dvy, double sig
     return tau < 0.0 ? 0.0 : (tau > dt ? dt : tau);
 }
 
+/* Kinetic energy of the movable grains that take part in the nc contacts,
+ * each counted once: seen[i] == stamp marks a grain already counted, and a
+ * new stamp per call clears all marks at no cost. */
+static double contact_energy(gj_step *s, const gj_grains *g, size_t nc)
+{
+    double e = 0.0;
+    for (size_t k = 0; k < nc; k++) {
+        const gj_contact *c = &s->contacts[k];
+        size_t ends[2] = {c->i, c->j};
+        for (int q = 0; q < 2; q++) {
+            size_t i = ends[q];
+            if (g->inv_m[i] == 0.0 || s->seen[i] == s->stamp) continue;
+            s->seen[i] = s->stamp;
+            e += 0.5 * (g->m[i] * (g->vx[i] * g->vx[i] + g->vy[i] * g->vy[i]) +
+                        g->I[i] * g->w[i] * g->w[i]);
+        }
+    }
+    s->stamp++;
+    return e;
+}
+
 gj_status gj_step_run(gj_step *s, gj_grains *g)
 {
     const size_t n = g->count;
@@ -127,6 +150,13 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     st = gj_cells_pairs(&s->cells, g->x, g->y, g->r, 0.0, &s->pairs);
     if (st != GJ_OK) return st;
     if (grow_scratch(s, s->pairs.count + 1) != 0) return GJ_ERR_NOMEM;
+    if (s->cap_seen < n) {
+        uint64_t *seen = realloc(s->seen, n * sizeof *seen);
+        if (seen == NULL) return GJ_ERR_NOMEM;
+        memset(seen + s->cap_seen, 0, (n - s->cap_seen) * sizeof *seen);
+        s->seen = seen;
+        s->cap_seen = n;
+    }
 
     /* Contacts: every overlapping pair with something movable. */
     size_t nc = 0;
@@ -165,12 +195,16 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     s->diag.contacts = nc;
     s->diag.mean_overlap = nc ? overlap_sum / (double)nc : 0.0;
 
+    /* Energy of the grains in contact, before and after the solve (the only
+     * place a step changes a velocity). */
+    double e_before = contact_energy(s, g, nc);
     gj_collide_state cs = {g->vx, g->vy, g->w, g->inv_m, g->inv_I};
     gj_collide_prepare(s->contacts, nc, &cs);
     gj_collide_stats stats = {0, 0};
     if (nc > 0) gj_collide_solve(s->contacts, nc, &cs, s->sweeps, s->tol, &stats);
     s->diag.sweeps = stats.iterations;
     s->diag.residual = stats.residual;
+    s->diag.dissipated = e_before - contact_energy(s, g, nc);
 
     /* New collisions: move each grain by its velocity change times tau,
      * which puts an isolated pair on its continuous-time trajectory. */

@@ -44,6 +44,7 @@ typedef struct {
     double residual;      /* largest approach speed left by the solve */
     double virial;        /* sum over contacts of (centre distance) x (normal impulse) */
     size_t sweeps;        /* collision-solve sweeps */
+    double dissipated;    /* kinetic energy (translational + rotational) lost in the solve */
 } gj_step_diag;
 
 typedef struct {
@@ -60,6 +61,8 @@ typedef struct {
     size_t cap_contacts;
     gj_step_key *prev, *next;
     size_t nprev, cap_keys;
+    uint64_t *seen, stamp; /* per-grain marks for counting each grain once */
+    size_t cap_seen;
     gj_step_diag diag;
 } gj_step;
 

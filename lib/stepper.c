@@ -131,7 +131,7 @@ GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, do
         {"max_overlap", d->max_overlap},    {"mean_overlap", d->mean_overlap},
         {"residual", d->residual},          {"virial", d->virial},
         {"sweeps", (double)d->sweeps},      {"time", stepper->time},
-        {"dt", stepper->last_dt},
+        {"dt", stepper->last_dt},           {"dissipated", d->dissipated},
         {"steps", (double)stepper->steps},
     };
     for (size_t k = 0; k < sizeof table / sizeof table[0]; k++)

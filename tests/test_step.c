@@ -150,9 +150,12 @@ static void gas_conserves_and_dissipates(void **state)
     double E = tr + rot, pscale = 0;
     for (size_t k = 0; k < g->count; k++) pscale += g->m[k] * hypot(g->vx[k], g->vy[k]);
     size_t collisions = 0;
+    double dissipated = 0, E_start = E;
     for (int k = 0; k < 500; k++) {
         assert_int_equal(gj_step_run(&s, g), GJ_OK);
         collisions += s.diag.collisions;
+        dissipated += s.diag.dissipated;
+        assert_true(s.diag.dissipated >= -1e-13 * E);
         double e, px, py;
         assert_int_equal(gj_grains_kinetic_energy(g, &tr, &rot), GJ_OK);
         assert_int_equal(gj_grains_momentum(g, &px, &py, &ang), GJ_OK);
@@ -161,8 +164,11 @@ static void gas_conserves_and_dissipates(void **state)
         E = e;
         assert_true(fabs(px - px0) < 1e-12 * pscale && fabs(py - py0) < 1e-12 * pscale);
     }
+    /* The energy the diagnostic says was lost is the energy that is gone. */
+    gj_assert_close(E_start - E, dissipated, 1e-12 * E_start);
     print_message("frictional gas, phi 0.3: %zu collisions in 500 steps, energy never rose, "
-                  "momentum kept to 1e-12 of sum m|v|\n", collisions);
+                  "momentum kept to 1e-12 of sum m|v|, dissipated %.6f of %.6f as reported\n",
+                  collisions, dissipated, E_start);
     assert_true(collisions > 800); /* 1017 at this seed: the test exercises collisions */
     gj_step_free(&s);
     gj_grains_destroy(g);

@@ -108,7 +108,8 @@ GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint
  * "max_overlap" and "mean_overlap" (after the drift, over the smaller
  * radius), "residual" (largest approach speed left by the solve), "virial"
  * (sum of contact distance x normal impulse: PA = N T + virial / (2 dt) per
- * step), "sweeps" (solve sweeps), "dt" (the last step's length), and
+ * step), "sweeps" (solve sweeps), "dissipated" (kinetic energy, translational
+ * plus rotational, lost in the step's collisions), "dt" (the last step's length), and
  * cumulative "time" and "steps" since creation or reset.
  */
 GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, double *value);
