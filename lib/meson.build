@@ -1,5 +1,6 @@
 gj_sources = files(
   'common.c',
+  'boundary.c',
   'cells.c',
   'collide.c',
   'cone.c',

@@ -121,7 +121,7 @@ static double contact_energy(gj_step *s, const gj_grains *g, size_t nc)
         size_t ends[2] = {c->i, c->j};
         for (int q = 0; q < 2; q++) {
             size_t i = ends[q];
-            if (g->inv_m[i] == 0.0 || s->seen[i] == s->stamp) continue;
+            if (i == GJ_CONTACT_WALL || g->inv_m[i] == 0.0 || s->seen[i] == s->stamp) continue;
             s->seen[i] = s->stamp;
             e += 0.5 * (g->m[i] * (g->vx[i] * g->vx[i] + g->vy[i] * g->vy[i]) +
                         g->I[i] * g->w[i] * g->w[i]);
@@ -129,6 +129,73 @@ static double contact_energy(gj_step *s, const gj_grains *g, size_t nc)
     }
     s->stamp++;
     return e;
+}
+
+/* Whether a grain at (x, y) of radius up to rmax can touch the target. */
+static int near_target(const gj_target_geom *t, double x, double y, double rmax)
+{
+    double hx = t->disc ? t->radius : t->hx, hy = t->disc ? t->radius : t->hy;
+    return fabs(x - t->cx) < hx + rmax && fabs(y - t->cy) < hy + rmax;
+}
+
+/* Grains touching the target after the drift. Slip and frictional: a wall
+ * contact (normal into the surface, at the touching instant for a new
+ * one). Stick: the grain is moved back to where it touched and frozen. */
+static size_t target_contacts(gj_step *s, gj_grains *g, double rmax, size_t nc,
+                              double *overlap_sum)
+{
+    gj_target_geom geom;
+    gj_target_geom_of(s->target, &geom);
+    for (size_t i = 0; i < g->count; i++) {
+        if (g->inv_m[i] == 0.0 || !near_target(&geom, g->x[i], g->y[i], rmax)) continue;
+        double nx, ny, d = gj_target_geom_distance(&geom, g->x[i], g->y[i], &nx, &ny);
+        double r = g->r[i];
+        if (d >= r) continue;
+        double vn = -(g->vx[i] * nx + g->vy[i] * ny); /* speed into the surface */
+        gj_step_key key = {g->id[i], UINT64_MAX};
+        int fresh = !was_touching(s, key);
+        double tau = fresh && vn > 0.0 ? fmin((r - d) / vn, s->dt) : 0.0;
+        if (tau > 0.0) { /* the normal where it touched (matters at corners) */
+            double bx = g->x[i] - g->vx[i] * tau, by = g->y[i] - g->vy[i] * tau;
+            gj_target_geom_distance(&geom, bx, by, &nx, &ny);
+        }
+        double rel = (r - d) / r;
+        s->diag.max_overlap = fmax(s->diag.max_overlap, rel);
+        if (s->rule == GJ_STEP_STICK) {
+            g->x[i] -= g->vx[i] * tau;
+            g->y[i] -= g->vy[i] * tau;
+            gj_grains_freeze_at(g, i);
+            s->diag.frozen++;
+            continue;
+        }
+        *overlap_sum += rel;
+        int slip = s->rule == GJ_STEP_SLIP;
+        /* Lever arm: r at the touching instant, the centre's distance to the
+         * surface for an enduring contact. */
+        double lever = tau > 0.0 ? r : fmin(fmax(d, 0.0), r);
+        s->contacts[nc] = (gj_contact){i, GJ_CONTACT_WALL, -nx, -ny, lever, 0.0,
+                                        slip ? 1.0 : s->eps_t, slip ? 0.0 : s->mu_t, s->beta0,
+                                        fresh, 0, 0, 0, 0, 0, 0, 0, 0};
+        s->tau[nc] = tau;
+        s->next[nc] = key;
+        nc++;
+    }
+    return nc;
+}
+
+/* Pushes movable grains out of the target to within the slop. */
+static void push_out_of_target(gj_step *s, gj_grains *g, double rmax)
+{
+    gj_target_geom geom;
+    gj_target_geom_of(s->target, &geom);
+    for (size_t i = 0; i < g->count; i++) {
+        if (g->inv_m[i] == 0.0 || !near_target(&geom, g->x[i], g->y[i], rmax)) continue;
+        double nx, ny, d = gj_target_geom_distance(&geom, g->x[i], g->y[i], &nx, &ny);
+        double excess = g->r[i] * (1.0 - s->slop) - d;
+        if (excess <= 0.0) continue;
+        g->x[i] += excess * nx;
+        g->y[i] += excess * ny;
+    }
 }
 
 gj_status gj_step_run(gj_step *s, gj_grains *g)
@@ -141,7 +208,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         g->y[k] += g->vy[k] * dt;
     }
     wrap_all(g, s->lx, s->ly);
-    if (n < 2) return GJ_OK;
+    if (n == 0) return GJ_OK;
 
     double rmax = 0.0;
     for (size_t k = 0; k < n; k++) rmax = fmax(rmax, g->r[k]);
@@ -149,7 +216,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     if (st != GJ_OK) return st;
     st = gj_cells_pairs(&s->cells, g->x, g->y, g->r, 0.0, &s->pairs);
     if (st != GJ_OK) return st;
-    if (grow_scratch(s, s->pairs.count + 1) != 0) return GJ_ERR_NOMEM;
+    if (grow_scratch(s, s->pairs.count + (s->target ? n : 0) + 1) != 0) return GJ_ERR_NOMEM;
     if (s->cap_seen < n) {
         uint64_t *seen = realloc(s->seen, n * sizeof *seen);
         if (seen == NULL) return GJ_ERR_NOMEM;
@@ -192,6 +259,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         s->tau[nc] = tau;
         nc++;
     }
+    if (s->target != NULL) nc = target_contacts(s, g, rmax, nc, &overlap_sum);
     s->diag.contacts = nc;
     s->diag.mean_overlap = nc ? overlap_sum / (double)nc : 0.0;
 
@@ -217,6 +285,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         double px = c->pn * c->nx - c->pt * c->ny, py = c->pn * c->ny + c->pt * c->nx;
         g->x[c->i] -= px * g->inv_m[c->i] * tau;
         g->y[c->i] -= py * g->inv_m[c->i] * tau;
+        if (c->j == GJ_CONTACT_WALL) continue;
         g->x[c->j] += px * g->inv_m[c->j] * tau;
         g->y[c->j] += py * g->inv_m[c->j] * tau;
     }
@@ -225,10 +294,12 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
      * list is the overlapping one; compact it in place. */
     size_t np = 0;
     for (size_t k = 0; k < nc; k++)
-        s->pairs.pairs[np++] = (gj_cell_pair){s->contacts[k].i, s->contacts[k].j, 0.0, 0.0};
+        if (s->contacts[k].j != GJ_CONTACT_WALL)
+            s->pairs.pairs[np++] = (gj_cell_pair){s->contacts[k].i, s->contacts[k].j, 0.0, 0.0};
     gj_separate_stats sep;
     gj_separate(s->pairs.pairs, np, g->x, g->y, g->r, g->inv_m, s->lx, s->ly, s->passes, s->slop,
                 &sep);
+    if (s->target != NULL) push_out_of_target(s, g, rmax);
     wrap_all(g, s->lx, s->ly);
 
     /* This step's contacts are the next step's enduring ones. */

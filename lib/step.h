@@ -31,6 +31,7 @@
 #include "cells.h"
 #include "collide.h"
 #include "grains_internal.h"
+#include "target_internal.h"
 
 typedef struct {
     uint64_t a, b; /* the two grains' ids, a < b */
@@ -45,12 +46,19 @@ typedef struct {
     double virial;        /* sum over contacts of (centre distance) x (normal impulse) */
     size_t sweeps;        /* collision-solve sweeps */
     double dissipated;    /* kinetic energy (translational + rotational) lost in the solve */
+    size_t frozen;        /* grains frozen on the target in this step (stick rule) */
 } gj_step_diag;
+
+/* Rules at the target, as in boundary.h. */
+enum { GJ_STEP_SLIP = 0, GJ_STEP_STICK = 1, GJ_STEP_FRICTIONAL = 2 };
 
 typedef struct {
     double dt, eps, mu, beta0;
     double lx, ly;        /* periodic box (0: open) */
     double slop;          /* overlap tolerated by the position correction, over the smaller radius */
+    const gj_target *target; /* NULL: none */
+    int rule;             /* GJ_STEP_SLIP / STICK / FRICTIONAL */
+    double eps_t, mu_t;   /* frictional rule */
     double tol;           /* relative tolerance of the collision solve */
     size_t sweeps, passes;
     /* scratch, grown on demand */

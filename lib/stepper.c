@@ -8,13 +8,17 @@
 
 #include "grains_internal.h"
 #include "object.h"
+#include "boundary_internal.h"
 #include "step.h"
+#include "target_internal.h"
 
 struct gj_stepper {
     gj_object base;
     double dt, max_displacement, eps, mu, beta0, box_x, box_y, sweeps, tolerance, slop, passes;
     double last_dt;
     gj_step step;
+    gj_target *target;     /* borrowed, may be NULL */
+    gj_boundary *boundary; /* borrowed, may be NULL */
     double time;
     uint64_t steps;
 };
@@ -56,6 +60,8 @@ GJ_API gj_status gj_stepper_create(gj_stepper **out)
     s->time = 0.0;
     s->last_dt = 0.0;
     s->steps = 0;
+    s->target = NULL;
+    s->boundary = NULL;
     *out = s;
     return GJ_OK;
 }
@@ -94,6 +100,12 @@ GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint
     st->tol = stepper->tolerance;
     st->slop = stepper->slop;
     st->passes = (size_t)stepper->passes;
+    st->target = stepper->target;
+    if (stepper->boundary != NULL) {
+        st->rule = (int)stepper->boundary->rule;
+        st->eps_t = stepper->boundary->eps_t;
+        st->mu_t = stepper->boundary->mu_t;
+    }
     for (uint64_t k = 0; k < steps; k++) {
         st->dt = stepper->dt;
         if (stepper->max_displacement > 0.0 && grains->count > 0) {
@@ -117,6 +129,18 @@ GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint
     return GJ_OK;
 }
 
+GJ_API gj_status gj_stepper_attach(gj_stepper *stepper, gj_target *target,
+                                   gj_boundary *boundary)
+{
+    GJ_CHECK_HANDLE(stepper);
+    if (target != NULL && boundary == NULL)
+        return gj_fail(&stepper->base, GJ_ERR_NULL,
+                       "a target needs a boundary (the rule at its surface); boundary is NULL");
+    stepper->target = target;
+    stepper->boundary = target != NULL ? boundary : NULL;
+    return GJ_OK;
+}
+
 GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, double *value)
 {
     GJ_CHECK_HANDLE(stepper);
@@ -132,6 +156,7 @@ GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, do
         {"residual", d->residual},          {"virial", d->virial},
         {"sweeps", (double)d->sweeps},      {"time", stepper->time},
         {"dt", stepper->last_dt},           {"dissipated", d->dissipated},
+        {"frozen", (double)d->frozen},
         {"steps", (double)stepper->steps},
     };
     for (size_t k = 0; k < sizeof table / sizeof table[0]; k++)

@@ -71,7 +71,112 @@ static void bad_input(void **state)
     gj_grains_destroy(g);
 }
 
+/* One grain falling on the top face (y = 5) of a square of side 10 at the
+ * origin, from (0, 10) with velocity (0.3, -1): it touches at t = 4. */
+typedef struct {
+    gj_grains *g;
+    gj_stepper *s;
+    gj_target *t;
+    gj_boundary *b;
+} scene;
+
+static scene falling_grain(const char *rule)
+{
+    scene sc;
+    assert_int_equal(gj_grains_create(&sc.g), GJ_OK);
+    assert_int_equal(gj_stepper_create(&sc.s), GJ_OK);
+    assert_int_equal(gj_target_create(&sc.t), GJ_OK);
+    assert_int_equal(gj_boundary_create(&sc.b), GJ_OK);
+    assert_int_equal(gj_target_set(sc.t, "width", 10.0), GJ_OK);
+    assert_int_equal(gj_boundary_set_text(sc.b, "rule", rule), GJ_OK);
+    assert_int_equal(gj_stepper_attach(sc.s, sc.t, sc.b), GJ_OK);
+    assert_int_equal(gj_stepper_set(sc.s, "dt", 0.03), GJ_OK);
+    double x = 0, y = 10, vx = 0.3, vy = -1, r = 1;
+    assert_int_equal(gj_grains_add(sc.g, 1, &x, &y, &vx, &vy, NULL, &r, NULL), GJ_OK);
+    return sc;
+}
+
+static void free_scene(scene *sc)
+{
+    gj_stepper_destroy(sc->s);
+    gj_target_destroy(sc->t);
+    gj_boundary_destroy(sc->b);
+    gj_grains_destroy(sc->g);
+}
+
+static double field(gj_grains *g, int f, size_t i)
+{
+    double v[4];
+    assert_int_equal(gj_grains_get_field(g, f, 4, v), GJ_OK);
+    return v[i];
+}
+
+static void slip_target_reverses_the_normal_velocity(void **state)
+{
+    (void)state;
+    scene sc = falling_grain("slip");
+    assert_int_equal(gj_stepper_advance(sc.s, sc.g, 200), GJ_OK); /* t = 6 */
+    gj_assert_close(field(sc.g, GJ_FIELD_VX, 0), 0.3, 1e-15);
+    gj_assert_close(field(sc.g, GJ_FIELD_VY, 0), 1.0, 1e-15);
+    gj_assert_close(field(sc.g, GJ_FIELD_W, 0), 0.0, 1e-15);
+    gj_assert_close(field(sc.g, GJ_FIELD_X, 0), 0.3 * 6.0, 1e-12);
+    gj_assert_close(field(sc.g, GJ_FIELD_Y, 0), 6.0 + 2.0, 1e-12); /* the exact reflection */
+    free_scene(&sc);
+}
+
+static void stick_target_freezes_then_grains_meet_it(void **state)
+{
+    (void)state;
+    scene sc = falling_grain("stick");
+    assert_int_equal(gj_stepper_advance(sc.s, sc.g, 200), GJ_OK);
+    uint32_t flags;
+    assert_int_equal(gj_grains_get_flags(sc.g, 1, &flags), GJ_OK);
+    assert_true(flags & GJ_GRAIN_FROZEN);
+    gj_assert_close(field(sc.g, GJ_FIELD_X, 0), 0.3 * 4.0, 1e-12); /* where it touched */
+    gj_assert_close(field(sc.g, GJ_FIELD_Y, 0), 6.0, 1e-12);
+    /* A second grain falls straight onto it and bounces with -eps v. */
+    double x = 1.2, y = 12, vx = 0, vy = -1, r = 1;
+    assert_int_equal(gj_grains_add(sc.g, 1, &x, &y, &vx, &vy, NULL, &r, NULL), GJ_OK);
+    assert_int_equal(gj_stepper_advance(sc.s, sc.g, 200), GJ_OK);
+    gj_assert_close(field(sc.g, GJ_FIELD_VY, 1), 0.9, 1e-14);
+    gj_assert_close(field(sc.g, GJ_FIELD_VX, 1), 0.0, 1e-14);
+    gj_assert_close(field(sc.g, GJ_FIELD_Y, 0), 6.0, 1e-12); /* the frozen one stays */
+    free_scene(&sc);
+}
+
+static void frictional_target_follows_the_rule(void **state)
+{
+    (void)state;
+    scene sc = falling_grain("frictional");
+    assert_int_equal(gj_boundary_set(sc.b, "eps_t", 0.5), GJ_OK);
+    assert_int_equal(gj_boundary_set(sc.b, "mu_t", INFINITY), GJ_OK);
+    assert_int_equal(gj_stepper_advance(sc.s, sc.g, 200), GJ_OK);
+    /* Sticking on a wall, disc (m_t = m/3): v_t' = 2 v_t / 3, w' = -2 v_t / (3 r). */
+    gj_assert_close(field(sc.g, GJ_FIELD_VY, 0), 0.5, 1e-14);
+    gj_assert_close(field(sc.g, GJ_FIELD_VX, 0), 0.2, 1e-14);
+    gj_assert_close(field(sc.g, GJ_FIELD_W, 0), -0.2, 1e-14);
+    free_scene(&sc);
+}
+
+static void attach_errors(void **state)
+{
+    (void)state;
+    gj_stepper *s;
+    gj_target *t;
+    assert_int_equal(gj_stepper_create(&s), GJ_OK);
+    assert_int_equal(gj_target_create(&t), GJ_OK);
+    gj_assert_fails(gj_stepper_attach(s, t, NULL), GJ_ERR_NULL, gj_stepper_errmsg(s), "boundary");
+    assert_int_equal(gj_stepper_attach(s, NULL, NULL), GJ_OK);
+    assert_int_equal(gj_stepper_attach(NULL, NULL, NULL), GJ_ERR_NULL);
+    gj_target_destroy(t);
+    gj_stepper_destroy(s);
+}
+
 static const struct CMUnitTest stepper_tests[] = {
+    cmocka_unit_test(slip_target_reverses_the_normal_velocity),
+    cmocka_unit_test(stick_target_freezes_then_grains_meet_it),
+    cmocka_unit_test(frictional_target_follows_the_rule),
+    cmocka_unit_test(attach_errors),
     cmocka_unit_test(head_on_collision),
     cmocka_unit_test(bad_input),
 };

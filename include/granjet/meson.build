@@ -9,6 +9,7 @@ version_h = configure_file(input : 'version.h.in', output : 'version.h',
 
 gj_public_headers = files(
   'granjet.h',
+  'boundary.h',
   'common.h',
   'dissipation.h',
   'fit.h',

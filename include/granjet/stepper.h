@@ -15,8 +15,9 @@
  * velocity and so never adds kinetic energy. The method, its error sources
  * and what was verified: doc/method.md.
  *
- * This release steps periodic and open boxes without a target; the target
- * and the boundary rules attach to the stepper in a later release.
+ * A target and the rule at its surface (boundary.h: slip, stick, frictional)
+ * attach with gj_stepper_attach(); without them the stepper steps periodic
+ * and open boxes. The domain's exits (outflow deletion) come later.
  *
  * Parameters (by name, see common.h):
  * | name      | meaning                                                    | default | bounds     |
@@ -46,7 +47,9 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "granjet/common.h"
+#include "granjet/boundary.h"
 #include "granjet/grains.h"
+#include "granjet/target.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -108,11 +111,22 @@ GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint
  * "max_overlap" and "mean_overlap" (after the drift, over the smaller
  * radius), "residual" (largest approach speed left by the solve), "virial"
  * (sum of contact distance x normal impulse: PA = N T + virial / (2 dt) per
- * step), "sweeps" (solve sweeps), "dissipated" (kinetic energy, translational
+ * step), "frozen" (grains frozen on the target in the last step, stick rule),
+ * "sweeps" (solve sweeps), "dissipated" (kinetic energy, translational
  * plus rotational, lost in the step's collisions), "dt" (the last step's length), and
  * cumulative "time" and "steps" since creation or reset.
  */
 GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, double *value);
+
+/**
+ * Attaches a target and the boundary rule at its surface (both borrowed:
+ * they must outlive the stepper or be detached first, and their parameters
+ * are read at each gj_stepper_advance). target NULL detaches both; a target
+ * without a boundary is GJ_ERR_NULL. Slip: the normal velocity is reversed;
+ * stick: a grain touching the target is moved back to where it touched and
+ * frozen (diagnostic "frozen"); frictional: a wall with eps_t and mu_t.
+ */
+GJ_API gj_status gj_stepper_attach(gj_stepper *stepper, gj_target *target, gj_boundary *boundary);
 
 /** Forgets the contact memory and the cumulative time and step count. */
 GJ_API gj_status gj_stepper_reset(gj_stepper *stepper);

@@ -1,0 +1,37 @@
+/* The rule at the target: parameters only; the stepper applies them. */
+#include "boundary_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+static const char *const rule_choices[] = {"slip", "stick", "frictional", NULL};
+
+static const gj_param_desc boundary_params[] = {
+    {"rule", "at the target: slip (normal velocity reversed), stick (frozen on touching) or "
+             "frictional (eps_t, mu_t)",
+     GJ_PARAM_CHOICE, 0, 0, 0, 0, GJ_RULE_STICK, offsetof(gj_boundary, rule), rule_choices},
+    {"eps_t", "restitution against the target (frictional rule)", GJ_PARAM_REAL, 0.0, 1.0, 0, 0,
+     0.9, offsetof(gj_boundary, eps_t), NULL},
+    {"mu_t", "friction against the target (frictional rule)", GJ_PARAM_REAL, 0.0, INFINITY, 0, 0,
+     0.5, offsetof(gj_boundary, mu_t), NULL},
+};
+static const gj_param_table boundary_table = {boundary_params,
+                                              sizeof boundary_params / sizeof boundary_params[0]};
+
+GJ_API gj_status gj_boundary_create(gj_boundary **out)
+{
+    if (out == NULL) return GJ_ERR_NULL;
+    *out = NULL;
+    gj_boundary *b = malloc(sizeof *b);
+    if (b == NULL) return GJ_ERR_NOMEM;
+    gj_object_init(&b->base, &boundary_table);
+    *out = b;
+    return GJ_OK;
+}
+
+GJ_API void gj_boundary_destroy(gj_boundary *boundary)
+{
+    free(boundary);
+}
+
+GJ_DEFINE_OBJECT_API(gj_boundary, gj_boundary)

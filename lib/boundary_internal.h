@@ -1,0 +1,13 @@
+/* Private: the boundary's layout, read by the stepper. */
+#ifndef GJ_LIB_BOUNDARY_INTERNAL_H
+#define GJ_LIB_BOUNDARY_INTERNAL_H
+
+#include "granjet/boundary.h"
+#include "object.h"
+
+struct gj_boundary {
+    gj_object base;
+    double rule, eps_t, mu_t;
+};
+
+#endif
