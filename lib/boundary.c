@@ -14,6 +14,14 @@ static const gj_param_desc boundary_params[] = {
      0.9, offsetof(gj_boundary, eps_t), NULL},
     {"mu_t", "friction against the target (frictional rule)", GJ_PARAM_REAL, 0.0, INFINITY, 0, 0,
      0.5, offsetof(gj_boundary, mu_t), NULL},
+    {"xmin", "grains with x < xmin leave the domain and are deleted (-inf: no exit)",
+     GJ_PARAM_REAL, -INFINITY, INFINITY, 0, 0, -INFINITY, offsetof(gj_boundary, xmin), NULL},
+    {"xmax", "grains with x > xmax leave the domain and are deleted (inf: no exit)",
+     GJ_PARAM_REAL, -INFINITY, INFINITY, 0, 0, INFINITY, offsetof(gj_boundary, xmax), NULL},
+    {"ymin", "grains with y < ymin leave the domain and are deleted (-inf: no exit)",
+     GJ_PARAM_REAL, -INFINITY, INFINITY, 0, 0, -INFINITY, offsetof(gj_boundary, ymin), NULL},
+    {"ymax", "grains with y > ymax leave the domain and are deleted (inf: no exit)",
+     GJ_PARAM_REAL, -INFINITY, INFINITY, 0, 0, INFINITY, offsetof(gj_boundary, ymax), NULL},
 };
 static const gj_param_table boundary_table = {boundary_params,
                                               sizeof boundary_params / sizeof boundary_params[0]};

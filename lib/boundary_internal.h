@@ -8,6 +8,7 @@
 struct gj_boundary {
     gj_object base;
     double rule, eps_t, mu_t;
+    double xmin, xmax, ymin, ymax; /* the open domain: grains outside are deleted */
 };
 
 #endif

@@ -21,6 +21,8 @@ struct gj_stepper {
     gj_boundary *boundary; /* borrowed, may be NULL */
     double time;
     uint64_t steps;
+    uint64_t deleted;      /* grains that left the domain since creation or reset */
+    size_t deleted_last;   /* ... in the last step */
 };
 
 static const gj_param_desc stepper_params[] = {
@@ -62,6 +64,8 @@ GJ_API gj_status gj_stepper_create(gj_stepper **out)
     s->steps = 0;
     s->target = NULL;
     s->boundary = NULL;
+    s->deleted = 0;
+    s->deleted_last = 0;
     *out = s;
     return GJ_OK;
 }
@@ -74,6 +78,22 @@ GJ_API void gj_stepper_destroy(gj_stepper *stepper)
 }
 
 GJ_DEFINE_OBJECT_API(gj_stepper, gj_stepper)
+
+/* Removes the grains outside the boundary's domain; returns how many. Walks
+ * downwards because removal moves the last grain into the freed index. */
+static size_t delete_outside(gj_stepper *stepper, gj_grains *g)
+{
+    const gj_boundary *b = stepper->boundary;
+    if (b == NULL || (isinf(b->xmin) && isinf(b->xmax) && isinf(b->ymin) && isinf(b->ymax)))
+        return 0;
+    size_t removed = 0;
+    for (size_t i = g->count; i-- > 0;)
+        if (g->x[i] < b->xmin || g->x[i] > b->xmax || g->y[i] < b->ymin || g->y[i] > b->ymax) {
+            gj_grains_remove_at(g, i);
+            removed++;
+        }
+    return removed;
+}
 
 GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint64_t steps)
 {
@@ -125,6 +145,8 @@ GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint
         stepper->time += st->dt;
         stepper->last_dt = st->dt;
         stepper->steps++;
+        stepper->deleted_last = delete_outside(stepper, grains);
+        stepper->deleted += stepper->deleted_last;
     }
     return GJ_OK;
 }
@@ -137,7 +159,7 @@ GJ_API gj_status gj_stepper_attach(gj_stepper *stepper, gj_target *target,
         return gj_fail(&stepper->base, GJ_ERR_NULL,
                        "a target needs a boundary (the rule at its surface); boundary is NULL");
     stepper->target = target;
-    stepper->boundary = target != NULL ? boundary : NULL;
+    stepper->boundary = boundary;
     return GJ_OK;
 }
 
@@ -156,7 +178,8 @@ GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, do
         {"residual", d->residual},          {"virial", d->virial},
         {"sweeps", (double)d->sweeps},      {"time", stepper->time},
         {"dt", stepper->last_dt},           {"dissipated", d->dissipated},
-        {"frozen", (double)d->frozen},
+        {"frozen", (double)d->frozen},      {"deleted", (double)stepper->deleted_last},
+        {"deleted_total", (double)stepper->deleted},
         {"steps", (double)stepper->steps},
     };
     for (size_t k = 0; k < sizeof table / sizeof table[0]; k++)
@@ -175,5 +198,7 @@ GJ_API gj_status gj_stepper_reset(gj_stepper *stepper)
     stepper->time = 0.0;
     stepper->last_dt = 0.0;
     stepper->steps = 0;
+    stepper->deleted = 0;
+    stepper->deleted_last = 0;
     return GJ_OK;
 }

@@ -158,6 +158,43 @@ static void frictional_target_follows_the_rule(void **state)
     free_scene(&sc);
 }
 
+/* Outflow: a stream of grains leaving through y = -20 is deleted as it
+ * crosses, and injected = in the domain + deleted at every step. */
+static void outflow_bookkeeping(void **state)
+{
+    (void)state;
+    scene sc = falling_grain("slip");
+    assert_int_equal(gj_boundary_set(sc.b, "ymin", -20.0), GJ_OK);
+    assert_int_equal(gj_stepper_set(sc.s, "dt", 0.1), GJ_OK);
+    size_t injected = 1;
+    double deleted = 0, total;
+    for (int k = 0; k < 900; k++) {
+        if (k % 30 == 0 && k < 450) { /* beside the target, 3 radii apart, falling freely */
+            double x = 8.0 + 0.01 * k, y = 10, vx = 0, vy = -1, r = 1;
+            assert_int_equal(gj_grains_add(sc.g, 1, &x, &y, &vx, &vy, NULL, &r, NULL), GJ_OK);
+            injected++;
+        }
+        assert_int_equal(gj_stepper_advance(sc.s, sc.g, 1), GJ_OK);
+        double d;
+        assert_int_equal(gj_stepper_diagnostic(sc.s, "deleted", &d), GJ_OK);
+        deleted += d;
+        size_t count;
+        assert_int_equal(gj_grains_count(sc.g, &count), GJ_OK);
+        assert_int_equal(injected, count + (size_t)deleted);
+    }
+    assert_int_equal(gj_stepper_diagnostic(sc.s, "deleted_total", &total), GJ_OK);
+    /* All 15 fallers left; the first grain bounced off the slip target
+     * and rises for ever. */
+    assert_true(total == deleted && deleted == 15.0);
+    /* Every survivor is inside the domain. */
+    size_t count;
+    assert_int_equal(gj_grains_count(sc.g, &count), GJ_OK);
+    double y[64];
+    assert_int_equal(gj_grains_get_field(sc.g, GJ_FIELD_Y, 64, y), GJ_OK);
+    for (size_t i = 0; i < count; i++) assert_true(y[i] >= -20.0);
+    free_scene(&sc);
+}
+
 static void attach_errors(void **state)
 {
     (void)state;
@@ -176,6 +213,7 @@ static const struct CMUnitTest stepper_tests[] = {
     cmocka_unit_test(slip_target_reverses_the_normal_velocity),
     cmocka_unit_test(stick_target_freezes_then_grains_meet_it),
     cmocka_unit_test(frictional_target_follows_the_rule),
+    cmocka_unit_test(outflow_bookkeeping),
     cmocka_unit_test(attach_errors),
     cmocka_unit_test(head_on_collision),
     cmocka_unit_test(bad_input),

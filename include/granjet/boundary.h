@@ -20,8 +20,11 @@
  * | rule  | "slip", "stick" or "frictional"          | stick   | choice   |
  * | eps_t | restitution against the target (frictional) | 0.9  | [0, 1]   |
  * | mu_t  | friction against the target (frictional) | 0.5     | [0, inf] |
+ * | xmin, xmax, ymin, ymax | the open domain: after each step, grains outside it are deleted and counted | +-inf | any |
  *
- * Not yet here: the domain's exits (outflow deletion) and reflecting walls.
+ * The domain's exits apply when the boundary is attached to a stepper (with
+ * or without a target: gj_stepper_attach(s, NULL, b) gives exits only). Not
+ * yet here: reflecting walls.
  */
 #ifndef GRANJET_BOUNDARY_H
 #define GRANJET_BOUNDARY_H

@@ -17,7 +17,8 @@
  *
  * A target and the rule at its surface (boundary.h: slip, stick, frictional)
  * attach with gj_stepper_attach(); without them the stepper steps periodic
- * and open boxes. The domain's exits (outflow deletion) come later.
+ * and open boxes. The boundary also holds the domain's exits (outflow
+ * deletion).
  *
  * Parameters (by name, see common.h):
  * | name      | meaning                                                    | default | bounds     |
@@ -112,6 +113,7 @@ GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint
  * radius), "residual" (largest approach speed left by the solve), "virial"
  * (sum of contact distance x normal impulse: PA = N T + virial / (2 dt) per
  * step), "frozen" (grains frozen on the target in the last step, stick rule),
+ * "deleted" (grains that left the domain in the last step) and "deleted_total",
  * "sweeps" (solve sweeps), "dissipated" (kinetic energy, translational
  * plus rotational, lost in the step's collisions), "dt" (the last step's length), and
  * cumulative "time" and "steps" since creation or reset.
@@ -121,8 +123,10 @@ GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, do
 /**
  * Attaches a target and the boundary rule at its surface (both borrowed:
  * they must outlive the stepper or be detached first, and their parameters
- * are read at each gj_stepper_advance). target NULL detaches both; a target
- * without a boundary is GJ_ERR_NULL. Slip: the normal velocity is reversed;
+ * are read at each gj_stepper_advance). A target without a boundary is
+ * GJ_ERR_NULL; a boundary without a target gives the domain's exits only;
+ * both NULL detach. After each step, grains outside the boundary's domain
+ * are deleted (diagnostics "deleted" and "deleted_total"). Slip: the normal velocity is reversed;
  * stick: a grain touching the target is moved back to where it touched and
  * frozen (diagnostic "frozen"); frictional: a wall with eps_t and mu_t.
  */
