@@ -29,9 +29,11 @@ void gj_step_free(gj_step *s)
     gj_cell_pairs_free(&s->pairs);
     free(s->contacts);
     free(s->tau);
+    free(s->bcol);
     free(s->prev);
     free(s->next);
     free(s->seen);
+    free(s->log);
     gj_step_init(s);
 }
 
@@ -49,6 +51,9 @@ static int grow_scratch(gj_step *s, size_t need)
     double *tau = realloc(s->tau, cap * sizeof *tau);
     if (tau == NULL) return -1;
     s->tau = tau;
+    double *bcol = realloc(s->bcol, cap * sizeof *bcol);
+    if (bcol == NULL) return -1;
+    s->bcol = bcol;
     s->cap_contacts = cap;
     gj_step_key *next = realloc(s->next, cap * sizeof *next);
     if (next == NULL) return -1;
@@ -131,6 +136,14 @@ static double contact_energy(gj_step *s, const gj_grains *g, size_t nc)
     return e;
 }
 
+/* The collision parameter: |sin| of the angle between the contact normal
+ * (nx, ny) and the centres' relative velocity (gx, gy). */
+static double collision_parameter(double gx, double gy, double nx, double ny)
+{
+    double speed = hypot(gx, gy);
+    return speed > 0.0 ? fabs(-gx * ny + gy * nx) / speed : 0.0;
+}
+
 /* Whether a grain at (x, y) of radius up to rmax can touch the target. */
 static int near_target(const gj_target_geom *t, double x, double y, double rmax)
 {
@@ -177,6 +190,7 @@ static size_t target_contacts(gj_step *s, gj_grains *g, double rmax, size_t nc,
                                         slip ? 1.0 : s->eps_t, slip ? 0.0 : s->mu_t, s->beta0,
                                         fresh, 0, 0, 0, 0, 0, 0, 0, 0};
         s->tau[nc] = tau;
+        if (s->record) s->bcol[nc] = collision_parameter(g->vx[i], g->vy[i], -nx, -ny);
         s->next[nc] = key;
         nc++;
     }
@@ -257,6 +271,9 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
                                         g->r[j] * dn / sigma, s->eps, s->mu, s->beta0, fresh,
                                         0, 0, 0, 0, 0, 0, 0, 0};
         s->tau[nc] = tau;
+        if (s->record) /* only when recording: zero cost otherwise */
+            s->bcol[nc] = collision_parameter(g->vx[i] - g->vx[j], g->vy[i] - g->vy[j], dx / dn,
+                                              dy / dn);
         nc++;
     }
     if (s->target != NULL) nc = target_contacts(s, g, rmax, nc, &overlap_sum);
@@ -276,9 +293,27 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
 
     /* New collisions: move each grain by its velocity change times tau,
      * which puts an isolated pair on its continuous-time trajectory. */
+    if (s->record) {
+        /* Room for every new collision of this step before any is written. */
+        size_t need = s->nlog + nc;
+        if (need > s->cap_log) {
+            size_t cap = s->cap_log ? s->cap_log : 256;
+            while (cap < need) cap *= 2;
+            gj_step_collision *log = realloc(s->log, cap * sizeof *log);
+            if (log == NULL) return GJ_ERR_NOMEM;
+            s->log = log;
+            s->cap_log = cap;
+        }
+    }
     for (size_t k = 0; k < nc; k++) {
         const gj_contact *c = &s->contacts[k];
-        if (c->gn0 > 0.0 && c->fresh) s->diag.collisions++;
+        if (c->gn0 > 0.0 && c->fresh) {
+            s->diag.collisions++;
+            if (s->record)
+                s->log[s->nlog++] = (gj_step_collision){
+                    g->id[c->i], c->j == GJ_CONTACT_WALL ? UINT64_MAX : g->id[c->j], s->bcol[k],
+                    c->pn, c->pt};
+        }
         s->diag.virial += (c->li + c->lj) * c->pn;
         double tau = s->tau[k];
         if (tau == 0.0 || (c->pn == 0.0 && c->pt == 0.0)) continue;

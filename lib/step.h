@@ -37,6 +37,15 @@ typedef struct {
     uint64_t a, b; /* the two grains' ids, a < b */
 } gj_step_key;
 
+/* One resolved collision, for the optional record: the pair (ids; b of a
+ * wall contact is UINT64_MAX), the collision parameter at contact (offset
+ * of the centres perpendicular to their relative velocity, over r_i + r_j)
+ * and the normal and tangential impulses. */
+typedef struct {
+    uint64_t id_a, id_b;
+    double b, pn, pt;
+} gj_step_collision;
+
 typedef struct {
     size_t contacts;      /* overlapping pairs after the drift */
     size_t collisions;    /* new collisions that were approaching */
@@ -66,10 +75,14 @@ typedef struct {
     gj_cell_pairs pairs;
     gj_contact *contacts;
     double *tau;
+    double *bcol; /* collision parameter of each contact at its creation */
     size_t cap_contacts;
     gj_step_key *prev, *next;
     size_t nprev, cap_keys;
     uint64_t *seen, stamp; /* per-grain marks for counting each grain once */
+    int record;           /* nonzero: append each new collision to `log` */
+    gj_step_collision *log;
+    size_t nlog, cap_log;
     size_t cap_seen;
     gj_step_diag diag;
 } gj_step;

@@ -15,6 +15,7 @@
 struct gj_stepper {
     gj_object base;
     double dt, max_displacement, eps, mu, beta0, box_x, box_y, sweeps, tolerance, slop, passes;
+    double record_collisions;
     double last_dt;
     gj_step step;
     gj_target *target;     /* borrowed, may be NULL */
@@ -47,6 +48,8 @@ static const gj_param_desc stepper_params[] = {
      0.0, 1.0, 0, 1, 1e-3, offsetof(gj_stepper, slop), NULL},
     {"passes", "maximum position-correction passes", GJ_PARAM_INT, 0.0, 1e6, 0, 0, 20.0,
      offsetof(gj_stepper, passes), NULL},
+    {"record_collisions", "1: keep a record of every new collision of the last advance call",
+     GJ_PARAM_INT, 0.0, 1.0, 0, 0, 0.0, offsetof(gj_stepper, record_collisions), NULL},
 };
 static const gj_param_table stepper_table = {stepper_params,
                                              sizeof stepper_params / sizeof stepper_params[0]};
@@ -121,6 +124,8 @@ GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint
     st->slop = stepper->slop;
     st->passes = (size_t)stepper->passes;
     st->target = stepper->target;
+    st->record = stepper->record_collisions != 0.0;
+    st->nlog = 0;
     if (stepper->boundary != NULL) {
         st->rule = (int)stepper->boundary->rule;
         st->eps_t = stepper->boundary->eps_t;
@@ -188,6 +193,33 @@ GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, do
             return GJ_OK;
         }
     return gj_fail(&stepper->base, GJ_ERR_UNKNOWN_PARAM, "no diagnostic named '%.64s'", name);
+}
+
+GJ_API gj_status gj_stepper_collision_count(gj_stepper *stepper, size_t *count)
+{
+    GJ_CHECK_HANDLE(stepper);
+    GJ_CHECK_PTR(&stepper->base, count);
+    *count = stepper->step.nlog;
+    return GJ_OK;
+}
+
+GJ_API gj_status gj_stepper_collisions(gj_stepper *stepper, size_t n, uint64_t *id_a,
+                                       uint64_t *id_b, double *b, double *pn, double *pt)
+{
+    GJ_CHECK_HANDLE(stepper);
+    size_t count = stepper->step.nlog;
+    if (n < count)
+        return gj_fail(&stepper->base, GJ_ERR_SIZE,
+                       "arrays of %zu entries are too small for %zu recorded collisions", n, count);
+    for (size_t k = 0; k < count; k++) {
+        const gj_step_collision *c = &stepper->step.log[k];
+        if (id_a) id_a[k] = c->id_a;
+        if (id_b) id_b[k] = c->id_b;
+        if (b) b[k] = c->b;
+        if (pn) pn[k] = c->pn;
+        if (pt) pt[k] = c->pt;
+    }
+    return GJ_OK;
 }
 
 GJ_API gj_status gj_stepper_reset(gj_stepper *stepper)

@@ -195,6 +195,41 @@ static void outflow_bookkeeping(void **state)
     free_scene(&sc);
 }
 
+/* The record: two discs whose centres pass h apart collide at b = h / 2r. */
+static void collision_record(void **state)
+{
+    (void)state;
+    gj_grains *g;
+    gj_stepper *s;
+    assert_int_equal(gj_grains_create(&g), GJ_OK);
+    assert_int_equal(gj_stepper_create(&s), GJ_OK);
+    double x[2] = {0.0, 6.0}, y[2] = {0.0, 1.3}, vx[2] = {1.0, -1.0}, r[2] = {1.0, 1.0};
+    uint64_t ids[2];
+    assert_int_equal(gj_grains_add(g, 2, x, y, vx, NULL, NULL, r, ids), GJ_OK);
+    size_t n;
+    assert_int_equal(gj_stepper_advance(s, g, 400), GJ_OK);
+    assert_int_equal(gj_stepper_collision_count(s, &n), GJ_OK);
+    assert_int_equal(n, 0); /* off by default */
+    assert_int_equal(gj_grains_clear(g), GJ_OK);
+    assert_int_equal(gj_grains_add(g, 2, x, y, vx, NULL, NULL, r, ids), GJ_OK);
+    assert_int_equal(gj_stepper_reset(s), GJ_OK);
+    assert_int_equal(gj_stepper_set(s, "record_collisions", 1), GJ_OK);
+    assert_int_equal(gj_stepper_advance(s, g, 400), GJ_OK);
+    assert_int_equal(gj_stepper_collision_count(s, &n), GJ_OK);
+    assert_int_equal(n, 1);
+    uint64_t a, b_id;
+    double b, pn, pt;
+    gj_assert_fails(gj_stepper_collisions(s, 0, &a, &b_id, &b, &pn, &pt), GJ_ERR_SIZE,
+                    gj_stepper_errmsg(s), "too small");
+    assert_int_equal(gj_stepper_collisions(s, 1, &a, &b_id, &b, &pn, &pt), GJ_OK);
+    assert_true(a == ids[0] && b_id == ids[1]);
+    gj_assert_close(b, 1.3 / 2.0, 1e-14);
+    assert_true(pn > 0.0);
+    assert_int_equal(gj_stepper_collisions(s, 1, NULL, NULL, NULL, NULL, NULL), GJ_OK);
+    gj_stepper_destroy(s);
+    gj_grains_destroy(g);
+}
+
 static void attach_errors(void **state)
 {
     (void)state;
@@ -214,6 +249,7 @@ static const struct CMUnitTest stepper_tests[] = {
     cmocka_unit_test(stick_target_freezes_then_grains_meet_it),
     cmocka_unit_test(frictional_target_follows_the_rule),
     cmocka_unit_test(outflow_bookkeeping),
+    cmocka_unit_test(collision_record),
     cmocka_unit_test(attach_errors),
     cmocka_unit_test(head_on_collision),
     cmocka_unit_test(bad_input),

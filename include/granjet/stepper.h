@@ -34,6 +34,7 @@
  * | tolerance | the solve stops when no impulse changes by more than this, relative | 1e-10 | [0, 1) |
  * | slop      | overlap left by the position correction, over the smaller radius | 1e-3 | [0, 1) |
  * | passes    | maximum position-correction passes                         | 20      | [0, 1e6]   |
+ * | record_collisions | 1: record every new collision of the last advance call (off: no cost) | 0 | [0, 1] |
  *
  * Ownership: the stepper keeps no pointer to the grains between calls; it
  * owns its scratch (cell lists, contacts), which grows with the largest
@@ -131,6 +132,21 @@ GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, do
  * frozen (diagnostic "frozen"); frictional: a wall with eps_t and mu_t.
  */
 GJ_API gj_status gj_stepper_attach(gj_stepper *stepper, gj_target *target, gj_boundary *boundary);
+
+/** Number of collisions recorded by the last gj_stepper_advance call (0
+ *  unless "record_collisions" is 1). */
+GJ_API gj_status gj_stepper_collision_count(gj_stepper *stepper, size_t *count);
+
+/**
+ * Copies the record of the last gj_stepper_advance call into caller arrays
+ * of n >= gj_stepper_collision_count entries (any may be NULL): the two
+ * grains' ids (id_b = UINT64_MAX for the target), the collision parameter b
+ * at contact (offset of the centres perpendicular to their relative
+ * velocity, over r_i + r_j; the quantity of pb.h, measured in the flow) and
+ * the normal and tangential impulses.
+ */
+GJ_API gj_status gj_stepper_collisions(gj_stepper *stepper, size_t n, uint64_t *id_a,
+                                       uint64_t *id_b, double *b, double *pn, double *pt);
 
 /** Forgets the contact memory and the cumulative time and step count. */
 GJ_API gj_status gj_stepper_reset(gj_stepper *stepper);
