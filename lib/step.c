@@ -238,6 +238,18 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         s->seen = seen;
         s->cap_seen = n;
     }
+    /* The collision record gets room for every contact of this step now,
+     * before any velocity or position changes, so that running out of memory
+     * cannot leave a half-done step. */
+    size_t max_contacts = s->pairs.count + (s->target ? n : 0);
+    if (s->record && s->nlog + max_contacts > s->cap_log) {
+        size_t cap = s->cap_log ? s->cap_log : 256;
+        while (cap < s->nlog + max_contacts) cap *= 2;
+        gj_step_collision *log = realloc(s->log, cap * sizeof *log);
+        if (log == NULL) return GJ_ERR_NOMEM;
+        s->log = log;
+        s->cap_log = cap;
+    }
 
     /* Contacts: every overlapping pair with something movable. */
     size_t nc = 0;
@@ -293,18 +305,6 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
 
     /* New collisions: move each grain by its velocity change times tau,
      * which puts an isolated pair on its continuous-time trajectory. */
-    if (s->record) {
-        /* Room for every new collision of this step before any is written. */
-        size_t need = s->nlog + nc;
-        if (need > s->cap_log) {
-            size_t cap = s->cap_log ? s->cap_log : 256;
-            while (cap < need) cap *= 2;
-            gj_step_collision *log = realloc(s->log, cap * sizeof *log);
-            if (log == NULL) return GJ_ERR_NOMEM;
-            s->log = log;
-            s->cap_log = cap;
-        }
-    }
     for (size_t k = 0; k < nc; k++) {
         const gj_contact *c = &s->contacts[k];
         if (c->gn0 > 0.0 && c->fresh) {
