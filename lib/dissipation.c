@@ -171,8 +171,10 @@ static double weight(const integrand_params *p, double s, double c)
 {
     if (isinf(p->L)) return c;              /* P(b) = 1 */
     if (p->c2 == 0.0) return 1.0 / p->band; /* dense: P db = du / (pi/2) */
+    /* sqrt(L^2 - b^2): near the dense limit as sqrt(L^2 - 1 + sin^2 u), which
+     * keeps its relative precision at small u where L - cos u would not. */
     if (p->L < 2.0) return c / (p->band * sqrt(p->c2 + c * c));
-    return c / (p->band * p->L * sqrt((1.0 - s / p->L) * (1.0 + s / p->L)));
+    return c / (p->band * gj_pb_cos_scaled(p->L, s));
 }
 
 static double integrand(double u, void *vp)

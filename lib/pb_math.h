@@ -18,15 +18,6 @@ static inline double gj_pb_band(double L)
     return asin(1.0 / L);
 }
 
-/* P(b) = 1 / (asin(1/L) sqrt(L^2 - b^2)); for L -> inf, 1. Written with
- * b/L for large L so that L^2 cannot overflow. */
-static inline double gj_pb_mono_density(double L, double b)
-{
-    if (isinf(L)) return 1.0;
-    if (L < 2.0) return 1.0 / (gj_pb_band(L) * sqrt((L - b) * (L + b)));
-    return 1.0 / (gj_pb_band(L) * L * sqrt((1.0 - b / L) * (1.0 + b / L)));
-}
-
 /* L sqrt(1 - (h/L)^2) = sqrt(L^2 - h^2) for 0 <= h <= 1 <= L, without the
  * cancellation of 1 - h/L near the dense limit and without overflow for
  * huge L. */
@@ -34,6 +25,13 @@ static inline double gj_pb_cos_scaled(double L, double h)
 {
     if (L < 2.0) return sqrt((L - h) * (L + h));
     return L * sqrt((1.0 - h / L) * (1.0 + h / L));
+}
+
+/* P(b) = 1 / (asin(1/L) sqrt(L^2 - b^2)); for L -> inf, 1. */
+static inline double gj_pb_mono_density(double L, double b)
+{
+    if (isinf(L)) return 1.0;
+    return 1.0 / (gj_pb_band(L) * gj_pb_cos_scaled(L, b));
 }
 
 /* Probability of |b| in [lo, hi] for the monodisperse P(b):
