@@ -3,9 +3,17 @@
 
 #include <math.h>
 
+/* The hot loops compare with ?: rather than fmax/fmin, which gcc calls out
+ * of line at -O2 (NaN semantics); no operand here can be NaN. */
+static inline double max2(double a, double b)
+{
+    return a > b ? a : b;
+}
+
 /* Relative velocity at the contact point: normal (approach > 0) and
  * tangential components, g = v_i - v_j + (li w_i + lj w_j) t. */
-static void contact_speeds(const gj_contact *c, const gj_collide_state *s, double *gn, double *gt)
+static inline void contact_speeds(const gj_contact *c, const gj_collide_state *s, double *gn,
+                                  double *gt)
 {
     double tx = -c->ny, ty = c->nx;
     double dvx = s->vx[c->i], dvy = s->vy[c->i], spin = c->li * s->w[c->i];
@@ -18,24 +26,36 @@ static void contact_speeds(const gj_contact *c, const gj_collide_state *s, doubl
     *gt = dvx * tx + dvy * ty + spin;
 }
 
+/* Normal speed only (frictionless scenes never read spin). */
+static inline double normal_speed(const gj_contact *c, const gj_collide_state *s)
+{
+    double dvx = s->vx[c->i], dvy = s->vy[c->i];
+    if (c->j != GJ_CONTACT_WALL) {
+        dvx -= s->vx[c->j];
+        dvy -= s->vy[c->j];
+    }
+    return dvx * c->nx + dvy * c->ny;
+}
+
 /* Applies the impulse (dpn n + dpt t) from j to i: i loses it, j gains it. */
-static void apply(const gj_contact *c, const gj_collide_state *s, double dpn, double dpt)
+static inline void apply(const gj_contact *c, const gj_collide_state *s, double dpn, double dpt)
 {
     double px = dpn * c->nx - dpt * c->ny, py = dpn * c->ny + dpt * c->nx;
     double im = s->inv_m[c->i];
     s->vx[c->i] -= px * im;
     s->vy[c->i] -= py * im;
-    s->w[c->i] -= c->li * dpt * s->inv_I[c->i];
+    if (dpt != 0.0) s->w[c->i] -= c->li * dpt * s->inv_I[c->i];
     if (c->j != GJ_CONTACT_WALL) {
         double jm = s->inv_m[c->j];
         s->vx[c->j] += px * jm;
         s->vy[c->j] += py * jm;
-        s->w[c->j] -= c->lj * dpt * s->inv_I[c->j];
+        if (dpt != 0.0) s->w[c->j] -= c->lj * dpt * s->inv_I[c->j];
     }
 }
 
-void gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s)
+int gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s)
 {
+    int friction = 0;
     for (size_t k = 0; k < n; k++) {
         gj_contact *ct = &c[k];
         double im = s->inv_m[ct->i], iI = s->inv_I[ct->i];
@@ -46,82 +66,117 @@ void gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s)
         }
         ct->inv_mn = im + jm;
         ct->inv_mt = im + jm + ct->li * ct->li * iI + ct->lj * ct->lj * jI;
+        if (ct->mu > 0.0 && ct->inv_mt > 0.0) friction = 1;
         contact_speeds(ct, s, &ct->gn0, &ct->gt0);
         ct->pn = ct->pt = ct->pn_compression = 0.0;
     }
-}
-
-/* One sweep of the normal constraint towards zero approach speed with
- * P_n >= floor: 0 in compression; in the restitution phase the impulse after
- * the restitution kick (it may grow, so that no contact approaches again,
- * but never shrink, which would undo the bounce). Each step is an exact
- * line minimisation of the kinetic energy within its bound. Returns the
- * largest impulse change. */
-static double sweep_normal(gj_contact *c, size_t n, const gj_collide_state *s, int restitution)
-{
-    double biggest = 0.0;
+    /* Warm start after all initial speeds are taken: gn0, gt0 are the
+     * speeds before this step's impulses. */
     for (size_t k = 0; k < n; k++) {
         gj_contact *ct = &c[k];
-        if (ct->inv_mn == 0.0) continue;
-        double gn, gt;
-        contact_speeds(ct, s, &gn, &gt);
-        double floor_pn = restitution ? ct->pn_floor : 0.0;
-        double pn = fmax(floor_pn, ct->pn + gn / ct->inv_mn);
-        double d = pn - ct->pn;
-        if (d != 0.0) {
-            ct->pn = pn;
-            apply(ct, s, d, 0.0);
-            biggest = fmax(biggest, fabs(d));
-        }
+        if (ct->inv_mn == 0.0 || !(ct->pn_warm > 0.0)) continue;
+        double bound = isinf(ct->mu) ? INFINITY : ct->mu * ct->pn_warm;
+        double pt = friction && ct->inv_mt > 0.0 ? fmax(-bound, fmin(bound, ct->pt_warm)) : 0.0;
+        ct->pn = ct->pn_warm;
+        ct->pt = pt;
+        apply(ct, s, ct->pn, pt);
     }
-    return biggest;
+    return friction;
 }
 
-/* One sweep of the friction towards slip speed -beta * g_t0 (beta = 0 in
- * compression, beta0 in restitution) within |P_t| <= mu P_n. */
-static double sweep_tangent(gj_contact *c, size_t n, const gj_collide_state *s, int restitution)
+/* One Gauss-Seidel visit of a contact: the normal impulse towards zero
+ * approach speed with P_n >= floor (0 in compression; in the restitution
+ * phase the impulse after the restitution kick, which may grow so that no
+ * contact approaches again, but never shrink, which would undo the
+ * bounce), then the friction towards slip speed -beta g_t0 (beta = 0 in
+ * compression, beta0 in restitution) within |P_t| <= mu P_n. Each update is
+ * an exact line minimisation of the kinetic energy within its bound.
+ * Returns the larger impulse change. */
+static inline double visit(gj_contact *ct, const gj_collide_state *s, int restitution,
+                           int friction)
 {
-    double biggest = 0.0;
-    for (size_t k = 0; k < n; k++) {
-        gj_contact *ct = &c[k];
-        if (ct->inv_mt == 0.0 || ct->mu == 0.0) continue;
-        double gn, gt;
-        contact_speeds(ct, s, &gn, &gt);
-        double target = restitution ? -ct->beta0 * ct->gt0 : 0.0;
-        /* No normal impulse, no friction (also for mu = inf). */
-        double bound = ct->pn == 0.0 ? 0.0 : (isinf(ct->mu) ? INFINITY : ct->mu * ct->pn);
-        double pt = ct->pt + (gt - target) / ct->inv_mt;
-        pt = fmax(-bound, fmin(bound, pt));
-        double d = pt - ct->pt;
-        if (d != 0.0) {
-            ct->pt = pt;
-            apply(ct, s, 0.0, d);
-            biggest = fmax(biggest, fabs(d));
-        }
+    if (ct->inv_mn == 0.0) return 0.0;
+    double change = 0.0;
+    double floor_pn = restitution ? ct->pn_floor : 0.0;
+    double gn = friction ? 0.0 : normal_speed(ct, s), gt = 0.0;
+    if (friction) contact_speeds(ct, s, &gn, &gt);
+    double pn = max2(floor_pn, ct->pn + gn / ct->inv_mn);
+    double d = pn - ct->pn;
+    if (d != 0.0) {
+        ct->pn = pn;
+        apply(ct, s, d, 0.0);
+        change = d < 0.0 ? -d : d;
     }
-    return biggest;
+    if (!friction || ct->mu == 0.0 || ct->inv_mt == 0.0) return change;
+    /* The normal update changed the slip speed only through the normal
+     * impulse, which has no tangential component: gt is still current. */
+    double target = restitution ? -ct->beta0 * ct->gt0 : 0.0;
+    /* No normal impulse, no friction (also for mu = inf). */
+    double bound = ct->pn == 0.0 ? 0.0 : (isinf(ct->mu) ? INFINITY : ct->mu * ct->pn);
+    double pt = ct->pt + (gt - target) / ct->inv_mt;
+    pt = pt > bound ? bound : (pt < -bound ? -bound : pt);
+    d = pt - ct->pt;
+    if (d != 0.0) {
+        ct->pt = pt;
+        apply(ct, s, 0.0, d);
+        change = max2(change, d < 0.0 ? -d : d);
+    }
+    return change;
 }
 
-static double largest_impulse(const gj_contact *c, size_t n)
+/* One sweep, forward or backward; returns the largest impulse change and
+ * the largest accumulated impulse in *biggest. With an active set
+ * (mark != NULL), a contact is visited only when one of its grains had its
+ * velocity changed by more than `quiet` in this sweep or the previous one:
+ * the rest of the contacts cannot have changed their speeds, so a visit
+ * would find them converged. Dense piles keep sweeping; a free-flying pack
+ * around them costs one visit. */
+static double sweep(gj_contact *c, size_t n, const gj_collide_state *s, int restitution,
+                    int friction, int backward, size_t *mark, size_t stamp, double quiet,
+                    double *biggest)
 {
-    double big = 0.0;
-    for (size_t k = 0; k < n; k++) big = fmax(big, fmax(fabs(c[k].pn), fabs(c[k].pt)));
-    return big;
+    double change = 0.0, big = 0.0;
+    for (size_t q = 0; q < n; q++) {
+        gj_contact *ct = &c[backward ? n - 1 - q : q];
+        if (mark != NULL) {
+            size_t mi = mark[ct->i], mj = ct->j == GJ_CONTACT_WALL ? 0 : mark[ct->j];
+            if (mi + 1 < stamp && mj + 1 < stamp) {
+                big = max2(big, max2(ct->pn, ct->pt < 0.0 ? -ct->pt : ct->pt));
+                continue;
+            }
+        }
+        double d = visit(ct, s, restitution, friction);
+        if (mark != NULL && d > quiet) {
+            mark[ct->i] = stamp;
+            if (ct->j != GJ_CONTACT_WALL) mark[ct->j] = stamp;
+        }
+        change = max2(change, d);
+        big = max2(big, max2(ct->pn, ct->pt < 0.0 ? -ct->pt : ct->pt));
+    }
+    *biggest = big;
+    return change;
 }
 
 void gj_collide_solve(gj_contact *c, size_t n, const gj_collide_state *s, size_t max_iterations,
-                      double tol, gj_collide_stats *stats)
+                      double tol, int friction, size_t *mark, gj_collide_stats *stats)
 {
-    size_t sweeps = 0;
+    size_t sweeps = 0, stamp = 2;
+    double big = 0.0;
+    /* Every grain active in the first sweep of each phase. */
+    if (mark != NULL)
+        for (size_t k = 0; k < n; k++) {
+            mark[c[k].i] = stamp;
+            if (c[k].j != GJ_CONTACT_WALL) mark[c[k].j] = stamp;
+        }
     /* Phase 1: compression. */
     for (size_t it = 0; it < max_iterations; it++) {
-        double change = sweep_normal(c, n, s, 0);
-        change = fmax(change, sweep_tangent(c, n, s, 0));
+        double change = sweep(c, n, s, 0, friction, (int)(it & 1), mark, stamp++, tol * big, &big);
         sweeps++;
-        if (change <= tol * largest_impulse(c, n)) break;
+        if (change <= tol * big) break;
     }
-    /* Phase 2: restitution, once per new collision, then friction again
-     * within the bound of the total normal impulse. */
+    /* Phase 2: restitution, once per new collision, then both constraints
+     * again, the normal impulses bounded below by their value after the
+     * kick. */
     for (size_t k = 0; k < n; k++) {
         gj_contact *ct = &c[k];
         ct->pn_compression = ct->pn;
@@ -132,19 +187,20 @@ void gj_collide_solve(gj_contact *c, size_t n, const gj_collide_state *s, size_t
         ct->pn_floor = ct->pn;
         apply(ct, s, d, 0.0);
     }
+    if (mark != NULL)
+        for (size_t k = 0; k < n; k++) {
+            mark[c[k].i] = stamp;
+            if (c[k].j != GJ_CONTACT_WALL) mark[c[k].j] = stamp;
+        }
     for (size_t it = 0; it < max_iterations; it++) {
-        double change = sweep_normal(c, n, s, 1);
-        change = fmax(change, sweep_tangent(c, n, s, 1));
+        double change = sweep(c, n, s, 1, friction, (int)(it & 1), mark, stamp++, tol * big, &big);
         sweeps++;
-        if (change <= tol * largest_impulse(c, n)) break;
+        if (change <= tol * big) break;
     }
     if (stats != NULL) {
         double residual = 0.0;
-        for (size_t k = 0; k < n; k++) {
-            double gn, gt;
-            contact_speeds(&c[k], s, &gn, &gt);
-            if (c[k].inv_mn > 0.0) residual = fmax(residual, gn);
-        }
+        for (size_t k = 0; k < n; k++)
+            if (c[k].inv_mn > 0.0) residual = max2(residual, normal_speed(&c[k], s));
         stats->iterations = sweeps;
         stats->residual = residual;
     }

@@ -24,6 +24,12 @@
  * collisions keep it exactly.
  * beta0 != 0 targets -beta0 g_t0 from the start of the step: exact for an
  * isolated pair, with no energy guarantee for simultaneous contacts.
+ * Warm starting (enduring contacts start from last step's impulses, which
+ * a dense pile under steady load needs: pressure crosses tens of grains)
+ * keeps the solution of a converged solve, but a solve stopped early can
+ * leave part of a warm impulse that the cold solve would not have applied,
+ * so the energy guarantee holds for converged solves only; the stepper
+ * measures the energy change of every step (doc/method.md).
  *
  * Linear momentum is conserved exactly by every impulse; angular momentum
  * about any point too, because each impulse acts at the contact point:
@@ -59,6 +65,9 @@ typedef struct {
     /* accumulated impulses, and the compression part of the normal one */
     double pn, pt, pn_compression;
     double pn_floor; /* restitution phase: P_n may grow from here, never shrink */
+    /* set by the caller: the impulses this contact ended the previous step
+     * with (warm start; 0 for a new contact) */
+    double pn_warm, pt_warm;
 } gj_contact;
 
 /* The arrays the solve reads and changes (the grains' SoA). */
@@ -72,13 +81,24 @@ typedef struct {
     double residual;    /* largest remaining approach speed at an active contact */
 } gj_collide_stats;
 
-/* Computes the effective masses and the initial speeds; resets impulses. */
-void gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s);
+/* Computes the effective masses and the initial speeds (before any
+ * impulse), then applies each contact's warm-start impulses (pn_warm >= 0,
+ * |pt_warm| clamped to mu pn_warm) as the starting point of the solve.
+ * Returns nonzero when some contact has friction (mu > 0 and a finite
+ * tangential mass): without it the solve skips all tangential work. */
+int gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s);
 
 /* Runs both phases with at most max_iterations sweeps each, stopping a
  * phase early when no impulse changes by more than tol times the largest
- * accumulated impulse. */
+ * accumulated impulse. Sweeps alternate between forward and backward
+ * order (symmetric Gauss-Seidel), so that an impulse crosses a chain of
+ * contacts listed in either direction in one sweep. `friction` is what
+ * gj_collide_prepare() returned. `mark` (NULL, or one entry per grain
+ * index, contents ignored on entry) enables the active set: after the first
+ * sweep of a phase, a contact is revisited only while one of its grains
+ * receives impulse changes above tol times the largest impulse; the others
+ * are converged to that tolerance already. */
 void gj_collide_solve(gj_contact *c, size_t n, const gj_collide_state *s, size_t max_iterations,
-                      double tol, gj_collide_stats *stats);
+                      double tol, int friction, size_t *mark, gj_collide_stats *stats);
 
 #endif

@@ -86,11 +86,11 @@ static void two_body_matches_the_rule(void **state)
         q = p;
         analytic(&q, kind == 2, nx, ny, eps, mu, beta0);
         gj_contact c = {0, kind == 2 ? GJ_CONTACT_WALL : 1, nx, ny, p.r[0], kind == 2 ? 0 : p.r[1],
-                        eps, mu, beta0, 1, 0, 0, 0, 0, 0, 0, 0, 0};
+                        eps, mu, beta0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
         gj_collide_state s = {p.vx, p.vy, p.w, p.inv_m, p.inv_I};
-        gj_collide_prepare(&c, 1, &s);
+        int friction = gj_collide_prepare(&c, 1, &s);
         gj_collide_stats stats;
-        gj_collide_solve(&c, 1, &s, 50, 1e-15, &stats);
+        gj_collide_solve(&c, 1, &s, 50, 1e-15, friction, NULL, &stats);
         for (int k = 0; k < 2; k++) {
             gj_assert_close(p.vx[k], q.vx[k], 1e-13);
             gj_assert_close(p.vy[k], q.vy[k], 1e-13);
@@ -143,7 +143,7 @@ static void make_cluster(cluster *cl, double eps, double mu, double beta0)
             if (d > s + 1e-9) continue;
             gj_contact *c = &cl->c[cl->nc++];
             *c = (gj_contact){(size_t)i, (size_t)j, dx / d, dy / d, cl->r[i] * d / s, cl->r[j] * d / s,
-                              eps, mu, beta0, 1, 0, 0, 0, 0, 0, 0, 0, 0};
+                              eps, mu, beta0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
         }
 }
 
@@ -175,9 +175,9 @@ static void many_contacts_conserve_and_dissipate(void **state)
         double p0x, p0y, L0, E0, p1x, p1y, L1, E1;
         totals(&cl, &p0x, &p0y, &L0, &E0);
         gj_collide_state s = {cl.vx, cl.vy, cl.w, cl.inv_m, cl.inv_I};
-        gj_collide_prepare(cl.c, cl.nc, &s);
+        int friction = gj_collide_prepare(cl.c, cl.nc, &s);
         gj_collide_stats stats;
-        gj_collide_solve(cl.c, cl.nc, &s, 2000, 1e-14, &stats);
+        gj_collide_solve(cl.c, cl.nc, &s, 2000, 1e-14, friction, NULL, &stats);
         totals(&cl, &p1x, &p1y, &L1, &E1);
         double scale = sqrt(E0) * 10; /* momentum scale */
         worst_p = fmax(worst_p, fmax(fabs(p1x - p0x), fabs(p1y - p0y)) / scale);
@@ -218,10 +218,10 @@ static void enduring_contacts_do_not_bounce(void **state)
         p.vx[0] = 1;
         p.vx[1] = -1;
         p.vy[0] = p.vy[1] = p.w[0] = p.w[1] = 0;
-        gj_contact c = {0, 1, 1, 0, p.r[0], p.r[1], 0.9, 0.5, 0, fresh, 0, 0, 0, 0, 0, 0, 0, 0};
+        gj_contact c = {0, 1, 1, 0, p.r[0], p.r[1], 0.9, 0.5, 0, fresh, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
         gj_collide_state s = {p.vx, p.vy, p.w, p.inv_m, p.inv_I};
-        gj_collide_prepare(&c, 1, &s);
-        gj_collide_solve(&c, 1, &s, 10, 1e-15, NULL);
+        int friction = gj_collide_prepare(&c, 1, &s);
+        gj_collide_solve(&c, 1, &s, 10, 1e-15, friction, NULL, NULL);
         double approach = p.vx[0] - p.vx[1];
         if (fresh)
             gj_assert_close(approach, -0.9 * 2, 1e-14);
