@@ -22,28 +22,66 @@ static double pair_overlap(const gj_cell_pair *p, const double *x, const double 
     return *depth / fmin(r[p->i], r[p->j]);
 }
 
+/* Pushes grain i out of the wall to within slop; returns its overlap
+ * before the push, over its radius. */
+static double wall_push(const gj_target_geom *t, size_t i, double *x, double *y, const double *r,
+                        double slop)
+{
+    double nx, ny, d = gj_target_geom_distance(t, x[i], y[i], &nx, &ny);
+    double excess = r[i] * (1.0 - slop) - d;
+    if (excess > 0.0) {
+        x[i] += excess * nx;
+        y[i] += excess * ny;
+    }
+    return (r[i] - d) / r[i];
+}
+
 void gj_separate(const gj_cell_pair *pairs, size_t npairs, double *x, double *y, const double *r,
                  const double *inv_m, double lx, double ly, size_t max_passes, double slop,
                  gj_separate_stats *stats)
+{
+    gj_separate_with_wall(pairs, npairs, x, y, r, inv_m, lx, ly, max_passes, slop, NULL, stats);
+}
+
+void gj_separate_with_wall(const gj_cell_pair *pairs, size_t npairs, double *x, double *y,
+                           const double *r, const double *inv_m, double lx, double ly,
+                           size_t max_passes, double slop, const gj_separate_wall *wall,
+                           gj_separate_stats *stats)
 {
     size_t pass = 0;
     double worst = 0.0;
     for (; pass < max_passes; pass++) {
         worst = 0.0;
-        for (size_t k = 0; k < npairs; k++) {
-            const gj_cell_pair *p = &pairs[k];
-            double ux, uy, depth;
-            double rel = pair_overlap(p, x, y, r, lx, ly, &ux, &uy, &depth);
-            worst = fmax(worst, rel);
-            double excess = depth - slop * fmin(r[p->i], r[p->j]);
-            double wi = inv_m[p->i], wj = inv_m[p->j], wsum = wi + wj;
+        const int backward = (int)(pass & 1);
+        if (wall != NULL && backward) /* the wall ends a backward pass's chain */
+            for (size_t k = 0; k < wall->count; k++)
+                worst = fmax(worst, wall_push(wall->geom, wall->grains[k], x, y, r, slop));
+        for (size_t q = 0; q < npairs; q++) {
+            const gj_cell_pair *p = &pairs[backward ? npairs - 1 - q : q];
+            const size_t i = p->i, j = p->j;
+            double dx = gj_min_image(x[j] - x[i], lx), dy = gj_min_image(y[j] - y[i], ly);
+            const double rmin = r[i] < r[j] ? r[i] : r[j], sum = r[i] + r[j];
+            /* Most watched pairs are apart or within the slop: no sqrt. */
+            const double reach = sum - slop * rmin;
+            if (dx * dx + dy * dy >= reach * reach) continue;
+            double wi = inv_m[i], wj = inv_m[j], wsum = wi + wj;
+            double d = sqrt(dx * dx + dy * dy), ux = 1.0, uy = 0.0;
+            if (d > 0.0) { /* else coincident centres: a fixed, documented direction */
+                ux = dx / d;
+                uy = dy / d;
+            }
+            worst = fmax(worst, (sum - d) / rmin);
+            double excess = (sum - d) - slop * rmin;
             if (excess <= 0.0 || wsum == 0.0) continue;
             double si = excess * wi / wsum, sj = excess * wj / wsum;
-            x[p->i] -= si * ux;
-            y[p->i] -= si * uy;
-            x[p->j] += sj * ux;
-            y[p->j] += sj * uy;
+            x[i] -= si * ux;
+            y[i] -= si * uy;
+            x[j] += sj * ux;
+            y[j] += sj * uy;
         }
+        if (wall != NULL && !backward)
+            for (size_t k = 0; k < wall->count; k++)
+                worst = fmax(worst, wall_push(wall->geom, wall->grains[k], x, y, r, slop));
         if (worst <= slop) break;
     }
     if (stats != NULL) {
@@ -52,6 +90,13 @@ void gj_separate(const gj_cell_pair *pairs, size_t npairs, double *x, double *y,
             double ux, uy, depth;
             after = fmax(after, pair_overlap(&pairs[k], x, y, r, lx, ly, &ux, &uy, &depth));
         }
+        if (wall != NULL)
+            for (size_t k = 0; k < wall->count; k++) {
+                double nx, ny;
+                size_t g = wall->grains[k];
+                double d = gj_target_geom_distance(wall->geom, x[g], y[g], &nx, &ny);
+                after = fmax(after, (r[g] - d) / r[g]);
+            }
         stats->passes = pass;
         stats->max_overlap = after;
     }

@@ -13,6 +13,7 @@
 #include <stddef.h>
 
 #include "cells.h"
+#include "target_internal.h"
 
 typedef struct {
     size_t passes;      /* passes done */
@@ -26,5 +27,23 @@ typedef struct {
 void gj_separate(const gj_cell_pair *pairs, size_t npairs, double *x, double *y, const double *r,
                  const double *inv_m, double lx, double ly, size_t max_passes, double slop,
                  gj_separate_stats *stats);
+
+/* A fixed surface in the same passes: the grains listed in `grains` (those
+ * that can reach it) are pushed out of the target to within slop of their
+ * radius at each pass, so that a pile pressed onto the target is relaxed
+ * against it rather than into it. */
+typedef struct {
+    const gj_target_geom *geom;
+    const size_t *grains;
+    size_t count;
+} gj_separate_wall;
+
+/* gj_separate() with a wall (wall may be NULL). Passes alternate between
+ * forward and backward order over the pairs, so that a push crosses a
+ * chain of contacts listed in either direction in one pass. */
+void gj_separate_with_wall(const gj_cell_pair *pairs, size_t npairs, double *x, double *y,
+                           const double *r, const double *inv_m, double lx, double ly,
+                           size_t max_passes, double slop, const gj_separate_wall *wall,
+                           gj_separate_stats *stats);
 
 #endif

@@ -21,6 +21,8 @@ void gj_step_init(gj_step *s)
     s->sweeps = 50;
     s->passes = 20;
     s->stamp = 1;
+    s->warm = 1;
+    s->margin = 0.1;
 }
 
 void gj_step_free(gj_step *s)
@@ -30,16 +32,19 @@ void gj_step_free(gj_step *s)
     free(s->contacts);
     free(s->tau);
     free(s->bcol);
-    free(s->prev);
-    free(s->next);
+    free(s->pair_contact);
+    free(s->prev.slot);
+    free(s->next.slot);
     free(s->seen);
+    free(s->near);
+    free(s->mark);
     free(s->log);
     gj_step_init(s);
 }
 
 static int grow_scratch(gj_step *s, size_t need)
 {
-    if (need <= s->cap_contacts && need <= s->cap_keys) return 0;
+    if (need <= s->cap_contacts) return 0;
     size_t cap = s->cap_contacts > 64 ? s->cap_contacts : 64;
     while (cap < need) {
         if (cap > SIZE_MAX / 2 / sizeof(gj_contact)) return -1;
@@ -54,38 +59,55 @@ static int grow_scratch(gj_step *s, size_t need)
     double *bcol = realloc(s->bcol, cap * sizeof *bcol);
     if (bcol == NULL) return -1;
     s->bcol = bcol;
+    size_t *pc = realloc(s->pair_contact, cap * sizeof *pc);
+    if (pc == NULL) return -1;
+    s->pair_contact = pc;
     s->cap_contacts = cap;
-    gj_step_key *next = realloc(s->next, cap * sizeof *next);
-    if (next == NULL) return -1;
-    s->next = next;
-    /* prev keeps its content: grow it separately, preserving nprev keys. */
-    gj_step_key *prev = realloc(s->prev, cap * sizeof *prev);
-    if (prev == NULL) return -1;
-    s->prev = prev;
-    s->cap_keys = cap;
     return 0;
 }
 
-static int key_less(gj_step_key a, gj_step_key b)
+/* Makes the memory being written hold up to `keys` keys; its content is
+ * not kept (it is written from scratch at the step's end). */
+static int grow_memory(gj_step_memory *m, size_t keys)
 {
-    return a.a < b.a || (a.a == b.a && a.b < b.b);
+    if (keys <= m->capacity && m->slot != NULL) return 0;
+    size_t cap = 64;
+    while (cap < keys) {
+        if (cap > SIZE_MAX / 2 / sizeof(gj_step_key)) return -1;
+        cap *= 2;
+    }
+    gj_step_key *slot = malloc(cap * sizeof *slot);
+    if (slot == NULL) return -1;
+    free(m->slot);
+    m->slot = slot;
+    m->capacity = cap;
+    return 0;
+}
+
+static int key_less(const gj_step_key *a, const gj_step_key *b)
+{
+    return a->a < b->a || (a->a == b->a && a->b < b->b);
 }
 
 static int cmp_key(const void *pa, const void *pb)
 {
-    gj_step_key a = *(const gj_step_key *)pa, b = *(const gj_step_key *)pb;
+    const gj_step_key *a = pa, *b = pb;
     return key_less(a, b) ? -1 : key_less(b, a) ? 1 : 0;
 }
 
-static int was_touching(const gj_step *s, gj_step_key k)
+/* The previous step's entry for the pair (a, b), or NULL: a binary search
+ * of the sorted keys (sorting once per step and searching beat a hash
+ * table here, whose random probes miss the cache). */
+static const gj_step_key *previous_contact(const gj_step *s, gj_step_key k)
 {
-    size_t lo = 0, hi = s->nprev;
+    const gj_step_memory *m = &s->prev;
+    size_t lo = 0, hi = m->count;
     while (lo < hi) {
         size_t mid = lo + (hi - lo) / 2;
-        if (key_less(s->prev[mid], k)) lo = mid + 1;
+        if (key_less(&m->slot[mid], &k)) lo = mid + 1;
         else hi = mid;
     }
-    return lo < s->nprev && s->prev[lo].a == k.a && s->prev[lo].b == k.b;
+    return lo < m->count && m->slot[lo].a == k.a && m->slot[lo].b == k.b ? &m->slot[lo] : NULL;
 }
 
 static void wrap_all(gj_grains *g, double lx, double ly)
@@ -165,8 +187,9 @@ static size_t target_contacts(gj_step *s, gj_grains *g, double rmax, size_t nc,
         double r = g->r[i];
         if (d >= r) continue;
         double vn = -(g->vx[i] * nx + g->vy[i] * ny); /* speed into the surface */
-        gj_step_key key = {g->id[i], UINT64_MAX};
-        int fresh = !was_touching(s, key);
+        gj_step_key key = {g->id[i], UINT64_MAX, 0.0, 0.0};
+        const gj_step_key *before = previous_contact(s, key);
+        int fresh = before == NULL;
         double tau = fresh && vn > 0.0 ? fmin((r - d) / vn, s->dt) : 0.0;
         if (tau > 0.0) { /* the normal where it touched (matters at corners) */
             double bx = g->x[i] - g->vx[i] * tau, by = g->y[i] - g->vy[i] * tau;
@@ -188,10 +211,13 @@ static size_t target_contacts(gj_step *s, gj_grains *g, double rmax, size_t nc,
         double lever = tau > 0.0 ? r : fmin(fmax(d, 0.0), r);
         s->contacts[nc] = (gj_contact){i, GJ_CONTACT_WALL, -nx, -ny, lever, 0.0,
                                         slip ? 1.0 : s->eps_t, slip ? 0.0 : s->mu_t, s->beta0,
-                                        fresh, 0, 0, 0, 0, 0, 0, 0, 0};
+                                        fresh, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+        if (!fresh && s->warm) {
+            s->contacts[nc].pn_warm = before->pn;
+            s->contacts[nc].pt_warm = before->pt;
+        }
         s->tau[nc] = tau;
         if (s->record) s->bcol[nc] = collision_parameter(g->vx[i], g->vy[i], -nx, -ny);
-        s->next[nc] = key;
         nc++;
     }
     return nc;
@@ -224,18 +250,33 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     wrap_all(g, s->lx, s->ly);
     if (n == 0) return GJ_OK;
 
-    double rmax = 0.0;
-    for (size_t k = 0; k < n; k++) rmax = fmax(rmax, g->r[k]);
-    gj_status st = gj_cells_build(&s->cells, n, g->x, g->y, 2.0 * rmax, s->lx, s->ly);
+    double rmax = 0.0, rmin = INFINITY;
+    for (size_t k = 0; k < n; k++) {
+        rmax = fmax(rmax, g->r[k]);
+        rmin = fmin(rmin, g->r[k]);
+    }
+    /* Pairs closer than the margin join the position correction: its pushes
+     * and the collision shifts move grains into neighbours that did not
+     * overlap after the drift. */
+    const double margin = s->margin * rmin;
+    gj_status st = gj_cells_build(&s->cells, n, g->x, g->y, 2.0 * rmax + margin, s->lx, s->ly);
     if (st != GJ_OK) return st;
-    st = gj_cells_pairs(&s->cells, g->x, g->y, g->r, 0.0, &s->pairs);
+    st = gj_cells_pairs(&s->cells, g->x, g->y, g->r, margin, &s->pairs);
     if (st != GJ_OK) return st;
-    if (grow_scratch(s, s->pairs.count + (s->target ? n : 0) + 1) != 0) return GJ_ERR_NOMEM;
+    if (grow_scratch(s, s->pairs.count + (s->target ? n : 0) + 1) != 0 ||
+        grow_memory(&s->next, s->pairs.count + (s->target ? n : 0)) != 0)
+        return GJ_ERR_NOMEM;
     if (s->cap_seen < n) {
         uint64_t *seen = realloc(s->seen, n * sizeof *seen);
         if (seen == NULL) return GJ_ERR_NOMEM;
         memset(seen + s->cap_seen, 0, (n - s->cap_seen) * sizeof *seen);
         s->seen = seen;
+        size_t *near = realloc(s->near, n * sizeof *near);
+        if (near == NULL) return GJ_ERR_NOMEM;
+        s->near = near;
+        size_t *mark = realloc(s->mark, n * sizeof *mark);
+        if (mark == NULL) return GJ_ERR_NOMEM;
+        s->mark = mark;
         s->cap_seen = n;
     }
     /* The collision record gets room for every contact of this step now,
@@ -251,21 +292,27 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         s->cap_log = cap;
     }
 
-    /* Contacts: every overlapping pair with something movable. */
-    size_t nc = 0;
+    /* Contacts: every overlapping pair with something movable. The pairs
+     * list keeps (in place) those with something movable, for the position
+     * correction. */
+    size_t nc = 0, np = 0;
     double overlap_sum = 0.0;
     for (size_t k = 0; k < s->pairs.count; k++) {
         const gj_cell_pair *p = &s->pairs.pairs[k];
         size_t i = p->i, j = p->j;
         if (g->inv_m[i] == 0.0 && g->inv_m[j] == 0.0) continue;
+        s->pair_contact[np] = SIZE_MAX;
+        s->pairs.pairs[np++] = *p;
         double d = sqrt(p->dx * p->dx + p->dy * p->dy), sigma = g->r[i] + g->r[j];
+        if (d >= sigma) continue;
+        s->pair_contact[np - 1] = nc;
         double rel = (sigma - d) / fmin(g->r[i], g->r[j]);
         s->diag.max_overlap = fmax(s->diag.max_overlap, rel);
         overlap_sum += rel;
         gj_step_key key = {g->id[i] < g->id[j] ? g->id[i] : g->id[j],
-                           g->id[i] < g->id[j] ? g->id[j] : g->id[i]};
-        int fresh = !was_touching(s, key);
-        s->next[nc] = key;
+                           g->id[i] < g->id[j] ? g->id[j] : g->id[i], 0.0, 0.0};
+        const gj_step_key *before = previous_contact(s, key);
+        int fresh = before == NULL;
         double dx = p->dx, dy = p->dy, tau = 0.0;
         if (fresh) {
             /* Normal and lever arms at the touching instant. */
@@ -281,7 +328,13 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         }
         s->contacts[nc] = (gj_contact){i, j, dx / dn, dy / dn, g->r[i] * dn / sigma,
                                         g->r[j] * dn / sigma, s->eps, s->mu, s->beta0, fresh,
-                                        0, 0, 0, 0, 0, 0, 0, 0};
+                                        0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+        if (!fresh && s->warm) {
+            /* (pn, pt) do not depend on which grain is i: swapping them
+             * flips both the normal and the impulse. */
+            s->contacts[nc].pn_warm = before->pn;
+            s->contacts[nc].pt_warm = before->pt;
+        }
         s->tau[nc] = tau;
         if (s->record) /* only when recording: zero cost otherwise */
             s->bcol[nc] = collision_parameter(g->vx[i] - g->vx[j], g->vy[i] - g->vy[j], dx / dn,
@@ -296,9 +349,9 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
      * place a step changes a velocity). */
     double e_before = contact_energy(s, g, nc);
     gj_collide_state cs = {g->vx, g->vy, g->w, g->inv_m, g->inv_I};
-    gj_collide_prepare(s->contacts, nc, &cs);
+    int friction = gj_collide_prepare(s->contacts, nc, &cs);
     gj_collide_stats stats = {0, 0};
-    if (nc > 0) gj_collide_solve(s->contacts, nc, &cs, s->sweeps, s->tol, &stats);
+    if (nc > 0) gj_collide_solve(s->contacts, nc, &cs, s->sweeps, s->tol, friction, s->mark, &stats);
     s->diag.sweeps = stats.iterations;
     s->diag.residual = stats.residual;
     s->diag.dissipated = e_before - contact_energy(s, g, nc);
@@ -325,23 +378,71 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         g->y[c->j] += py * g->inv_m[c->j] * tau;
     }
 
-    /* What overlap remains is pushed out, velocities untouched. The pair
-     * list is the overlapping one; compact it in place. */
-    size_t np = 0;
-    for (size_t k = 0; k < nc; k++)
-        if (s->contacts[k].j != GJ_CONTACT_WALL)
-            s->pairs.pairs[np++] = (gj_cell_pair){s->contacts[k].i, s->contacts[k].j, 0.0, 0.0};
+    /* What overlap remains is pushed out, velocities untouched, over the
+     * pairs within the margin. */
     gj_separate_stats sep;
-    gj_separate(s->pairs.pairs, np, g->x, g->y, g->r, g->inv_m, s->lx, s->ly, s->passes, s->slop,
-                &sep);
+    gj_target_geom geom;
+    gj_separate_wall wall = {&geom, s->near, 0};
+    if (s->target != NULL) {
+        gj_target_geom_of(s->target, &geom);
+        for (size_t i = 0; i < n; i++)
+            if (g->inv_m[i] != 0.0 && near_target(&geom, g->x[i], g->y[i], rmax))
+                s->near[wall.count++] = i;
+    }
+    gj_separate_with_wall(s->pairs.pairs, np, g->x, g->y, g->r, g->inv_m, s->lx, s->ly, s->passes,
+                          s->slop, s->target != NULL ? &wall : NULL, &sep);
+    s->diag.overlap_after = sep.max_overlap;
     if (s->target != NULL) push_out_of_target(s, g, rmax);
     wrap_all(g, s->lx, s->ly);
 
-    /* This step's contacts are the next step's enduring ones. */
-    qsort(s->next, nc, sizeof *s->next, cmp_key);
-    gj_step_key *t = s->prev;
+    /* The contact memory for the next step: the pairs (and grains at the
+     * target) that end this step overlapping, within the slop the
+     * correction leaves. If they still overlap after the next drift, that
+     * is the same contact going on (no new restitution), which keeps a
+     * pressed pile from chattering; a pair that ends apart collides afresh.
+     * (Taking the contacts found after the drift instead would call a pile
+     * contact that the correction opened a new collision each step.) Each
+     * contact keeps its impulses for the warm start. */
+    gj_step_memory *mem = &s->next;
+    mem->count = 0;
+    for (size_t q = 0; q < np; q++) {
+        const gj_cell_pair *p = &s->pairs.pairs[q];
+        size_t i = p->i, j = p->j;
+        double dx = gj_min_image(g->x[j] - g->x[i], s->lx), dy = gj_min_image(g->y[j] - g->y[i], s->ly);
+        double reach = g->r[i] + g->r[j];
+        if (dx * dx + dy * dy >= reach * reach) continue;
+        gj_step_key key = {g->id[i] < g->id[j] ? g->id[i] : g->id[j],
+                           g->id[i] < g->id[j] ? g->id[j] : g->id[i], 0.0, 0.0};
+        size_t k = s->pair_contact[q];
+        /* A collision's impulse is no estimate of a lasting contact's. */
+        if (k != SIZE_MAX && !s->contacts[k].fresh) {
+            key.pn = s->contacts[k].pn;
+            key.pt = s->contacts[k].pt;
+        }
+        mem->slot[mem->count++] = key;
+    }
+    if (s->target != NULL) {
+        for (size_t q = 0; q < wall.count; q++) s->mark[s->near[q]] = SIZE_MAX;
+        for (size_t k = 0; k < nc; k++)
+            if (s->contacts[k].j == GJ_CONTACT_WALL) s->mark[s->contacts[k].i] = k;
+        for (size_t q = 0; q < wall.count; q++) {
+            size_t i = s->near[q];
+            if (g->inv_m[i] == 0.0) continue; /* frozen at the target */
+            double nx, ny, d = gj_target_geom_distance(&geom, g->x[i], g->y[i], &nx, &ny);
+            if (d >= g->r[i]) continue;
+            gj_step_key key = {g->id[i], UINT64_MAX, 0.0, 0.0};
+            size_t k = s->mark[i];
+            if (k != SIZE_MAX && !s->contacts[k].fresh) {
+                key.pn = s->contacts[k].pn;
+                key.pt = s->contacts[k].pt;
+            }
+            mem->slot[mem->count++] = key;
+        }
+    }
+    qsort(mem->slot, mem->count, sizeof *mem->slot, cmp_key);
+    gj_step_memory t = s->prev;
     s->prev = s->next;
     s->next = t;
-    s->nprev = nc;
+    s->nprev = s->prev.count;
     return GJ_OK;
 }

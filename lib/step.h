@@ -34,8 +34,15 @@
 #include "target_internal.h"
 
 typedef struct {
-    uint64_t a, b; /* the two grains' ids, a < b */
+    uint64_t a, b;  /* the two grains' ids, a < b (b = UINT64_MAX: the target) */
+    double pn, pt;  /* the impulses the contact ended its step with (warm start) */
 } gj_step_key;
+
+/* The contact memory: keys sorted by (a, b). */
+typedef struct {
+    gj_step_key *slot;
+    size_t count, capacity;
+} gj_step_memory;
 
 /* One resolved collision, for the optional record: the pair (ids; b of a
  * wall contact is UINT64_MAX), the collision parameter at contact (offset
@@ -56,6 +63,7 @@ typedef struct {
     size_t sweeps;        /* collision-solve sweeps */
     double dissipated;    /* kinetic energy (translational + rotational) lost in the solve */
     size_t frozen;        /* grains frozen on the target in this step (stick rule) */
+    double overlap_after; /* largest overlap left by the position correction */
 } gj_step_diag;
 
 /* Rules at the target, as in boundary.h. */
@@ -65,6 +73,7 @@ typedef struct {
     double dt, eps, mu, beta0;
     double lx, ly;        /* periodic box (0: open) */
     double slop;          /* overlap tolerated by the position correction, over the smaller radius */
+    double margin;        /* gap (over the smallest radius) of the pairs the correction watches */
     const gj_target *target; /* NULL: none */
     int rule;             /* GJ_STEP_SLIP / STICK / FRICTIONAL */
     double eps_t, mu_t;   /* frictional rule */
@@ -76,11 +85,15 @@ typedef struct {
     gj_contact *contacts;
     double *tau;
     double *bcol; /* collision parameter of each contact at its creation */
+    size_t *pair_contact; /* contact index of each watched pair, SIZE_MAX if none */
     size_t cap_contacts;
-    gj_step_key *prev, *next;
-    size_t nprev, cap_keys;
+    gj_step_memory prev, next; /* contacts at the end of the last step, and the one being written */
+    size_t nprev;
     uint64_t *seen, stamp; /* per-grain marks for counting each grain once */
+    size_t *near;         /* movable grains that can reach the target */
+    size_t *mark;         /* active-set marks of the collision solve */
     int record;           /* nonzero: append each new collision to `log` */
+    int warm;             /* nonzero: enduring contacts start from last step's impulses */
     gj_step_collision *log;
     size_t nlog, cap_log;
     size_t cap_seen;

@@ -15,7 +15,7 @@
 struct gj_stepper {
     gj_object base;
     double dt, max_displacement, eps, mu, beta0, box_x, box_y, sweeps, tolerance, slop, passes;
-    double record_collisions;
+    double record_collisions, warm_start, margin;
     double last_dt;
     gj_step step;
     gj_target *target;     /* borrowed, may be NULL */
@@ -50,6 +50,10 @@ static const gj_param_desc stepper_params[] = {
      offsetof(gj_stepper, passes), NULL},
     {"record_collisions", "1: keep a record of every new collision of the last advance call",
      GJ_PARAM_INT, 0.0, 1.0, 0, 0, 0.0, offsetof(gj_stepper, record_collisions), NULL},
+    {"warm_start", "1: lasting contacts start the solve from their last impulses", GJ_PARAM_INT,
+     0.0, 1.0, 0, 0, 1.0, offsetof(gj_stepper, warm_start), NULL},
+    {"margin", "pairs closer than this gap (over the smallest radius) join the position correction",
+     GJ_PARAM_REAL, 0.0, 10.0, 0, 0, 0.1, offsetof(gj_stepper, margin), NULL},
 };
 static const gj_param_table stepper_table = {stepper_params,
                                              sizeof stepper_params / sizeof stepper_params[0]};
@@ -125,6 +129,8 @@ GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint
     st->passes = (size_t)stepper->passes;
     st->target = stepper->target;
     st->record = stepper->record_collisions != 0.0;
+    st->warm = stepper->warm_start != 0.0;
+    st->margin = stepper->margin;
     st->nlog = 0;
     if (stepper->boundary != NULL) {
         st->rule = (int)stepper->boundary->rule;
@@ -180,6 +186,7 @@ GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, do
     } table[] = {
         {"contacts", (double)d->contacts},  {"collisions", (double)d->collisions},
         {"max_overlap", d->max_overlap},    {"mean_overlap", d->mean_overlap},
+        {"max_overlap_end", d->overlap_after},
         {"residual", d->residual},          {"virial", d->virial},
         {"sweeps", (double)d->sweeps},      {"time", stepper->time},
         {"dt", stepper->last_dt},           {"dissipated", d->dissipated},

@@ -35,6 +35,8 @@
  * | slop      | overlap left by the position correction, over the smaller radius | 1e-3 | [0, 1) |
  * | passes    | maximum position-correction passes                         | 20      | [0, 1e6]   |
  * | record_collisions | 1: record every new collision of the last advance call (off: no cost) | 0 | [0, 1] |
+ * | warm_start | 1: lasting contacts start the solve from last step's impulses | 1 | [0, 1] |
+ * | margin    | pairs closer than this gap (over the smallest radius) join the position correction | 0.1 | [0, 10] |
  *
  * Ownership: the stepper keeps no pointer to the grains between calls; it
  * owns its scratch (cell lists, contacts), which grows with the largest
@@ -111,7 +113,9 @@ GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint
  * A diagnostic of the last step, by name: "contacts" (overlapping pairs
  * after the drift), "collisions" (new collisions that were approaching),
  * "max_overlap" and "mean_overlap" (after the drift, over the smaller
- * radius), "residual" (largest approach speed left by the solve), "virial"
+ * radius), "max_overlap_end" (the largest overlap the position correction
+ * left among the pairs it watched and at the target: what the step hands
+ * back), "residual" (largest approach speed left by the solve), "virial"
  * (sum of contact distance x normal impulse: PA = N T + virial / (2 dt) per
  * step), "frozen" (grains frozen on the target in the last step, stick rule),
  * "deleted" (grains that left the domain in the last step) and "deleted_total",
