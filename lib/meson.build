@@ -10,6 +10,7 @@ gj_sources = files(
   'fit_stats.c',
   'grains.c',
   'object.c',
+  'pack.c',
   'pb.c',
   'quad.c',
   'separate.c',
