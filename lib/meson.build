@@ -7,6 +7,7 @@ gj_sources = files(
   'dissipation.c',
   'euler.c',
   'fit.c',
+  'field.c',
   'fit_stats.c',
   'grains.c',
   'object.c',

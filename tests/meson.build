@@ -15,6 +15,7 @@ gj_unit_tests = {
     [granjet_internal_dep]],
   'test_euler': [files('test_euler.c'), ['values', 'inverse', 'limits', 'api']],
   'test_cone': [files('test_cone.c'), ['convert', 'estimate', 'windows', 'errors']],
+  'test_field': [files('test_field.c'), ['fields', 'profiles', 'deadzone', 'errors']],
   'test_gsl_guard': [files('test_gsl_guard.c'), ['handler'], [gsl_dep]],
   'test_cells': [files('test_cells.c'), ['pairs'], [granjet_internal_dep]],
   'test_collide': [files('test_collide.c'), ['solve'], [granjet_internal_dep]],

@@ -12,6 +12,7 @@ gj_public_headers = files(
   'boundary.h',
   'common.h',
   'dissipation.h',
+  'field.h',
   'fit.h',
   'cone.h',
   'euler.h',
