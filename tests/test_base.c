@@ -155,6 +155,7 @@ HANDLE_WRAPPERS(pb)
 HANDLE_WRAPPERS(dissipation)
 HANDLE_WRAPPERS(euler)
 HANDLE_WRAPPERS(cone)
+HANDLE_WRAPPERS(field)
 HANDLE_WRAPPERS(fit)
 HANDLE_WRAPPERS(grains)
 HANDLE_WRAPPERS(target)
@@ -170,7 +171,7 @@ static void every_handle_by_name(void **state)
 {
     (void)state;
     const handle_api apis[] = {HANDLE_API(pb), HANDLE_API(dissipation), HANDLE_API(euler),
-                               HANDLE_API(cone), HANDLE_API(fit),
+                               HANDLE_API(cone), HANDLE_API(field), HANDLE_API(fit),
                                HANDLE_API(grains), HANDLE_API(target), HANDLE_API(stepper), HANDLE_API(boundary)};
     for (size_t a = 0; a < sizeof apis / sizeof apis[0]; a++) {
         const handle_api *api = &apis[a];

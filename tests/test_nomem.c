@@ -361,5 +361,80 @@ static const struct CMUnitTest cells_tests[] = {
     cmocka_unit_test(cells_growth_fails),
 };
 
+/* ---- field ------------------------------------------------------------ */
+
+/* A 4 x 4 grid and a grains handle with one grain per cell, moving down. */
+static gj_grains *field_grains(void)
+{
+    double x[16], y[16], vy[16], r[16];
+    for (int k = 0; k < 16; k++) {
+        x[k] = 1.0 + 2.0 * (k % 4);
+        y[k] = 1.0 + 2.0 * (k / 4);
+        vy[k] = -0.1 * (1 + k / 4);
+        r[k] = 1.0;
+    }
+    gj_grains *g = NULL;
+    assert_int_equal(gj_grains_create(&g), GJ_OK);
+    assert_int_equal(gj_grains_add(g, 16, x, y, NULL, vy, NULL, r, NULL), GJ_OK);
+    return g;
+}
+
+static void field_allocations_fail(void **state)
+{
+    (void)state;
+    gj_field *f = (gj_field *)&f;
+    malloc_budget = 0;
+    assert_int_equal(gj_field_create(&f), GJ_ERR_NOMEM);
+    malloc_budget = -1;
+    assert_null(f);
+
+    assert_int_equal(gj_field_create(&f), GJ_OK);
+    const char *geometry[] = {"x_min", "x_max", "y_min", "y_max", "nx", "ny"};
+    const double values[] = {0.0, 8.0, 0.0, 8.0, 4.0, 4.0};
+    for (int i = 0; i < 6; i++) assert_int_equal(gj_field_set(f, geometry[i], values[i]), GJ_OK);
+    assert_int_equal(gj_field_set(f, "centre_x", 4.0), GJ_OK);
+    assert_int_equal(gj_field_set(f, "target_top_y", 0.0), GJ_OK);
+    gj_grains *g = field_grains();
+    /* The first frame allocates the grid: refused, nothing counted. */
+    size_t frames = 7;
+    malloc_budget = 0;
+    gj_assert_fails(gj_field_accumulate(f, g), GJ_ERR_NOMEM, gj_field_errmsg(f),
+                    "out of memory allocating the grid of 4 x 4 cells");
+    malloc_budget = -1;
+    assert_int_equal(gj_field_frames(f, &frames), GJ_OK);
+    assert_int_equal(frames, 0);
+    /* Memory back: the same handle works, and from then on nothing
+     * allocates: more frames, every reading, a reset on the same grid. */
+    assert_int_equal(gj_field_accumulate(f, g), GJ_OK);
+    malloc_budget = realloc_budget = 0;
+    assert_int_equal(gj_field_accumulate(f, g), GJ_OK);
+    double out[16], coord[4], h;
+    assert_int_equal(gj_field_data(f, "vy", 16, out), GJ_OK);
+    assert_true(out[15] == -0.4);
+    assert_int_equal(gj_field_profile(f, "longitudinal", 4, coord, out, NULL), GJ_OK);
+    assert_int_equal(gj_field_deadzone(f, "height", &h), GJ_OK);
+    assert_int_equal(gj_field_deadzone(f, "slope", &h), GJ_OK);
+    assert_int_equal(gj_field_reset(f), GJ_OK);
+    assert_int_equal(gj_field_accumulate(f, g), GJ_OK);
+    /* A new cell count needs a new grid: refused, the handle keeps its old
+     * grid and stays usable. */
+    assert_int_equal(gj_field_reset(f), GJ_OK);
+    assert_int_equal(gj_field_set(f, "nx", 2.0), GJ_OK);
+    gj_assert_fails(gj_field_accumulate(f, g), GJ_ERR_NOMEM, gj_field_errmsg(f), "2 x 4 cells");
+    malloc_budget = realloc_budget = -1;
+    assert_int_equal(gj_field_frames(f, &frames), GJ_OK);
+    assert_int_equal(frames, 0);
+    assert_int_equal(gj_field_accumulate(f, g), GJ_OK);
+    assert_int_equal(gj_field_data(f, "samples", 8, out), GJ_OK);
+    for (int k = 0; k < 8; k++) assert_true(out[k] == 2.0);
+    gj_field_destroy(f);
+    gj_grains_destroy(g);
+}
+
+static const struct CMUnitTest field_tests[] = {
+    cmocka_unit_test(field_allocations_fail),
+};
+
 GJ_TEST_MAIN(GJ_GROUP("cone", cone_tests), GJ_GROUP("theory", theory_tests),
-             GJ_GROUP("grains", grains_tests), GJ_GROUP("cells", cells_tests))
+             GJ_GROUP("grains", grains_tests), GJ_GROUP("cells", cells_tests),
+             GJ_GROUP("field", field_tests))
