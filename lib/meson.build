@@ -4,6 +4,7 @@ gj_sources = files(
   'cells.c',
   'collide.c',
   'cone.c',
+  'corr.c',
   'dissipation.c',
   'euler.c',
   'fit.c',

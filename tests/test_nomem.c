@@ -361,5 +361,92 @@ static const struct CMUnitTest cells_tests[] = {
     cmocka_unit_test(cells_growth_fails),
 };
 
+/* ---- analysis: corr ------------------------------------------- */
+
+/* A 40 x 40 square grid of spacing 2 in a region with room for r_max = 10. */
+static void corr_frame(double *x, double *y)
+{
+    for (int k = 0; k < 1600; k++) {
+        x[k] = 2.0 * (k % 40);
+        y[k] = 2.0 * (k / 40);
+    }
+}
+
+static gj_corr *corr_handle(void)
+{
+    gj_corr *c = NULL;
+    assert_int_equal(gj_corr_create(&c), GJ_OK);
+    assert_int_equal(gj_corr_set(c, "r_max", 10.0), GJ_OK);
+    assert_int_equal(gj_corr_set(c, "bins", 50.0), GJ_OK);
+    assert_int_equal(gj_corr_set(c, "x_min", 0.0), GJ_OK);
+    assert_int_equal(gj_corr_set(c, "x_max", 78.0), GJ_OK);
+    assert_int_equal(gj_corr_set(c, "y_min", 0.0), GJ_OK);
+    assert_int_equal(gj_corr_set(c, "y_max", 78.0), GJ_OK);
+    return c;
+}
+
+/* Every allocation of a frame (histogram, point scratch, the three arrays
+ * of the cell grid) can fail: NOMEM with a message and nothing added; with
+ * memory back the handle gives a fresh handle's counts, and a second frame
+ * of the same size allocates nothing. */
+static void corr_allocations_fail(void **state)
+{
+    (void)state;
+    gj_corr *c = (gj_corr *)&c;
+    malloc_budget = 0;
+    assert_int_equal(gj_corr_create(&c), GJ_ERR_NOMEM);
+    malloc_budget = -1;
+    assert_null(c);
+
+    static double x[1600], y[1600], want[50], got[50];
+    corr_frame(x, y);
+    gj_corr *ref = corr_handle();
+    assert_int_equal(gj_corr_accumulate_points(ref, 1600, x, y), GJ_OK);
+    assert_int_equal(gj_corr_result(ref, "count", 50, want), GJ_OK);
+    gj_corr_destroy(ref);
+
+    c = corr_handle();
+    size_t frames = 9;
+    for (int budget = 0; budget < 2; budget++) {
+        malloc_budget = budget;
+        gj_assert_fails(gj_corr_accumulate_points(c, 1600, x, y), GJ_ERR_NOMEM, gj_corr_errmsg(c),
+                        "out of memory");
+        malloc_budget = -1;
+        assert_int_equal(gj_corr_frames(c, &frames, NULL), GJ_OK);
+        assert_int_equal(frames, 0);
+    }
+    /* The grid keeps what it grew before a failure (cells.h), so each retry
+     * needs fewer reallocations; the first always fails. */
+    gj_status st = GJ_ERR_NOMEM;
+    for (int budget = 0; budget < 3 && st != GJ_OK; budget++) {
+        realloc_budget = budget;
+        st = gj_corr_accumulate_points(c, 1600, x, y);
+        realloc_budget = -1;
+        assert_int_equal(gj_corr_frames(c, &frames, NULL), GJ_OK);
+        if (st == GJ_OK) break;
+        assert_int_equal(st, GJ_ERR_NOMEM);
+        assert_non_null(strstr(gj_corr_errmsg(c), "out of memory for the cell grid of 1600"));
+        assert_int_equal(frames, 0);
+    }
+    if (st != GJ_OK) assert_int_equal(gj_corr_accumulate_points(c, 1600, x, y), GJ_OK);
+    assert_int_equal(gj_corr_result(c, "count", 50, got), GJ_OK);
+    assert_memory_equal(got, want, sizeof want);
+    /* Steady state: results, peaks, fits and further frames allocate nothing. */
+    malloc_budget = realloc_budget = 0;
+    assert_int_equal(gj_corr_accumulate_points(c, 1600, x, y), GJ_OK);
+    size_t np;
+    assert_int_equal(gj_corr_peaks(c, 0, NULL, NULL, &np), GJ_OK);
+    assert_int_equal(gj_corr_result(c, "g", 50, got), GJ_OK);
+    malloc_budget = realloc_budget = -1;
+    assert_int_equal(gj_corr_result(c, "count", 50, got), GJ_OK);
+    for (int k = 0; k < 50; k++) assert_true(got[k] == 2.0 * want[k]);
+    gj_corr_destroy(c);
+}
+
+static const struct CMUnitTest corr_tests[] = {
+    cmocka_unit_test(corr_allocations_fail),
+};
+
 GJ_TEST_MAIN(GJ_GROUP("cone", cone_tests), GJ_GROUP("theory", theory_tests),
-             GJ_GROUP("grains", grains_tests), GJ_GROUP("cells", cells_tests))
+             GJ_GROUP("grains", grains_tests), GJ_GROUP("cells", cells_tests),
+             GJ_GROUP("corr", corr_tests))

@@ -17,6 +17,7 @@
 #include "granjet/fit.h"
 #include "granjet/euler.h"
 #include "granjet/cone.h"
+#include "granjet/corr.h"
 #include "granjet/stepper.h"
 #include "granjet/boundary.h"
 #include "granjet/grains.h"

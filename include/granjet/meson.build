@@ -14,6 +14,7 @@ gj_public_headers = files(
   'dissipation.h',
   'fit.h',
   'cone.h',
+  'corr.h',
   'euler.h',
   'pb.h',
   'stepper.h',
