@@ -1,7 +1,9 @@
 gj_sources = files(
   'common.c',
+  'bhist.c',
   'boundary.c',
   'cells.c',
+  'chisq.c',
   'collide.c',
   'cone.c',
   'corr.c',

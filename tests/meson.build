@@ -16,6 +16,8 @@ gj_unit_tests = {
   'test_euler': [files('test_euler.c'), ['values', 'inverse', 'limits', 'api']],
   'test_cone': [files('test_cone.c'), ['convert', 'estimate', 'windows', 'errors']],
   'test_corr': [files('test_corr.c'), ['lattice', 'gas', 'decay', 'errors']],
+  'test_bhist': [files('test_bhist.c'), ['gamma', 'histogram', 'compare', 'errors'],
+    [granjet_internal_dep]],
   'test_gsl_guard': [files('test_gsl_guard.c'), ['handler'], [gsl_dep]],
   'test_cells': [files('test_cells.c'), ['pairs'], [granjet_internal_dep]],
   'test_collide': [files('test_collide.c'), ['solve'], [granjet_internal_dep]],
@@ -54,7 +56,7 @@ if cc.has_multi_link_arguments(gj_wrap_args)
     link_args : gj_wrap_args,
     dependencies : [granjet_internal_dep, cmocka_dep, m_dep],
     build_by_default : true)
-  foreach group : ['cone', 'theory', 'grains', 'cells', 'corr']
+  foreach group : ['cone', 'theory', 'grains', 'cells', 'corr', 'bhist']
     test('nomem-' + group, nomem_exe, args : [group], suite : 'unit', timeout : 120)
   endforeach
 endif

@@ -361,7 +361,7 @@ static const struct CMUnitTest cells_tests[] = {
     cmocka_unit_test(cells_growth_fails),
 };
 
-/* ---- analysis: corr ------------------------------------------- */
+/* ---- analysis: corr and bhist ------------------------------------------- */
 
 /* A 40 x 40 square grid of spacing 2 in a region with room for r_max = 10. */
 static void corr_frame(double *x, double *y)
@@ -443,10 +443,40 @@ static void corr_allocations_fail(void **state)
     gj_corr_destroy(c);
 }
 
+static void bhist_allocations_fail(void **state)
+{
+    (void)state;
+    gj_bhist *h = (gj_bhist *)&h;
+    malloc_budget = 0;
+    assert_int_equal(gj_bhist_create(&h), GJ_ERR_NOMEM);
+    malloc_budget = -1;
+    assert_null(h);
+    assert_int_equal(gj_bhist_create(&h), GJ_OK);
+    double b[3] = {0.1, 0.5, 0.9}, count[20];
+    uint64_t total = 7;
+    malloc_budget = 0;
+    gj_assert_fails(gj_bhist_add(h, 3, b), GJ_ERR_NOMEM, gj_bhist_errmsg(h),
+                    "out of memory for 20 bins");
+    malloc_budget = -1;
+    assert_int_equal(gj_bhist_total(h, &total), GJ_OK);
+    assert_int_equal(total, 0);
+    assert_int_equal(gj_bhist_add(h, 3, b), GJ_OK);
+    /* Counts, results and tests allocate nothing once the bins exist. */
+    malloc_budget = realloc_budget = 0;
+    assert_int_equal(gj_bhist_add(h, 3, b), GJ_OK);
+    assert_int_equal(gj_bhist_result(h, "count", 20, count), GJ_OK);
+    malloc_budget = realloc_budget = -1;
+    assert_true(count[2] == 2.0 && count[10] == 2.0 && count[18] == 2.0);
+    gj_bhist_destroy(h);
+}
+
 static const struct CMUnitTest corr_tests[] = {
     cmocka_unit_test(corr_allocations_fail),
+};
+static const struct CMUnitTest bhist_tests[] = {
+    cmocka_unit_test(bhist_allocations_fail),
 };
 
 GJ_TEST_MAIN(GJ_GROUP("cone", cone_tests), GJ_GROUP("theory", theory_tests),
              GJ_GROUP("grains", grains_tests), GJ_GROUP("cells", cells_tests),
-             GJ_GROUP("corr", corr_tests))
+             GJ_GROUP("corr", corr_tests), GJ_GROUP("bhist", bhist_tests))

@@ -18,6 +18,7 @@
 #include "granjet/euler.h"
 #include "granjet/cone.h"
 #include "granjet/corr.h"
+#include "granjet/bhist.h"
 #include "granjet/stepper.h"
 #include "granjet/boundary.h"
 #include "granjet/grains.h"

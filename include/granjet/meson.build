@@ -15,6 +15,7 @@ gj_public_headers = files(
   'fit.h',
   'cone.h',
   'corr.h',
+  'bhist.h',
   'euler.h',
   'pb.h',
   'stepper.h',
