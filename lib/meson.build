@@ -1,9 +1,12 @@
 gj_sources = files(
   'common.c',
+  'bhist.c',
   'boundary.c',
   'cells.c',
+  'chisq.c',
   'collide.c',
   'cone.c',
+  'corr.c',
   'dissipation.c',
   'euler.c',
   'fit.c',

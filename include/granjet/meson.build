@@ -15,6 +15,8 @@ gj_public_headers = files(
   'field.h',
   'fit.h',
   'cone.h',
+  'corr.h',
+  'bhist.h',
   'euler.h',
   'pb.h',
   'stepper.h',
