@@ -135,15 +135,15 @@ static double sweep(gj_contact *c, size_t n, const gj_collide_state *s, int rest
                     int friction, int backward, size_t *mark, size_t stamp, double quiet,
                     double *biggest)
 {
-    double change = 0.0, big = 0.0;
+    /* The largest impulse of the phase so far: with an active set, skipped
+     * contacts keep the impulses they had when last counted. */
+    double change = 0.0, big = mark != NULL ? *biggest : 0.0;
     for (size_t q = 0; q < n; q++) {
         gj_contact *ct = &c[backward ? n - 1 - q : q];
         if (mark != NULL) {
             size_t mi = mark[ct->i], mj = ct->j == GJ_CONTACT_WALL ? 0 : mark[ct->j];
-            if (mi + 1 < stamp && mj + 1 < stamp) {
-                big = max2(big, max2(ct->pn, ct->pt < 0.0 ? -ct->pt : ct->pt));
-                continue;
-            }
+            /* (its impulses are in *biggest from an earlier sweep) */
+            if (mi + 1 < stamp && mj + 1 < stamp) continue;
         }
         double d = visit(ct, s, restitution, friction);
         if (mark != NULL && d > quiet) {

@@ -54,17 +54,18 @@
 #define GJ_CONTACT_WALL SIZE_MAX
 
 typedef struct {
+    /* the fields a sweep reads first, together in one cache line */
     size_t i, j;      /* grain indices; j may be GJ_CONTACT_WALL */
     double nx, ny;    /* unit normal from i towards j (into the wall) */
     double li, lj;    /* lever arms: centre to contact point */
-    double eps, mu, beta0;
-    int fresh;        /* 1: a new collision (restitution applies), 0: an enduring contact */
+    double pn, pt;    /* accumulated impulses */
     /* filled by gj_collide_prepare */
     double inv_mn, inv_mt; /* 1/m_n and 1/m_t (0: both sides immovable) */
-    double gn0, gt0;       /* approach and slip speeds before the solve */
-    /* accumulated impulses, and the compression part of the normal one */
-    double pn, pt, pn_compression;
     double pn_floor; /* restitution phase: P_n may grow from here, never shrink */
+    double mu, eps, beta0;
+    double gn0, gt0;       /* approach and slip speeds before the solve */
+    double pn_compression; /* the compression part of pn */
+    int fresh;        /* 1: a new collision (restitution applies), 0: an enduring contact */
     /* set by the caller: the impulses this contact ended the previous step
      * with (warm start; 0 for a new contact) */
     double pn_warm, pt_warm;

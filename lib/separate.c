@@ -3,6 +3,9 @@
 
 #include <math.h>
 
+/* A push smaller than this fraction of the slop is not made. */
+#define GJ_SEPARATE_NEGLIGIBLE 1e-3
+
 /* Overlap of a pair over its smaller radius, and the push that removes the
  * part beyond slop. */
 static double pair_overlap(const gj_cell_pair *p, const double *x, const double *y,
@@ -48,17 +51,44 @@ void gj_separate_with_wall(const gj_cell_pair *pairs, size_t npairs, double *x, 
                            size_t max_passes, double slop, const gj_separate_wall *wall,
                            gj_separate_stats *stats)
 {
+    gj_separate_active(pairs, npairs, x, y, r, inv_m, lx, ly, max_passes, slop, wall, NULL, 0,
+                       stats);
+}
+
+/* Wall pushes of one pass; marks the grains moved. */
+static double wall_pass(const gj_separate_wall *wall, double *x, double *y, const double *r,
+                        double slop, size_t *mark, size_t stamp)
+{
+    double worst = 0.0;
+    for (size_t k = 0; k < wall->count; k++) {
+        size_t i = wall->grains[k];
+        double before_x = x[i], before_y = y[i];
+        worst = fmax(worst, wall_push(wall->geom, i, x, y, r, slop));
+        if (mark != NULL && (x[i] != before_x || y[i] != before_y)) mark[i] = stamp;
+    }
+    return worst;
+}
+
+void gj_separate_active(const gj_cell_pair *pairs, size_t npairs, double *x, double *y,
+                        const double *r, const double *inv_m, double lx, double ly,
+                        size_t max_passes, double slop, const gj_separate_wall *wall,
+                        size_t *mark, size_t nmark, gj_separate_stats *stats)
+{
     size_t pass = 0;
     double worst = 0.0;
+    /* stamp s marks a move in pass s - 2 (the first pass is 2): a pair is
+     * visited in pass s when a grain moved in pass s - 1 or s. */
+    for (size_t k = 0; mark != NULL && k < nmark; k++) mark[k] = 1;
     for (; pass < max_passes; pass++) {
         worst = 0.0;
+        const size_t stamp = pass + 2;
         const int backward = (int)(pass & 1);
         if (wall != NULL && backward) /* the wall ends a backward pass's chain */
-            for (size_t k = 0; k < wall->count; k++)
-                worst = fmax(worst, wall_push(wall->geom, wall->grains[k], x, y, r, slop));
+            worst = fmax(worst, wall_pass(wall, x, y, r, slop, mark, stamp));
         for (size_t q = 0; q < npairs; q++) {
             const gj_cell_pair *p = &pairs[backward ? npairs - 1 - q : q];
             const size_t i = p->i, j = p->j;
+            if (mark != NULL && pass > 0 && mark[i] + 1 < stamp && mark[j] + 1 < stamp) continue;
             double dx = gj_min_image(x[j] - x[i], lx), dy = gj_min_image(y[j] - y[i], ly);
             const double rmin = r[i] < r[j] ? r[i] : r[j], sum = r[i] + r[j];
             /* Most watched pairs are apart or within the slop: no sqrt. */
@@ -72,16 +102,18 @@ void gj_separate_with_wall(const gj_cell_pair *pairs, size_t npairs, double *x, 
             }
             worst = fmax(worst, (sum - d) / rmin);
             double excess = (sum - d) - slop * rmin;
-            if (excess <= 0.0 || wsum == 0.0) continue;
+            /* Pushes far below the slop only chase rounding between
+             * neighbours; they would keep the whole pack active. */
+            if (excess <= GJ_SEPARATE_NEGLIGIBLE * slop * rmin || wsum == 0.0) continue;
             double si = excess * wi / wsum, sj = excess * wj / wsum;
             x[i] -= si * ux;
             y[i] -= si * uy;
             x[j] += sj * ux;
             y[j] += sj * uy;
+            if (mark != NULL) mark[i] = mark[j] = stamp;
         }
         if (wall != NULL && !backward)
-            for (size_t k = 0; k < wall->count; k++)
-                worst = fmax(worst, wall_push(wall->geom, wall->grains[k], x, y, r, slop));
+            worst = fmax(worst, wall_pass(wall, x, y, r, slop, mark, stamp));
         if (worst <= slop) break;
     }
     if (stats != NULL) {

@@ -21,7 +21,8 @@ typedef struct {
 } gj_separate_stats;
 
 /* Pushes the pairs apart until no overlap exceeds slop times the smaller
- * radius of its pair, or max_passes passes. Each pass removes the overlap
+ * radius of its pair, or max_passes passes (a pair whose overlap exceeds
+ * the slop by less than 1e-3 of the slop is left as it is). Each pass removes the overlap
  * beyond slop of each pair in turn. lx, ly > 0: periodic (the caller wraps
  * positions afterwards). The pairs' separations are recomputed from x, y. */
 void gj_separate(const gj_cell_pair *pairs, size_t npairs, double *x, double *y, const double *r,
@@ -45,5 +46,14 @@ void gj_separate_with_wall(const gj_cell_pair *pairs, size_t npairs, double *x, 
                            const double *r, const double *inv_m, double lx, double ly,
                            size_t max_passes, double slop, const gj_separate_wall *wall,
                            gj_separate_stats *stats);
+
+/* The same with an active set: `mark` (one entry per grain index, content
+ * ignored on entry) lets a pass skip the pairs neither of whose grains
+ * moved in this pass or the previous one, which cannot have changed. The
+ * result is the same as without it. */
+void gj_separate_active(const gj_cell_pair *pairs, size_t npairs, double *x, double *y,
+                        const double *r, const double *inv_m, double lx, double ly,
+                        size_t max_passes, double slop, const gj_separate_wall *wall,
+                        size_t *mark, size_t nmark, gj_separate_stats *stats);
 
 #endif

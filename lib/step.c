@@ -209,9 +209,10 @@ static size_t target_contacts(gj_step *s, gj_grains *g, double rmax, size_t nc,
         /* Lever arm: r at the touching instant, the centre's distance to the
          * surface for an enduring contact. */
         double lever = tau > 0.0 ? r : fmin(fmax(d, 0.0), r);
-        s->contacts[nc] = (gj_contact){i, GJ_CONTACT_WALL, -nx, -ny, lever, 0.0,
-                                        slip ? 1.0 : s->eps_t, slip ? 0.0 : s->mu_t, s->beta0,
-                                        fresh, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+        s->contacts[nc] = (gj_contact){.i = i, .j = GJ_CONTACT_WALL, .nx = -nx, .ny = -ny,
+                                        .li = lever, .lj = 0.0, .eps = slip ? 1.0 : s->eps_t,
+                                        .mu = slip ? 0.0 : s->mu_t, .beta0 = s->beta0,
+                                        .fresh = fresh};
         if (!fresh && s->warm) {
             s->contacts[nc].pn_warm = before->pn;
             s->contacts[nc].pt_warm = before->pt;
@@ -326,9 +327,10 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
             dy = 0.0;
             dn = 1.0;
         }
-        s->contacts[nc] = (gj_contact){i, j, dx / dn, dy / dn, g->r[i] * dn / sigma,
-                                        g->r[j] * dn / sigma, s->eps, s->mu, s->beta0, fresh,
-                                        0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+        s->contacts[nc] = (gj_contact){.i = i, .j = j, .nx = dx / dn, .ny = dy / dn,
+                                        .li = g->r[i] * dn / sigma, .lj = g->r[j] * dn / sigma,
+                                        .eps = s->eps, .mu = s->mu, .beta0 = s->beta0,
+                                        .fresh = fresh};
         if (!fresh && s->warm) {
             /* (pn, pt) do not depend on which grain is i: swapping them
              * flips both the normal and the impulse. */
@@ -389,8 +391,8 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
             if (g->inv_m[i] != 0.0 && near_target(&geom, g->x[i], g->y[i], rmax))
                 s->near[wall.count++] = i;
     }
-    gj_separate_with_wall(s->pairs.pairs, np, g->x, g->y, g->r, g->inv_m, s->lx, s->ly, s->passes,
-                          s->slop, s->target != NULL ? &wall : NULL, &sep);
+    gj_separate_active(s->pairs.pairs, np, g->x, g->y, g->r, g->inv_m, s->lx, s->ly, s->passes,
+                       s->slop, s->target != NULL ? &wall : NULL, s->mark, n, &sep);
     s->diag.overlap_after = sep.max_overlap;
     if (s->target != NULL) push_out_of_target(s, g, rmax);
     wrap_all(g, s->lx, s->ly);
@@ -410,12 +412,14 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         size_t i = p->i, j = p->j;
         double dx = gj_min_image(g->x[j] - g->x[i], s->lx), dy = gj_min_image(g->y[j] - g->y[i], s->ly);
         double reach = g->r[i] + g->r[j];
-        if (dx * dx + dy * dy >= reach * reach) continue;
+        size_t k = s->pair_contact[q];
+        /* Only a contact of this step can go on: a pair that the correction
+         * pushed into overlap without having touched collides afresh. */
+        if (k == SIZE_MAX || dx * dx + dy * dy >= reach * reach) continue;
         gj_step_key key = {g->id[i] < g->id[j] ? g->id[i] : g->id[j],
                            g->id[i] < g->id[j] ? g->id[j] : g->id[i], 0.0, 0.0};
-        size_t k = s->pair_contact[q];
         /* A collision's impulse is no estimate of a lasting contact's. */
-        if (k != SIZE_MAX && !s->contacts[k].fresh) {
+        if (!s->contacts[k].fresh) {
             key.pn = s->contacts[k].pn;
             key.pt = s->contacts[k].pt;
         }

@@ -85,8 +85,9 @@ static void two_body_matches_the_rule(void **state)
         double beta0 = 2 * uniform() - 1;
         q = p;
         analytic(&q, kind == 2, nx, ny, eps, mu, beta0);
-        gj_contact c = {0, kind == 2 ? GJ_CONTACT_WALL : 1, nx, ny, p.r[0], kind == 2 ? 0 : p.r[1],
-                        eps, mu, beta0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+        gj_contact c = {.i = 0, .j = kind == 2 ? GJ_CONTACT_WALL : 1, .nx = nx, .ny = ny,
+                        .li = p.r[0], .lj = kind == 2 ? 0 : p.r[1], .eps = eps, .mu = mu,
+                        .beta0 = beta0, .fresh = 1};
         gj_collide_state s = {p.vx, p.vy, p.w, p.inv_m, p.inv_I};
         int friction = gj_collide_prepare(&c, 1, &s);
         gj_collide_stats stats;
@@ -142,8 +143,9 @@ static void make_cluster(cluster *cl, double eps, double mu, double beta0)
             double s = cl->r[i] + cl->r[j];
             if (d > s + 1e-9) continue;
             gj_contact *c = &cl->c[cl->nc++];
-            *c = (gj_contact){(size_t)i, (size_t)j, dx / d, dy / d, cl->r[i] * d / s, cl->r[j] * d / s,
-                              eps, mu, beta0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+            *c = (gj_contact){.i = (size_t)i, .j = (size_t)j, .nx = dx / d, .ny = dy / d,
+                              .li = cl->r[i] * d / s, .lj = cl->r[j] * d / s, .eps = eps,
+                              .mu = mu, .beta0 = beta0, .fresh = 1};
         }
 }
 
@@ -218,7 +220,8 @@ static void enduring_contacts_do_not_bounce(void **state)
         p.vx[0] = 1;
         p.vx[1] = -1;
         p.vy[0] = p.vy[1] = p.w[0] = p.w[1] = 0;
-        gj_contact c = {0, 1, 1, 0, p.r[0], p.r[1], 0.9, 0.5, 0, fresh, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+        gj_contact c = {.i = 0, .j = 1, .nx = 1, .ny = 0, .li = p.r[0], .lj = p.r[1], .eps = 0.9,
+                        .mu = 0.5, .beta0 = 0, .fresh = fresh};
         gj_collide_state s = {p.vx, p.vy, p.w, p.inv_m, p.inv_I};
         int friction = gj_collide_prepare(&c, 1, &s);
         gj_collide_solve(&c, 1, &s, 10, 1e-15, friction, NULL, NULL);
