@@ -22,6 +22,14 @@ static const gj_param_desc boundary_params[] = {
      GJ_PARAM_REAL, -INFINITY, INFINITY, 0, 0, -INFINITY, offsetof(gj_boundary, ymin), NULL},
     {"ymax", "grains with y > ymax leave the domain and are deleted (inf: no exit)",
      GJ_PARAM_REAL, -INFINITY, INFINITY, 0, 0, INFINITY, offsetof(gj_boundary, ymax), NULL},
+    {"wall_xmin", "reflecting wall: grains stay at x >= wall_xmin + r (-inf: none)",
+     GJ_PARAM_REAL, -INFINITY, INFINITY, 0, 0, -INFINITY, offsetof(gj_boundary, wall_xmin), NULL},
+    {"wall_xmax", "reflecting wall: grains stay at x <= wall_xmax - r (inf: none)",
+     GJ_PARAM_REAL, -INFINITY, INFINITY, 0, 0, INFINITY, offsetof(gj_boundary, wall_xmax), NULL},
+    {"wall_ymin", "reflecting wall: grains stay at y >= wall_ymin + r (-inf: none)",
+     GJ_PARAM_REAL, -INFINITY, INFINITY, 0, 0, -INFINITY, offsetof(gj_boundary, wall_ymin), NULL},
+    {"wall_ymax", "reflecting wall: grains stay at y <= wall_ymax - r (inf: none)",
+     GJ_PARAM_REAL, -INFINITY, INFINITY, 0, 0, INFINITY, offsetof(gj_boundary, wall_ymax), NULL},
 };
 static const gj_param_table boundary_table = {boundary_params,
                                               sizeof boundary_params / sizeof boundary_params[0]};

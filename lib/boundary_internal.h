@@ -9,6 +9,7 @@ struct gj_boundary {
     gj_object base;
     double rule, eps_t, mu_t;
     double xmin, xmax, ymin, ymax; /* the open domain: grains outside are deleted */
+    double wall_xmin, wall_xmax, wall_ymin, wall_ymax; /* reflecting walls (inf: none) */
 };
 
 #endif

@@ -23,6 +23,8 @@ void gj_step_init(gj_step *s)
     s->stamp = 1;
     s->warm = 1;
     s->margin = 0.1;
+    s->wall[0] = s->wall[2] = -INFINITY;
+    s->wall[1] = s->wall[3] = INFINITY;
 }
 
 void gj_step_free(gj_step *s)
@@ -121,6 +123,46 @@ static void wrap_all(gj_grains *g, double lx, double ly)
             g->y[k] -= ly * floor(g->y[k] / ly);
             if (g->y[k] >= ly) g->y[k] = 0.0;
         }
+    }
+}
+
+/* Reflecting walls: a grain whose rim crossed a wall during the drift is
+ * mirrored back with its normal velocity reversed, which is exactly where
+ * an elastic specular bounce at the touching instant puts it. */
+static void reflect_walls(const gj_step *s, gj_grains *g)
+{
+    const double *w = s->wall;
+    for (size_t i = 0; i < g->count; i++) {
+        if (g->inv_m[i] == 0.0) continue;
+        double r = g->r[i];
+        if (g->x[i] - r < w[0] && g->vx[i] < 0.0) {
+            g->x[i] = 2.0 * (w[0] + r) - g->x[i];
+            g->vx[i] = -g->vx[i];
+        } else if (g->x[i] + r > w[1] && g->vx[i] > 0.0) {
+            g->x[i] = 2.0 * (w[1] - r) - g->x[i];
+            g->vx[i] = -g->vx[i];
+        }
+        if (g->y[i] - r < w[2] && g->vy[i] < 0.0) {
+            g->y[i] = 2.0 * (w[2] + r) - g->y[i];
+            g->vy[i] = -g->vy[i];
+        } else if (g->y[i] + r > w[3] && g->vy[i] > 0.0) {
+            g->y[i] = 2.0 * (w[3] - r) - g->y[i];
+            g->vy[i] = -g->vy[i];
+        }
+    }
+}
+
+/* After the position correction: rims back inside the walls. */
+static void clamp_walls(const gj_step *s, gj_grains *g)
+{
+    const double *w = s->wall;
+    for (size_t i = 0; i < g->count; i++) {
+        if (g->inv_m[i] == 0.0) continue;
+        double r = g->r[i];
+        if (g->x[i] - r < w[0]) g->x[i] = w[0] + r;
+        if (g->x[i] + r > w[1]) g->x[i] = w[1] - r;
+        if (g->y[i] - r < w[2]) g->y[i] = w[2] + r;
+        if (g->y[i] + r > w[3]) g->y[i] = w[3] - r;
     }
 }
 
@@ -248,6 +290,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         g->x[k] += g->vx[k] * dt;
         g->y[k] += g->vy[k] * dt;
     }
+    if (s->walls) reflect_walls(s, g);
     wrap_all(g, s->lx, s->ly);
     if (n == 0) return GJ_OK;
 
@@ -395,6 +438,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
                        s->slop, s->target != NULL ? &wall : NULL, s->mark, n, &sep);
     s->diag.overlap_after = sep.max_overlap;
     if (s->target != NULL) push_out_of_target(s, g, rmax);
+    if (s->walls) clamp_walls(s, g);
     wrap_all(g, s->lx, s->ly);
 
     /* The contact memory for the next step: the pairs (and grains at the

@@ -77,6 +77,8 @@ typedef struct {
     const gj_target *target; /* NULL: none */
     int rule;             /* GJ_STEP_SLIP / STICK / FRICTIONAL */
     double eps_t, mu_t;   /* frictional rule */
+    double wall[4];       /* reflecting walls xmin, xmax, ymin, ymax (+-inf: none) */
+    int walls;            /* nonzero: some wall is finite */
     double tol;           /* relative tolerance of the collision solve */
     size_t sweeps, passes;
     /* scratch, grown on demand */

@@ -116,6 +116,17 @@ GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint
             return gj_fail(&stepper->base, GJ_ERR_INVALID,
                            "%s (%s) must be at least 3 largest diameters (%s) or 0 for open",
                            axis[a], GJ_NUM(period[a]), GJ_NUM(6.0 * rmax));
+    if (stepper->boundary != NULL) {
+        const gj_boundary *b = stepper->boundary;
+        const double lo[2] = {b->wall_xmin, b->wall_ymin}, hi[2] = {b->wall_xmax, b->wall_ymax};
+        const char *name[2] = {"x", "y"};
+        for (int a = 0; a < 2; a++)
+            if (!(hi[a] - lo[a] >= 2.0 * rmax))
+                return gj_fail(&stepper->base, GJ_ERR_INVALID,
+                               "reflecting walls wall_%smin (%s) and wall_%smax (%s) must be at "
+                               "least one largest diameter (%s) apart",
+                               name[a], GJ_NUM(lo[a]), name[a], GJ_NUM(hi[a]), GJ_NUM(2.0 * rmax));
+    }
     gj_step *st = &stepper->step;
     st->dt = stepper->dt;
     st->eps = stepper->eps;
@@ -132,7 +143,17 @@ GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint
     st->warm = stepper->warm_start != 0.0;
     st->margin = stepper->margin;
     st->nlog = 0;
+    st->walls = 0;
+    st->wall[0] = st->wall[2] = -INFINITY;
+    st->wall[1] = st->wall[3] = INFINITY;
     if (stepper->boundary != NULL) {
+        const gj_boundary *b = stepper->boundary;
+        st->wall[0] = b->wall_xmin;
+        st->wall[1] = b->wall_xmax;
+        st->wall[2] = b->wall_ymin;
+        st->wall[3] = b->wall_ymax;
+        st->walls = !(isinf(b->wall_xmin) && isinf(b->wall_xmax) && isinf(b->wall_ymin) &&
+                      isinf(b->wall_ymax));
         st->rule = (int)stepper->boundary->rule;
         st->eps_t = stepper->boundary->eps_t;
         st->mu_t = stepper->boundary->mu_t;

@@ -104,3 +104,6 @@ benchmark('stepper', bench_stepper, timeout : 600)
 bench_engine = executable('bench_engine', 'bench_engine.c', c_args : gj_test_c_args,
   dependencies : [granjet_dep, m_dep], build_by_default : true)
 benchmark('engine', bench_engine, timeout : 300)
+bench_jet = executable('bench_jet', 'bench_jet.c', c_args : gj_test_c_args,
+  dependencies : [granjet_internal_dep, m_dep], build_by_default : true)
+benchmark('jet', bench_jet, timeout : 1200)

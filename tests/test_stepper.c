@@ -230,6 +230,84 @@ static void collision_record(void **state)
     gj_grains_destroy(g);
 }
 
+/* Reflecting walls: one grain bouncing in a box follows the analytic
+ * zig-zag; an elastic gas in a closed box keeps its energy to rounding and
+ * every rim inside; walls too close together are refused. */
+static void reflecting_walls(void **state)
+{
+    (void)state;
+    gj_grains *g;
+    gj_stepper *s;
+    gj_boundary *b;
+    assert_int_equal(gj_grains_create(&g), GJ_OK);
+    assert_int_equal(gj_stepper_create(&s), GJ_OK);
+    assert_int_equal(gj_boundary_create(&b), GJ_OK);
+    assert_int_equal(gj_boundary_set(b, "wall_xmin", 0.0), GJ_OK);
+    assert_int_equal(gj_boundary_set(b, "wall_xmax", 10.0), GJ_OK);
+    assert_int_equal(gj_boundary_set(b, "wall_ymin", -3.0), GJ_OK);
+    assert_int_equal(gj_boundary_set(b, "wall_ymax", 4.0), GJ_OK);
+    assert_int_equal(gj_stepper_attach(s, NULL, b), GJ_OK);
+    double x = 5.0, y = 0.0, vx = 1.7, vy = -0.9, w = 0.3, r = 1.0;
+    assert_int_equal(gj_grains_add(g, 1, &x, &y, &vx, &vy, &w, &r, NULL), GJ_OK);
+    assert_int_equal(gj_stepper_set(s, "dt", 0.013), GJ_OK);
+    assert_int_equal(gj_stepper_advance(s, g, 1000), GJ_OK);
+    /* Unfolded motion: the centre moves on [1, 9] x [-2, 3] with period 16 and 10. */
+    double T = 13.0, ux = fmod(5.0 - 1.0 + 1.7 * T, 16.0), uy = fmod(2.0 - 0.9 * T, 10.0);
+    if (uy < 0) uy += 10.0;
+    double ex = 1.0 + (ux <= 8.0 ? ux : 16.0 - ux), ey = -2.0 + (uy <= 5.0 ? uy : 10.0 - uy);
+    double got[5];
+    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_X, 1, &got[0]), GJ_OK);
+    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_Y, 1, &got[1]), GJ_OK);
+    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_VX, 1, &got[2]), GJ_OK);
+    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_VY, 1, &got[3]), GJ_OK);
+    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_W, 1, &got[4]), GJ_OK);
+    gj_assert_close(got[0], ex, 1e-11);
+    gj_assert_close(got[1], ey, 1e-11);
+    assert_true(fabs(got[2]) == 1.7 && fabs(got[3]) == 0.9 && got[4] == 0.3);
+    gj_grains_destroy(g);
+
+    /* A gas of 200 grains, elastic and smooth, in the same box scaled up. */
+    assert_int_equal(gj_grains_create(&g), GJ_OK);
+    assert_int_equal(gj_boundary_set(b, "wall_xmax", 60.0), GJ_OK);
+    assert_int_equal(gj_boundary_set(b, "wall_ymax", 57.0), GJ_OK);
+    double gx[200], gy[200], gvx[200], gvy[200], gr[200];
+    uint64_t seed = 3;
+    for (int k = 0; k < 200; k++) {
+        gx[k] = 3.0 + 4.0 * (k % 14);
+        gy[k] = 0.0 + 4.0 * (k / 14);
+        gr[k] = 0.8 + 0.4 * (double)(k % 7) / 6.0;
+        seed = seed * 6364136223846793005u + 1442695040888963407u;
+        gvx[k] = (double)(seed >> 40) / 16777216.0 - 0.5;
+        gvy[k] = (double)((seed >> 16) & 0xffffff) / 16777216.0 - 0.5;
+    }
+    assert_int_equal(gj_grains_add(g, 200, gx, gy, gvx, gvy, NULL, gr, NULL), GJ_OK);
+    assert_int_equal(gj_stepper_set(s, "eps", 1.0), GJ_OK);
+    assert_int_equal(gj_stepper_set(s, "mu", 0.0), GJ_OK);
+    assert_int_equal(gj_stepper_set(s, "dt", 0.005), GJ_OK);
+    double e0, e1, rot;
+    assert_int_equal(gj_grains_kinetic_energy(g, &e0, &rot), GJ_OK);
+    assert_int_equal(gj_stepper_advance(s, g, 4000), GJ_OK);
+    assert_int_equal(gj_grains_kinetic_energy(g, &e1, &rot), GJ_OK);
+    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_X, 200, gx), GJ_OK);
+    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_Y, 200, gy), GJ_OK);
+    for (int k = 0; k < 200; k++) {
+        assert_true(gx[k] - gr[k] >= -1e-12 && gx[k] + gr[k] <= 60.0 + 1e-12);
+        assert_true(gy[k] - gr[k] >= -3.0 - 1e-12 && gy[k] + gr[k] <= 57.0 + 1e-12);
+    }
+    print_message("elastic gas in a closed box, 4000 steps: relative energy change %.2e\n",
+                  (e1 - e0) / e0);
+    /* Walls are exact; simultaneous contacts lose a little (collide.h). */
+    assert_true(e1 <= e0 * (1 + 1e-12) && e1 > 0.97 * e0);
+
+    /* Too close together for the largest grain: refused, nothing moved. */
+    assert_int_equal(gj_boundary_set(b, "wall_xmax", 1.0), GJ_OK);
+    assert_int_equal(gj_stepper_advance(s, g, 1), GJ_ERR_INVALID);
+    assert_non_null(strstr(gj_stepper_errmsg(s), "wall_xmax"));
+    gj_stepper_destroy(s);
+    gj_boundary_destroy(b);
+    gj_grains_destroy(g);
+}
+
 static void attach_errors(void **state)
 {
     (void)state;
@@ -251,6 +329,7 @@ static const struct CMUnitTest stepper_tests[] = {
     cmocka_unit_test(outflow_bookkeeping),
     cmocka_unit_test(collision_record),
     cmocka_unit_test(attach_errors),
+    cmocka_unit_test(reflecting_walls),
     cmocka_unit_test(head_on_collision),
     cmocka_unit_test(bad_input),
 };

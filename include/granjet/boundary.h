@@ -21,10 +21,21 @@
  * | eps_t | restitution against the target (frictional) | 0.9  | [0, 1]   |
  * | mu_t  | friction against the target (frictional) | 0.5     | [0, inf] |
  * | xmin, xmax, ymin, ymax | the open domain: after each step, grains outside it are deleted and counted | +-inf | any |
+ * | wall_xmin, wall_xmax, wall_ymin, wall_ymax | reflecting walls: a grain's rim stays inside | +-inf (none) | any |
  *
  * The domain's exits apply when the boundary is attached to a stepper (with
- * or without a target: gj_stepper_attach(s, NULL, b) gives exits only). Not
- * yet here: reflecting walls.
+ * or without a target: gj_stepper_attach(s, NULL, b) gives exits only).
+ *
+ * Reflecting walls (axis-aligned lines, any subset) reflect a grain
+ * specularly and elastically when its rim reaches them: the normal velocity
+ * is reversed at the instant of touching within the step (the grain ends
+ * where the continuous trajectory puts it), tangential velocity and spin
+ * are kept. They apply to every grain, frozen ones excepted, and conserve
+ * energy exactly; the wall impulses are not part of the "virial"
+ * diagnostic (which is the grain-grain and target pressure). Grains pushed
+ * into a wall by the overlap correction are put back on it. A wall must
+ * lie at least one largest diameter inside the box of a periodic direction
+ * to make sense; the stepper does not check this.
  */
 #ifndef GRANJET_BOUNDARY_H
 #define GRANJET_BOUNDARY_H

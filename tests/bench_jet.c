@@ -1,0 +1,338 @@
+/* Benchmark: run time against error on the peers' jet scene (issue 3 §4;
+ * shared/peers/README.md). A column 200 wide (100 mean diameters) at
+ * phi = 0.82, radii uniform on [0.8, 1.2], moving at (0, -1) plus Gaussian
+ * noise of rms 0.1 per component, eps = 0.9, mu = 0.5, spin on, hits a
+ * fixed square target [0, 200] x [-201.3, -1.3] whose top face is 0.1
+ * below the lowest grain. The target is the "frictional" rule with
+ * eps_t = 0.9 and mu_t = 0.5, the closest to the peers' frictional walls.
+ * N = 20,000 (a periodic packing 200 x 387.5) and N = 140,000 (the same
+ * packing stacked 7 times, as the peers did).
+ *
+ * For each (dt, sweeps) it reports ms per step, grain-steps per second,
+ * simulated time per wall second, peak memory, and the errors: max and
+ * mean overlap after the drift (the "during the step" overlap), max overlap
+ * at the end of the step (what the step hands back; the peers' measure),
+ * the largest residual approach speed, and, on a periodic elastic
+ * frictionless gas at phi = 0.5 with the same dt and sweeps, the relative
+ * energy change and the error of Z against Luding 2001. Variants show what
+ * skipping buys: the scene frictionless (mu = mu_t = 0: no spin, no
+ * tangential work) and without the target.
+ *
+ * usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] [--variant V]
+ * (default: the full table, about 4 minutes on the machine of
+ * doc/performance.md). The 20,000-grain packing (about 15 s to make) is
+ * cached in bench_jet_pack_20000.bin in the working directory. Prints CSV. */
+#include <granjet/granjet.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+
+#include "pack.h"
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static uint64_t rng_state = 20261214;
+static double uniform01(void)
+{
+    uint64_t z = (rng_state += UINT64_C(0x9E3779B97F4A7C15));
+    z = (z ^ (z >> 30)) * UINT64_C(0xBF58476D1CE4E5B9);
+    z = (z ^ (z >> 27)) * UINT64_C(0x94D049BB133111EB);
+    return ((double)((z ^ (z >> 31)) >> 11) + 0.5) / 9007199254740992.0;
+}
+static double gauss(void)
+{
+    return sqrt(-2.0 * log(uniform01())) * cos(6.283185307179586 * uniform01());
+}
+
+#define CHECK(call)                                                          \
+    do {                                                                     \
+        gj_status s_ = (call);                                               \
+        if (s_ != GJ_OK) {                                                   \
+            fprintf(stderr, "%s failed (%s) at line %d\n", #call, gj_strerror(s_), __LINE__); \
+            exit(1);                                                         \
+        }                                                                    \
+    } while (0)
+
+enum { BLOCK = 20000 };
+static const double WIDTH = 200.0, PHI = 0.82;
+
+/* The 20,000-grain periodic packing: made once, cached on disk. */
+static void block_packing(double *x, double *y, double *r, double *length)
+{
+    const char *cache = "bench_jet_pack_20000.bin";
+    FILE *f = fopen(cache, "rb");
+    if (f != NULL) {
+        size_t got = fread(length, sizeof *length, 1, f);
+        got += fread(x, sizeof *x, BLOCK, f);
+        got += fread(y, sizeof *y, BLOCK, f);
+        got += fread(r, sizeof *r, BLOCK, f);
+        fclose(f);
+        if (got == 1 + 3 * (size_t)BLOCK) return;
+    }
+    double area = 0.0;
+    for (size_t k = 0; k < BLOCK; k++) {
+        r[k] = 0.8 + 0.4 * uniform01();
+        area += 3.141592653589793 * r[k] * r[k];
+    }
+    *length = area / (PHI * WIDTH);
+    for (size_t k = 0; k < BLOCK; k++) {
+        x[k] = WIDTH * uniform01();
+        y[k] = *length * uniform01();
+    }
+    gj_pack_stats ps;
+    double t0 = now();
+    gj_status s = gj_pack_grow(BLOCK, x, y, r, WIDTH, *length, 0.5, 10, 2e-4, 5000, &ps);
+    fprintf(stderr, "packing: %s, max overlap %.2g r after %zu rounds, %.1f s\n", gj_strerror(s),
+            ps.max_overlap, ps.rounds, now() - t0);
+    if (s != GJ_OK) exit(1);
+    f = fopen(cache, "wb");
+    if (f != NULL) {
+        fwrite(length, sizeof *length, 1, f);
+        fwrite(x, sizeof *x, BLOCK, f);
+        fwrite(y, sizeof *y, BLOCK, f);
+        fwrite(r, sizeof *r, BLOCK, f);
+        fclose(f);
+    }
+}
+
+typedef struct {
+    double ms_per_step, grain_steps_per_s, time_per_wall_s;
+    double max_overlap, mean_overlap, max_overlap_end, residual;
+    double steps;
+} jet_result;
+
+/* One run of the jet scene for t_end time units. */
+static void run_jet(size_t n, double dt, int sweeps, const char *variant, double t_end,
+                    jet_result *res)
+{
+    static double bx[BLOCK], by[BLOCK], br[BLOCK];
+    static int have_block = 0;
+    static double length;
+    if (!have_block) {
+        block_packing(bx, by, br, &length);
+        have_block = 1;
+    }
+    size_t reps = (n + BLOCK - 1) / BLOCK;
+    n = reps * BLOCK;
+    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *r = malloc(n * sizeof *r);
+    double *vx = malloc(n * sizeof *vx), *vy = malloc(n * sizeof *vy);
+    if (!x || !y || !r || !vx || !vy) exit(1);
+    double ymin = INFINITY;
+    for (size_t q = 0; q < reps; q++)
+        for (size_t k = 0; k < BLOCK; k++) {
+            x[q * BLOCK + k] = bx[k];
+            y[q * BLOCK + k] = by[k] + (double)q * length;
+            r[q * BLOCK + k] = br[k];
+            ymin = fmin(ymin, by[k] - br[k]);
+        }
+    rng_state = 7; /* the same noise for every run */
+    for (size_t k = 0; k < n; k++) {
+        y[k] += -1.2 - ymin; /* the lowest grain 0.1 above the target's top at -1.3 */
+        vx[k] = 0.1 * gauss();
+        vy[k] = -1.0 + 0.1 * gauss();
+    }
+    int frictionless = strcmp(variant, "frictionless") == 0;
+    int no_target = strcmp(variant, "no_target") == 0;
+    gj_grains *g;
+    gj_target *t;
+    gj_boundary *b;
+    gj_stepper *s;
+    CHECK(gj_grains_create(&g));
+    CHECK(gj_grains_add(g, n, x, y, vx, vy, NULL, r, NULL));
+    CHECK(gj_grains_sort_spatial(g, 2.4));
+    CHECK(gj_target_create(&t));
+    CHECK(gj_target_set_text(t, "shape", "square"));
+    CHECK(gj_target_set(t, "cx", 100.0));
+    CHECK(gj_target_set(t, "cy", -101.3));
+    CHECK(gj_target_set(t, "width", 200.0));
+    CHECK(gj_boundary_create(&b));
+    CHECK(gj_boundary_set_text(b, "rule", "frictional"));
+    CHECK(gj_boundary_set(b, "eps_t", 0.9));
+    CHECK(gj_boundary_set(b, "mu_t", frictionless ? 0.0 : 0.5));
+    CHECK(gj_stepper_create(&s));
+    CHECK(gj_stepper_set(s, "dt", dt));
+    CHECK(gj_stepper_set(s, "eps", 0.9));
+    CHECK(gj_stepper_set(s, "mu", frictionless ? 0.0 : 0.5));
+    CHECK(gj_stepper_set(s, "sweeps", sweeps));
+    CHECK(gj_stepper_set(s, "tolerance", 1e-3));
+    if (!no_target) CHECK(gj_stepper_attach(s, t, b));
+    long steps = lround(t_end / dt);
+    memset(res, 0, sizeof *res);
+    double wall = 0.0, mean_sum = 0.0;
+    for (long k = 0; k < steps; k++) {
+        double t0 = now();
+        CHECK(gj_stepper_advance(s, g, 1));
+        if (k % 20 == 19) CHECK(gj_grains_sort_spatial(g, 2.4)); /* part of the cost */
+        wall += now() - t0;
+        double v;
+        CHECK(gj_stepper_diagnostic(s, "max_overlap", &v));
+        res->max_overlap = fmax(res->max_overlap, v);
+        CHECK(gj_stepper_diagnostic(s, "mean_overlap", &v));
+        mean_sum += v;
+        CHECK(gj_stepper_diagnostic(s, "max_overlap_end", &v));
+        res->max_overlap_end = fmax(res->max_overlap_end, v);
+        CHECK(gj_stepper_diagnostic(s, "residual", &v));
+        res->residual = fmax(res->residual, v);
+    }
+    res->steps = (double)steps;
+    res->mean_overlap = mean_sum / (double)steps;
+    res->ms_per_step = 1e3 * wall / (double)steps;
+    res->grain_steps_per_s = (double)n * (double)steps / wall;
+    res->time_per_wall_s = dt * (double)steps / wall;
+    gj_stepper_destroy(s);
+    gj_boundary_destroy(b);
+    gj_target_destroy(t);
+    gj_grains_destroy(g);
+    free(x);
+    free(y);
+    free(r);
+    free(vx);
+    free(vy);
+}
+
+/* Luding 2001's fluid equation of state of hard discs (PHYSICS.md). */
+static double luding_Z(double phi)
+{
+    double chi = (1.0 - 7.0 * phi / 16.0) / ((1.0 - phi) * (1.0 - phi)) -
+                 phi * phi * phi / (128.0 * (1.0 - phi) * (1.0 - phi) * (1.0 - phi) * (1.0 - phi));
+    return 1.0 + 2.0 * phi * chi;
+}
+
+/* The elastic frictionless gas at phi = 0.5 (1,600 monodisperse discs on a
+ * triangular lattice, melted for 10 time units, measured over 30): the
+ * relative energy change and the Z error against Luding, for this dt and
+ * sweep budget. */
+static void run_gas(double dt, int sweeps, double *energy_error, double *z_error)
+{
+    const size_t side = 40, n = side * side;
+    const double phi = 0.5;
+    double a = sqrt(3.141592653589793 / (phi * 0.8660254037844386));
+    double lx = a * (double)side, ly = a * 0.8660254037844386 * (double)side;
+    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *vx = malloc(n * sizeof *vx),
+           *vy = malloc(n * sizeof *vy), *r = malloc(n * sizeof *r);
+    if (!x || !y || !vx || !vy || !r) exit(1);
+    rng_state = 11;
+    double mx = 0, my = 0;
+    for (size_t k = 0; k < n; k++) {
+        size_t row = k / side, col = k % side;
+        x[k] = a * ((double)col + (row % 2 ? 0.5 : 0.0));
+        y[k] = a * 0.8660254037844386 * (double)row;
+        r[k] = 1.0;
+        vx[k] = gauss();
+        vy[k] = gauss();
+        mx += vx[k];
+        my += vy[k];
+    }
+    for (size_t k = 0; k < n; k++) {
+        vx[k] -= mx / (double)n;
+        vy[k] -= my / (double)n;
+    }
+    gj_grains *g;
+    gj_stepper *s;
+    CHECK(gj_grains_create(&g));
+    CHECK(gj_grains_add(g, n, x, y, vx, vy, NULL, r, NULL));
+    CHECK(gj_stepper_create(&s));
+    CHECK(gj_stepper_set(s, "box_x", lx));
+    CHECK(gj_stepper_set(s, "box_y", ly));
+    CHECK(gj_stepper_set(s, "dt", dt));
+    CHECK(gj_stepper_set(s, "eps", 1.0));
+    CHECK(gj_stepper_set(s, "mu", 0.0));
+    CHECK(gj_stepper_set(s, "sweeps", sweeps));
+    CHECK(gj_stepper_set(s, "tolerance", 1e-3));
+    CHECK(gj_stepper_advance(s, g, (uint64_t)lround(10.0 / dt)));
+    double e0, rot;
+    CHECK(gj_grains_kinetic_energy(g, &e0, &rot));
+    long steps = lround(30.0 / dt);
+    double virial = 0.0, T = 0.0, tr, v;
+    for (long k = 0; k < steps; k++) {
+        CHECK(gj_stepper_advance(s, g, 1));
+        CHECK(gj_stepper_diagnostic(s, "virial", &v));
+        virial += v;
+        CHECK(gj_grains_kinetic_energy(g, &tr, &rot));
+        T += tr / (double)n;
+    }
+    T /= (double)steps;
+    *energy_error = (tr - e0) / e0;
+    double Z = 1.0 + virial / (2.0 * dt * (double)steps * (double)n * T);
+    *z_error = Z / luding_Z(phi) - 1.0;
+    gj_stepper_destroy(s);
+    gj_grains_destroy(g);
+    free(x);
+    free(y);
+    free(vx);
+    free(vy);
+    free(r);
+}
+
+static double peak_rss_mib(void)
+{
+    struct rusage u;
+    getrusage(RUSAGE_SELF, &u);
+    return (double)u.ru_maxrss / 1024.0; /* Linux: KiB */
+}
+
+static void row(size_t n, double dt, int sweeps, const char *variant, double t_end, int gas)
+{
+    jet_result j;
+    run_jet(n, dt, sweeps, variant, t_end, &j);
+    double e_err = NAN, z_err = NAN;
+    if (gas) run_gas(dt, sweeps, &e_err, &z_err);
+    printf("%zu,%s,%g,%d,%g,%.0f,%.3f,%.3g,%.3f,%.0f,%.4f,%.5f,%.4f,%.3g,%.2e,%.4f\n", n, variant,
+           dt, sweeps, t_end, j.steps, j.ms_per_step, j.grain_steps_per_s, j.time_per_wall_s,
+           peak_rss_mib(), j.max_overlap, j.mean_overlap, j.max_overlap_end, j.residual, e_err,
+           z_err);
+    fflush(stdout);
+}
+
+int main(int argc, char **argv)
+{
+    size_t n = 0;
+    double t_end = 0.0, dt = 0.0;
+    int sweeps = 0, quick = 0;
+    const char *variant = "full";
+    for (int k = 1; k < argc; k++) {
+        if (strcmp(argv[k], "--quick") == 0) quick = 1;
+        else if (k + 1 < argc && strcmp(argv[k], "--n") == 0) n = (size_t)atof(argv[++k]);
+        else if (k + 1 < argc && strcmp(argv[k], "--time") == 0) t_end = atof(argv[++k]);
+        else if (k + 1 < argc && strcmp(argv[k], "--dt") == 0) dt = atof(argv[++k]);
+        else if (k + 1 < argc && strcmp(argv[k], "--sweeps") == 0) sweeps = atoi(argv[++k]);
+        else if (k + 1 < argc && strcmp(argv[k], "--variant") == 0) variant = argv[++k];
+        else {
+            fprintf(stderr, "usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] "
+                            "[--variant full|frictionless|no_target]\n");
+            return 2;
+        }
+    }
+    puts("N,variant,dt,sweeps,time,steps,ms_per_step,grain_steps_per_s,sim_time_per_wall_s,"
+         "peak_rss_mib,max_overlap_drift,mean_overlap_drift,max_overlap_end,max_residual,"
+         "gas_energy_error,gas_Z_error");
+    if (n > 0 || dt > 0.0 || sweeps > 0) { /* one row */
+        row(n ? n : 20000, dt > 0 ? dt : 0.02, sweeps ? sweeps : 10, variant,
+            t_end > 0 ? t_end : 2.0, 1);
+        return 0;
+    }
+    if (quick) {
+        row(20000, 0.02, 10, "full", 1.0, 0);
+        return 0;
+    }
+    const double dts[] = {0.04, 0.02, 0.01};
+    const int sw[] = {5, 10, 20};
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) row(20000, dts[i], sw[j], "full", 5.0, 1);
+    row(20000, 0.02, 10, "frictionless", 5.0, 0);
+    row(20000, 0.02, 10, "no_target", 5.0, 0);
+    row(140000, 0.02, 10, "full", 2.0, 0);
+    row(140000, 0.01, 10, "full", 2.0, 0);
+    row(140000, 0.02, 10, "frictionless", 2.0, 0);
+    row(140000, 0.02, 10, "no_target", 2.0, 0);
+    return 0;
+}
