@@ -1,6 +1,8 @@
 /* The collision solve; the method and its guarantees are in collide.h. */
 #include "collide.h"
 
+#include "active.h"
+
 #include <math.h>
 
 /* The hot loops compare with ?: rather than fmax/fmin, which gcc calls out
@@ -126,29 +128,26 @@ static inline double visit(gj_contact *ct, const gj_collide_state *s, int restit
 
 /* One sweep, forward or backward; returns the largest impulse change and
  * the largest accumulated impulse in *biggest. With an active set
- * (mark != NULL), a contact is visited only when one of its grains had its
+ * (active.h), a contact is visited only when one of its grains had its
  * velocity changed by more than `quiet` in this sweep or the previous one:
- * the rest of the contacts cannot have changed their speeds, so a visit
- * would find them converged. Dense piles keep sweeping; a free-flying pack
- * around them costs one visit. */
+ * the rest cannot have changed their speeds, so a visit would find them
+ * converged. Dense piles keep sweeping; a free-flying pack around them
+ * costs one visit. */
 static double sweep(gj_contact *c, size_t n, const gj_collide_state *s, int restitution,
-                    int friction, int backward, size_t *mark, size_t stamp, double quiet,
+                    int friction, int backward, gj_active *active, uint32_t stamp, double quiet,
                     double *biggest)
 {
     /* The largest impulse of the phase so far: with an active set, skipped
      * contacts keep the impulses they had when last counted. */
-    double change = 0.0, big = mark != NULL ? *biggest : 0.0;
+    double change = 0.0, big = active != NULL ? *biggest : 0.0;
     for (size_t q = 0; q < n; q++) {
-        gj_contact *ct = &c[backward ? n - 1 - q : q];
-        if (mark != NULL) {
-            size_t mi = mark[ct->i], mj = ct->j == GJ_CONTACT_WALL ? 0 : mark[ct->j];
-            /* (its impulses are in *biggest from an earlier sweep) */
-            if (mi + 1 < stamp && mj + 1 < stamp) continue;
-        }
+        size_t k = backward ? n - 1 - q : q;
+        if (active != NULL && !gj_active_due(active, k, stamp)) continue;
+        gj_contact *ct = &c[k];
         double d = visit(ct, s, restitution, friction);
-        if (mark != NULL && d > quiet) {
-            mark[ct->i] = stamp;
-            if (ct->j != GJ_CONTACT_WALL) mark[ct->j] = stamp;
+        if (active != NULL && d > quiet) {
+            gj_active_touch(active, ct->i, stamp);
+            if (ct->j != GJ_CONTACT_WALL) gj_active_touch(active, ct->j, stamp);
         }
         change = max2(change, d);
         big = max2(big, max2(ct->pn, ct->pt < 0.0 ? -ct->pt : ct->pt));
@@ -158,19 +157,16 @@ static double sweep(gj_contact *c, size_t n, const gj_collide_state *s, int rest
 }
 
 void gj_collide_solve(gj_contact *c, size_t n, const gj_collide_state *s, size_t max_iterations,
-                      double tol, int friction, size_t *mark, gj_collide_stats *stats)
+                      double tol, int friction, gj_active *active, gj_collide_stats *stats)
 {
-    size_t sweeps = 0, stamp = 2;
+    size_t sweeps = 0;
+    uint32_t stamp = 2;
     double big = 0.0;
-    /* Every grain active in the first sweep of each phase. */
-    if (mark != NULL)
-        for (size_t k = 0; k < n; k++) {
-            mark[c[k].i] = stamp;
-            if (c[k].j != GJ_CONTACT_WALL) mark[c[k].j] = stamp;
-        }
+    /* Every contact is due in the first sweep of each phase. */
+    if (active != NULL) gj_active_reset(active, stamp);
     /* Phase 1: compression. */
     for (size_t it = 0; it < max_iterations; it++) {
-        double change = sweep(c, n, s, 0, friction, (int)(it & 1), mark, stamp++, tol * big, &big);
+        double change = sweep(c, n, s, 0, friction, (int)(it & 1), active, stamp++, tol * big, &big);
         sweeps++;
         if (change <= tol * big) break;
     }
@@ -187,13 +183,9 @@ void gj_collide_solve(gj_contact *c, size_t n, const gj_collide_state *s, size_t
         ct->pn_floor = ct->pn;
         apply(ct, s, d, 0.0);
     }
-    if (mark != NULL)
-        for (size_t k = 0; k < n; k++) {
-            mark[c[k].i] = stamp;
-            if (c[k].j != GJ_CONTACT_WALL) mark[c[k].j] = stamp;
-        }
+    if (active != NULL) gj_active_reset(active, stamp);
     for (size_t it = 0; it < max_iterations; it++) {
-        double change = sweep(c, n, s, 1, friction, (int)(it & 1), mark, stamp++, tol * big, &big);
+        double change = sweep(c, n, s, 1, friction, (int)(it & 1), active, stamp++, tol * big, &big);
         sweeps++;
         if (change <= tol * big) break;
     }

@@ -51,6 +51,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "active.h"
+
 #define GJ_CONTACT_WALL SIZE_MAX
 
 typedef struct {
@@ -94,12 +96,12 @@ int gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s);
  * accumulated impulse. Sweeps alternate between forward and backward
  * order (symmetric Gauss-Seidel), so that an impulse crosses a chain of
  * contacts listed in either direction in one sweep. `friction` is what
- * gj_collide_prepare() returned. `mark` (NULL, or one entry per grain
- * index, contents ignored on entry) enables the active set: after the first
+ * gj_collide_prepare() returned. `active` (NULL, or built over these n
+ * contacts with gj_active_build()) enables the active set: after the first
  * sweep of a phase, a contact is revisited only while one of its grains
  * receives impulse changes above tol times the largest impulse; the others
  * are converged to that tolerance already. */
 void gj_collide_solve(gj_contact *c, size_t n, const gj_collide_state *s, size_t max_iterations,
-                      double tol, int friction, size_t *mark, gj_collide_stats *stats);
+                      double tol, int friction, gj_active *active, gj_collide_stats *stats);
 
 #endif

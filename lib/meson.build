@@ -1,6 +1,7 @@
 gj_sources = files(
   'common.c',
   'bhist.c',
+  'active.c',
   'boundary.c',
   'cells.c',
   'chisq.c',

@@ -51,20 +51,20 @@ void gj_separate_with_wall(const gj_cell_pair *pairs, size_t npairs, double *x, 
                            size_t max_passes, double slop, const gj_separate_wall *wall,
                            gj_separate_stats *stats)
 {
-    gj_separate_active(pairs, npairs, x, y, r, inv_m, lx, ly, max_passes, slop, wall, NULL, 0,
-                       stats);
+    gj_separate_active(pairs, npairs, x, y, r, inv_m, lx, ly, max_passes, slop, wall, NULL, stats);
 }
 
 /* Wall pushes of one pass; marks the grains moved. */
 static double wall_pass(const gj_separate_wall *wall, double *x, double *y, const double *r,
-                        double slop, size_t *mark, size_t stamp)
+                        double slop, gj_active *active, uint32_t stamp)
 {
     double worst = 0.0;
     for (size_t k = 0; k < wall->count; k++) {
         size_t i = wall->grains[k];
         double before_x = x[i], before_y = y[i];
         worst = fmax(worst, wall_push(wall->geom, i, x, y, r, slop));
-        if (mark != NULL && (x[i] != before_x || y[i] != before_y)) mark[i] = stamp;
+        if (active != NULL && (x[i] != before_x || y[i] != before_y))
+            gj_active_touch(active, i, stamp);
     }
     return worst;
 }
@@ -72,23 +72,23 @@ static double wall_pass(const gj_separate_wall *wall, double *x, double *y, cons
 void gj_separate_active(const gj_cell_pair *pairs, size_t npairs, double *x, double *y,
                         const double *r, const double *inv_m, double lx, double ly,
                         size_t max_passes, double slop, const gj_separate_wall *wall,
-                        size_t *mark, size_t nmark, gj_separate_stats *stats)
+                        gj_active *active, gj_separate_stats *stats)
 {
     size_t pass = 0;
     double worst = 0.0;
-    /* stamp s marks a move in pass s - 2 (the first pass is 2): a pair is
-     * visited in pass s when a grain moved in pass s - 1 or s. */
-    for (size_t k = 0; mark != NULL && k < nmark; k++) mark[k] = 1;
+    /* Pass p has stamp p + 2; every pair is due in the first. */
+    if (active != NULL) gj_active_reset(active, 2);
     for (; pass < max_passes; pass++) {
         worst = 0.0;
-        const size_t stamp = pass + 2;
+        const uint32_t stamp = (uint32_t)pass + 2;
         const int backward = (int)(pass & 1);
         if (wall != NULL && backward) /* the wall ends a backward pass's chain */
-            worst = fmax(worst, wall_pass(wall, x, y, r, slop, mark, stamp));
+            worst = fmax(worst, wall_pass(wall, x, y, r, slop, active, stamp));
         for (size_t q = 0; q < npairs; q++) {
-            const gj_cell_pair *p = &pairs[backward ? npairs - 1 - q : q];
+            const size_t k = backward ? npairs - 1 - q : q;
+            if (active != NULL && !gj_active_due(active, k, stamp)) continue;
+            const gj_cell_pair *p = &pairs[k];
             const size_t i = p->i, j = p->j;
-            if (mark != NULL && pass > 0 && mark[i] + 1 < stamp && mark[j] + 1 < stamp) continue;
             double dx = gj_min_image(x[j] - x[i], lx), dy = gj_min_image(y[j] - y[i], ly);
             const double rmin = r[i] < r[j] ? r[i] : r[j], sum = r[i] + r[j];
             /* Most watched pairs are apart or within the slop: no sqrt. */
@@ -110,10 +110,13 @@ void gj_separate_active(const gj_cell_pair *pairs, size_t npairs, double *x, dou
             y[i] -= si * uy;
             x[j] += sj * ux;
             y[j] += sj * uy;
-            if (mark != NULL) mark[i] = mark[j] = stamp;
+            if (active != NULL) {
+                gj_active_touch(active, i, stamp);
+                gj_active_touch(active, j, stamp);
+            }
         }
         if (wall != NULL && !backward)
-            worst = fmax(worst, wall_pass(wall, x, y, r, slop, mark, stamp));
+            worst = fmax(worst, wall_pass(wall, x, y, r, slop, active, stamp));
         if (worst <= slop) break;
     }
     if (stats != NULL) {

@@ -12,6 +12,7 @@
 
 #include <stddef.h>
 
+#include "active.h"
 #include "cells.h"
 #include "target_internal.h"
 
@@ -47,13 +48,13 @@ void gj_separate_with_wall(const gj_cell_pair *pairs, size_t npairs, double *x, 
                            size_t max_passes, double slop, const gj_separate_wall *wall,
                            gj_separate_stats *stats);
 
-/* The same with an active set: `mark` (one entry per grain index, content
- * ignored on entry) lets a pass skip the pairs neither of whose grains
- * moved in this pass or the previous one, which cannot have changed. The
- * result is the same as without it. */
+/* The same with an active set (active.h, built over these pairs): a pass
+ * skips the pairs neither of whose grains moved in this pass or the
+ * previous one, which cannot have changed. The result is the same as
+ * without it. */
 void gj_separate_active(const gj_cell_pair *pairs, size_t npairs, double *x, double *y,
                         const double *r, const double *inv_m, double lx, double ly,
                         size_t max_passes, double slop, const gj_separate_wall *wall,
-                        size_t *mark, size_t nmark, gj_separate_stats *stats);
+                        gj_active *active, gj_separate_stats *stats);
 
 #endif

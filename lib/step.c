@@ -12,6 +12,8 @@ void gj_step_init(gj_step *s)
     memset(s, 0, sizeof *s);
     gj_cells_init(&s->cells);
     gj_cell_pairs_init(&s->pairs);
+    gj_active_init(&s->solve_set);
+    gj_active_init(&s->correct_set);
     s->dt = 0.01;
     s->eps = 0.9;
     s->mu = 0.5;
@@ -39,7 +41,9 @@ void gj_step_free(gj_step *s)
     free(s->next.slot);
     free(s->seen);
     free(s->near);
-    free(s->mark);
+    free(s->wall_of);
+    gj_active_free(&s->solve_set);
+    gj_active_free(&s->correct_set);
     free(s->log);
     gj_step_init(s);
 }
@@ -318,9 +322,9 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         size_t *near = realloc(s->near, n * sizeof *near);
         if (near == NULL) return GJ_ERR_NOMEM;
         s->near = near;
-        size_t *mark = realloc(s->mark, n * sizeof *mark);
-        if (mark == NULL) return GJ_ERR_NOMEM;
-        s->mark = mark;
+        size_t *wall_of = realloc(s->wall_of, n * sizeof *wall_of);
+        if (wall_of == NULL) return GJ_ERR_NOMEM;
+        s->wall_of = wall_of;
         s->cap_seen = n;
     }
     /* The collision record gets room for every contact of this step now,
@@ -392,11 +396,16 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
 
     /* Energy of the grains in contact, before and after the solve (the only
      * place a step changes a velocity). */
+    /* The active sets, before anything changes (they allocate). */
+    st = gj_active_build(&s->solve_set, n, s->contacts, sizeof *s->contacts, nc, 2);
+    if (st == GJ_OK)
+        st = gj_active_build(&s->correct_set, n, s->pairs.pairs, sizeof *s->pairs.pairs, np, 2);
+    if (st != GJ_OK) return st;
     double e_before = contact_energy(s, g, nc);
     gj_collide_state cs = {g->vx, g->vy, g->w, g->inv_m, g->inv_I};
     int friction = gj_collide_prepare(s->contacts, nc, &cs);
     gj_collide_stats stats = {0, 0};
-    if (nc > 0) gj_collide_solve(s->contacts, nc, &cs, s->sweeps, s->tol, friction, s->mark, &stats);
+    if (nc > 0) gj_collide_solve(s->contacts, nc, &cs, s->sweeps, s->tol, friction, &s->solve_set, &stats);
     s->diag.sweeps = stats.iterations;
     s->diag.residual = stats.residual;
     s->diag.dissipated = e_before - contact_energy(s, g, nc);
@@ -435,7 +444,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
                 s->near[wall.count++] = i;
     }
     gj_separate_active(s->pairs.pairs, np, g->x, g->y, g->r, g->inv_m, s->lx, s->ly, s->passes,
-                       s->slop, s->target != NULL ? &wall : NULL, s->mark, n, &sep);
+                       s->slop, s->target != NULL ? &wall : NULL, &s->correct_set, &sep);
     s->diag.overlap_after = sep.max_overlap;
     if (s->target != NULL) push_out_of_target(s, g, rmax);
     if (s->walls) clamp_walls(s, g);
@@ -470,16 +479,16 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         mem->slot[mem->count++] = key;
     }
     if (s->target != NULL) {
-        for (size_t q = 0; q < wall.count; q++) s->mark[s->near[q]] = SIZE_MAX;
+        for (size_t q = 0; q < wall.count; q++) s->wall_of[s->near[q]] = SIZE_MAX;
         for (size_t k = 0; k < nc; k++)
-            if (s->contacts[k].j == GJ_CONTACT_WALL) s->mark[s->contacts[k].i] = k;
+            if (s->contacts[k].j == GJ_CONTACT_WALL) s->wall_of[s->contacts[k].i] = k;
         for (size_t q = 0; q < wall.count; q++) {
             size_t i = s->near[q];
             if (g->inv_m[i] == 0.0) continue; /* frozen at the target */
             double nx, ny, d = gj_target_geom_distance(&geom, g->x[i], g->y[i], &nx, &ny);
             if (d >= g->r[i]) continue;
             gj_step_key key = {g->id[i], UINT64_MAX, 0.0, 0.0};
-            size_t k = s->mark[i];
+            size_t k = s->wall_of[i];
             if (k != SIZE_MAX && !s->contacts[k].fresh) {
                 key.pn = s->contacts[k].pn;
                 key.pt = s->contacts[k].pt;

@@ -28,6 +28,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "active.h"
 #include "cells.h"
 #include "collide.h"
 #include "grains_internal.h"
@@ -93,7 +94,8 @@ typedef struct {
     size_t nprev;
     uint64_t *seen, stamp; /* per-grain marks for counting each grain once */
     size_t *near;         /* movable grains that can reach the target */
-    size_t *mark;         /* active-set marks of the collision solve */
+    size_t *wall_of;      /* per grain: its target contact (end of step) */
+    gj_active solve_set, correct_set; /* active sets of the solve and the correction */
     int record;           /* nonzero: append each new collision to `log` */
     int warm;             /* nonzero: enduring contacts start from last step's impulses */
     gj_step_collision *log;

@@ -1,0 +1,77 @@
+/* Active sets of the Gauss-Seidel loops; see active.h. */
+#include "active.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+void gj_active_init(gj_active *a)
+{
+    memset(a, 0, sizeof *a);
+}
+
+void gj_active_free(gj_active *a)
+{
+    free(a->start);
+    free(a->items);
+    free(a->stamp);
+    gj_active_init(a);
+}
+
+static int grow(void **p, size_t *cap, size_t need, size_t size)
+{
+    if (need <= *cap && *p != NULL) return 0;
+    size_t c = *cap > 64 ? *cap : 64;
+    while (c < need) {
+        if (c > SIZE_MAX / 2 / size) return -1;
+        c *= 2;
+    }
+    void *q = realloc(*p, c * size);
+    if (q == NULL) return -1;
+    *p = q;
+    *cap = c;
+    return 0;
+}
+
+static inline void ends(const void *base, size_t stride, size_t k, size_t *i, size_t *j)
+{
+    const size_t *e = (const size_t *)(const void *)((const char *)base + k * stride);
+    *i = e[0];
+    *j = e[1];
+}
+
+gj_status gj_active_build(gj_active *a, size_t ngrains, const void *base, size_t stride,
+                          size_t nitems, uint32_t first)
+{
+    if (nitems > SIZE_MAX / 2 || ngrains == SIZE_MAX) return GJ_ERR_SIZE;
+    if (grow((void **)&a->start, &a->cap_grains, ngrains + 1, sizeof *a->start) ||
+        grow((void **)&a->items, &a->cap_entries, 2 * nitems, sizeof *a->items) ||
+        grow((void **)&a->stamp, &a->cap_items, nitems, sizeof *a->stamp))
+        return GJ_ERR_NOMEM;
+    a->ngrains = ngrains;
+    a->nitems = nitems;
+    /* Counting sort of the item ends by grain. */
+    memset(a->start, 0, (ngrains + 1) * sizeof *a->start);
+    for (size_t k = 0; k < nitems; k++) {
+        size_t i, j;
+        ends(base, stride, k, &i, &j);
+        a->start[i + 1]++;
+        if (j != SIZE_MAX) a->start[j + 1]++;
+    }
+    for (size_t g = 0; g < ngrains; g++) a->start[g + 1] += a->start[g];
+    for (size_t k = 0; k < nitems; k++) {
+        size_t i, j;
+        ends(base, stride, k, &i, &j);
+        a->items[a->start[i]++] = k;
+        if (j != SIZE_MAX) a->items[a->start[j]++] = k;
+    }
+    /* The fill advanced each start to the next grain's: shift back. */
+    for (size_t g = ngrains; g > 0; g--) a->start[g] = a->start[g - 1];
+    a->start[0] = 0;
+    gj_active_reset(a, first);
+    return GJ_OK;
+}
+
+void gj_active_reset(gj_active *a, uint32_t first)
+{
+    for (size_t k = 0; k < a->nitems; k++) a->stamp[k] = first;
+}

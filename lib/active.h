@@ -1,0 +1,57 @@
+/* Private: active sets for the Gauss-Seidel loops of the step (the
+ * collision solve and the position correction; issue 3).
+ *
+ * Both loops visit a list of items (contacts, pairs) that each join two
+ * grains. After a first full pass, an item needs a visit only when one of
+ * its grains was moved (velocity or position) in this pass or the
+ * previous one: otherwise it would find itself as it left. Scanning the
+ * items to test their grains would read every item's cache lines in every
+ * pass; instead each item has a 4-byte stamp (the last pass in which one of
+ * its grains moved), and a grain that moves stamps its items through the
+ * grain -> items adjacency built once per step. A pass then reads the
+ * compact stamp array and only the items it visits.
+ *
+ * Items are read from a caller's array of structs whose first two members
+ * are `size_t i, j` (j = SIZE_MAX: no second grain, e.g. a wall). */
+#ifndef GJ_LIB_ACTIVE_H
+#define GJ_LIB_ACTIVE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "granjet/common.h"
+
+typedef struct {
+    size_t *start;     /* ngrains + 1: each grain's first entry in `items` */
+    size_t *items;     /* item indices grouped by grain */
+    uint32_t *stamp;   /* per item */
+    size_t ngrains, nitems;
+    size_t cap_grains, cap_entries, cap_items;
+} gj_active;
+
+void gj_active_init(gj_active *a);
+void gj_active_free(gj_active *a);
+
+/* Builds the adjacency of nitems items (array `base`, `stride` bytes apart)
+ * over ngrains grains, and stamps every item with `first` (the stamp of the
+ * first pass). GJ_ERR_NOMEM leaves the previous content unusable but the
+ * handle freeable. */
+gj_status gj_active_build(gj_active *a, size_t ngrains, const void *base, size_t stride,
+                          size_t nitems, uint32_t first);
+
+/* Stamps every item of every grain again (a new phase's first pass). */
+void gj_active_reset(gj_active *a, uint32_t first);
+
+/* Grain g moved in pass `stamp`: its items are due in this pass and the next. */
+static inline void gj_active_touch(gj_active *a, size_t g, uint32_t stamp)
+{
+    for (size_t e = a->start[g], end = a->start[g + 1]; e < end; e++) a->stamp[a->items[e]] = stamp;
+}
+
+/* Whether item k is due in pass `stamp`. */
+static inline int gj_active_due(const gj_active *a, size_t k, uint32_t stamp)
+{
+    return a->stamp[k] + 1 >= stamp;
+}
+
+#endif
