@@ -18,7 +18,8 @@
  * skipping buys: the scene frictionless (mu = mu_t = 0: no spin, no
  * tangential work) and without the target.
  *
- * usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] [--variant V]
+ * usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] [--passes P]
+ *                  [--variant V]
  * (default: the full table, about 4 minutes on the machine of
  * doc/performance.md). The 20,000-grain packing (about 15 s to make) is
  * cached in bench_jet_pack_20000.bin in the working directory. Prints CSV. */
@@ -111,6 +112,8 @@ typedef struct {
 } jet_result;
 
 /* One run of the jet scene for t_end time units. */
+static int passes = 20; /* position-correction passes (the stepper's default) */
+
 static void run_jet(size_t n, double dt, int sweeps, const char *variant, double t_end,
                     jet_result *res)
 {
@@ -164,6 +167,7 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
     CHECK(gj_stepper_set(s, "mu", frictionless ? 0.0 : 0.5));
     CHECK(gj_stepper_set(s, "sweeps", sweeps));
     CHECK(gj_stepper_set(s, "tolerance", 1e-3));
+    CHECK(gj_stepper_set(s, "passes", passes));
     if (!no_target) CHECK(gj_stepper_attach(s, t, b));
     long steps = lround(t_end / dt);
     memset(res, 0, sizeof *res);
@@ -306,9 +310,10 @@ int main(int argc, char **argv)
         else if (k + 1 < argc && strcmp(argv[k], "--dt") == 0) dt = atof(argv[++k]);
         else if (k + 1 < argc && strcmp(argv[k], "--sweeps") == 0) sweeps = atoi(argv[++k]);
         else if (k + 1 < argc && strcmp(argv[k], "--variant") == 0) variant = argv[++k];
+        else if (k + 1 < argc && strcmp(argv[k], "--passes") == 0) passes = atoi(argv[++k]);
         else {
             fprintf(stderr, "usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] "
-                            "[--variant full|frictionless|no_target]\n");
+                            "[--passes P] [--variant full|frictionless|no_target]\n");
             return 2;
         }
     }
