@@ -30,4 +30,24 @@ gj_status gj_pack_grow(size_t n, double *x, double *y, const double *r, double l
                        double s0, size_t stages, double tol, size_t max_rounds,
                        gj_pack_stats *stats);
 
+/* Kinds of grain for gj_pack_grow_kinds(). */
+enum {
+    GJ_PACK_GROW = 0,  /* grows from s0 and is pushed: gj_pack_grow()'s grains */
+    GJ_PACK_FIXED = 1, /* full size from the first stage, never pushed */
+    GJ_PACK_FULL = 2   /* full size from the first stage, pushed like the others */
+};
+
+/* gj_pack_grow() with a kind per grain (kind NULL: all GJ_PACK_GROW, which
+ * is gj_pack_grow()). A fixed grain in a periodic direction must already lie
+ * in [0, L), so the wrap leaves it alone. Pairs of two fixed grains are left
+ * out altogether, neither pushed nor counted in the overlap: a fixed set
+ * that was overlap-free to tol stays acceptable whatever rounding shifted it
+ * by. Start growing grains where their full size clears the fixed discs:
+ * one placed inside a hole between them too small for it stays caged. The
+ * jet re-packs the top of its column (GJ_PACK_FULL) with fresh grains
+ * (GJ_PACK_GROW) over a fixed layer below (GJ_PACK_FIXED). */
+gj_status gj_pack_grow_kinds(size_t n, double *x, double *y, const double *r,
+                             const unsigned char *kind, double lx, double ly, double s0,
+                             size_t stages, double tol, size_t max_rounds, gj_pack_stats *stats);
+
 #endif
