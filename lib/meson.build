@@ -13,6 +13,7 @@ gj_sources = files(
   'field.c',
   'fit_stats.c',
   'grains.c',
+  'jet.c',
   'object.c',
   'pack.c',
   'pb.c',

@@ -27,6 +27,7 @@ gj_unit_tests = {
   'test_stepper': [files('test_stepper.c'), ['api']],
   'test_grains': [files('test_grains.c'),
     ['add', 'remove', 'bulk', 'frozen', 'sort', 'kinetic', 'errors']],
+  'test_jet': [files('test_jet.c'), ['flight', 'determinism', 'errors']],
   'test_target': [files('test_target.c'), ['box', 'disc', 'gradient', 'array', 'errors']],
   'test_engine_internal': [files('test_engine_internal.c'),
     ['grains_layout', 'grains_random', 'target_kernels'], [granjet_internal_dep]],
@@ -57,7 +58,7 @@ if cc.has_multi_link_arguments(gj_wrap_args)
     link_args : gj_wrap_args,
     dependencies : [granjet_internal_dep, cmocka_dep, m_dep],
     build_by_default : true)
-  foreach group : ['cone', 'theory', 'grains', 'cells', 'field', 'corr', 'bhist']
+  foreach group : ['cone', 'theory', 'grains', 'cells', 'field', 'corr', 'bhist', 'jet']
     test('nomem-' + group, nomem_exe, args : [group], suite : 'unit', timeout : 120)
   endforeach
 endif

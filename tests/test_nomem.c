@@ -294,6 +294,72 @@ static void grains_steady_state_allocates_nothing(void **state)
     gj_grains_destroy(g);
 }
 
+/* The jet: creation fails cleanly; a fill (two blocks of packing, the
+ * random stream, the entrance check, the grains' growth) that runs out of
+ * memory at any allocation fails with NOMEM and a message, adds nothing,
+ * moves no clock, and a retry makes bit for bit the jet of a run that
+ * never failed (the stream is rewound on failure). */
+static void jet_read_y(gj_grains *g, size_t *n, double *y)
+{
+    assert_int_equal(gj_grains_count(g, n), GJ_OK);
+    if (*n > 0) assert_int_equal(gj_grains_get_field(g, GJ_FIELD_Y, *n, y), GJ_OK);
+}
+
+static void jet_allocations_fail(void **state)
+{
+    (void)state;
+    gj_jet *j = (gj_jet *)&j;
+    malloc_budget = 0;
+    assert_int_equal(gj_jet_create(&j), GJ_ERR_NOMEM);
+    malloc_budget = -1;
+    assert_null(j);
+
+    static double ref[4096], got[4096];
+    size_t nref = 0, ngot = 0;
+    {
+        gj_grains *g;
+        assert_int_equal(gj_jet_create(&j), GJ_OK);
+        assert_int_equal(gj_grains_create(&g), GJ_OK);
+        assert_int_equal(gj_jet_set(j, "width", 24.0), GJ_OK);
+        assert_int_equal(gj_jet_fill(j, g, 340.0), GJ_OK);
+        jet_read_y(g, &nref, ref);
+        assert_true(nref > 200 && nref < 4096);
+        gj_grains_destroy(g);
+        gj_jet_destroy(j);
+    }
+    int failures = 0;
+    for (int budget = 0; budget < 200; budget++) {
+        gj_grains *g;
+        assert_int_equal(gj_jet_create(&j), GJ_OK);
+        assert_int_equal(gj_grains_create(&g), GJ_OK);
+        assert_int_equal(gj_jet_set(j, "width", 24.0), GJ_OK);
+        malloc_budget = budget;
+        realloc_budget = budget;
+        gj_status st = gj_jet_fill(j, g, 340.0);
+        malloc_budget = realloc_budget = -1;
+        if (st != GJ_OK) {
+            failures++;
+            assert_int_equal(st, GJ_ERR_NOMEM);
+            assert_non_null(strstr(gj_jet_errmsg(j), "memory"));
+            uint64_t injected;
+            double t;
+            assert_int_equal(gj_jet_injected(j, &injected), GJ_OK);
+            assert_int_equal(gj_jet_diagnostic(j, "time", &t), GJ_OK);
+            assert_true(injected == 0 && t == 0.0);
+            assert_int_equal(gj_grains_count(g, &ngot), GJ_OK);
+            assert_true(ngot == 0);
+            assert_int_equal(gj_jet_fill(j, g, 340.0), GJ_OK); /* the retry */
+        }
+        jet_read_y(g, &ngot, got);
+        assert_true(ngot == nref);
+        assert_memory_equal(got, ref, nref * sizeof *ref);
+        gj_grains_destroy(g);
+        gj_jet_destroy(j);
+        if (st == GJ_OK) break;
+    }
+    assert_true(failures >= 5);
+}
+
 static const struct CMUnitTest cone_tests[] = {
     cmocka_unit_test(cone_create_fails),
     cmocka_unit_test(cone_window_growth_fails),
@@ -551,7 +617,9 @@ static const struct CMUnitTest bhist_tests[] = {
     cmocka_unit_test(bhist_allocations_fail),
 };
 
+static const struct CMUnitTest jet_tests[] = {cmocka_unit_test(jet_allocations_fail)};
+
 GJ_TEST_MAIN(GJ_GROUP("cone", cone_tests), GJ_GROUP("theory", theory_tests),
              GJ_GROUP("grains", grains_tests), GJ_GROUP("cells", cells_tests),
              GJ_GROUP("field", field_tests), GJ_GROUP("corr", corr_tests),
-             GJ_GROUP("bhist", bhist_tests))
+             GJ_GROUP("bhist", bhist_tests), GJ_GROUP("jet", jet_tests))

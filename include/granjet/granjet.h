@@ -23,6 +23,7 @@
 #include "granjet/stepper.h"
 #include "granjet/boundary.h"
 #include "granjet/grains.h"
+#include "granjet/jet.h"
 #include "granjet/target.h"
 
 #endif

@@ -21,6 +21,7 @@ gj_public_headers = files(
   'pb.h',
   'stepper.h',
   'grains.h',
+  'jet.h',
   'target.h',
 )
 install_headers(gj_public_headers, subdir : 'granjet')

@@ -1,0 +1,708 @@
+/* The jet source: continuous inflow of a dense random jet, built from
+ * blocks packed by radius growth (pack.h), each against the last rows of
+ * the one before. Definitions: include/granjet/jet.h, doc/jet-source.md.
+ * GSL only through rng.h (uniform draws: no error path). */
+#include "granjet/jet.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cells.h"
+#include "grains_internal.h"
+#include "mathconst.h"
+#include "object.h"
+#include "pack.h"
+#include "rng.h"
+
+/* A made grain in the jet's own frame: s is the distance behind the jet's
+ * front along the flow, x is across, from the left edge (in [0, width)). */
+typedef struct {
+    double s, x, r;
+    uint64_t seq; /* order of making: breaks ties in s deterministically */
+} jet_grain;
+
+/* Radius growth: start at 0.6 of the radii (phi 0.30 at 0.82) in 8 stages. */
+#define JET_PACK_S0 0.6
+#define JET_PACK_STAGES 8
+#define JET_PACK_MAX_ROUNDS 20000
+/* Draws allowed for one new centre to land clear of the fixed slab (the
+ * slab covers well under half of the box: a handful is the norm). */
+#define JET_MAX_TRIES 100000
+/* A fresh centre must clear the movable discs by this fraction of its
+ * radius (the fixed ones by all of it): it may land in the loose layer a
+ * packing leaves against the fixed layer's far face, and grows there,
+ * pushing the movable grains aside. Measured (doc/jet-source.md): 1 leaves
+ * that layer loose (phi 0.78 at the seams), 0.3 makes phi flat along the
+ * jet to the noise, 0 (anywhere) packs more slowly and can jam. */
+#define JET_FIT_SCALE 0.3
+/* Largest expected number of grains in one block (memory guard). */
+#define JET_MAX_BLOCK_GRAINS 50000000.0
+/* Rounding allowed on top of relax_tol by the entrance check: positions in
+ * the domain were moved step by step, the injected ones in one product. */
+#define JET_CHECK_SLACK 1e-9
+
+struct gj_jet {
+    gj_object base;
+    double width, u0, phi, p, seed, centre_x, y_inject, block_length, relax_tol;
+
+    /* state since creation or the last reset */
+    double time;       /* the jet's clock */
+    uint64_t injected; /* grains added to a grains handle */
+    size_t blocks;     /* blocks made */
+    uint64_t made;     /* grains made final (queued or injected) */
+    double made_to;    /* nominal end E (in s) of the last block made */
+    double area_made;  /* pi r^2 summed over the final and the top grains */
+    double max_overlap;
+    uint64_t rounds;
+
+    /* final, not yet injected: queue[head .. head + pending), sorted by (s, seq) */
+    jet_grain *queue;
+    size_t head, pending, queue_cap;
+    /* the column's top, s >= E - h_m - h_f: a fixed layer (final grains,
+     * s < E - h_m) under the movable top (not final yet) */
+    jet_grain *slab;
+    size_t nslab, slab_cap;
+
+    gsl_rng *rng, *rng_saved; /* created at the first block; saved: restored on failure */
+
+    /* scratch of a packing: x, y, r and kind of the top, then the new grains */
+    double *px, *py, *pr;
+    unsigned char *pkind;
+    size_t pack_cap;
+    jet_grain *made_scratch;
+    size_t made_cap;
+    /* scratch of an injection: the due grains, and the entrance check */
+    double *ix, *iy, *ivx, *ivy, *ir;
+    size_t inject_cap;
+    double *cx, *cy, *cr;
+    size_t *cidx; /* index in the grains handle, or SIZE_MAX for a new grain */
+    size_t check_cap;
+    gj_cells cells;
+    gj_cell_pairs pairs;
+};
+
+static const gj_param_desc jet_params[] = {
+    {"width", "jet width D_j across x (mean radii): grain centres lie within centre_x +- width/2",
+     GJ_PARAM_REAL, 16.0, INFINITY, 0, 1, 200.0, offsetof(gj_jet, width), NULL},
+    {"u0", "jet speed U0: grains move at (0, -u0)", GJ_PARAM_REAL, 0.0, INFINITY, 1, 1, 1.0,
+     offsetof(gj_jet, u0), NULL},
+    {"phi", "packing fraction of the jet (grain area over jet area)", GJ_PARAM_REAL, 0.0, 0.9, 1,
+     1, 0.82, offsetof(gj_jet, phi), NULL},
+    {"p", "polydispersity: radii uniform on [1 - p/2, 1 + p/2]", GJ_PARAM_REAL, 0.0, 1.9, 0, 0,
+     0.4, offsetof(gj_jet, p), NULL},
+    {"seed", "seed of the jet's random stream (same seed, same jet)", GJ_PARAM_INT, 0.0,
+     9007199254740991.0, 0, 0, 1.0, offsetof(gj_jet, seed), NULL},
+    {"centre_x", "x of the jet axis", GJ_PARAM_REAL, -INFINITY, INFINITY, 1, 1, 0.0,
+     offsetof(gj_jet, centre_x), NULL},
+    {"y_inject", "y where grains enter: the jet's front at time 0 (upstream end of the domain)",
+     GJ_PARAM_REAL, -INFINITY, INFINITY, 1, 1, 400.0, offsetof(gj_jet, y_inject), NULL},
+    {"block_length", "length along the jet of each block packed at once (mean radii)",
+     GJ_PARAM_REAL, 24.0, INFINITY, 0, 1, 40.0, offsetof(gj_jet, block_length), NULL},
+    {"relax_tol", "largest overlap left by the packing, over the smaller radius", GJ_PARAM_REAL,
+     1e-9, 0.01, 0, 0, 1e-3, offsetof(gj_jet, relax_tol), NULL},
+};
+static const gj_param_table jet_table = {jet_params, sizeof jet_params / sizeof jet_params[0]};
+
+/* ---- Small helpers ------------------------------------------------------- */
+
+/* The capacity to allocate for n elements of `size` bytes when cap are
+ * held: at least doubling; 0 if the byte count would overflow. */
+static size_t new_cap(size_t cap, size_t n, size_t size)
+{
+    size_t c = cap < 64 ? 64 : cap;
+    while (c < n) {
+        if (c > SIZE_MAX / 2 / size) return 0;
+        c *= 2;
+    }
+    return c;
+}
+
+/* Resizes ptr to c elements unless an earlier resize of the group failed
+ * (ok = 0); a failed realloc keeps the old array, so a group whose
+ * capacity is raised only once all have grown stays consistent. */
+#define JET_RESIZE(ptr, c, ok)                                                \
+    do {                                                                      \
+        if (ok) {                                                             \
+            void *q_ = realloc((ptr), (c) * sizeof *(ptr));                   \
+            if (q_ == NULL) (ok) = 0;                                         \
+            else (ptr) = q_;                                                  \
+        }                                                                     \
+    } while (0)
+
+static double rmax_of(const gj_jet *j) { return 1.0 + 0.5 * j->p; }
+
+/* The column's top that the next block re-packs (h_m, movable) and the
+ * layer under it held fixed (h_f): a fixed layer and a fresh packing meet
+ * badly (the fresh grains pushed off it leave a thin, loose seam), so the
+ * fresh grains meet only movable ones, and the fixed layer touches only
+ * grains packed with it before. h_m covers the loose layer a packing leaves
+ * against the fixed layer's far face (across the periodic end), which the
+ * next block then re-packs; h_f is deep enough that no grain gets past it. */
+static double top_depth(const gj_jet *j) { return 8.0 * rmax_of(j); }
+static double fixed_depth(const gj_jet *j) { return 4.0 * rmax_of(j); }
+
+/* Every final grain lies below E - h_m, and re-packing moves a movable one
+ * by less than a radius into the fixed layer's pockets: grains up to this
+ * s may enter the domain. */
+static double horizon(const gj_jet *j)
+{
+    return j->blocks == 0 ? -INFINITY : j->made_to - top_depth(j) - 2.0 * rmax_of(j);
+}
+
+static int started(const gj_jet *j) { return j->blocks > 0 || j->time > 0.0; }
+
+static int cmp_grain(const void *a, const void *b)
+{
+    const jet_grain *u = a, *v = b;
+    if (u->s < v->s) return -1;
+    if (u->s > v->s) return 1;
+    return (u->seq > v->seq) - (u->seq < v->seq);
+}
+
+/* ---- Handle -------------------------------------------------------------- */
+
+GJ_API gj_status gj_jet_create(gj_jet **out)
+{
+    if (out == NULL) return GJ_ERR_NULL;
+    *out = NULL;
+    gj_jet *h = malloc(sizeof *h);
+    if (h == NULL) return GJ_ERR_NOMEM;
+    memset(h, 0, sizeof *h);
+    gj_object_init(&h->base, &jet_table);
+    gj_cells_init(&h->cells);
+    gj_cell_pairs_init(&h->pairs);
+    *out = h;
+    return GJ_OK;
+}
+
+/* Frees the state of a run (not the scratch). */
+static void drop_state(gj_jet *j)
+{
+    gj_rng_free(j->rng);
+    gj_rng_free(j->rng_saved);
+    j->rng = j->rng_saved = NULL;
+    j->time = 0.0;
+    j->injected = 0;
+    j->blocks = 0;
+    j->made = 0;
+    j->made_to = 0.0;
+    j->area_made = 0.0;
+    j->max_overlap = 0.0;
+    j->rounds = 0;
+    j->head = j->pending = 0;
+    j->nslab = 0;
+}
+
+GJ_API void gj_jet_destroy(gj_jet *j)
+{
+    if (j == NULL) return;
+    drop_state(j);
+    free(j->queue);
+    free(j->slab);
+    free(j->px);
+    free(j->py);
+    free(j->pr);
+    free(j->pkind);
+    free(j->made_scratch);
+    free(j->ix);
+    free(j->iy);
+    free(j->ivx);
+    free(j->ivy);
+    free(j->ir);
+    free(j->cx);
+    free(j->cy);
+    free(j->cr);
+    free(j->cidx);
+    gj_cells_free(&j->cells);
+    gj_cell_pairs_free(&j->pairs);
+    free(j);
+}
+
+GJ_API gj_status gj_jet_reset(gj_jet *j)
+{
+    GJ_CHECK_HANDLE(j);
+    drop_state(j);
+    return GJ_OK;
+}
+
+/* ---- Parameters: generic, but frozen once the jet has started (the
+ * blocks made and the grains injected belong to the old values). -------- */
+
+static gj_status check_frozen(gj_jet *j, const char *name, double value)
+{
+    if (!started(j)) return GJ_OK;
+    double current;
+    gj_status st = gj_object_get(&j->base, name, &current);
+    if (st != GJ_OK || value == current) return st;
+    return gj_fail(&j->base, GJ_ERR_STATE,
+                   "%s cannot change once the jet has started (%s = %s, %zu blocks made, time "
+                   "%s): call gj_jet_reset() before setting it to %s",
+                   name, name, GJ_NUM(current), j->blocks, GJ_NUM(j->time), GJ_NUM(value));
+}
+
+GJ_API const char *gj_jet_errmsg(const gj_jet *j)
+{
+    return j ? gj_object_errmsg(&j->base) : "handle is NULL";
+}
+
+GJ_API gj_status gj_jet_set(gj_jet *j, const char *name, double value)
+{
+    GJ_CHECK_HANDLE(j);
+    /* NaN and unknown names get the generic messages. */
+    if (name != NULL && !isnan(value)) {
+        gj_status st = check_frozen(j, name, value);
+        if (st != GJ_OK && st != GJ_ERR_UNKNOWN_PARAM) return st;
+    }
+    return gj_object_set(&j->base, name, value);
+}
+
+GJ_API gj_status gj_jet_set_text(gj_jet *j, const char *name, const char *text)
+{
+    GJ_CHECK_HANDLE(j);
+    double value;
+    if (name != NULL && text != NULL && gj_parse_real(text, &value) == 0) {
+        gj_status st = check_frozen(j, name, value);
+        if (st != GJ_OK && st != GJ_ERR_UNKNOWN_PARAM) return st;
+    }
+    return gj_object_set_text(&j->base, name, text);
+}
+
+GJ_API gj_status gj_jet_get(gj_jet *j, const char *name, double *value)
+{
+    GJ_CHECK_HANDLE(j);
+    return gj_object_get(&j->base, name, value);
+}
+
+GJ_API gj_status gj_jet_get_text(gj_jet *j, const char *name, char *buf, size_t size)
+{
+    GJ_CHECK_HANDLE(j);
+    return gj_object_get_text(&j->base, name, buf, size);
+}
+
+GJ_API gj_status gj_jet_param_count(gj_jet *j, size_t *count)
+{
+    GJ_CHECK_HANDLE(j);
+    return gj_object_param_count(&j->base, count);
+}
+
+GJ_API gj_status gj_jet_param_name(gj_jet *j, size_t index, const char **name)
+{
+    GJ_CHECK_HANDLE(j);
+    return gj_object_param_name(&j->base, index, name);
+}
+
+GJ_API gj_status gj_jet_param_bounds(gj_jet *j, const char *name, double *lo, double *hi)
+{
+    GJ_CHECK_HANDLE(j);
+    return gj_object_param_bounds(&j->base, name, lo, hi);
+}
+
+GJ_API gj_status gj_jet_param_doc(gj_jet *j, const char *name, const char **doc)
+{
+    GJ_CHECK_HANDLE(j);
+    return gj_object_param_doc(&j->base, name, doc);
+}
+
+GJ_API gj_status gj_jet_param_info(gj_jet *j, const char *name, int *kind, int *lo_open,
+                                   int *hi_open)
+{
+    GJ_CHECK_HANDLE(j);
+    return gj_object_param_info(&j->base, name, kind, lo_open, hi_open);
+}
+
+GJ_API gj_status gj_jet_param_choice(gj_jet *j, const char *name, size_t index,
+                                     const char **choice)
+{
+    GJ_CHECK_HANDLE(j);
+    return gj_object_param_choice(&j->base, name, index, choice);
+}
+
+/* ---- Making a block ------------------------------------------------------ */
+
+/* 1 if a fresh grain of radius r at (x, y) clears the first nold discs of
+ * the packing scratch (minimum image in the periodic box D x P): all of r
+ * from a fixed disc, JET_FIT_SCALE r from a movable one. */
+static int fits(const gj_jet *j, size_t nold, double x, double y, double r, double D, double P)
+{
+    for (size_t k = 0; k < nold; k++) {
+        double dy = y - j->py[k];
+        if (dy > 0.5 * P) dy -= P;
+        else if (dy < -0.5 * P) dy += P;
+        const double reach = (j->pkind[k] == GJ_PACK_FIXED ? r : JET_FIT_SCALE * r) + j->pr[k];
+        if (fabs(dy) >= reach) continue;
+        double dx = x - j->px[k];
+        if (dx > 0.5 * D) dx -= D;
+        else if (dx < -0.5 * D) dx += D;
+        if (dx * dx + dy * dy < reach * reach) return 0;
+    }
+    return 1;
+}
+
+/* Makes block number `blocks`, which extends the column from E = made_to to
+ * E + L_b. The pack's box is periodic across the jet with period D (the
+ * sides are then cut open: pairs across the cut only move apart) and along
+ * it with period P. Block 0 fills P = L_b alone. Block k > 0 takes the
+ * column's top: with base = E - h_m - h_f, the fixed layer at local
+ * y = s - base in [0, h_f), the movable top above it, and fresh grains
+ * inserted at random over [h_f, P), P = h_f + h_m + L_b, wherever their
+ * full size clears the discs already there. Afterwards the grains below
+ * E + L_b - h_m are final (appended to the queue) and the grains above
+ * E + L_b - h_m - h_f are the next block's top. */
+static gj_status make_block(gj_jet *j)
+{
+    const double D = j->width, Lb = j->block_length, hm = top_depth(j), hf = fixed_depth(j);
+    const double a = 1.0 - 0.5 * j->p, b = 1.0 + 0.5 * j->p;
+    const int first = j->blocks == 0;
+    const double P = first ? Lb : hf + hm + Lb, y0 = first ? 0.0 : hf;
+    const double base = j->made_to - hm - hf; /* s at local y = 0 (block k > 0) */
+    const double end = j->made_to + Lb;
+    /* Grain area to add: the column up to E + L_b holds phi D (E + L_b) in
+     * all, to within half a grain, whatever the earlier blocks drew. */
+    const double target = j->phi * D * end - j->area_made;
+    const double mean_area = GJ_PI * (1.0 + j->p * j->p / 12.0);
+    if (target / (GJ_PI * a * a) > JET_MAX_BLOCK_GRAINS)
+        return gj_fail(&j->base, GJ_ERR_SIZE,
+                       "a block of width %s by block_length %s at phi %s would hold about %s "
+                       "grains: more than %s; lower width or block_length",
+                       GJ_NUM(D), GJ_NUM(Lb), GJ_NUM(j->phi), GJ_NUM(floor(target / mean_area)),
+                       GJ_NUM(JET_MAX_BLOCK_GRAINS));
+    /* Room for every grain before the first draw: a failure after the
+     * stream has moved would change the jet a retry makes. */
+    const size_t cap_new = (size_t)(fmax(target, 0.0) / (GJ_PI * a * a)) + 2;
+    const size_t cap_all = cap_new + j->nslab;
+    if (j->rng == NULL) {
+        gsl_rng *r = gj_rng_new((uint64_t)j->seed), *saved = gj_rng_new((uint64_t)j->seed);
+        if (r == NULL || saved == NULL) {
+            gj_rng_free(r);
+            gj_rng_free(saved);
+            return gj_fail(&j->base, GJ_ERR_NOMEM, "out of memory creating the random stream");
+        }
+        j->rng = r;
+        j->rng_saved = saved;
+    }
+    int ok = 1;
+    if (cap_all > j->pack_cap) {
+        size_t c = new_cap(j->pack_cap, cap_all, sizeof(double));
+        ok = c > 0;
+        JET_RESIZE(j->px, c, ok);
+        JET_RESIZE(j->py, c, ok);
+        JET_RESIZE(j->pr, c, ok);
+        JET_RESIZE(j->pkind, c, ok);
+        if (ok) j->pack_cap = c;
+    }
+    if (ok && cap_all > j->made_cap) {
+        size_t c = new_cap(j->made_cap, cap_all, sizeof(jet_grain));
+        ok = c > 0;
+        JET_RESIZE(j->made_scratch, c, ok);
+        if (ok) j->made_cap = c;
+    }
+    if (ok && j->head + j->pending + cap_all > j->queue_cap) {
+        size_t c = new_cap(j->queue_cap, j->head + j->pending + cap_all, sizeof(jet_grain));
+        ok = c > 0;
+        JET_RESIZE(j->queue, c, ok);
+        if (ok) j->queue_cap = c;
+    }
+    if (ok && cap_all > j->slab_cap) {
+        size_t c = new_cap(j->slab_cap, cap_all, sizeof(jet_grain));
+        ok = c > 0;
+        JET_RESIZE(j->slab, c, ok);
+        if (ok) j->slab_cap = c;
+    }
+    if (!ok)
+        return gj_fail(&j->base, GJ_ERR_NOMEM, "out of memory for a block of up to %zu grains",
+                       cap_new);
+    /* Keep the stream's state: restored if anything below fails. */
+    memcpy(j->rng_saved->state, j->rng->state, j->rng->type->size);
+
+    /* The column's top: fixed below E - h_m, movable above. */
+    size_t n = 0;
+    for (size_t k = 0; k < j->nslab; k++, n++) {
+        double y = j->slab[k].s - base;
+        y -= P * floor(y / P);
+        if (y >= P) y = 0.0;
+        j->px[n] = j->slab[k].x;
+        j->py[n] = y;
+        j->pr[n] = j->slab[k].r;
+        j->pkind[n] = j->slab[k].s < j->made_to - hm ? GJ_PACK_FIXED : GJ_PACK_FULL;
+    }
+    const size_t nold = n;
+    /* Radii drawn until the area is closest to the target. */
+    double area = 0.0;
+    while (n < cap_all && target > 0.0) {
+        double r = a + (b - a) * gsl_rng_uniform(j->rng);
+        double next = area + GJ_PI * r * r;
+        if (next > target) {
+            if (next - target < target - area) {
+                j->pr[n++] = r;
+                area = next;
+            }
+            break;
+        }
+        j->pr[n++] = r;
+        area = next;
+    }
+    /* Fresh centres uniform over the room left by the discs already there
+     * (which keep their full size): a grain that starts where its full size
+     * clears the fixed ones cannot be caged by them, and one may start in
+     * a hole of the movable top and grow there. A draw that lands on an old
+     * disc is drawn again (from the same stream). */
+    for (size_t k = nold; k < n; k++) {
+        double x, y;
+        size_t tries = 0;
+        for (;;) {
+            x = D * gsl_rng_uniform(j->rng);
+            y = y0 + (P - y0) * gsl_rng_uniform(j->rng);
+            if (fits(j, nold, x, y, j->pr[k], D, P)) break;
+            if (++tries == JET_MAX_TRIES) {
+                memcpy(j->rng->state, j->rng_saved->state, j->rng->type->size);
+                return gj_fail(&j->base, GJ_ERR_NUMERIC,
+                               "no room found for a grain of block %zu after %d draws", j->blocks,
+                               JET_MAX_TRIES);
+            }
+        }
+        j->px[k] = x;
+        j->py[k] = y;
+        j->pkind[k] = GJ_PACK_GROW;
+    }
+    gj_pack_stats ps;
+    gj_status st = gj_pack_grow_kinds(n, j->px, j->py, j->pr, j->pkind, D, P, JET_PACK_S0,
+                                      JET_PACK_STAGES, j->relax_tol, JET_PACK_MAX_ROUNDS, &ps);
+    if (st != GJ_OK) {
+        memcpy(j->rng->state, j->rng_saved->state, j->rng->type->size);
+        if (st == GJ_ERR_NOMEM)
+            return gj_fail(&j->base, st, "out of memory packing block %zu (%zu grains)",
+                           j->blocks, n - nold);
+        return gj_fail(&j->base, st,
+                       "block %zu (%zu grains) did not relax to relax_tol = %s: largest overlap "
+                       "%s after %zu rounds; raise relax_tol or lower phi (%s)",
+                       j->blocks, n - nold, GJ_NUM(j->relax_tol), GJ_NUM(ps.max_overlap),
+                       ps.rounds, GJ_NUM(j->phi));
+    }
+
+    /* Back to the jet frame. Grains that settled into the fixed layer's far
+     * face (across the periodic end: y < h_f / 2) belong to the top. */
+    const double h_min = horizon(j);
+    size_t nm = 0;
+    for (size_t q = 0; q < n; q++) {
+        if (q < nold && j->pkind[q] == GJ_PACK_FIXED) continue;
+        double s = first ? j->py[q] : base + j->py[q] + (j->py[q] < 0.5 * hf ? P : 0.0);
+        if (s < h_min) { /* cannot happen past a layer h_f deep; never inject twice */
+            memcpy(j->rng->state, j->rng_saved->state, j->rng->type->size);
+            return gj_fail(&j->base, GJ_ERR_NUMERIC,
+                           "block %zu moved a grain to s = %s, below the grains already free "
+                           "to enter (s < %s)",
+                           j->blocks, GJ_NUM(s), GJ_NUM(h_min));
+        }
+        j->made_scratch[nm++] = (jet_grain){s, j->px[q], j->pr[q], q};
+    }
+    /* Sorted (ties by pack index), so that the final grains get their
+     * sequence numbers, the queue's tie-break, in one deterministic order.
+     * The top's seq is not used: its fixed part is never emitted again,
+     * its movable part gets new numbers when it becomes final. */
+    qsort(j->made_scratch, nm, sizeof *j->made_scratch, cmp_grain);
+    if (j->head > 0) {
+        memmove(j->queue, j->queue + j->head, j->pending * sizeof *j->queue);
+        j->head = 0;
+    }
+    const double final_to = end - hm, top_from = end - hm - hf;
+    size_t nfinal = 0, ns = 0;
+    jet_grain *queue_end = j->queue + j->pending;
+    /* The old fixed layer is final already and lies below top_from
+     * (L_b >= h_f); the new top is taken from the moved and new grains. */
+    for (size_t k = 0; k < nm; k++) {
+        jet_grain gr = j->made_scratch[k];
+        if (gr.s < final_to) {
+            gr.seq = j->made + nfinal;
+            queue_end[nfinal++] = gr;
+        }
+        if (gr.s >= top_from) j->slab[ns++] = gr;
+    }
+    j->pending += nfinal;
+    qsort(j->queue, j->pending, sizeof *j->queue, cmp_grain);
+    j->nslab = ns;
+    j->made += nfinal;
+    j->area_made += area;
+    j->made_to = end;
+    j->blocks++;
+    j->rounds += ps.rounds;
+    j->max_overlap = fmax(j->max_overlap, ps.max_overlap);
+    return GJ_OK;
+}
+
+/* ---- Injection ----------------------------------------------------------- */
+
+/* No grain about to enter may overlap a grain already in g by more than
+ * relax_tol: the ones in the domain must still be where free flight put
+ * them. Candidates are the grains of g that can reach the new ones. */
+static gj_status check_entrance(gj_jet *j, gj_grains *g, size_t nnew)
+{
+    double ylo = INFINITY, yhi = -INFINITY, xlo = INFINITY, xhi = -INFINITY;
+    for (size_t k = 0; k < nnew; k++) {
+        ylo = fmin(ylo, j->iy[k]);
+        yhi = fmax(yhi, j->iy[k]);
+        xlo = fmin(xlo, j->ix[k]);
+        xhi = fmax(xhi, j->ix[k]);
+    }
+    const double reach = rmax_of(j);
+    size_t nold = 0;
+    for (size_t i = 0; i < g->count; i++) {
+        const double rr = g->r[i] + reach;
+        if (g->y[i] > ylo - rr && g->y[i] < yhi + rr && g->x[i] > xlo - rr && g->x[i] < xhi + rr)
+            nold++;
+    }
+    if (nold == 0) return GJ_OK;
+    if (nold + nnew > j->check_cap) {
+        size_t c = new_cap(j->check_cap, nold + nnew, sizeof(double));
+        int ok = c > 0;
+        JET_RESIZE(j->cx, c, ok);
+        JET_RESIZE(j->cy, c, ok);
+        JET_RESIZE(j->cr, c, ok);
+        JET_RESIZE(j->cidx, c, ok);
+        if (!ok)
+            return gj_fail(&j->base, GJ_ERR_NOMEM,
+                           "out of memory checking %zu grains at the entrance", nold + nnew);
+        j->check_cap = c;
+    }
+    size_t n = 0;
+    double rbig = reach;
+    for (size_t i = 0; i < g->count; i++) {
+        const double rr = g->r[i] + reach;
+        if (g->y[i] > ylo - rr && g->y[i] < yhi + rr && g->x[i] > xlo - rr &&
+            g->x[i] < xhi + rr) {
+            j->cx[n] = g->x[i];
+            j->cy[n] = g->y[i];
+            j->cr[n] = g->r[i];
+            j->cidx[n++] = i;
+            rbig = fmax(rbig, g->r[i]);
+        }
+    }
+    for (size_t k = 0; k < nnew; k++, n++) {
+        j->cx[n] = j->ix[k];
+        j->cy[n] = j->iy[k];
+        j->cr[n] = j->ir[k];
+        j->cidx[n] = SIZE_MAX;
+    }
+    gj_status st = gj_cells_build(&j->cells, n, j->cx, j->cy, 2.0 * rbig, 0.0, 0.0);
+    if (st == GJ_OK) st = gj_cells_pairs(&j->cells, j->cx, j->cy, j->cr, 0.0, &j->pairs);
+    if (st != GJ_OK)
+        return gj_fail(&j->base, st, "out of memory checking %zu grains at the entrance", n);
+    for (size_t k = 0; k < j->pairs.count; k++) {
+        const gj_cell_pair *q = &j->pairs.pairs[k];
+        const int new_i = j->cidx[q->i] == SIZE_MAX, new_j = j->cidx[q->j] == SIZE_MAX;
+        if (new_i == new_j) continue;
+        const size_t old = new_i ? q->j : q->i, neu = new_i ? q->i : q->j;
+        const double d = sqrt(q->dx * q->dx + q->dy * q->dy);
+        const double ov = (j->cr[q->i] + j->cr[q->j] - d) / fmin(j->cr[q->i], j->cr[q->j]);
+        if (ov > j->relax_tol + JET_CHECK_SLACK)
+            return gj_fail(&j->base, GJ_ERR_STATE,
+                           "a grain entering at (%s, %s) would overlap grain id %llu at (%s, %s) "
+                           "by %s of the smaller radius (relax_tol = %s): the grains near "
+                           "y_inject = %s are no longer where free flight puts them",
+                           GJ_NUM(j->cx[neu]), GJ_NUM(j->cy[neu]),
+                           (unsigned long long)g->id[j->cidx[old]], GJ_NUM(j->cx[old]),
+                           GJ_NUM(j->cy[old]), GJ_NUM(ov), GJ_NUM(j->relax_tol),
+                           GJ_NUM(j->y_inject));
+    }
+    return GJ_OK;
+}
+
+GJ_API gj_status gj_jet_feed(gj_jet *j, gj_grains *g, double dt)
+{
+    GJ_CHECK_HANDLE(j);
+    GJ_CHECK_PTR(&j->base, g);
+    if (!(dt >= 0.0) || !isfinite(dt))
+        return gj_fail(&j->base, GJ_ERR_INVALID, "dt must be finite and >= 0, got %s",
+                       GJ_NUM(dt));
+    const double t = j->time + dt, travel = j->u0 * t;
+    if (!isfinite(travel))
+        return gj_fail(&j->base, GJ_ERR_INVALID, "the jet's travel u0 * time = %s is not finite",
+                       GJ_NUM(travel));
+    /* Every grain with s < travel must be final. */
+    while (travel > 0.0 && horizon(j) < travel) {
+        gj_status st = make_block(j);
+        if (st != GJ_OK) return st;
+    }
+    size_t due = 0;
+    while (due < j->pending && j->queue[j->head + due].s < travel) due++;
+    if (due > 0) {
+        if (due > j->inject_cap) {
+            size_t c = new_cap(j->inject_cap, due, sizeof(double));
+            int ok = c > 0;
+            JET_RESIZE(j->ix, c, ok);
+            JET_RESIZE(j->iy, c, ok);
+            JET_RESIZE(j->ivx, c, ok);
+            JET_RESIZE(j->ivy, c, ok);
+            JET_RESIZE(j->ir, c, ok);
+            if (!ok) return gj_fail(&j->base, GJ_ERR_NOMEM, "out of memory injecting %zu grains", due);
+            j->inject_cap = c;
+        }
+        const double left = j->centre_x - 0.5 * j->width;
+        for (size_t k = 0; k < due; k++) {
+            const jet_grain *q = &j->queue[j->head + k];
+            j->ix[k] = left + q->x;
+            /* Where free flight at u0 since time 0 puts a grain that was
+             * s behind the front: the grains in the domain agree. */
+            j->iy[k] = j->y_inject - (travel - q->s);
+            j->ivx[k] = 0.0;
+            j->ivy[k] = -j->u0;
+            j->ir[k] = q->r;
+        }
+        gj_status st = check_entrance(j, g, due);
+        if (st != GJ_OK) return st;
+        st = gj_grains_add(g, due, j->ix, j->iy, j->ivx, j->ivy, NULL, j->ir, NULL);
+        if (st != GJ_OK)
+            return gj_fail(&j->base, st, "adding %zu grains failed: %s", due, gj_grains_errmsg(g));
+        j->head += due;
+        j->pending -= due;
+        j->injected += due;
+    }
+    j->time = t;
+    return GJ_OK;
+}
+
+GJ_API gj_status gj_jet_fill(gj_jet *j, gj_grains *g, double y_front)
+{
+    GJ_CHECK_HANDLE(j);
+    GJ_CHECK_PTR(&j->base, g);
+    const double front = j->y_inject - j->u0 * j->time;
+    if (!isfinite(y_front) || y_front > front)
+        return gj_fail(&j->base, GJ_ERR_INVALID,
+                       "y_front must be finite and <= the jet's front at %s (y_inject = %s, "
+                       "time %s), got %s",
+                       GJ_NUM(front), GJ_NUM(j->y_inject), GJ_NUM(j->time), GJ_NUM(y_front));
+    return gj_jet_feed(j, g, (front - y_front) / j->u0);
+}
+
+GJ_API gj_status gj_jet_injected(gj_jet *j, uint64_t *count)
+{
+    GJ_CHECK_HANDLE(j);
+    GJ_CHECK_PTR(&j->base, count);
+    *count = j->injected;
+    return GJ_OK;
+}
+
+GJ_API gj_status gj_jet_diagnostic(gj_jet *j, const char *name, double *value)
+{
+    GJ_CHECK_HANDLE(j);
+    GJ_CHECK_PTR(&j->base, name);
+    GJ_CHECK_PTR(&j->base, value);
+    double v;
+    if (strcmp(name, "time") == 0) v = j->time;
+    else if (strcmp(name, "front_y") == 0) v = j->y_inject - j->u0 * j->time;
+    else if (strcmp(name, "injected") == 0) v = (double)j->injected;
+    else if (strcmp(name, "pending") == 0) v = (double)j->pending;
+    else if (strcmp(name, "made") == 0) v = (double)j->made;
+    else if (strcmp(name, "blocks") == 0) v = (double)j->blocks;
+    else if (strcmp(name, "made_to") == 0) v = fmax(horizon(j), 0.0);
+    else if (strcmp(name, "max_overlap") == 0) v = j->max_overlap;
+    else if (strcmp(name, "rounds") == 0) v = (double)j->rounds;
+    else
+        return gj_fail(&j->base, GJ_ERR_UNKNOWN_PARAM,
+                       "no jet diagnostic named '%s' (time, front_y, injected, pending, made, "
+                       "blocks, made_to, max_overlap, rounds)",
+                       name);
+    *value = v;
+    return GJ_OK;
+}
