@@ -10,20 +10,21 @@
  * free flight brings them below y = y_inject.
  *
  * **Protocol** (doc/jet-source.md has the details and the measured
- * figures). Each block receives grains whose total area pi r^2 is
- * phi D_j L_b to within half a grain (radii drawn until the area is
- * closest to that), at uniform random centres, and is relaxed by radius
- * growth with position-level overlap removal until no overlap exceeds
- * relax_tol: the paper's random insertion relaxed in flight, done once per
- * block in the jet's own frame, where every grain moves with the same
- * velocity and only relative positions matter. The box is periodic across
- * the jet with period D_j, then cut open: grain centres lie in
+ * figures). The column is made block by block, in the jet's own frame
+ * (every grain flies with the same velocity, so only relative positions
+ * matter): fresh grains are inserted at random centres above the column's
+ * top and relaxed by radius growth with position-level overlap removal
+ * until no overlap exceeds relax_tol, the paper's random insertion relaxed
+ * in flight. Each block re-packs the top 8 (1 + p/2) of the column (still
+ * movable: not final) together with the fresh grains, over a fixed layer
+ * 4 (1 + p/2) deep below it; grains below the re-packed top are final and
+ * never move again. The column up to each block's end holds grain area
+ * phi D_j times its length, to within half a grain. The box is periodic
+ * across the jet with period D_j, then cut open: grain centres lie in
  * [centre_x - D_j/2, centre_x + D_j/2), discs stick out by up to a radius
  * (rough free sides), and the density of centres is uniform right up to
- * the edges, so phi is phi across the whole width and the mass flux is
- * exactly that of phi D_j u0. Block k > 0 is packed with the top 6 (1 + p/2)
- * of block k - 1 held fixed under it, so the seam is overlap-free; no two
- * blocks are copies (one random stream runs through them all).
+ * the edges, so the mass flux is that of phi D_j u0. No two blocks are
+ * copies: one random stream runs through them all.
  *
  * **Time.** The handle keeps a clock t (0 at creation or reset). A grain
  * that is s behind the jet's front enters at time s / u0 at
