@@ -68,6 +68,8 @@ int gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s)
         }
         ct->inv_mn = im + jm;
         ct->inv_mt = im + jm + ct->li * ct->li * iI + ct->lj * ct->lj * jI;
+        ct->mn = ct->inv_mn > 0.0 ? 1.0 / ct->inv_mn : 0.0;
+        ct->mt = ct->inv_mt > 0.0 ? 1.0 / ct->inv_mt : 0.0;
         if (ct->mu > 0.0 && ct->inv_mt > 0.0) friction = 1;
         contact_speeds(ct, s, &ct->gn0, &ct->gt0);
         ct->pn = ct->pt = ct->pn_compression = 0.0;
@@ -97,12 +99,12 @@ int gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s)
 static inline double visit(gj_contact *ct, const gj_collide_state *s, int restitution,
                            int friction)
 {
-    if (ct->inv_mn == 0.0) return 0.0;
+    if (ct->mn == 0.0) return 0.0;
     double change = 0.0;
     double floor_pn = restitution ? ct->pn_floor : 0.0;
     double gn = friction ? 0.0 : normal_speed(ct, s), gt = 0.0;
     if (friction) contact_speeds(ct, s, &gn, &gt);
-    double pn = max2(floor_pn, ct->pn + gn / ct->inv_mn);
+    double pn = max2(floor_pn, ct->pn + gn * ct->mn);
     double d = pn - ct->pn;
     if (d != 0.0) {
         ct->pn = pn;
@@ -115,7 +117,7 @@ static inline double visit(gj_contact *ct, const gj_collide_state *s, int restit
     double target = restitution ? -ct->beta0 * ct->gt0 : 0.0;
     /* No normal impulse, no friction (also for mu = inf). */
     double bound = ct->pn == 0.0 ? 0.0 : (isinf(ct->mu) ? INFINITY : ct->mu * ct->pn);
-    double pt = ct->pt + (gt - target) / ct->inv_mt;
+    double pt = ct->pt + (gt - target) * ct->mt;
     pt = pt > bound ? bound : (pt < -bound ? -bound : pt);
     d = pt - ct->pt;
     if (d != 0.0) {

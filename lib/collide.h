@@ -63,6 +63,7 @@ typedef struct {
     double pn, pt;    /* accumulated impulses */
     /* filled by gj_collide_prepare */
     double inv_mn, inv_mt; /* 1/m_n and 1/m_t (0: both sides immovable) */
+    double mn, mt;         /* m_n and m_t (0 where the inverse is 0): no division in a sweep */
     double pn_floor; /* restitution phase: P_n may grow from here, never shrink */
     double mu, eps, beta0;
     double gn0, gt0;       /* approach and slip speeds before the solve */
