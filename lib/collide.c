@@ -18,11 +18,13 @@ static inline void contact_speeds(const gj_contact *c, const gj_collide_state *s
                                   double *gt)
 {
     double tx = -c->ny, ty = c->nx;
-    double dvx = s->vx[c->i], dvy = s->vy[c->i], spin = c->li * s->w[c->i];
+    const gj_body *bi = &s->b[c->i];
+    double dvx = bi->vx, dvy = bi->vy, spin = c->li * bi->w;
     if (c->j != GJ_CONTACT_WALL) {
-        dvx -= s->vx[c->j];
-        dvy -= s->vy[c->j];
-        spin += c->lj * s->w[c->j];
+        const gj_body *bj = &s->b[c->j];
+        dvx -= bj->vx;
+        dvy -= bj->vy;
+        spin += c->lj * bj->w;
     }
     *gn = dvx * c->nx + dvy * c->ny;
     *gt = dvx * tx + dvy * ty + spin;
@@ -31,10 +33,10 @@ static inline void contact_speeds(const gj_contact *c, const gj_collide_state *s
 /* Normal speed only (frictionless scenes never read spin). */
 static inline double normal_speed(const gj_contact *c, const gj_collide_state *s)
 {
-    double dvx = s->vx[c->i], dvy = s->vy[c->i];
+    double dvx = s->b[c->i].vx, dvy = s->b[c->i].vy;
     if (c->j != GJ_CONTACT_WALL) {
-        dvx -= s->vx[c->j];
-        dvy -= s->vy[c->j];
+        dvx -= s->b[c->j].vx;
+        dvy -= s->b[c->j].vy;
     }
     return dvx * c->nx + dvy * c->ny;
 }
@@ -43,15 +45,30 @@ static inline double normal_speed(const gj_contact *c, const gj_collide_state *s
 static inline void apply(const gj_contact *c, const gj_collide_state *s, double dpn, double dpt)
 {
     double px = dpn * c->nx - dpt * c->ny, py = dpn * c->ny + dpt * c->nx;
-    double im = s->inv_m[c->i];
-    s->vx[c->i] -= px * im;
-    s->vy[c->i] -= py * im;
-    if (dpt != 0.0) s->w[c->i] -= c->li * dpt * s->inv_I[c->i];
+    gj_body *bi = &s->b[c->i];
+    bi->vx -= px * bi->inv_m;
+    bi->vy -= py * bi->inv_m;
+    if (dpt != 0.0) bi->w -= c->li * dpt * bi->inv_I;
     if (c->j != GJ_CONTACT_WALL) {
-        double jm = s->inv_m[c->j];
-        s->vx[c->j] += px * jm;
-        s->vy[c->j] += py * jm;
-        if (dpt != 0.0) s->w[c->j] -= c->lj * dpt * s->inv_I[c->j];
+        gj_body *bj = &s->b[c->j];
+        bj->vx += px * bj->inv_m;
+        bj->vy += py * bj->inv_m;
+        if (dpt != 0.0) bj->w -= c->lj * dpt * bj->inv_I;
+    }
+}
+
+void gj_collide_gather(gj_body *b, size_t n, const double *vx, const double *vy, const double *w,
+                       const double *inv_m, const double *inv_I)
+{
+    for (size_t k = 0; k < n; k++) b[k] = (gj_body){vx[k], vy[k], w[k], inv_m[k], inv_I[k]};
+}
+
+void gj_collide_scatter(const gj_body *b, size_t n, double *vx, double *vy, double *w)
+{
+    for (size_t k = 0; k < n; k++) {
+        vx[k] = b[k].vx;
+        vy[k] = b[k].vy;
+        w[k] = b[k].w;
     }
 }
 
@@ -60,11 +77,11 @@ int gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s)
     int friction = 0;
     for (size_t k = 0; k < n; k++) {
         gj_contact *ct = &c[k];
-        double im = s->inv_m[ct->i], iI = s->inv_I[ct->i];
+        double im = s->b[ct->i].inv_m, iI = s->b[ct->i].inv_I;
         double jm = 0.0, jI = 0.0;
         if (ct->j != GJ_CONTACT_WALL) {
-            jm = s->inv_m[ct->j];
-            jI = s->inv_I[ct->j];
+            jm = s->b[ct->j].inv_m;
+            jI = s->b[ct->j].inv_I;
         }
         ct->inv_mn = im + jm;
         ct->inv_mt = im + jm + ct->li * ct->li * iI + ct->lj * ct->lj * jI;

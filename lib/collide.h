@@ -74,11 +74,22 @@ typedef struct {
     double pn_warm, pt_warm;
 } gj_contact;
 
-/* The arrays the solve reads and changes (the grains' SoA). */
+/* What the solve reads and changes of each grain, together in one place
+ * (one cache line holds a grain's, where the grains' own arrays would need
+ * five): gathered from the grains before the solve, scattered back after. */
 typedef struct {
-    double *vx, *vy, *w;
-    const double *inv_m, *inv_I;
+    double vx, vy, w, inv_m, inv_I;
+} gj_body;
+
+typedef struct {
+    gj_body *b; /* indexed by grain index */
 } gj_collide_state;
+
+/* Copies n grains' velocities, spins and inverse masses into b. */
+void gj_collide_gather(gj_body *b, size_t n, const double *vx, const double *vy, const double *w,
+                       const double *inv_m, const double *inv_I);
+/* Copies the velocities and spins back. */
+void gj_collide_scatter(const gj_body *b, size_t n, double *vx, double *vy, double *w);
 
 typedef struct {
     size_t iterations;  /* Gauss-Seidel sweeps done (both phases) */

@@ -51,7 +51,8 @@ static gj_status relax(size_t n, double *x, double *y, const double *rs, const d
         st->rounds++;
         gj_separate_stats sep;
         /* Zero slop: remove every overlap; the pass count bounds a round. */
-        gj_separate(pairs->pairs, pairs->count, x, y, rs, w, lx, ly, 8, 0.0, &sep);
+        s = gj_separate(pairs->pairs, pairs->count, x, y, rs, w, lx, ly, 8, 0.0, &sep);
+        if (s != GJ_OK) return s;
         st->passes += sep.passes;
         *worst = sep.max_overlap;
         if (sep.max_overlap <= tol) {

@@ -2,6 +2,8 @@
 #include "separate.h"
 
 #include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
 
 /* A push smaller than this fraction of the slop is not made. */
 #define GJ_SEPARATE_NEGLIGIBLE 1e-3
@@ -27,53 +29,79 @@ static double pair_overlap(const gj_cell_pair *p, const double *x, const double 
 
 /* Pushes grain i out of the wall to within slop; returns its overlap
  * before the push, over its radius. */
-static double wall_push(const gj_target_geom *t, size_t i, double *x, double *y, const double *r,
-                        double slop)
+static double wall_push(const gj_target_geom *t, gj_sep_body *b, double slop)
 {
-    double nx, ny, d = gj_target_geom_distance(t, x[i], y[i], &nx, &ny);
-    double excess = r[i] * (1.0 - slop) - d;
+    double nx, ny, d = gj_target_geom_distance(t, b->x, b->y, &nx, &ny);
+    double excess = b->r * (1.0 - slop) - d;
     if (excess > 0.0) {
-        x[i] += excess * nx;
-        y[i] += excess * ny;
+        b->x += excess * nx;
+        b->y += excess * ny;
     }
-    return (r[i] - d) / r[i];
+    return (b->r - d) / b->r;
 }
 
-void gj_separate(const gj_cell_pair *pairs, size_t npairs, double *x, double *y, const double *r,
-                 const double *inv_m, double lx, double ly, size_t max_passes, double slop,
-                 gj_separate_stats *stats)
+/* The grain count the pairs and the wall refer to. */
+static size_t grains_referenced(const gj_cell_pair *pairs, size_t npairs,
+                                const gj_separate_wall *wall)
 {
-    gj_separate_with_wall(pairs, npairs, x, y, r, inv_m, lx, ly, max_passes, slop, NULL, stats);
+    size_t n = 0;
+    for (size_t k = 0; k < npairs; k++) {
+        if (pairs[k].i >= n) n = pairs[k].i + 1;
+        if (pairs[k].j >= n) n = pairs[k].j + 1;
+    }
+    for (size_t k = 0; wall != NULL && k < wall->count; k++)
+        if (wall->grains[k] >= n) n = wall->grains[k] + 1;
+    return n;
 }
 
-void gj_separate_with_wall(const gj_cell_pair *pairs, size_t npairs, double *x, double *y,
-                           const double *r, const double *inv_m, double lx, double ly,
-                           size_t max_passes, double slop, const gj_separate_wall *wall,
-                           gj_separate_stats *stats)
+gj_status gj_separate(const gj_cell_pair *pairs, size_t npairs, double *x, double *y,
+                      const double *r, const double *inv_m, double lx, double ly,
+                      size_t max_passes, double slop, gj_separate_stats *stats)
 {
-    gj_separate_active(pairs, npairs, x, y, r, inv_m, lx, ly, max_passes, slop, wall, NULL, stats);
+    return gj_separate_with_wall(pairs, npairs, x, y, r, inv_m, lx, ly, max_passes, slop, NULL,
+                                 stats);
+}
+
+gj_status gj_separate_with_wall(const gj_cell_pair *pairs, size_t npairs, double *x, double *y,
+                                const double *r, const double *inv_m, double lx, double ly,
+                                size_t max_passes, double slop, const gj_separate_wall *wall,
+                                gj_separate_stats *stats)
+{
+    size_t n = grains_referenced(pairs, npairs, wall);
+    return gj_separate_active(pairs, npairs, n, x, y, r, inv_m, lx, ly, max_passes, slop, wall,
+                              NULL, NULL, stats);
 }
 
 /* Wall pushes of one pass; marks the grains moved. */
-static double wall_pass(const gj_separate_wall *wall, double *x, double *y, const double *r,
-                        double slop, gj_active *active, uint32_t stamp)
+static double wall_pass(const gj_separate_wall *wall, gj_sep_body *b, double slop,
+                        gj_active *active, uint32_t stamp)
 {
     double worst = 0.0;
     for (size_t k = 0; k < wall->count; k++) {
         size_t i = wall->grains[k];
-        double before_x = x[i], before_y = y[i];
-        worst = fmax(worst, wall_push(wall->geom, i, x, y, r, slop));
-        if (active != NULL && (x[i] != before_x || y[i] != before_y))
+        double before_x = b[i].x, before_y = b[i].y;
+        worst = fmax(worst, wall_push(wall->geom, &b[i], slop));
+        if (active != NULL && (b[i].x != before_x || b[i].y != before_y))
             gj_active_touch(active, i, stamp);
     }
     return worst;
 }
 
-void gj_separate_active(const gj_cell_pair *pairs, size_t npairs, double *x, double *y,
-                        const double *r, const double *inv_m, double lx, double ly,
-                        size_t max_passes, double slop, const gj_separate_wall *wall,
-                        gj_active *active, gj_separate_stats *stats)
+gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n, double *x,
+                             double *y, const double *r, const double *inv_m, double lx,
+                             double ly, size_t max_passes, double slop,
+                             const gj_separate_wall *wall, gj_active *active,
+                             gj_sep_body *scratch, gj_separate_stats *stats)
 {
+    /* The passes work on a compact copy: one cache line per grain holds
+     * what a push reads and writes. */
+    gj_sep_body *b = scratch;
+    if (b == NULL && n > 0) {
+        if (n > SIZE_MAX / sizeof *b) return GJ_ERR_SIZE;
+        b = malloc(n * sizeof *b);
+        if (b == NULL) return GJ_ERR_NOMEM;
+    }
+    for (size_t k = 0; k < n; k++) b[k] = (gj_sep_body){x[k], y[k], r[k], inv_m[k]};
     size_t pass = 0;
     double worst = 0.0;
     /* Pass p has stamp p + 2; every pair is due in the first. */
@@ -83,18 +111,18 @@ void gj_separate_active(const gj_cell_pair *pairs, size_t npairs, double *x, dou
         const uint32_t stamp = (uint32_t)pass + 2;
         const int backward = (int)(pass & 1);
         if (wall != NULL && backward) /* the wall ends a backward pass's chain */
-            worst = fmax(worst, wall_pass(wall, x, y, r, slop, active, stamp));
+            worst = fmax(worst, wall_pass(wall, b, slop, active, stamp));
         for (size_t q = 0; q < npairs; q++) {
             const size_t k = backward ? npairs - 1 - q : q;
             if (active != NULL && !gj_active_due(active, k, stamp)) continue;
             const gj_cell_pair *p = &pairs[k];
-            const size_t i = p->i, j = p->j;
-            double dx = gj_min_image(x[j] - x[i], lx), dy = gj_min_image(y[j] - y[i], ly);
-            const double rmin = r[i] < r[j] ? r[i] : r[j], sum = r[i] + r[j];
+            gj_sep_body *bi = &b[p->i], *bj = &b[p->j];
+            double dx = gj_min_image(bj->x - bi->x, lx), dy = gj_min_image(bj->y - bi->y, ly);
+            const double rmin = bi->r < bj->r ? bi->r : bj->r, sum = bi->r + bj->r;
             /* Most watched pairs are apart or within the slop: no sqrt. */
             const double reach = sum - slop * rmin;
             if (dx * dx + dy * dy >= reach * reach) continue;
-            double wi = inv_m[i], wj = inv_m[j], wsum = wi + wj;
+            double wi = bi->w, wj = bj->w, wsum = wi + wj;
             double d = sqrt(dx * dx + dy * dy), ux = 1.0, uy = 0.0;
             if (d > 0.0) { /* else coincident centres: a fixed, documented direction */
                 ux = dx / d;
@@ -106,19 +134,23 @@ void gj_separate_active(const gj_cell_pair *pairs, size_t npairs, double *x, dou
              * neighbours; they would keep the whole pack active. */
             if (excess <= GJ_SEPARATE_NEGLIGIBLE * slop * rmin || wsum == 0.0) continue;
             double si = excess * wi / wsum, sj = excess * wj / wsum;
-            x[i] -= si * ux;
-            y[i] -= si * uy;
-            x[j] += sj * ux;
-            y[j] += sj * uy;
+            bi->x -= si * ux;
+            bi->y -= si * uy;
+            bj->x += sj * ux;
+            bj->y += sj * uy;
             if (active != NULL) {
-                gj_active_touch(active, i, stamp);
-                gj_active_touch(active, j, stamp);
+                gj_active_touch(active, p->i, stamp);
+                gj_active_touch(active, p->j, stamp);
             }
         }
-        if (wall != NULL && !backward)
-            worst = fmax(worst, wall_pass(wall, x, y, r, slop, active, stamp));
+        if (wall != NULL && !backward) worst = fmax(worst, wall_pass(wall, b, slop, active, stamp));
         if (worst <= slop) break;
     }
+    for (size_t k = 0; k < n; k++) {
+        x[k] = b[k].x;
+        y[k] = b[k].y;
+    }
+    if (scratch == NULL) free(b);
     if (stats != NULL) {
         double after = 0.0;
         for (size_t k = 0; k < npairs; k++) {
@@ -135,4 +167,5 @@ void gj_separate_active(const gj_cell_pair *pairs, size_t npairs, double *x, dou
         stats->passes = pass;
         stats->max_overlap = after;
     }
+    return GJ_OK;
 }

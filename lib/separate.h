@@ -21,14 +21,21 @@ typedef struct {
     double max_overlap; /* largest remaining overlap over the smaller radius */
 } gj_separate_stats;
 
+/* A grain as the passes see it (gathered from the grains' arrays). */
+typedef struct {
+    double x, y, r, w; /* w: inverse mass */
+} gj_sep_body;
+
 /* Pushes the pairs apart until no overlap exceeds slop times the smaller
  * radius of its pair, or max_passes passes (a pair whose overlap exceeds
- * the slop by less than 1e-3 of the slop is left as it is). Each pass removes the overlap
- * beyond slop of each pair in turn. lx, ly > 0: periodic (the caller wraps
- * positions afterwards). The pairs' separations are recomputed from x, y. */
-void gj_separate(const gj_cell_pair *pairs, size_t npairs, double *x, double *y, const double *r,
-                 const double *inv_m, double lx, double ly, size_t max_passes, double slop,
-                 gj_separate_stats *stats);
+ * the slop by less than 1e-3 of the slop is left as it is). Each pass
+ * removes the overlap beyond slop of each pair in turn. lx, ly > 0:
+ * periodic (the caller wraps positions afterwards). The pairs' separations
+ * are recomputed from x, y. Allocates a scratch copy of the grains:
+ * GJ_ERR_NOMEM leaves x, y unchanged. */
+gj_status gj_separate(const gj_cell_pair *pairs, size_t npairs, double *x, double *y,
+                      const double *r, const double *inv_m, double lx, double ly,
+                      size_t max_passes, double slop, gj_separate_stats *stats);
 
 /* A fixed surface in the same passes: the grains listed in `grains` (those
  * that can reach it) are pushed out of the target to within slop of their
@@ -43,18 +50,19 @@ typedef struct {
 /* gj_separate() with a wall (wall may be NULL). Passes alternate between
  * forward and backward order over the pairs, so that a push crosses a
  * chain of contacts listed in either direction in one pass. */
-void gj_separate_with_wall(const gj_cell_pair *pairs, size_t npairs, double *x, double *y,
-                           const double *r, const double *inv_m, double lx, double ly,
-                           size_t max_passes, double slop, const gj_separate_wall *wall,
-                           gj_separate_stats *stats);
+gj_status gj_separate_with_wall(const gj_cell_pair *pairs, size_t npairs, double *x, double *y,
+                                const double *r, const double *inv_m, double lx, double ly,
+                                size_t max_passes, double slop, const gj_separate_wall *wall,
+                                gj_separate_stats *stats);
 
-/* The same with an active set (active.h, built over these pairs): a pass
- * skips the pairs neither of whose grains moved in this pass or the
- * previous one, which cannot have changed. The result is the same as
- * without it. */
-void gj_separate_active(const gj_cell_pair *pairs, size_t npairs, double *x, double *y,
-                        const double *r, const double *inv_m, double lx, double ly,
-                        size_t max_passes, double slop, const gj_separate_wall *wall,
-                        gj_active *active, gj_separate_stats *stats);
+/* The same for n grains with an active set (active.h, built over these
+ * pairs; NULL: none): a pass skips the pairs neither of whose grains moved
+ * in this pass or the previous one, which cannot have changed. The result
+ * is the same as without it. scratch: n entries (NULL: allocated here). */
+gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n, double *x,
+                             double *y, const double *r, const double *inv_m, double lx,
+                             double ly, size_t max_passes, double slop,
+                             const gj_separate_wall *wall, gj_active *active,
+                             gj_sep_body *scratch, gj_separate_stats *stats);
 
 #endif

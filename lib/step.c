@@ -42,6 +42,8 @@ void gj_step_free(gj_step *s)
     free(s->seen);
     free(s->near);
     free(s->wall_of);
+    free(s->body);
+    free(s->sep_body);
     gj_active_free(&s->solve_set);
     gj_active_free(&s->correct_set);
     free(s->log);
@@ -325,6 +327,12 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         size_t *wall_of = realloc(s->wall_of, n * sizeof *wall_of);
         if (wall_of == NULL) return GJ_ERR_NOMEM;
         s->wall_of = wall_of;
+        gj_body *body = realloc(s->body, n * sizeof *body);
+        if (body == NULL) return GJ_ERR_NOMEM;
+        s->body = body;
+        gj_sep_body *sep_body = realloc(s->sep_body, n * sizeof *sep_body);
+        if (sep_body == NULL) return GJ_ERR_NOMEM;
+        s->sep_body = sep_body;
         s->cap_seen = n;
     }
     /* The collision record gets room for every contact of this step now,
@@ -402,10 +410,13 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         st = gj_active_build(&s->correct_set, n, s->pairs.pairs, sizeof *s->pairs.pairs, np, 2);
     if (st != GJ_OK) return st;
     double e_before = contact_energy(s, g, nc);
-    gj_collide_state cs = {g->vx, g->vy, g->w, g->inv_m, g->inv_I};
+    /* The solve works on a compact copy of the grains it touches. */
+    gj_collide_gather(s->body, n, g->vx, g->vy, g->w, g->inv_m, g->inv_I);
+    gj_collide_state cs = {s->body};
     int friction = gj_collide_prepare(s->contacts, nc, &cs);
     gj_collide_stats stats = {0, 0};
     if (nc > 0) gj_collide_solve(s->contacts, nc, &cs, s->sweeps, s->tol, friction, &s->solve_set, &stats);
+    gj_collide_scatter(s->body, n, g->vx, g->vy, g->w);
     s->diag.sweeps = stats.iterations;
     s->diag.residual = stats.residual;
     s->diag.dissipated = e_before - contact_energy(s, g, nc);
@@ -443,8 +454,9 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
             if (g->inv_m[i] != 0.0 && near_target(&geom, g->x[i], g->y[i], rmax))
                 s->near[wall.count++] = i;
     }
-    gj_separate_active(s->pairs.pairs, np, g->x, g->y, g->r, g->inv_m, s->lx, s->ly, s->passes,
-                       s->slop, s->target != NULL ? &wall : NULL, &s->correct_set, &sep);
+    gj_separate_active(s->pairs.pairs, np, n, g->x, g->y, g->r, g->inv_m, s->lx, s->ly, s->passes,
+                       s->slop, s->target != NULL ? &wall : NULL, &s->correct_set, s->sep_body,
+                       &sep);
     s->diag.overlap_after = sep.max_overlap;
     if (s->target != NULL) push_out_of_target(s, g, rmax);
     if (s->walls) clamp_walls(s, g);

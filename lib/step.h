@@ -31,6 +31,7 @@
 #include "active.h"
 #include "cells.h"
 #include "collide.h"
+#include "separate.h"
 #include "grains_internal.h"
 #include "target_internal.h"
 
@@ -95,6 +96,8 @@ typedef struct {
     uint64_t *seen, stamp; /* per-grain marks for counting each grain once */
     size_t *near;         /* movable grains that can reach the target */
     size_t *wall_of;      /* per grain: its target contact (end of step) */
+    gj_body *body;        /* the solve's compact copy of the grains */
+    gj_sep_body *sep_body; /* the correction's */
     gj_active solve_set, correct_set; /* active sets of the solve and the correction */
     int record;           /* nonzero: append each new collision to `log` */
     int warm;             /* nonzero: enduring contacts start from last step's impulses */

@@ -88,10 +88,13 @@ static void two_body_matches_the_rule(void **state)
         gj_contact c = {.i = 0, .j = kind == 2 ? GJ_CONTACT_WALL : 1, .nx = nx, .ny = ny,
                         .li = p.r[0], .lj = kind == 2 ? 0 : p.r[1], .eps = eps, .mu = mu,
                         .beta0 = beta0, .fresh = 1};
-        gj_collide_state s = {p.vx, p.vy, p.w, p.inv_m, p.inv_I};
+        gj_body body[2];
+        gj_collide_gather(body, 2, p.vx, p.vy, p.w, p.inv_m, p.inv_I);
+        gj_collide_state s = {body};
         int friction = gj_collide_prepare(&c, 1, &s);
         gj_collide_stats stats;
         gj_collide_solve(&c, 1, &s, 50, 1e-15, friction, NULL, &stats);
+        gj_collide_scatter(body, 2, p.vx, p.vy, p.w);
         for (int k = 0; k < 2; k++) {
             gj_assert_close(p.vx[k], q.vx[k], 1e-13);
             gj_assert_close(p.vy[k], q.vy[k], 1e-13);
@@ -176,10 +179,13 @@ static void many_contacts_conserve_and_dissipate(void **state)
         contacts += cl.nc;
         double p0x, p0y, L0, E0, p1x, p1y, L1, E1;
         totals(&cl, &p0x, &p0y, &L0, &E0);
-        gj_collide_state s = {cl.vx, cl.vy, cl.w, cl.inv_m, cl.inv_I};
+        gj_body body[NC];
+        gj_collide_gather(body, NC, cl.vx, cl.vy, cl.w, cl.inv_m, cl.inv_I);
+        gj_collide_state s = {body};
         int friction = gj_collide_prepare(cl.c, cl.nc, &s);
         gj_collide_stats stats;
         gj_collide_solve(cl.c, cl.nc, &s, 2000, 1e-14, friction, NULL, &stats);
+        gj_collide_scatter(body, NC, cl.vx, cl.vy, cl.w);
         totals(&cl, &p1x, &p1y, &L1, &E1);
         double scale = sqrt(E0) * 10; /* momentum scale */
         worst_p = fmax(worst_p, fmax(fabs(p1x - p0x), fabs(p1y - p0y)) / scale);
@@ -222,9 +228,12 @@ static void enduring_contacts_do_not_bounce(void **state)
         p.vy[0] = p.vy[1] = p.w[0] = p.w[1] = 0;
         gj_contact c = {.i = 0, .j = 1, .nx = 1, .ny = 0, .li = p.r[0], .lj = p.r[1], .eps = 0.9,
                         .mu = 0.5, .beta0 = 0, .fresh = fresh};
-        gj_collide_state s = {p.vx, p.vy, p.w, p.inv_m, p.inv_I};
+        gj_body body[2];
+        gj_collide_gather(body, 2, p.vx, p.vy, p.w, p.inv_m, p.inv_I);
+        gj_collide_state s = {body};
         int friction = gj_collide_prepare(&c, 1, &s);
         gj_collide_solve(&c, 1, &s, 10, 1e-15, friction, NULL, NULL);
+        gj_collide_scatter(body, 2, p.vx, p.vy, p.w);
         double approach = p.vx[0] - p.vx[1];
         if (fresh)
             gj_assert_close(approach, -0.9 * 2, 1e-14);

@@ -76,7 +76,7 @@ static void pack_becomes_overlap_free(void **state)
         for (; rounds < 50 && after > 1e-3; rounds++) {
             assert_int_equal(gj_cells_build(&cells, N, x, y, 2.4 + 0.5, lx, ly), GJ_OK);
             assert_int_equal(gj_cells_pairs(&cells, x, y, r, 0.5, &pairs), GJ_OK);
-            gj_separate(pairs.pairs, pairs.count, x, y, r, inv_m, lx, ly, 200, 5e-4, &stats);
+            assert_int_equal(gj_separate(pairs.pairs, pairs.count, x, y, r, inv_m, lx, ly, 200, 5e-4, &stats), GJ_OK);
             if (periodic)
                 for (int k = 0; k < N; k++) {
                     x[k] -= lx * floor(x[k] / lx);
@@ -113,12 +113,12 @@ static void coincident_and_frozen_pairs(void **state)
     double x[3] = {1, 1, 5}, y[3] = {1, 1, 5}, r[3] = {1, 1, 1}, inv_m[3] = {1, 1, 0};
     gj_cell_pair p = {0, 1, 0, 0};
     gj_separate_stats stats;
-    gj_separate(&p, 1, x, y, r, inv_m, 0, 0, 10, 0.0, &stats);
+    assert_int_equal(gj_separate(&p, 1, x, y, r, inv_m, 0, 0, 10, 0.0, &stats), GJ_OK);
     gj_assert_close(x[1] - x[0], 2.0, 1e-15); /* pushed apart along +x */
     assert_true(y[0] == 1 && y[1] == 1);
     /* Two frozen grains overlapping stay as they are. */
     double fx[2] = {0, 1}, fy[2] = {0, 0}, fr[2] = {1, 1}, fm[2] = {0, 0};
-    gj_separate(&p, 1, fx, fy, fr, fm, 0, 0, 10, 0.0, &stats);
+    assert_int_equal(gj_separate(&p, 1, fx, fy, fr, fm, 0, 0, 10, 0.0, &stats), GJ_OK);
     assert_true(fx[0] == 0 && fx[1] == 1);
     gj_assert_close(stats.max_overlap, 1.0, 1e-15);
 }
