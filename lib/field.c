@@ -107,11 +107,6 @@ static gj_status check_frozen(gj_field *h, const char *name, double value)
                    name, h->frames, name, GJ_NUM(current), GJ_NUM(value));
 }
 
-GJ_API const char *gj_field_errmsg(const gj_field *h)
-{
-    return h ? gj_object_errmsg(&h->base) : "handle is NULL";
-}
-
 GJ_API gj_status gj_field_set(gj_field *h, const char *name, double value)
 {
     GJ_CHECK_HANDLE(h);
@@ -136,55 +131,7 @@ GJ_API gj_status gj_field_set_text(gj_field *h, const char *name, const char *te
     return gj_object_set_text(&h->base, name, text);
 }
 
-GJ_API gj_status gj_field_get(gj_field *h, const char *name, double *value)
-{
-    GJ_CHECK_HANDLE(h);
-    return gj_object_get(&h->base, name, value);
-}
-
-GJ_API gj_status gj_field_get_text(gj_field *h, const char *name, char *buf, size_t size)
-{
-    GJ_CHECK_HANDLE(h);
-    return gj_object_get_text(&h->base, name, buf, size);
-}
-
-GJ_API gj_status gj_field_param_count(gj_field *h, size_t *count)
-{
-    GJ_CHECK_HANDLE(h);
-    return gj_object_param_count(&h->base, count);
-}
-
-GJ_API gj_status gj_field_param_name(gj_field *h, size_t index, const char **name)
-{
-    GJ_CHECK_HANDLE(h);
-    return gj_object_param_name(&h->base, index, name);
-}
-
-GJ_API gj_status gj_field_param_bounds(gj_field *h, const char *name, double *lo, double *hi)
-{
-    GJ_CHECK_HANDLE(h);
-    return gj_object_param_bounds(&h->base, name, lo, hi);
-}
-
-GJ_API gj_status gj_field_param_doc(gj_field *h, const char *name, const char **doc)
-{
-    GJ_CHECK_HANDLE(h);
-    return gj_object_param_doc(&h->base, name, doc);
-}
-
-GJ_API gj_status gj_field_param_info(gj_field *h, const char *name, int *kind, int *lo_open,
-                                     int *hi_open)
-{
-    GJ_CHECK_HANDLE(h);
-    return gj_object_param_info(&h->base, name, kind, lo_open, hi_open);
-}
-
-GJ_API gj_status gj_field_param_choice(gj_field *h, const char *name, size_t index,
-                                       const char **choice)
-{
-    GJ_CHECK_HANDLE(h);
-    return gj_object_param_choice(&h->base, name, index, choice);
-}
+GJ_DEFINE_OBJECT_QUERIES(gj_field, gj_field)
 
 /* ---- Grid ---------------------------------------------------------------- */
 

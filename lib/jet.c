@@ -242,11 +242,6 @@ static gj_status check_frozen(gj_jet *j, const char *name, double value)
                    name, name, GJ_NUM(current), j->blocks, GJ_NUM(j->time), GJ_NUM(value));
 }
 
-GJ_API const char *gj_jet_errmsg(const gj_jet *j)
-{
-    return j ? gj_object_errmsg(&j->base) : "handle is NULL";
-}
-
 GJ_API gj_status gj_jet_set(gj_jet *j, const char *name, double value)
 {
     GJ_CHECK_HANDLE(j);
@@ -269,55 +264,7 @@ GJ_API gj_status gj_jet_set_text(gj_jet *j, const char *name, const char *text)
     return gj_object_set_text(&j->base, name, text);
 }
 
-GJ_API gj_status gj_jet_get(gj_jet *j, const char *name, double *value)
-{
-    GJ_CHECK_HANDLE(j);
-    return gj_object_get(&j->base, name, value);
-}
-
-GJ_API gj_status gj_jet_get_text(gj_jet *j, const char *name, char *buf, size_t size)
-{
-    GJ_CHECK_HANDLE(j);
-    return gj_object_get_text(&j->base, name, buf, size);
-}
-
-GJ_API gj_status gj_jet_param_count(gj_jet *j, size_t *count)
-{
-    GJ_CHECK_HANDLE(j);
-    return gj_object_param_count(&j->base, count);
-}
-
-GJ_API gj_status gj_jet_param_name(gj_jet *j, size_t index, const char **name)
-{
-    GJ_CHECK_HANDLE(j);
-    return gj_object_param_name(&j->base, index, name);
-}
-
-GJ_API gj_status gj_jet_param_bounds(gj_jet *j, const char *name, double *lo, double *hi)
-{
-    GJ_CHECK_HANDLE(j);
-    return gj_object_param_bounds(&j->base, name, lo, hi);
-}
-
-GJ_API gj_status gj_jet_param_doc(gj_jet *j, const char *name, const char **doc)
-{
-    GJ_CHECK_HANDLE(j);
-    return gj_object_param_doc(&j->base, name, doc);
-}
-
-GJ_API gj_status gj_jet_param_info(gj_jet *j, const char *name, int *kind, int *lo_open,
-                                   int *hi_open)
-{
-    GJ_CHECK_HANDLE(j);
-    return gj_object_param_info(&j->base, name, kind, lo_open, hi_open);
-}
-
-GJ_API gj_status gj_jet_param_choice(gj_jet *j, const char *name, size_t index,
-                                     const char **choice)
-{
-    GJ_CHECK_HANDLE(j);
-    return gj_object_param_choice(&j->base, name, index, choice);
-}
+GJ_DEFINE_OBJECT_QUERIES(gj_jet, gj_jet)
 
 /* ---- Making a block ------------------------------------------------------ */
 

@@ -86,15 +86,13 @@ int gj_parse_real(const char *text, double *out);
  * _param_name, _param_bounds, _param_doc, _param_info, _param_choice (eleven
  * in all). The handle struct must begin with
  * a gj_object named `base`. */
-#define GJ_DEFINE_OBJECT_API(prefix, type)                                    \
+/* The by-name functions other than the two setters: for a handle whose
+ * setters guard some parameters (e.g. frozen once a run has started). */
+#define GJ_DEFINE_OBJECT_QUERIES(prefix, type)                                \
     GJ_API const char *prefix##_errmsg(const type *h)                         \
     { return h ? gj_object_errmsg(&h->base) : "handle is NULL"; }             \
-    GJ_API gj_status prefix##_set(type *h, const char *name, double value)    \
-    { GJ_CHECK_HANDLE(h); return gj_object_set(&h->base, name, value); } \
     GJ_API gj_status prefix##_get(type *h, const char *name, double *value)   \
     { GJ_CHECK_HANDLE(h); return gj_object_get(&h->base, name, value); } \
-    GJ_API gj_status prefix##_set_text(type *h, const char *name, const char *text) \
-    { GJ_CHECK_HANDLE(h); return gj_object_set_text(&h->base, name, text); } \
     GJ_API gj_status prefix##_get_text(type *h, const char *name, char *buf, size_t size) \
     { GJ_CHECK_HANDLE(h); return gj_object_get_text(&h->base, name, buf, size); } \
     GJ_API gj_status prefix##_param_count(type *h, size_t *count)             \
@@ -111,6 +109,13 @@ int gj_parse_real(const char *text, double *out);
     GJ_API gj_status prefix##_param_choice(type *h, const char *name, size_t index, \
                                            const char **choice)                  \
     { GJ_CHECK_HANDLE(h); return gj_object_param_choice(&h->base, name, index, choice); }
+
+#define GJ_DEFINE_OBJECT_API(prefix, type)                                    \
+    GJ_DEFINE_OBJECT_QUERIES(prefix, type)                                    \
+    GJ_API gj_status prefix##_set(type *h, const char *name, double value)    \
+    { GJ_CHECK_HANDLE(h); return gj_object_set(&h->base, name, value); } \
+    GJ_API gj_status prefix##_set_text(type *h, const char *name, const char *text) \
+    { GJ_CHECK_HANDLE(h); return gj_object_set_text(&h->base, name, text); }
 
 /* Shorthand for the parameter value stored at desc->offset in obj. */
 #define GJ_PARAM_SLOT(obj, desc) ((double *)((char *)(obj) + (desc)->offset))
