@@ -32,23 +32,15 @@
 #include <sys/resource.h>
 #include <time.h>
 
+#include "bench_util.h"
 #include "pack.h"
-
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 static uint64_t rng_state = 20261214;
 static double uniform01(void)
 {
-    uint64_t z = (rng_state += UINT64_C(0x9E3779B97F4A7C15));
-    z = (z ^ (z >> 30)) * UINT64_C(0xBF58476D1CE4E5B9);
-    z = (z ^ (z >> 27)) * UINT64_C(0x94D049BB133111EB);
-    return ((double)((z ^ (z >> 31)) >> 11) + 0.5) / 9007199254740992.0;
+    return bench_uniform_open(&rng_state);
 }
+#define now bench_now
 static double gauss(void)
 {
     return sqrt(-2.0 * log(uniform01())) * cos(6.283185307179586 * uniform01());
