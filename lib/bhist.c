@@ -1,6 +1,6 @@
 /* Histogram of resolved collision parameters b and its chi-square test
  * against the mean-field P(b); see include/granjet/bhist.h and
- * doc/analysis-corr.md. The theory's bin probabilities are those of pb.c
+ * doc/analysis.md. The theory's bin probabilities are those of pb.c
  * (pb_math.h); the p-value is chisq.c's (no GSL error handler). */
 #include "granjet/bhist.h"
 

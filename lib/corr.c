@@ -1,6 +1,6 @@
 /* Pair correlation C(r), g(r), its peaks and decay length; estimator and
  * normalisation in include/granjet/corr.h, measured figures in
- * doc/analysis-corr.md. Plain libm only (no GSL, so no error handler). */
+ * doc/analysis.md. Plain libm only (no GSL, so no error handler). */
 #include "granjet/corr.h"
 
 #include <math.h>
