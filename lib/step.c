@@ -18,7 +18,7 @@ void gj_step_init(gj_step *s)
     s->eps = 0.9;
     s->mu = 0.5;
     s->beta0 = 0.0;
-    s->slop = 1e-3;
+    s->slop = 5e-3;
     s->tol = 1e-10;
     s->sweeps = 50;
     s->passes = 20;

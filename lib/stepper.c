@@ -45,7 +45,7 @@ static const gj_param_desc stepper_params[] = {
     {"tolerance", "relative impulse change at which the collision solve stops", GJ_PARAM_REAL, 0.0,
      1.0, 0, 1, 1e-10, offsetof(gj_stepper, tolerance), NULL},
     {"slop", "overlap left by the position correction, over the smaller radius", GJ_PARAM_REAL,
-     0.0, 1.0, 0, 1, 1e-3, offsetof(gj_stepper, slop), NULL},
+     0.0, 1.0, 0, 1, 5e-3, offsetof(gj_stepper, slop), NULL},
     {"passes", "maximum position-correction passes", GJ_PARAM_INT, 0.0, 1e6, 0, 0, 20.0,
      offsetof(gj_stepper, passes), NULL},
     {"record_collisions", "1: keep a record of every new collision of the last advance call",

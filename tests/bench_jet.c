@@ -19,7 +19,7 @@
  * tangential work) and without the target.
  *
  * usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] [--passes P]
- *                  [--variant V]
+ *                  [--slop S] [--variant V]
  * (default: the full table, about 4 minutes on the machine of
  * doc/performance.md). The 20,000-grain packing (about 15 s to make) is
  * cached in bench_jet_pack_20000.bin in the working directory. Prints CSV. */
@@ -104,7 +104,8 @@ typedef struct {
 } jet_result;
 
 /* One run of the jet scene for t_end time units. */
-static int passes = 20; /* position-correction passes (the stepper's default) */
+static int passes = 20;     /* position-correction passes (the stepper's default) */
+static double slop = 5e-3;  /* overlap the correction leaves (the stepper's default) */
 
 static void run_jet(size_t n, double dt, int sweeps, const char *variant, double t_end,
                     jet_result *res)
@@ -160,6 +161,7 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
     CHECK(gj_stepper_set(s, "sweeps", sweeps));
     CHECK(gj_stepper_set(s, "tolerance", 1e-3));
     CHECK(gj_stepper_set(s, "passes", passes));
+    CHECK(gj_stepper_set(s, "slop", slop));
     if (!no_target) CHECK(gj_stepper_attach(s, t, b));
     long steps = lround(t_end / dt);
     memset(res, 0, sizeof *res);
@@ -303,9 +305,10 @@ int main(int argc, char **argv)
         else if (k + 1 < argc && strcmp(argv[k], "--sweeps") == 0) sweeps = atoi(argv[++k]);
         else if (k + 1 < argc && strcmp(argv[k], "--variant") == 0) variant = argv[++k];
         else if (k + 1 < argc && strcmp(argv[k], "--passes") == 0) passes = atoi(argv[++k]);
+        else if (k + 1 < argc && strcmp(argv[k], "--slop") == 0) slop = atof(argv[++k]);
         else {
             fprintf(stderr, "usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] "
-                            "[--passes P] [--variant full|frictionless|no_target]\n");
+                            "[--passes P] [--slop S] [--variant full|frictionless|no_target]\n");
             return 2;
         }
     }

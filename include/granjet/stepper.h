@@ -32,7 +32,7 @@
  * | box_y     | period in y (0: open)                                      | 0       | [0, inf)   |
  * | sweeps    | maximum collision-solve sweeps per phase                   | 50      | [1, 1e6]   |
  * | tolerance | the solve stops when no impulse changes by more than this, relative | 1e-10 | [0, 1) |
- * | slop      | overlap left by the position correction, over the smaller radius | 1e-3 | [0, 1) |
+ * | slop      | overlap left by the position correction, over the smaller radius | 5e-3 | [0, 1) |
  * | passes    | maximum position-correction passes                         | 20      | [0, 1e6]   |
  * | record_collisions | 1: record every new collision of the last advance call (off: no cost) | 0 | [0, 1] |
  * | warm_start | 1: lasting contacts start the solve from last step's impulses | 1 | [0, 1] |
