@@ -73,6 +73,14 @@ endforeach
 test('gas-cli', python3, args : [files('test_gas_cli.py'), granjet_gas],
   suite : 'examples', timeout : 120)
 
+# The main job: argument errors, a small stick jet to a steady cone, slip,
+# determinism (each group its own test, so that they run in parallel).
+foreach group : ['errors', 'stick', 'slip', 'determinism']
+  test('jet-cli-' + group, python3,
+    args : [files('test_jet_cli.py'), granjet_jet, group, cairo_dep.found() ? '1' : '0'],
+    suite : 'examples', timeout : 600)
+endforeach
+
 # D(mu) against an independent 30-digit mpmath quadrature (through ctypes,
 # so not in the sanitized run: a sanitized library cannot be dlopen'ed by a
 # plain interpreter).

@@ -1,0 +1,152 @@
+#!/usr/bin/env python3
+"""granjet-jet, the main job: argument errors, a small stick jet reaching a
+steady cone, slip, determinism, the not-steady exit.
+
+usage: test_jet_cli.py PATH/TO/granjet-jet GROUP CAIRO
+GROUP: errors | stick | slip | determinism; CAIRO: 1 if built with cairo."""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+PROG, GROUP, CAIRO = sys.argv[1], sys.argv[2], sys.argv[3] == "1"
+failures = []
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def check(cond, what):
+    if not cond:
+        failures.append(what)
+        print("FAIL:", what)
+
+
+def run(*args, timeout=600):
+    return subprocess.run([PROG, "--quiet", *args], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def load(out):
+    with open(os.path.join(out, "results.json")) as f:
+        return json.load(f)
+
+
+def csv_header(path):
+    with open(path) as f:
+        return f.readline().strip()
+
+
+tmp = tempfile.mkdtemp(prefix="gj-jet-cli-")
+
+if GROUP == "errors":
+    cases = [
+        (["--chi", "-1"], "--chi"),
+        (["--chi", "abc"], "cannot read 'abc'"),
+        (["--dj", "3"], "--dj"),
+        (["--rule", "sideways"], "--rule"),
+        (["--target", "triangle"], "choose one of square rectangle disc"),
+        (["--threads", "2"], "single-threaded"),
+        (["--windows", "1"], "--windows"),
+        (["--seed", "1.5"], "whole number"),
+        (["--mu"], "needs a value"),
+        (["--bogus", "1"], "--bogus: unknown option"),
+        (["--aspect", "0.5"], "only applies to --target rectangle"),
+        (["--mu-t", "0.1"], "only apply to --rule frictional"),
+        (["stray"], "unexpected argument"),
+    ]
+    for args, needle in cases:
+        out = os.path.join(tmp, "never")
+        e = run("--out", out, *args)
+        check(e.returncode == 2 and needle in e.stderr and e.stdout == "",
+              f"{args}: rc {e.returncode}, stderr {e.stderr!r}")
+        check(not os.path.exists(out), f"{args}: created the output directory before failing")
+    h = run("--help")
+    check(h.returncode == 0 and "--max-time" in h.stdout and "Steady state" in h.stdout,
+          "--help documents the flags and the steady-state rule")
+    # a file where the directory should go: refused before any work
+    blocker = os.path.join(tmp, "file")
+    open(blocker, "w").close()
+    e = run("--out", blocker)
+    check(e.returncode == 2 and "--out" in e.stderr, f"--out on a file: {e.returncode} {e.stderr!r}")
+    # not steady within --max-time: exit 1, a clear message, results.json says so
+    out = os.path.join(tmp, "short")
+    e = run("--dj", "10", "--max-time", "1", "--out", out)
+    check(e.returncode == 1 and "NOT STEADY" in e.stdout, f"--max-time 1: {e.returncode} {e.stdout!r}")
+    d = load(out)
+    check(d["steady_state"]["reached"] is False and d["cone"]["psi0_deg_mean"] is None,
+          f"not steady in results.json: {d['steady_state']}")
+
+elif GROUP == "stick":
+    # D_j = 20 diameters, chi = 0.5, stick, mu = 0.5: about 15 s
+    out = os.path.join(tmp, "stick")
+    p = run("--dj", "20", "--out", out)
+    check(p.returncode == 0, f"run failed: {p.returncode} {p.stderr}")
+    d = load(out)
+    cone = d["cone"]
+    check(d["steady_state"]["reached"] is True, "steady state reached")
+    check(len(cone["windows"]) == 4, f"{len(cone['windows'])} windows")
+    # The paper's line is 34.4 degrees at chi = 0.5 and the ideal fluid's 38.3;
+    # a wide band still catches a wrong sign, a wrong cut (angles near 0 or
+    # 90) or a half-angle confused with a full one.
+    psi = cone["psi0_deg_mean"]
+    check(psi is not None and 10 < psi < 70, f"Psi0 {psi} in (10, 70) degrees")
+    check(cone["psi0_deg_std"] is not None and 0 <= cone["psi0_deg_std"] < 5,
+          f"Psi0 std {cone['psi0_deg_std']}")
+    check(cone["a_minus_b_mean"] is not None and cone["a_minus_b_mean"] > 0, "A - B > 0")
+    check(abs(cone["ideal_fluid_psi0_deg"] - 38.26) < 0.05, f"Euler {cone['ideal_fluid_psi0_deg']}")
+    gr = d["grains"]
+    check(gr["injected"] == gr["in_domain"] + gr["deleted"] and gr["bookkeeping_exact"] is True,
+          f"bookkeeping {gr}")
+    check(gr["frozen"] > 0, f"stick freezes grains on the target: {gr['frozen']}")
+    check(d["deadzone"]["height"] is not None and d["deadzone"]["height"] > 0,
+          f"deadzone height {d['deadzone']['height']}")
+    check(d["run"]["collisions"] > 0, "collisions happen")
+    check(d["library_version"].count(".") == 2, f"version {d['library_version']}")
+    check(d["parameters"]["seed"] == 1 and d["parameters"]["rule"] == "stick", "parameters")
+    for name, header in [("fields.csv", "x,y,vx,vy,speed_l1,grain_speed_l1,phi,samples"),
+                         ("profile_transverse.csv", "y,h,vx"),
+                         ("profile_longitudinal.csv", "y,h,vy"),
+                         ("cone_windows.csv", "window,t_start,t_end,psi0_deg,a_minus_b"),
+                         ("steady.csv", "probe,t_end,psi0_deg,psi0_se_deg,grains"),
+                         ("corr.csv", "r,C,g"),
+                         ("bhist.csv", "b_lo,b_hi,count,density,density_theory")]:
+        path = os.path.join(out, name)
+        check(os.path.exists(path) and csv_header(path) == header, f"{name} header")
+    check(d["run"]["pictures"] is CAIRO, f"pictures {d['run']['pictures']} with cairo {CAIRO}")
+    for name in ("snapshot.png", "l1_map.png"):
+        path = os.path.join(out, name)
+        if CAIRO:
+            with open(path, "rb") as f:
+                check(f.read(8) == PNG, f"{name} is a PNG")
+        else:
+            check(not os.path.exists(path), f"{name} without cairo")
+    for word in ("Psi0", "A - B", "0.35", "ideal fluid", "collisions", "wall time"):
+        check(word in p.stdout, f"summary mentions {word!r}")
+
+elif GROUP == "slip":
+    out = os.path.join(tmp, "slip")
+    p = run("--dj", "10", "--rule", "slip", "--out", out)
+    check(p.returncode == 0, f"slip run failed: {p.returncode} {p.stderr}")
+    d = load(out)
+    check(d["grains"]["frozen"] == 0, f"slip freezes nothing: {d['grains']['frozen']}")
+    check(d["grains"]["bookkeeping_exact"] is True, "bookkeeping")
+    psi = d["cone"]["psi0_deg_mean"]
+    check(psi is not None and 5 < psi < 80, f"slip Psi0 {psi}")
+
+elif GROUP == "determinism":
+    res = []
+    for k in range(2):
+        out = os.path.join(tmp, f"same{k}")
+        p = run("--dj", "10", "--seed", "3", "--out", out)
+        check(p.returncode == 0, f"run {k} failed: {p.stderr}")
+        d = load(out)
+        d.pop("timing")
+        d["parameters"].pop("out")
+        res.append(d)
+    check(res[0] == res[1], "same seed, same results.json (apart from timing and --out)")
+    check(res[0]["parameters"]["seed"] == 3, "seed recorded")
+else:
+    sys.exit(f"unknown group {GROUP}")
+
+print(f"{'FAILED' if failures else 'OK'}: {len(failures)} failure(s)")
+sys.exit(1 if failures else 0)
