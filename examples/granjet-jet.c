@@ -21,6 +21,9 @@
 #include <unistd.h>
 #ifdef GJ_HAVE_CAIRO
 #include <cairo.h>
+#ifdef GJ_HAVE_FONTCONFIG
+#include <fontconfig/fontconfig.h>
+#endif
 #endif
 
 #define PROG "granjet-jet"
@@ -1555,5 +1558,13 @@ done:
     free(corr_r);
     free(corr_C);
     free(corr_g);
+#ifdef GJ_HAVE_CAIRO
+    /* drop cairo's and fontconfig's caches of the text's fonts, so that a
+     * leak checker sees only real leaks */
+    cairo_debug_reset_static_data();
+#ifdef GJ_HAVE_FONTCONFIG
+    FcFini();
+#endif
+#endif
     return rc;
 }

@@ -9,8 +9,17 @@ granjet_gas = executable('granjet-gas', 'granjet-gas.c',
 
 # The main job. cairo draws its pictures when found: an optional dependency
 # of this example only, never of the library.
+# fontconfig (which cairo's text uses) only to free its caches at exit.
 cairo_dep = dependency('cairo', required : false)
+fontconfig_dep = dependency('fontconfig', required : false)
+jet_args = []
+if cairo_dep.found()
+  jet_args += ['-DGJ_HAVE_CAIRO']
+  if fontconfig_dep.found()
+    jet_args += ['-DGJ_HAVE_FONTCONFIG']
+  endif
+endif
 granjet_jet = executable('granjet-jet', 'granjet-jet.c',
-  c_args : cairo_dep.found() ? ['-DGJ_HAVE_CAIRO'] : [],
-  dependencies : [granjet_dep, m_dep, cairo_dep],
+  c_args : jet_args,
+  dependencies : [granjet_dep, m_dep, cairo_dep, fontconfig_dep],
   install : true)
