@@ -1,0 +1,39 @@
+"""granjet: Python bindings of libgranjet through ctypes (no compiled extension).
+
+    import granjet
+    with granjet.Dissipation(eps=0.9) as d:
+        D, err, bstar = d.integral(0.5)
+
+Every handle type of the C API is a class (Grains, Target, Boundary,
+Stepper, Jet, Cone, Field, Corr, Bhist, Pb, Dissipation, Euler, Fit) with
+close(), `with` support and parameters by name (set(**kw), get(name),
+params(), param_info(name)). A failed call raises granjet.Error with .code,
+.name and the handle's .message; a call on a closed handle raises
+granjet.ClosedHandleError. Arrays: numpy float64 C-contiguous arrays are
+passed without copying, any other sequence is converted; outputs are numpy
+arrays when numpy is importable, else lists.
+
+The shared library is found through GRANJET_LIBRARY, then a build tree
+above this package (build*/lib/libgranjet.so*), then the installed soname
+(see _lib.py). `granjet.lib` is the raw ctypes library with every function
+declared (argtypes and restype), for calls the classes do not wrap.
+"""
+from . import _lib
+from ._core import (Error, ClosedHandleError, Handle, HAVE_NUMPY, lib, library_path,
+                    strerror, status_name, version, version_number,
+                    OK, ERR_NULL, ERR_INVALID, ERR_NOMEM, ERR_SIZE, ERR_UNKNOWN_PARAM,
+                    ERR_STATE, ERR_NUMERIC, ERR_RANGE, ERR_PARSE)
+from ._handles import (Grains, Target, Boundary, Stepper, Jet, Cone, Field, Corr, Bhist, Pb,
+                       Dissipation, Euler, Fit, HANDLE_CLASSES, FIELDS, GRAIN_FROZEN,
+                       UINT64_MAX)
+from ._lib import LibraryNotFound, VersionMismatch, EXPECTED_MAJOR, SIGNATURES
+
+#: Names of every C function this module declares.
+DECLARED = frozenset(SIGNATURES)
+
+__version__ = version()
+
+__all__ = ["Error", "ClosedHandleError", "LibraryNotFound", "VersionMismatch", "Grains",
+           "Target", "Boundary", "Stepper", "Jet", "Cone", "Field", "Corr", "Bhist", "Pb",
+           "Dissipation", "Euler", "Fit", "strerror", "status_name", "version",
+           "version_number", "lib", "library_path", "HAVE_NUMPY", "DECLARED"]

@@ -1,0 +1,555 @@
+"""One class per libgranjet handle type."""
+from ctypes import byref, c_double, c_int, c_size_t, c_uint32, c_uint64
+
+from ._core import (Handle, _In, _Out, _Users, _in, _ptr, _same_length, ClosedHandleError,
+                    OK, ERR_RANGE, Error, lib)
+
+FIELDS = {"x": 0, "y": 1, "vx": 2, "vy": 3, "w": 4, "r": 5, "m": 6, "I": 7}
+GRAIN_FROZEN = 1
+UINT64_MAX = 2 ** 64 - 1
+
+
+def _field_index(field):
+    if isinstance(field, str):
+        try:
+            return FIELDS[field]
+        except KeyError:
+            raise ValueError("unknown grain field %r (one of %s)"
+                             % (field, ", ".join(FIELDS))) from None
+    return int(field)
+
+
+class Grains(Handle):
+    """gj_grains: the state of N discs, structure of arrays (grains.h)."""
+    _module = "grains"
+
+    def __len__(self):
+        return self.count()
+
+    def count(self):
+        return self._size("count")
+
+    def capacity(self):
+        return self._size("capacity")
+
+    def reserve(self, capacity):
+        self._call("reserve", int(capacity))
+
+    def add(self, x, y, r, vx=None, vy=None, w=None):
+        """Adds grains (all or none); returns their new ids."""
+        ax, ay, ar, avx, avy, aw = (_in(a) for a in (x, y, r, vx, vy, w))
+        n = _same_length([("x", ax), ("y", ay), ("r", ar), ("vx", avx), ("vy", avy),
+                          ("w", aw)])
+        ids = _Out(n, c_uint64)
+        self._call("add", n, _ptr(ax), _ptr(ay), _ptr(avx), _ptr(avy), _ptr(aw), _ptr(ar),
+                   ids.ptr)
+        return ids.value()
+
+    def remove(self, grain_id):
+        self._call("remove", int(grain_id))
+
+    def remove_many(self, ids):
+        a = _In(ids, c_uint64)
+        self._call("remove_many", a.n, a.ptr)
+
+    def clear(self):
+        self._call("clear")
+
+    def index_of(self, grain_id):
+        return self._size("index_of", int(grain_id))
+
+    def id_at(self, index):
+        v = c_uint64()
+        self._call("id_at", int(index), byref(v))
+        return v.value
+
+    def ids(self):
+        n = self.count()
+        out = _Out(n, c_uint64)
+        self._call("get_ids", n, out.ptr)
+        return out.value()
+
+    def get_field(self, field):
+        """One per-grain quantity ("x", "y", "vx", "vy", "w", "r", "m", "I")."""
+        n = self.count()
+        out = _Out(n)
+        self._call("get_field", _field_index(field), n, out.ptr)
+        return out.value()
+
+    def set_field(self, field, values):
+        a = _In(values)
+        self._call("set_field", _field_index(field), a.n, a.ptr)
+
+    def flags(self):
+        n = self.count()
+        out = _Out(n, c_uint32)
+        self._call("get_flags", n, out.ptr)
+        return out.value()
+
+    def set_flags(self, flags):
+        a = _In(flags, c_uint32)
+        self._call("set_flags", a.n, a.ptr)
+
+    def freeze(self, grain_id):
+        self._call("freeze", int(grain_id))
+
+    def unfreeze(self, grain_id):
+        self._call("unfreeze", int(grain_id))
+
+    def sort_spatial(self, cell_size):
+        self._call("sort_spatial", float(cell_size))
+
+    def kinetic_energy(self):
+        """(translational, rotational)."""
+        t, r = c_double(), c_double()
+        self._call("kinetic_energy", byref(t), byref(r))
+        return t.value, r.value
+
+    def momentum(self):
+        """(px, py, angular momentum about the origin)."""
+        a, b, c = c_double(), c_double(), c_double()
+        self._call("momentum", byref(a), byref(b), byref(c))
+        return a.value, b.value, c.value
+
+
+class _Borrowed(Handle):
+    """A handle a stepper may borrow: closing it detaches those steppers."""
+
+    def __init__(self, **params):
+        self._users = _Users()
+        super().__init__(**params)
+
+    def _before_close(self):
+        for s in self._users:
+            s._detach_quietly()
+
+
+class Target(_Borrowed):
+    """gj_target: geometry of the target (target.h)."""
+    _module = "target"
+
+    def distance(self, x, y):
+        """(signed distance, nx, ny) at one point."""
+        d, nx, ny = c_double(), c_double(), c_double()
+        self._call("distance", float(x), float(y), byref(d), byref(nx), byref(ny))
+        return d.value, nx.value, ny.value
+
+    def distance_array(self, x, y):
+        """(distance, nx, ny) arrays at n points."""
+        ax, ay = _In(x), _In(y)
+        n = _same_length([("x", ax), ("y", ay)])
+        d, nx, ny = _Out(n), _Out(n), _Out(n)
+        self._call("distance_array", n, ax.ptr, ay.ptr, d.ptr, nx.ptr, ny.ptr)
+        return d.value(), nx.value(), ny.value()
+
+    def bounds(self):
+        """(xmin, ymin, xmax, ymax)."""
+        v = [c_double() for _ in range(4)]
+        self._call("bounds", *(byref(a) for a in v))
+        return tuple(a.value for a in v)
+
+
+class Boundary(_Borrowed):
+    """gj_boundary: the rule at the target and the domain's exits (boundary.h)."""
+    _module = "boundary"
+
+
+class Stepper(Handle):
+    """gj_stepper: collision stepping (stepper.h)."""
+    _module = "stepper"
+
+    def __init__(self, **params):
+        self._target = None
+        self._boundary = None
+        super().__init__(**params)
+
+    def advance(self, grains, steps=1):
+        self._call("advance", grains._handle(), int(steps))
+
+    def diagnostic(self, name):
+        return self._d("diagnostic", name.encode())
+
+    def attach(self, target=None, boundary=None):
+        """Attaches a target and boundary (borrowed: kept alive by this
+        object; closing either detaches it); attach() detaches."""
+        t = target._handle() if target is not None else None
+        b = boundary._handle() if boundary is not None else None
+        self._call("attach", t, b)
+        self._forget()
+        self._target, self._boundary = target, boundary
+        for o in (target, boundary):
+            if o is not None:
+                o._users.add(self)
+
+    def _forget(self):
+        for o in (self._target, self._boundary):
+            if o is not None:
+                o._users.discard(self)
+        self._target = self._boundary = None
+
+    def _detach_quietly(self):
+        if self._h is not None:
+            lib.gj_stepper_attach(self._h, None, None)
+        self._forget()
+
+    def _before_close(self):
+        self._forget()
+
+    def collision_count(self):
+        return self._size("collision_count")
+
+    def collisions(self):
+        """The last advance's collision record (record_collisions = 1):
+        a dict of arrays id_a, id_b (UINT64_MAX: the target), b, pn, pt."""
+        n = self.collision_count()
+        ia, ib = _Out(n, c_uint64), _Out(n, c_uint64)
+        b, pn, pt = _Out(n), _Out(n), _Out(n)
+        self._call("collisions", n, ia.ptr, ib.ptr, b.ptr, pn.ptr, pt.ptr)
+        return {"id_a": ia.value(), "id_b": ib.value(), "b": b.value(), "pn": pn.value(),
+                "pt": pt.value()}
+
+    def reset(self):
+        self._call("reset")
+
+
+class Jet(Handle):
+    """gj_jet: the inflow source (jet.h)."""
+    _module = "jet"
+
+    def reset(self):
+        self._call("reset")
+
+    def feed(self, grains, dt):
+        self._call("feed", grains._handle(), float(dt))
+
+    def fill(self, grains, y_front):
+        self._call("fill", grains._handle(), float(y_front))
+
+    def injected(self):
+        v = c_uint64()
+        self._call("injected", byref(v))
+        return v.value
+
+    def diagnostic(self, name):
+        return self._d("diagnostic", name.encode())
+
+
+class Cone(Handle):
+    """gj_cone: cone angle Psi0 and A - B (cone.h)."""
+    _module = "cone"
+
+    def psi0_from_ab(self, ab, chi):
+        return self._d("psi0_from_ab", float(ab), float(chi))
+
+    def psi0_from_ab_small(self, ab, chi):
+        return self._d("psi0_from_ab_small", float(ab), float(chi))
+
+    def ab_from_psi0(self, psi0, chi):
+        return self._d("ab_from_psi0", float(psi0), float(chi))
+
+    def ab_from_psi0_small(self, psi0, chi):
+        return self._d("ab_from_psi0_small", float(psi0), float(chi))
+
+    def _frame(self, x, y, vx, vy, m):
+        a = [_in(v) for v in (x, y, vx, vy, m)]
+        n = _same_length(list(zip(("x", "y", "vx", "vy", "m"), a)))
+        return n, a
+
+    def estimate(self, x, y, vx, vy, m=None):
+        """(psi0, selected) of one frame."""
+        n, a = self._frame(x, y, vx, vy, m)
+        psi, sel = c_double(), c_size_t()
+        self._call("estimate", n, *(_ptr(v) for v in a), byref(psi), byref(sel))
+        return psi.value, sel.value
+
+    def accumulate(self, x, y, vx, vy, m=None):
+        n, a = self._frame(x, y, vx, vy, m)
+        self._call("accumulate", n, *(_ptr(v) for v in a))
+
+    def open_count(self):
+        return self._size("open_count")
+
+    def close_window(self):
+        self._call("close_window")
+
+    def window_count(self):
+        return self._size("window_count")
+
+    def window(self, i):
+        """(psi0, A - B) of closed window i."""
+        p, ab = c_double(), c_double()
+        self._call("window", int(i), byref(p), byref(ab))
+        return p.value, ab.value
+
+    def summary(self):
+        """(psi0_mean, psi0_std, ab_mean, ab_std)."""
+        v = [c_double() for _ in range(4)]
+        self._call("summary", *(byref(a) for a in v))
+        return tuple(a.value for a in v)
+
+    def reset(self):
+        self._call("reset")
+
+
+class Field(Handle):
+    """gj_field: time-averaged fields, profiles, deadzone (field.h)."""
+    _module = "field"
+
+    def accumulate(self, grains):
+        self._call("accumulate", grains._handle())
+
+    def frames(self):
+        return self._size("frames")
+
+    def reset(self):
+        self._call("reset")
+
+    def shape(self):
+        """(ny, nx): data() is row-major with row 0 at y_min."""
+        return int(self.get("ny")), int(self.get("nx"))
+
+    def data(self, name):
+        """A field ("vx", "vy", "speed_l1", "grain_speed_l1", "phi",
+        "samples"), flat row-major of nx * ny (numpy: shaped (ny, nx))."""
+        ny, nx = self.shape()
+        out = _Out(nx * ny)
+        self._call("data", name.encode(), nx * ny, out.ptr)
+        v = out.value()
+        return v.reshape(ny, nx) if hasattr(v, "reshape") else v
+
+    def cell_x(self):
+        n = int(self.get("nx"))
+        out = _Out(n)
+        self._call("cell_x", n, out.ptr)
+        return out.value()
+
+    def cell_y(self):
+        n = int(self.get("ny"))
+        out = _Out(n)
+        self._call("cell_y", n, out.ptr)
+        return out.value()
+
+    def profile(self, which):
+        """(coord, value) along "transverse" or "longitudinal"."""
+        n = int(self.get("ny"))
+        c, v, w = _Out(n), _Out(n), c_size_t()
+        self._call("profile", which.encode(), n, c.ptr, v.ptr, byref(w))
+        return c.value(w.value), v.value(w.value)
+
+    def deadzone(self, name):
+        return self._d("deadzone", name.encode())
+
+
+class Corr(Handle):
+    """gj_corr: pair correlation C(r), g(r), peaks, decay (corr.h)."""
+    _module = "corr"
+
+    def accumulate(self, grains):
+        self._call("accumulate", grains._handle())
+
+    def accumulate_points(self, x, y):
+        ax, ay = _In(x), _In(y)
+        n = _same_length([("x", ax), ("y", ay)])
+        self._call("accumulate_points", n, ax.ptr, ay.ptr)
+
+    def frames(self):
+        """(frames, centres)."""
+        f, c = c_size_t(), c_uint64()
+        self._call("frames", byref(f), byref(c))
+        return f.value, c.value
+
+    def reset(self):
+        self._call("reset")
+
+    def result(self, name):
+        """"r", "count", "C" or "g" (bins values)."""
+        n = int(self.get("bins"))
+        out = _Out(n)
+        self._call("result", name.encode(), n, out.ptr)
+        return out.value()
+
+    def peaks(self):
+        """(r_peak, g_peak) of the accumulated g(r)."""
+        k = c_size_t()
+        self._call("peaks", 0, None, None, byref(k))
+        r, g = _Out(k.value), _Out(k.value)
+        self._call("peaks", k.value, r.ptr, g.ptr, byref(k))
+        return r.value(), g.value()
+
+    def find_peaks(self, r, g):
+        ar, ag = _In(r), _In(g)
+        nr = _same_length([("r", ar), ("g", ag)])
+        k = c_size_t()
+        self._call("find_peaks", nr, ar.ptr, ag.ptr, 0, None, None, byref(k))
+        rp, gp = _Out(k.value), _Out(k.value)
+        self._call("find_peaks", nr, ar.ptr, ag.ptr, k.value, rp.ptr, gp.ptr, byref(k))
+        return rp.value(), gp.value()
+
+    def _decay_out(self):
+        return c_double(), c_double(), c_double(), c_size_t()
+
+    def decay(self):
+        """(ell, ell_err, amplitude, used) of the accumulated g(r)."""
+        o = self._decay_out()
+        self._call("decay", *(byref(v) for v in o))
+        return tuple(v.value for v in o)
+
+    def fit_decay(self, r_peak, g_peak, sigma=None):
+        ar, ag, asg = _In(r_peak), _In(g_peak), _in(sigma)
+        n = _same_length([("r_peak", ar), ("g_peak", ag), ("sigma", asg)])
+        o = self._decay_out()
+        self._call("fit_decay", n, ar.ptr, ag.ptr, _ptr(asg), *(byref(v) for v in o))
+        return tuple(v.value for v in o)
+
+
+class Bhist(Handle):
+    """gj_bhist: histogram of resolved collision parameters b (bhist.h)."""
+    _module = "bhist"
+
+    def add(self, b):
+        a = _In(b)
+        self._call("add", a.n, a.ptr)
+
+    def total(self):
+        v = c_uint64()
+        self._call("total", byref(v))
+        return v.value
+
+    def reset(self):
+        self._call("reset")
+
+    def result(self, name):
+        """"edges" (bins + 1), "centres", "count", "density" (bins)."""
+        n = int(self.get("bins")) + (1 if name == "edges" else 0)
+        out = _Out(n)
+        self._call("result", name.encode(), n, out.ptr)
+        return out.value()
+
+    def compare(self, lam):
+        """(chi2, dof, p_value) against the mean-field P(b) at lambda."""
+        o = [c_double() for _ in range(3)]
+        self._call("compare", float(lam), *(byref(v) for v in o))
+        return tuple(v.value for v in o)
+
+    def compare_probs(self, prob):
+        a = _In(prob)
+        o = [c_double() for _ in range(3)]
+        self._call("compare_probs", a.n, a.ptr, *(byref(v) for v in o))
+        return tuple(v.value for v in o)
+
+    def lambda_from_phi(self, phi, p):
+        return self._d("lambda_from_phi", float(phi), float(p))
+
+
+class Pb(Handle):
+    """gj_pb: the mean-field distribution P(b) (pb.h)."""
+    _module = "pb"
+
+    def density(self, b):
+        return self._d("density", float(b))
+
+    def bin(self, b_lo, b_hi):
+        return self._d("bin", float(b_lo), float(b_hi))
+
+    def histogram(self, nbins):
+        out = _Out(int(nbins))
+        self._call("histogram", int(nbins), out.ptr)
+        return out.value()
+
+    def bin_polydisperse(self, b_lo, b_hi):
+        """(probability, abserr)."""
+        p, e = c_double(), c_double()
+        self._call("bin_polydisperse", float(b_lo), float(b_hi), byref(p), byref(e))
+        return p.value, e.value
+
+    def sample(self, seed, nsamples, nbins):
+        out = _Out(int(nbins), c_uint64)
+        self._call("sample", int(seed), int(nsamples), int(nbins), out.ptr)
+        return out.value()
+
+
+class Dissipation(Handle):
+    """gj_dissipation: gamma(b) and D(mu) (dissipation.h)."""
+    _module = "dissipation"
+
+    def bstar(self, mu):
+        return self._d("bstar", float(mu))
+
+    def gamma(self, mu, b):
+        return self._d("gamma", float(mu), float(b))
+
+    def gamma_array(self, mu, b):
+        a = _In(b)
+        out = _Out(a.n)
+        self._call("gamma_array", float(mu), a.n, a.ptr, out.ptr)
+        return out.value()
+
+    def integral(self, mu):
+        """(D, abserr, bstar)."""
+        v, e, b = c_double(), c_double(), c_double()
+        self._call("integral", float(mu), byref(v), byref(e), byref(b))
+        return v.value, e.value, b.value
+
+    def integral_array(self, mu):
+        """(D, abserr, bstar) arrays."""
+        a = _In(mu)
+        v, e, b = _Out(a.n), _Out(a.n), _Out(a.n)
+        self._call("integral_array", a.n, a.ptr, v.ptr, e.ptr, b.ptr)
+        return v.value(), e.value(), b.value()
+
+
+class Euler(Handle):
+    """gj_euler: the ideal-fluid jet on a plate (euler.h)."""
+    _module = "euler"
+
+    def theta(self, chi):
+        return self._d("theta", float(chi))
+
+    def chi(self, theta):
+        return self._d("chi", float(theta))
+
+    def a(self, chi):
+        return self._d("a", float(chi))
+
+    def eval(self, chi):
+        """(theta, a_euler) arrays."""
+        a = _In(chi)
+        t, e = _Out(a.n), _Out(a.n)
+        self._call("eval", a.n, a.ptr, t.ptr, e.ptr)
+        return t.value(), e.value()
+
+
+class Fit(Handle):
+    """gj_fit: weighted fits of A - B against D(mu) (fit.h)."""
+    _module = "fit"
+
+    def _xys(self, x, y, sigma, group=None):
+        a = [_In(x), _In(y), _In(sigma)]
+        g = _in(group, c_int)
+        n = _same_length(list(zip(("x", "y", "sigma", "group"), a + [g])))
+        return n, a, g
+
+    def line(self, x, y, sigma):
+        """(coef [C0, C1], cov 2x2 row-major (4 values), chi2)."""
+        n, a, _ = self._xys(x, y, sigma)
+        coef, cov, chi2 = _Out(2), _Out(4), c_double()
+        self._call("line", n, *(v.ptr for v in a), coef.ptr, cov.ptr, byref(chi2))
+        return coef.value(), cov.value(), chi2.value
+
+    def joint(self, x, y, sigma, group):
+        """(coef [C0_stick, C0_slip, C1], cov 3x3 (9 values), chi2)."""
+        n, a, g = self._xys(x, y, sigma, group)
+        coef, cov, chi2 = _Out(3), _Out(9), c_double()
+        self._call("joint", n, *(v.ptr for v in a), g.ptr, coef.ptr, cov.ptr, byref(chi2))
+        return coef.value(), cov.value(), chi2.value
+
+    def shared_slope_test(self, x, y, sigma, group):
+        """(delta_chi2, p_chi2, f_stat, p_f)."""
+        n, a, g = self._xys(x, y, sigma, group)
+        o = [c_double() for _ in range(4)]
+        self._call("shared_slope_test", n, *(v.ptr for v in a), g.ptr, *(byref(v) for v in o))
+        return tuple(v.value for v in o)
+
+
+HANDLE_CLASSES = (Grains, Target, Boundary, Stepper, Jet, Cone, Field, Corr, Bhist, Pb,
+                  Dissipation, Euler, Fit)
