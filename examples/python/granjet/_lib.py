@@ -214,6 +214,10 @@ def _candidates():
     yield "installed (soname)", SONAME
 
 
+#: Declared functions the loaded library does not export (filled by load()).
+MISSING = []
+
+
 def load():
     """Loads the library, declares every function, checks the major version."""
     tried = []
@@ -229,14 +233,19 @@ def load():
     if lib is None:
         raise LibraryNotFound("libgranjet not found; tried:\n  " + "\n  ".join(tried)
                               + "\nset GRANJET_LIBRARY to the path of libgranjet.so")
+    del MISSING[:]
     for name, (restype, argtypes) in SIGNATURES.items():
         try:
             f = getattr(lib, name)
         except AttributeError:
-            raise VersionMismatch("%s does not export %s (declared by the granjet module "
-                                  "for ABI %d)" % (path, name, EXPECTED_MAJOR)) from None
+            # an older minor release of the same ABI: the function is absent
+            # and calling it raises AttributeError; the tests list these
+            MISSING.append(name)
+            continue
         f.restype = restype
         f.argtypes = argtypes
+    if "gj_version_number" in MISSING:
+        raise VersionMismatch("%s has no gj_version_number: not a libgranjet" % path)
     number = lib.gj_version_number()
     major = number // 10000
     if major != EXPECTED_MAJOR:

@@ -1,0 +1,403 @@
+#!/usr/bin/env python3
+"""Tests of the granjet Python module (examples/python/granjet), from Python.
+
+usage: test_python_bindings.py GROUP [GRANJET-THEORY]
+The library comes from GRANJET_LIBRARY (meson passes the built one) and the
+module from PYTHONPATH. Groups:
+  bindings  the declared functions are exactly the exported gj_ symbols, each
+            with argtypes and restype, and the declarations match the headers
+  errors    granjet.Error carries the code, its name and the handle's message
+  handles   close twice, with, __del__, use after close, borrowed targets
+  arrays    numpy in and out without copies (skipped, exit 77, without numpy);
+            with GRANJET_NO_NUMPY=1 the same calls on plain lists
+  theory    values bit for bit equal to granjet-theory's CSV
+  jet       a small jet run: Grains + Jet + Target + Boundary + Stepper
+Exit status: 0 pass, 1 fail, 77 skipped (meson's SKIP)."""
+import ctypes
+import gc
+import math
+import os
+import re
+import subprocess
+import sys
+
+SKIP = 77
+HERE = os.path.dirname(os.path.abspath(__file__))
+failures = []
+
+
+def check(cond, what):
+    if not cond:
+        failures.append(what)
+        print("FAIL:", what)
+
+
+def done():
+    if failures:
+        print("%d check(s) failed" % len(failures))
+        sys.exit(1)
+    print("ok")
+    sys.exit(0)
+
+
+if len(sys.argv) < 2:
+    sys.exit(__doc__)
+GROUP = sys.argv[1]
+if not os.environ.get("GRANJET_LIBRARY"):
+    sys.exit("GRANJET_LIBRARY is not set (the path of the built libgranjet.so)")
+
+import granjet  # noqa: E402  (after the checks: the import loads the library)
+from granjet import _lib as L  # noqa: E402
+
+
+def expect_error(fn, code, needle, what):
+    """fn() must raise granjet.Error with this code and needle in its message."""
+    try:
+        fn()
+    except granjet.Error as e:
+        check(e.code == code, "%s: code %d (%s), expected %d" % (what, e.code, e.name, code))
+        check(e.name == granjet.status_name(code), "%s: name %r" % (what, e.name))
+        check(needle in e.message, "%s: message %r lacks %r" % (what, e.message, needle))
+        check(needle in str(e) and e.name in str(e), "%s: str(e) = %r" % (what, str(e)))
+        return e
+    except Exception as e:  # noqa: BLE001
+        check(False, "%s: raised %r instead of granjet.Error" % (what, e))
+        return None
+    check(False, "%s: no exception" % what)
+    return None
+
+
+def exported_symbols(path):
+    out = subprocess.run(["nm", "-D", "--defined-only", path], check=True, text=True,
+                         capture_output=True).stdout
+    syms = set()
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) == 3 and parts[1] in "TDBRVWiu" and parts[2].startswith("gj_"):
+            syms.add(parts[2].split("@")[0])
+    return syms
+
+
+# ---- a small C declaration parser, independent of the hand-written table ----
+_BASE = {"double": ctypes.c_double, "int": ctypes.c_int, "size_t": ctypes.c_size_t,
+         "uint64_t": ctypes.c_uint64, "uint32_t": ctypes.c_uint32, "gj_status": ctypes.c_int,
+         "char": ctypes.c_char}
+
+
+def c_type(decl):
+    """ctypes type of one C parameter or return type ("const double *x")."""
+    decl = decl.strip()
+    array = decl.endswith("]")
+    decl = re.sub(r"\[[^\]]*\]$", "", decl)
+    toks = decl.replace("*", " * ").split()
+    toks = [t for t in toks if t != "const"]
+    stars = toks.count("*") + (1 if array else 0)
+    names = [t for t in toks if t != "*"]
+    base = names[0]
+    if base == "void" and stars == 0:
+        return None
+    m = re.fullmatch(r"gj_(\w+)", base)
+    if m and m.group(1) in L.HANDLE:
+        t = L.HANDLE[m.group(1)]
+        stars -= 1
+    else:
+        t = _BASE[base]
+        if base == "char" and stars >= 1 and "const" in decl.split("*")[0]:
+            t, stars = ctypes.c_char_p, stars - 1  # const char * is a C string
+    for _ in range(stars):
+        t = ctypes.POINTER(t)
+    return t
+
+
+def header_declarations():
+    inc = os.path.join(HERE, "..", "include", "granjet")
+    text = ""
+    for f in sorted(os.listdir(inc)):
+        if f.endswith(".h"):
+            with open(os.path.join(inc, f)) as fh:
+                text += fh.read() + "\n"
+    text = re.sub(r"/\*.*?\*/", " ", text, flags=re.S)
+    decls = {}
+    for m in re.finditer(r"GJ_API\s+([^;{#]*?)\b(gj_\w+)\s*\(([^)]*)\)\s*;", text):
+        ret, name, args = m.group(1), m.group(2), m.group(3).strip()
+        params = [] if args in ("", "void") else [a for a in args.split(",")]
+        decls[name] = (c_type(ret + " x"), [c_type(p) for p in params])
+    return decls
+
+
+if GROUP == "bindings":
+    path = os.environ["GRANJET_LIBRARY"]
+    exported = exported_symbols(path)
+    declared = set(granjet.DECLARED)
+    missing = sorted(exported - declared)
+    stale = sorted(declared - exported)
+    print("%d exported gj_ functions, %d declared by the module" % (len(exported),
+                                                                  len(declared)))
+    check(len(exported) > 200, "nm found only %d gj_ symbols in %s" % (len(exported), path))
+    check(not missing, "exported but not declared: %s" % missing)
+    check(not stale, "declared but not exported: %s" % stale)
+    check(not L.MISSING, "declared but absent when loading: %s" % L.MISSING)
+    for name in sorted(declared & exported):
+        f = getattr(granjet.lib, name)  # declared names are attributes (set by load())
+        rt, at = L.SIGNATURES[name]
+        check(f.argtypes is not None, "%s: argtypes not set" % name)
+        check(f.restype is rt, "%s: restype %r, declared %r" % (name, f.restype, rt))
+        check(list(f.argtypes or []) == list(at), "%s: argtypes differ from the table" % name)
+    headers = header_declarations()
+    print("%d GJ_API declarations in the headers" % len(headers))
+    check(set(headers) == exported,
+          "headers vs exports: only in headers %s, only exported %s"
+          % (sorted(set(headers) - exported), sorted(exported - set(headers))))
+    for name in sorted(set(headers) & declared):
+        hrt, hat = headers[name]
+        rt, at = L.SIGNATURES[name]
+        check(hrt is rt, "%s: restype %r, the header says %r" % (name, rt, hrt))
+        check(len(hat) == len(at), "%s: %d argtypes, the header has %d parameters"
+              % (name, len(at), len(hat)))
+        for i, (h, a) in enumerate(zip(hat, at)):
+            check(h is a, "%s: argument %d is %r, the header says %r" % (name, i, a, h))
+    # the module's handle classes cover every handle type of the API
+    check({c._module for c in granjet.HANDLE_CLASSES} == set(L.MODULES),
+          "handle classes vs modules")
+    check(granjet.version_number() // 10000 == granjet.EXPECTED_MAJOR, "major version")
+    done()
+
+elif GROUP == "errors":
+    s = granjet.Stepper()
+    e = expect_error(lambda: s.set(mu=-1), granjet.ERR_INVALID, "mu", "Stepper.set(mu=-1)")
+    if e is not None:
+        check(e.message == s.errmsg(), "Error.message is the handle's errmsg")
+        check(e.function == "gj_stepper_set", "Error.function %r" % e.function)
+        check(isinstance(e, Exception) and e.code < 0, "Error is an Exception with code < 0")
+    check(s.get("mu") == 0.5, "a failed set leaves mu at its default, got %r" % s.get("mu"))
+    expect_error(lambda: s.get("no_such"), granjet.ERR_UNKNOWN_PARAM, "no_such",
+                 "unknown parameter")
+    expect_error(lambda: s.set_text("eps", "abc"), granjet.ERR_PARSE, "abc", "set_text parse")
+    s.set(mu=0.25, eps=0.5)
+    check((s.get("mu"), s.get("eps")) == (0.25, 0.5), "set by name with two keywords")
+    g = granjet.Grains()
+    expect_error(lambda: g.add([0.0, 1.0], [0.0, float("nan")], [1.0, 1.0]),
+                 granjet.ERR_INVALID, "y", "Grains.add with a NaN")
+    check(len(g) == 0, "a failed add adds nothing")
+    expect_error(lambda: g.remove(12345), granjet.ERR_INVALID, "12345", "remove unknown id")
+    d = granjet.Dissipation()
+    expect_error(lambda: d.integral(-1.0), granjet.ERR_INVALID, "mu", "D(mu = -1)")
+    pb = granjet.Pb()
+    expect_error(lambda: pb.set(lambda_=1), granjet.ERR_UNKNOWN_PARAM, "lambda_",
+                 "a misspelt keyword is the library's unknown parameter")
+    expect_error(lambda: pb.set(**{"lambda": 1.5}), granjet.ERR_INVALID, "lambda",
+                 "lambda below the dense limit")
+    b = granjet.Boundary()
+    expect_error(lambda: b.set(rule="sideways"), granjet.ERR_PARSE, "sideways",
+                 "an unknown choice name")
+    # arrays of different lengths are caught before the call
+    try:
+        g.add([0.0, 3.0], [0.0], [1.0, 1.0])
+        check(False, "mismatched lengths accepted")
+    except ValueError as err:
+        check("y" in str(err), "mismatched lengths: %r" % err)
+    # a handle of the wrong kind is a TypeError from ctypes, not a crash
+    try:
+        granjet.lib.gj_stepper_advance(pb._handle(), g._handle(), 1)
+        check(False, "a gj_pb* accepted as a gj_stepper*")
+    except ctypes.ArgumentError:
+        pass
+    check(granjet.strerror(granjet.ERR_RANGE) != "", "strerror")
+    check(granjet.status_name(0) == "GJ_OK" and granjet.status_name(12345) is None,
+          "status_name")
+    done()
+
+elif GROUP == "handles":
+    for cls in granjet.HANDLE_CLASSES:
+        h = cls()
+        names = h.params()
+        check(len(names) >= 1, "%s has parameters" % cls.__name__)
+        for n in names:
+            info = h.param_info(n)
+            check(info["kind"] in ("real", "integer", "choice"), "%s.%s kind" % (cls.__name__, n))
+            v = h.get(n)
+            check(isinstance(v, float), "%s.get(%r) -> %r" % (cls.__name__, n, v))
+            h.set(**{n: v})  # every default can be set back
+            check(h.get_text(n) != "", "%s.get_text(%r)" % (cls.__name__, n))
+        h.close()
+        check(h.closed, "%s.closed after close" % cls.__name__)
+        h.close()  # twice: a no-op
+        for call in (lambda: h.params(), lambda: h.get(names[0]), lambda: h.errmsg(),
+                     lambda: h.set(**{names[0]: 1.0})):
+            try:
+                call()
+                check(False, "%s: a call after close did not raise" % cls.__name__)
+            except granjet.ClosedHandleError:
+                pass
+        with cls() as w:
+            check(not w.closed, "%s open inside with" % cls.__name__)
+        check(w.closed, "%s closed after with" % cls.__name__)
+        w.__del__()  # the finaliser after close: nothing happens
+        del w
+        x = cls()
+        del x  # the finaliser frees an open handle
+        gc.collect()
+    # an exception inside with still closes
+    try:
+        with granjet.Euler() as e:
+            raise RuntimeError("boom")
+    except RuntimeError:
+        pass
+    check(e.closed, "with closes on an exception")
+    # a target closed while a stepper borrows it: the stepper is detached
+    g = granjet.Grains()
+    g.add([0.0], [20.0], [1.0], vy=[-1.0])
+    s, t, b = granjet.Stepper(), granjet.Target(width=10), granjet.Boundary(rule="slip")
+    s.attach(t, b)
+    t.close()
+    s.advance(g, 20)  # would touch freed memory if still attached
+    check(s._target is None and s._boundary is None, "closing the target detached the stepper")
+    s.attach(None, b)  # exits only
+    s.close()
+    b.close()
+    # a Grains passed after close
+    g.close()
+    try:
+        granjet.Stepper().advance(g, 1)
+        check(False, "advance with closed grains")
+    except granjet.ClosedHandleError:
+        pass
+    choices = granjet.Boundary().param_info("rule").get("choices")
+    check(choices == ["slip", "stick", "frictional"], "rule choices %r" % choices)
+    done()
+
+elif GROUP == "arrays":
+    np = None
+    if not os.environ.get("GRANJET_NO_NUMPY"):
+        try:
+            import numpy as np
+        except ImportError:
+            print("SKIP: numpy is not installed (the list path is tested by arrays-nonumpy)")
+            sys.exit(SKIP)
+    check(granjet.HAVE_NUMPY == (np is not None), "HAVE_NUMPY %r" % granjet.HAVE_NUMPY)
+    d = granjet.Dissipation(eps=0.9, **{"lambda": 2.0})
+    mus = [0.0, 0.1, 0.5, 1.0, math.inf]
+    D, err, bs = d.integral_array(np.array(mus) if np is not None else mus)
+    for i, mu in enumerate(mus):
+        one = d.integral(mu)
+        check((D[i], err[i], bs[i]) == one, "integral_array[%d] == integral(%g)" % (i, mu))
+    check(abs(D[0] - (1 - 0.81) / 2) < 1e-15, "D(0) = (1 - eps^2)/2: %r" % D[0])
+    g = granjet.Grains()
+    xs = [0.0, 3.0, 6.0, 9.0]
+    ids = g.add(xs, [1.0] * 4, [1.0] * 4, vx=[1.0, 2.0, 3.0, 4.0])
+    check(list(ids) == [0, 1, 2, 3], "ids %r" % (ids,))
+    check(list(g.get_field("x")) == xs and list(g.get_field("vx")) == [1.0, 2.0, 3.0, 4.0],
+          "get_field round trip")
+    check(list(g.get_field("m")) == [1.0] * 4 and list(g.get_field("I")) == [0.5] * 4,
+          "mass and inertia from the parameters")
+    g.set_field("w", [0.5] * 4)
+    check(list(g.get_field("w")) == [0.5] * 4, "set_field")
+    g.freeze(2)
+    check(list(g.flags()) == [0, 0, granjet.GRAIN_FROZEN, 0], "flags %r" % (g.flags(),))
+    g.remove_many([0, 3])
+    check(sorted(g.ids()) == [1, 2], "remove_many")
+    f = granjet.Fit()
+    coef, cov, chi2 = f.line([0.0, 1.0, 2.0], [1.0, 0.5, 0.0], [0.1, 0.1, 0.1])
+    check(abs(coef[0] - 1.0) < 1e-14 and abs(coef[1] - 0.5) < 1e-14 and chi2 < 1e-20,
+          "fit line %r" % (coef,))
+    if np is not None:
+        check(all(isinstance(a, np.ndarray) for a in (D, err, bs, ids)),
+              "outputs are numpy arrays")
+        a = np.linspace(0.0, 1.0, 11)
+        conv = granjet._core._In(a)
+        check(conv.keep is a, "a float64 C-contiguous array is passed without a copy")
+        check(conv.ptr.contents.value == 0.0 and
+              ctypes.addressof(conv.ptr.contents) == a.ctypes.data, "same buffer")
+        strided = np.linspace(0.0, 1.0, 22)[::2]
+        gs = d.gamma_array(0.5, strided)
+        ref = [d.gamma(0.5, v) for v in strided]
+        check(list(gs) == ref, "non-contiguous input converted correctly")
+        ints = d.gamma_array(0.5, np.array([0, 1]))
+        check(list(ints) == [d.gamma(0.5, 0.0), d.gamma(0.5, 1.0)], "int array converted")
+    else:
+        check(all(isinstance(a, list) for a in (D, err, bs, ids)), "outputs are lists")
+        check(list(d.gamma_array(0.5, (0.0, 1.0))) == [d.gamma(0.5, 0.0), d.gamma(0.5, 1.0)],
+              "a tuple as input")
+    done()
+
+elif GROUP == "theory":
+    if len(sys.argv) < 3:
+        sys.exit("theory needs the path of granjet-theory")
+    exe = sys.argv[2]
+
+    def csv(*args):
+        out = subprocess.run([exe] + list(args), check=True, text=True,
+                             capture_output=True).stdout.strip().splitlines()
+        return [[float(v) for v in line.split(",")] for line in out[1:]]
+
+    mus = ["0", "1e-3", "0.1", "0.5", "1", "10", "inf"]
+    for lam in ("2", "2.1", "10"):
+        for eps, energy in (("0.9", "translational"), ("0.5", "total")):
+            rows = csv("dissipation", "--mu", ",".join(mus), "--eps", eps, "--lambda", lam,
+                       "--energy", energy)
+            with granjet.Dissipation(eps=float(eps), energy=energy) as d:
+                d.set(**{"lambda": float(lam)})
+                D, _, bs = d.integral_array([float(m) for m in mus])
+                for i, row in enumerate(rows):
+                    one = d.integral(row[0])
+                    check(row[1] == D[i] == one[0],
+                          "D(%g) at lambda %s, eps %s: C %r, Python %r / %r"
+                          % (row[0], lam, eps, row[1], D[i], one[0]))
+                    check(row[3] == bs[i] == one[2], "b*(%g): %r vs %r" % (row[0], row[3], bs[i]))
+    for lam in ("2", "2.1", "inf"):
+        rows = csv("pb", "--lambda", lam, "--bins", "20")
+        with granjet.Pb() as p:
+            p.set(**{"lambda": float(lam)})
+            h = p.histogram(20)
+            check([r[3] for r in rows] == list(h), "P(b) histogram at lambda %s" % lam)
+            dens = p.density(0.5)
+            check(dens > 0 and math.isfinite(dens), "density %r" % dens)
+    chis = [0.01, 0.5, 1.0, 2.0, 30.0]
+    rows = csv("euler", "--chi", ",".join(repr(c) for c in chis))
+    with granjet.Euler() as e:
+        th, a = e.eval(chis)
+        for i, row in enumerate(rows):
+            check(row[2] == a[i] == e.a(chis[i]), "A_Euler(%g): %r vs %r" % (chis[i], row[2], a[i]))
+            check(row[1] == th[i] * (180.0 / math.pi), "theta(%g) in degrees" % chis[i])
+    rows = csv("cone", "--ab", "0.35", "--chi", "0.25,0.5,1")
+    with granjet.Cone() as c:
+        for row in rows:
+            psi = c.psi0_from_ab(0.35, row[0])
+            small = c.psi0_from_ab_small(0.35, row[0])
+            check(row[1] == psi * (180.0 / math.pi) and row[2] == small * (180.0 / math.pi),
+                  "cone Psi0 at chi %g: %r vs %r" % (row[0], row[1], psi))
+    done()
+
+elif GROUP == "jet":
+    # D_j = 20 radii, a square target of side 10, stick; phi 0.6 keeps the jet
+    # loose, so that (without the nozzle of granjet-jet) the impact does not
+    # reach the inlet through a jammed column.
+    gr = granjet.Grains()
+    jet = granjet.Jet(width=20, y_inject=100, block_length=24, seed=3, phi=0.6)
+    tg = granjet.Target(width=10)
+    bd = granjet.Boundary(rule="stick", ymin=-12, xmin=-25, xmax=25)
+    st = granjet.Stepper(dt=0.05, mu=0.5)
+    st.attach(tg, bd)
+    jet.fill(gr, 8)
+    check(len(gr) > 0, "the fill added grains")
+    steps = 600
+    for i in range(steps):
+        st.advance(gr, 1)
+        jet.feed(gr, st.diagnostic("dt"))
+    n = len(gr)
+    injected = jet.injected()
+    deleted = st.diagnostic("deleted_total")
+    frozen = sum(1 for f in gr.flags() if f & granjet.GRAIN_FROZEN)
+    print("%d steps: %d grains, %d injected, %d deleted, %d frozen"
+          % (steps, n, injected, deleted, frozen))
+    check(n > 0, "grains in the domain")
+    check(injected == n + deleted, "bookkeeping: injected %d != %d + %d" % (injected, n, deleted))
+    check(deleted > 0, "some grains left the domain")
+    check(frozen > 0, "stick froze grains on the target")
+    check(st.diagnostic("steps") == steps, "steps diagnostic")
+    ys = gr.get_field("y")
+    check(min(ys) >= -12 - 1e-9, "no grain below the exit: %r" % min(ys))
+    done()
+
+else:
+    sys.exit("unknown group %r" % GROUP)
