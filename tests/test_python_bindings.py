@@ -12,9 +12,11 @@ module from PYTHONPATH. Groups:
             with GRANJET_NO_NUMPY=1 the same calls on plain lists
   theory    values bit for bit equal to granjet-theory's CSV
   jet       a small jet run: Grains + Jet + Target + Boundary + Stepper
+  loading   library lookup order and the major-version check
 Exit status: 0 pass, 1 fail, 77 skipped (meson's SKIP)."""
 import ctypes
 import gc
+import glob
 import math
 import os
 import re
@@ -397,6 +399,45 @@ elif GROUP == "jet":
     check(st.diagnostic("steps") == steps, "steps diagnostic")
     ys = gr.get_field("y")
     check(min(ys) >= -12 - 1e-9, "no grain below the exit: %r" % min(ys))
+    done()
+
+elif GROUP == "loading":
+    pkg_parent = os.path.dirname(os.path.dirname(os.path.abspath(granjet.__file__)))
+
+    def py(code, **env):
+        e = dict(os.environ, PYTHONPATH=pkg_parent)
+        for k, v in env.items():
+            if v is None:
+                e.pop(k, None)
+            else:
+                e[k] = v
+        return subprocess.run([sys.executable, "-c", code], text=True, capture_output=True,
+                              env=e)
+
+    check(os.path.samefile(granjet.library_path, os.environ["GRANJET_LIBRARY"]),
+          "GRANJET_LIBRARY is used first: %s" % granjet.library_path)
+    r = py("import granjet", GRANJET_LIBRARY="/nonexistent/libgranjet.so")
+    check(r.returncode != 0 and "LibraryNotFound" in r.stderr and "/nonexistent" in r.stderr
+          and "GRANJET_LIBRARY" in r.stderr, "a bad GRANJET_LIBRARY: %r" % r.stderr[-300:])
+    # without GRANJET_LIBRARY: a build tree above the package, if there is one
+    # (meson's build directory may lie elsewhere), else the installed library
+    r = py("import granjet; print(granjet.library_path)", GRANJET_LIBRARY=None)
+    above, d = [], os.path.dirname(os.path.abspath(granjet.__file__))
+    while True:
+        above += glob.glob(os.path.join(d, "build*", "lib", "libgranjet.so*"))
+        if os.path.dirname(d) == d:
+            break
+        d = os.path.dirname(d)
+    print("without GRANJET_LIBRARY:", r.stdout.strip() or r.stderr.strip().splitlines()[-1])
+    if r.returncode == 0:
+        check("libgranjet" in r.stdout, "loaded %r" % r.stdout)
+    else:
+        check("LibraryNotFound" in r.stderr and not above,
+              "no library found although a build tree is above: %r" % r.stderr[-300:])
+    # a major version other than the module's: a clear error naming both
+    r = py("import granjet._lib as L; L.EXPECTED_MAJOR = 99; L.load()")
+    check(r.returncode != 0 and "VersionMismatch" in r.stderr and "99" in r.stderr
+          and granjet.version() in r.stderr, "version mismatch: %r" % r.stderr[-300:])
     done()
 
 else:

@@ -18,7 +18,7 @@ above this package (build*/lib/libgranjet.so*), then the installed soname
 (see _lib.py). `granjet.lib` is the raw ctypes library with every function
 declared (argtypes and restype), for calls the classes do not wrap.
 """
-from . import _lib
+from . import _lib  # noqa: F401  (granjet._lib: the declaration table)
 from ._core import (Error, ClosedHandleError, Handle, HAVE_NUMPY, lib, library_path,
                     strerror, status_name, version, version_number,
                     OK, ERR_NULL, ERR_INVALID, ERR_NOMEM, ERR_SIZE, ERR_UNKNOWN_PARAM,
@@ -36,4 +36,7 @@ __version__ = version()
 __all__ = ["Error", "ClosedHandleError", "LibraryNotFound", "VersionMismatch", "Grains",
            "Target", "Boundary", "Stepper", "Jet", "Cone", "Field", "Corr", "Bhist", "Pb",
            "Dissipation", "Euler", "Fit", "strerror", "status_name", "version",
-           "version_number", "lib", "library_path", "HAVE_NUMPY", "DECLARED"]
+           "version_number", "lib", "library_path", "HAVE_NUMPY", "DECLARED", "Handle",
+           "HANDLE_CLASSES", "FIELDS", "GRAIN_FROZEN", "UINT64_MAX", "EXPECTED_MAJOR",
+           "SIGNATURES", "OK", "ERR_NULL", "ERR_INVALID", "ERR_NOMEM", "ERR_SIZE",
+           "ERR_UNKNOWN_PARAM", "ERR_STATE", "ERR_NUMERIC", "ERR_RANGE", "ERR_PARSE"]

@@ -1,8 +1,7 @@
 """One class per libgranjet handle type."""
 from ctypes import byref, c_double, c_int, c_size_t, c_uint32, c_uint64
 
-from ._core import (Handle, _In, _Out, _Users, _in, _ptr, _same_length, ClosedHandleError,
-                    OK, ERR_RANGE, Error, lib)
+from ._core import Handle, _In, _Out, _Users, _in, _ptr, _same_length, lib
 
 FIELDS = {"x": 0, "y": 1, "vx": 2, "vy": 3, "w": 4, "r": 5, "m": 6, "I": 7}
 GRAIN_FROZEN = 1
