@@ -91,14 +91,14 @@ if get_option('default_library') != 'static'
 endif
 
 # The Python module (examples/python/granjet) from /usr/bin/python3, on the
-# built library (GRANJET_LIBRARY); one test per group. arrays-nonumpy runs the
-# array group on plain lists (GRANJET_NO_NUMPY=1); arrays is a SKIP (77)
+# built library (GRANJET_LIBRARY); one test per group. The -nonumpy tests run
+# their group on plain lists (GRANJET_NO_NUMPY=1); arrays is a SKIP (77)
 # where numpy is not installed. Not in a sanitized build (see above).
 if get_option('default_library') != 'static'
   gj_py_env = environment()
   gj_py_env.set('GRANJET_LIBRARY', libgranjet.full_path())
   gj_py_env.set('PYTHONPATH', meson.project_source_root() / 'examples' / 'python')
-  foreach group : ['bindings', 'errors', 'handles', 'arrays', 'theory', 'jet', 'loading']
+  foreach group : ['bindings', 'errors', 'handles', 'arrays', 'theory', 'jet', 'analysis', 'loading']
     test('python-' + group, python3,
       args : [files('test_python_bindings.py'), group] +
         (group == 'theory' ? [granjet_theory] : []),
@@ -109,9 +109,11 @@ if get_option('default_library') != 'static'
   gj_py_env_nonumpy.set('GRANJET_LIBRARY', libgranjet.full_path())
   gj_py_env_nonumpy.set('PYTHONPATH', meson.project_source_root() / 'examples' / 'python')
   gj_py_env_nonumpy.set('GRANJET_NO_NUMPY', '1')
-  test('python-arrays-nonumpy', python3,
-    args : [files('test_python_bindings.py'), 'arrays'],
-    env : gj_py_env_nonumpy, depends : [libgranjet], suite : 'python', timeout : 300)
+  foreach group : ['arrays', 'analysis']
+    test('python-' + group + '-nonumpy', python3,
+      args : [files('test_python_bindings.py'), group],
+      env : gj_py_env_nonumpy, depends : [libgranjet], suite : 'python', timeout : 300)
+  endforeach
 endif
 
 # Install into a temporary prefix and build C and C++ consumers with pkg-config.

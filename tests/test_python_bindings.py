@@ -12,6 +12,7 @@ module from PYTHONPATH. Groups:
             with GRANJET_NO_NUMPY=1 the same calls on plain lists
   theory    values bit for bit equal to granjet-theory's CSV
   jet       a small jet run: Grains + Jet + Target + Boundary + Stepper
+  analysis  every other wrapper once (field, corr, bhist, cone, target, pb, fit, ...)
   loading   library lookup order and the major-version check
 Exit status: 0 pass, 1 fail, 77 skipped (meson's SKIP)."""
 import ctypes
@@ -399,6 +400,119 @@ elif GROUP == "jet":
     check(st.diagnostic("steps") == steps, "steps diagnostic")
     ys = gr.get_field("y")
     check(min(ys) >= -12 - 1e-9, "no grain below the exit: %r" % min(ys))
+    done()
+
+elif GROUP == "analysis":
+    # every wrapper not met above, once, on small known inputs
+    # a triangular lattice of spacing 2.2 (rows 0..19) for Grains, Field, Corr
+    xs, ys = [], []
+    for j in range(20):
+        for i in range(20):
+            xs.append(-22.0 + 2.2 * i + (1.1 if j % 2 else 0.0))
+            ys.append(60.0 + 2.2 * math.sqrt(3) / 2 * j)
+    g = granjet.Grains()
+    g.reserve(1000)
+    check(g.capacity() >= 1000, "reserve")
+    ids = g.add(xs, ys, [1.0] * len(xs), vy=[-1.0] * len(xs))
+    check(len(g) == 400 and g.id_at(g.index_of(ids[7])) == ids[7], "index_of / id_at")
+    g.sort_spatial(4.0)
+    check(sorted(g.ids()) == list(range(400)), "sort keeps the ids")
+    t, r = g.kinetic_energy()
+    px, py, _ = g.momentum()
+    check(t == 200.0 and r == 0.0 and px == 0.0 and py == -400.0, "energy %r momentum %r"
+          % ((t, r), (px, py)))
+    g.set_flags([0] * 400)
+    g.unfreeze(3)
+    f = granjet.Field(x_min=-20, x_max=20, y_min=60, y_max=90, nx=10, ny=6)
+    f.accumulate(g)
+    check(f.frames() == 1, "field frames")
+    vy = f.data("vy")
+    check(len(f.cell_x()) == 10 and len(f.cell_y()) == 6, "cell centres")
+    flat = [v for row in vy for v in row] if hasattr(vy, "shape") else vy
+    check(len(flat) == 60 and all(v == -1.0 for v in flat), "vy field %r" % (flat[:3],))
+    coord, value = f.profile("longitudinal")
+    check(len(coord) == 6 and all(v == -1.0 for v in value), "longitudinal profile")
+    f.reset()
+    c = granjet.Corr(r_max=8, bins=40, x_min=-22, x_max=22, y_min=60, y_max=96)
+    c.accumulate(g)
+    c.accumulate_points(xs, ys)
+    frames, centres = c.frames()
+    check(frames == 2 and centres > 0, "corr frames %r" % ((frames, centres),))
+    gr = c.result("g")
+    rr = c.result("r")
+    check(len(gr) == 40 and len(rr) == 40, "corr results")
+    rp, gp = c.peaks()
+    check(len(rp) >= 1 and abs(rp[0] - 2.2) < 0.2, "first peak at the lattice spacing: %r"
+          % (list(rp),))
+    rp2, gp2 = c.find_peaks(rr, gr)
+    check(list(rp2) == list(rp) and list(gp2) == list(gp), "find_peaks on the same curve")
+    c.set(decay_skip=0)
+    peaks_r = [2.0, 4.0, 6.0, 8.0]
+    ell, ell_err, amp, used = c.fit_decay(peaks_r, [1 + math.exp(-v / 3.0) for v in peaks_r])
+    check(abs(ell - 3.0) < 1e-9 and used == 4, "fit_decay ell %r used %r" % (ell, used))
+    c.reset()
+    b = granjet.Bhist(bins=10)
+    vals = [(k + 0.5) / 1000 for k in range(1000)]
+    b.add(vals)
+    check(b.total() == 1000, "bhist total")
+    check(len(b.result("edges")) == 11 and list(b.result("count")) == [100.0] * 10,
+          "bhist edges and counts")
+    chi2, dof, p = b.compare(math.inf)
+    check(chi2 < 1e-12 and dof == 9 and p > 0.99, "uniform b vs lambda = inf: %r"
+          % ((chi2, dof, p),))
+    check(b.compare_probs([0.1] * 10)[0] < 1e-12, "compare_probs")
+    check(abs(b.lambda_from_phi(0.82, 0.0) - 2.103) < 1e-3, "lambda_from_phi")
+    b.reset()
+    co = granjet.Cone(chi=0.5, mode="downstream", cut_y=0)
+    psi, sel = co.estimate([1.0, -1.0], [-1.0, -1.0], [1.0, -1.0], [-1.0, -1.0])
+    check(abs(psi - math.pi / 4) < 1e-15 and sel == 2, "cone estimate %r" % psi)
+    for k in range(2):
+        co.accumulate([1.0, -1.0], [-1.0, -1.0], [1.0, -1.0], [-1.0, -1.0], m=[1.0, 1.0])
+        check(co.open_count() == 2, "open count")
+        co.close_window()
+    check(co.window_count() == 2 and co.window(1)[0] == psi, "windows")
+    pm, ps, am, ast = co.summary()
+    check(pm == psi and ps == 0.0 and am == co.ab_from_psi0(psi, 0.5), "summary")
+    check(abs(co.ab_from_psi0_small(0.1, 0.5) - 0.01) < 1e-15, "ab small")
+    co.reset()
+    tg = granjet.Target(shape="disc", radius=5)
+    d, nx, ny = tg.distance(10.0, 0.0)
+    check((d, nx, ny) == (5.0, 1.0, 0.0), "disc distance %r" % ((d, nx, ny),))
+    da, _, _ = tg.distance_array([10.0, 0.0], [0.0, 7.0])
+    check(list(da) == [5.0, 2.0], "distance_array %r" % (list(da),))
+    check(tg.bounds() == (-5.0, -5.0, 5.0, 5.0), "bounds %r" % (tg.bounds(),))
+    pb = granjet.Pb()
+    counts = pb.sample(1, 10000, 10)
+    check(sum(int(v) for v in counts) == 10000, "pb sample counts")
+    prob, err = pb.bin_polydisperse(0.0, 1.0)
+    check(abs(prob - 1.0) < 1e-12, "polydisperse total probability %r" % prob)
+    check(abs(pb.bin(0.0, 1.0) - 1.0) < 1e-15, "pb bin")
+    ft = granjet.Fit()
+    x = [0.1, 0.2, 0.3, 0.1, 0.2, 0.3]
+    y = [1.0 - 2 * v for v in x[:3]] + [0.8 - 2 * v for v in x[3:]]
+    coef, cov, chi2 = ft.joint(x, y, [0.01] * 6, [0, 0, 0, 1, 1, 1])
+    check(abs(coef[0] - 1.0) < 1e-12 and abs(coef[1] - 0.8) < 1e-12 and
+          abs(coef[2] - 2.0) < 1e-12 and len(cov) == 9, "joint fit %r" % (list(coef),))
+    dchi2, pchi2, fstat, pf = ft.shared_slope_test(x, y, [0.01] * 6, [0, 0, 0, 1, 1, 1])
+    check(dchi2 < 1e-12 and pchi2 > 0.99, "shared slope test %r" % ((dchi2, pchi2),))
+    e = granjet.Euler()
+    check(abs(e.chi(e.theta(0.5)) - 0.5) < 1e-14, "euler chi(theta)")
+    s = granjet.Stepper(record_collisions=1)
+    g2 = granjet.Grains()
+    g2.add([0.0, 3.0], [0.0, 0.0], [1.0, 1.0], vx=[1.0, -1.0])
+    s.advance(g2, 100)
+    rec = s.collisions()
+    check(s.collision_count() == 1 and len(rec["b"]) == 1 and abs(rec["b"][0]) < 1e-12 and
+          sorted([int(rec["id_a"][0]), int(rec["id_b"][0])]) == [0, 1] and rec["pn"][0] > 0,
+          "collision record of a head-on pair: %r" % (rec,))
+    s.reset()
+    check(s.diagnostic("steps") == 0, "stepper reset")
+    j = granjet.Jet(width=20)
+    j.reset()
+    check(j.diagnostic("time") == 0.0, "jet diagnostic")
+    g.remove(ids[0])
+    g.clear()
+    check(len(g) == 0, "clear")
     done()
 
 elif GROUP == "loading":

@@ -18,7 +18,6 @@ above this package (build*/lib/libgranjet.so*), then the installed soname
 (see _lib.py). `granjet.lib` is the raw ctypes library with every function
 declared (argtypes and restype), for calls the classes do not wrap.
 """
-from . import _lib  # noqa: F401  (granjet._lib: the declaration table)
 from ._core import (Error, ClosedHandleError, Handle, HAVE_NUMPY, lib, library_path,
                     strerror, status_name, version, version_number,
                     OK, ERR_NULL, ERR_INVALID, ERR_NOMEM, ERR_SIZE, ERR_UNKNOWN_PARAM,
