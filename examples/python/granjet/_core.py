@@ -260,9 +260,17 @@ class Handle:
         return self
 
     def get_text(self, name):
-        buf = ctypes.create_string_buffer(256)
-        self._call("get_text", name.encode(), buf, ctypes.sizeof(buf))
-        return buf.value.decode()
+        size = 64
+        while True:
+            buf = ctypes.create_string_buffer(size)
+            st = getattr(lib, "gj_%s_get_text" % self._module)(self._handle(), name.encode(),
+                                                               buf, size)
+            if st == ERR_SIZE and size < 1 << 16:
+                size *= 4  # the text did not fit: retry with a larger buffer
+                continue
+            if st != OK:
+                raise Error(st, self.errmsg(), "gj_%s_get_text" % self._module)
+            return buf.value.decode()
 
     def params(self):
         """Names of the handle's parameters, in the library's order."""

@@ -35,7 +35,9 @@ class Grains(Handle):
         self._call("reserve", int(capacity))
 
     def add(self, x, y, r, vx=None, vy=None, w=None):
-        """Adds grains (all or none); returns their new ids."""
+        """Adds n grains (all or none) at centres x, y with radii r (required)
+        and velocities vx, vy and spins w (None: zeros); returns their ids.
+        Note the order: r comes third here (it is required), last in C."""
         ax, ay, ar, avx, avy, aw = (_in(a) for a in (x, y, r, vx, vy, w))
         n = _same_length([("x", ax), ("y", ay), ("r", ar), ("vx", avx), ("vy", avy),
                           ("w", aw)])
