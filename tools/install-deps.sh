@@ -2,7 +2,7 @@
 # Installs the Debian 12 packages libgranjet needs, only those missing.
 # Usage: tools/install-deps.sh [extra-package ...]
 set -euo pipefail
-pkgs=(meson ninja-build pkg-config gcc g++ libgsl-dev libcmocka-dev libcairo2-dev python3 python3-mpmath locales "$@")
+pkgs=(meson ninja-build pkg-config gcc g++ libgsl-dev libcmocka-dev libcairo2-dev python3 python3-mpmath python3-numpy locales "$@")
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
