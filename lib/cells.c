@@ -64,10 +64,12 @@ gj_status gj_cells_build(gj_cells *c, size_t n, const double *x, const double *y
         xmin = xmax = x[0];
         ymin = ymax = y[0];
         for (size_t k = 1; k < n; k++) {
-            xmin = fmin(xmin, x[k]);
-            xmax = fmax(xmax, x[k]);
-            ymin = fmin(ymin, y[k]);
-            ymax = fmax(ymax, y[k]);
+            /* ?: rather than fmin/fmax, which gcc calls out of line; the
+             * coordinates are finite (checked by the callers). */
+            xmin = x[k] < xmin ? x[k] : xmin;
+            xmax = x[k] > xmax ? x[k] : xmax;
+            ymin = y[k] < ymin ? y[k] : ymin;
+            ymax = y[k] > ymax ? y[k] : ymax;
         }
     }
     /* A periodic direction divides its period into floor(L / min_cell)

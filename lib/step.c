@@ -22,7 +22,6 @@ void gj_step_init(gj_step *s)
     s->tol = 1e-10;
     s->sweeps = 50;
     s->passes = 20;
-    s->stamp = 1;
     s->warm = 1;
     s->margin = 0.1;
     s->wall[0] = s->wall[2] = -INFINITY;
@@ -39,7 +38,6 @@ void gj_step_free(gj_step *s)
     free(s->pair_contact);
     free(s->prev.slot);
     free(s->next.slot);
-    free(s->seen);
     free(s->near);
     free(s->wall_of);
     free(s->body);
@@ -185,25 +183,33 @@ static double backtrack(double dx, double dy, double dvx, double dvy, double sig
     return tau < 0.0 ? 0.0 : (tau > dt ? dt : tau);
 }
 
-/* Kinetic energy of the movable grains that take part in the nc contacts,
- * each counted once: seen[i] == stamp marks a grain already counted, and a
- * new stamp per call clears all marks at no cost. */
-static double contact_energy(gj_step *s, const gj_grains *g, size_t nc)
+/* Copies the solve's velocities back into the grains and returns the
+ * kinetic energy (translational + rotational) they lost: summed per grain
+ * over the grains whose velocity changed, which is exact where a difference
+ * of two sums over all grains would lose digits. */
+static double scatter_and_dissipation(const gj_body *b, gj_grains *g)
 {
-    double e = 0.0;
-    for (size_t k = 0; k < nc; k++) {
-        const gj_contact *c = &s->contacts[k];
-        size_t ends[2] = {c->i, c->j};
-        for (int q = 0; q < 2; q++) {
-            size_t i = ends[q];
-            if (i == GJ_CONTACT_WALL || g->inv_m[i] == 0.0 || s->seen[i] == s->stamp) continue;
-            s->seen[i] = s->stamp;
-            e += 0.5 * (g->m[i] * (g->vx[i] * g->vx[i] + g->vy[i] * g->vy[i]) +
-                        g->I[i] * g->w[i] * g->w[i]);
-        }
+    double lost = 0.0;
+    for (size_t k = 0; k < g->count; k++) {
+        double vx = b[k].vx, vy = b[k].vy, w = b[k].w;
+        if (vx == g->vx[k] && vy == g->vy[k] && w == g->w[k]) continue;
+        lost += 0.5 * (g->m[k] * ((g->vx[k] * g->vx[k] + g->vy[k] * g->vy[k]) - (vx * vx + vy * vy)) +
+                       g->I[k] * (g->w[k] * g->w[k] - w * w));
+        g->vx[k] = vx;
+        g->vy[k] = vy;
+        g->w[k] = w;
     }
-    s->stamp++;
-    return e;
+    return lost;
+}
+
+static inline double max2(double a, double b)
+{
+    return a > b ? a : b;
+}
+
+static inline double min2(double a, double b)
+{
+    return a < b ? a : b;
 }
 
 /* The collision parameter: |sin| of the angle between the contact normal
@@ -302,8 +308,8 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
 
     double rmax = 0.0, rmin = INFINITY;
     for (size_t k = 0; k < n; k++) {
-        rmax = fmax(rmax, g->r[k]);
-        rmin = fmin(rmin, g->r[k]);
+        rmax = max2(rmax, g->r[k]);
+        rmin = min2(rmin, g->r[k]);
     }
     /* Pairs closer than the margin join the position correction: its pushes
      * and the collision shifts move grains into neighbours that did not
@@ -316,11 +322,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     if (grow_scratch(s, s->pairs.count + (s->target ? n : 0) + 1) != 0 ||
         grow_memory(&s->next, s->pairs.count + (s->target ? n : 0)) != 0)
         return GJ_ERR_NOMEM;
-    if (s->cap_seen < n) {
-        uint64_t *seen = realloc(s->seen, n * sizeof *seen);
-        if (seen == NULL) return GJ_ERR_NOMEM;
-        memset(seen + s->cap_seen, 0, (n - s->cap_seen) * sizeof *seen);
-        s->seen = seen;
+    if (s->cap_grains < n) {
         size_t *near = realloc(s->near, n * sizeof *near);
         if (near == NULL) return GJ_ERR_NOMEM;
         s->near = near;
@@ -333,7 +335,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         gj_sep_body *sep_body = realloc(s->sep_body, n * sizeof *sep_body);
         if (sep_body == NULL) return GJ_ERR_NOMEM;
         s->sep_body = sep_body;
-        s->cap_seen = n;
+        s->cap_grains = n;
     }
     /* The collision record gets room for every contact of this step now,
      * before any velocity or position changes, so that running out of memory
@@ -362,8 +364,8 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         double d = sqrt(p->dx * p->dx + p->dy * p->dy), sigma = g->r[i] + g->r[j];
         if (d >= sigma) continue;
         s->pair_contact[np - 1] = nc;
-        double rel = (sigma - d) / fmin(g->r[i], g->r[j]);
-        s->diag.max_overlap = fmax(s->diag.max_overlap, rel);
+        double rel = (sigma - d) / min2(g->r[i], g->r[j]);
+        s->diag.max_overlap = max2(s->diag.max_overlap, rel);
         overlap_sum += rel;
         gj_step_key key = {g->id[i] < g->id[j] ? g->id[i] : g->id[j],
                            g->id[i] < g->id[j] ? g->id[j] : g->id[i], 0.0, 0.0};
@@ -409,17 +411,15 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     if (st == GJ_OK)
         st = gj_active_build(&s->correct_set, n, s->pairs.pairs, sizeof *s->pairs.pairs, np, 2);
     if (st != GJ_OK) return st;
-    double e_before = contact_energy(s, g, nc);
     /* The solve works on a compact copy of the grains it touches. */
     gj_collide_gather(s->body, n, g->vx, g->vy, g->w, g->inv_m, g->inv_I);
     gj_collide_state cs = {s->body};
     int friction = gj_collide_prepare(s->contacts, nc, &cs);
     gj_collide_stats stats = {0, 0};
     if (nc > 0) gj_collide_solve(s->contacts, nc, &cs, s->sweeps, s->tol, friction, &s->solve_set, &stats);
-    gj_collide_scatter(s->body, n, g->vx, g->vy, g->w);
+    s->diag.dissipated = scatter_and_dissipation(s->body, g);
     s->diag.sweeps = stats.iterations;
     s->diag.residual = stats.residual;
-    s->diag.dissipated = e_before - contact_energy(s, g, nc);
 
     /* New collisions: move each grain by its velocity change times tau,
      * which puts an isolated pair on its continuous-time trajectory. */

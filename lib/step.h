@@ -93,7 +93,6 @@ typedef struct {
     size_t cap_contacts;
     gj_step_memory prev, next; /* contacts at the end of the last step, and the one being written */
     size_t nprev;
-    uint64_t *seen, stamp; /* per-grain marks for counting each grain once */
     size_t *near;         /* movable grains that can reach the target */
     size_t *wall_of;      /* per grain: its target contact (end of step) */
     gj_body *body;        /* the solve's compact copy of the grains */
@@ -103,7 +102,7 @@ typedef struct {
     int warm;             /* nonzero: enduring contacts start from last step's impulses */
     gj_step_collision *log;
     size_t nlog, cap_log;
-    size_t cap_seen;
+    size_t cap_grains;
     gj_step_diag diag;
 } gj_step;
 
