@@ -40,17 +40,14 @@ static double wall_push(const gj_target_geom *t, gj_sep_body *b, double slop)
     return (b->r - d) / b->r;
 }
 
-/* The grain count the pairs and the wall refer to. */
-static size_t grains_referenced(const gj_cell_pair *pairs, size_t npairs,
-                                const gj_separate_wall *wall)
+/* The grain count the pairs refer to. */
+static size_t grains_referenced(const gj_cell_pair *pairs, size_t npairs)
 {
     size_t n = 0;
     for (size_t k = 0; k < npairs; k++) {
         if (pairs[k].i >= n) n = pairs[k].i + 1;
         if (pairs[k].j >= n) n = pairs[k].j + 1;
     }
-    for (size_t k = 0; wall != NULL && k < wall->count; k++)
-        if (wall->grains[k] >= n) n = wall->grains[k] + 1;
     return n;
 }
 
@@ -58,17 +55,8 @@ gj_status gj_separate(const gj_cell_pair *pairs, size_t npairs, double *x, doubl
                       const double *r, const double *inv_m, double lx, double ly,
                       size_t max_passes, double slop, gj_separate_stats *stats)
 {
-    return gj_separate_with_wall(pairs, npairs, x, y, r, inv_m, lx, ly, max_passes, slop, NULL,
-                                 stats);
-}
-
-gj_status gj_separate_with_wall(const gj_cell_pair *pairs, size_t npairs, double *x, double *y,
-                                const double *r, const double *inv_m, double lx, double ly,
-                                size_t max_passes, double slop, const gj_separate_wall *wall,
-                                gj_separate_stats *stats)
-{
-    size_t n = grains_referenced(pairs, npairs, wall);
-    return gj_separate_active(pairs, npairs, n, x, y, r, inv_m, lx, ly, max_passes, slop, wall,
+    size_t n = grains_referenced(pairs, npairs);
+    return gj_separate_active(pairs, npairs, n, x, y, r, inv_m, lx, ly, max_passes, slop, NULL,
                               NULL, NULL, stats);
 }
 
@@ -152,10 +140,16 @@ gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n,
     }
     if (scratch == NULL) free(b);
     if (stats != NULL) {
+        /* Only overlapping pairs can raise it above 0: no sqrt for the
+         * others, most of the watched pairs. */
         double after = 0.0;
         for (size_t k = 0; k < npairs; k++) {
+            const gj_cell_pair *p = &pairs[k];
+            double dx = gj_min_image(x[p->j] - x[p->i], lx), dy = gj_min_image(y[p->j] - y[p->i], ly);
+            double sum = r[p->i] + r[p->j];
+            if (dx * dx + dy * dy >= sum * sum) continue;
             double ux, uy, depth;
-            after = fmax(after, pair_overlap(&pairs[k], x, y, r, lx, ly, &ux, &uy, &depth));
+            after = fmax(after, pair_overlap(p, x, y, r, lx, ly, &ux, &uy, &depth));
         }
         if (wall != NULL)
             for (size_t k = 0; k < wall->count; k++) {

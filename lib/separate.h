@@ -47,18 +47,13 @@ typedef struct {
     size_t count;
 } gj_separate_wall;
 
-/* gj_separate() with a wall (wall may be NULL). Passes alternate between
+/* gj_separate() for n grains, with a wall (NULL: none) and an active set
+ * (active.h, built over these pairs; NULL: none). Passes alternate between
  * forward and backward order over the pairs, so that a push crosses a
- * chain of contacts listed in either direction in one pass. */
-gj_status gj_separate_with_wall(const gj_cell_pair *pairs, size_t npairs, double *x, double *y,
-                                const double *r, const double *inv_m, double lx, double ly,
-                                size_t max_passes, double slop, const gj_separate_wall *wall,
-                                gj_separate_stats *stats);
-
-/* The same for n grains with an active set (active.h, built over these
- * pairs; NULL: none): a pass skips the pairs neither of whose grains moved
- * in this pass or the previous one, which cannot have changed. The result
- * is the same as without it. scratch: n entries (NULL: allocated here). */
+ * chain of contacts listed in either direction in one pass. A pass skips
+ * the pairs neither of whose grains moved in this pass or the previous one,
+ * which cannot have changed; the result is the same as without it.
+ * scratch: n entries (NULL: allocated here). */
 gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n, double *x,
                              double *y, const double *r, const double *inv_m, double lx,
                              double ly, size_t max_passes, double slop,

@@ -35,7 +35,6 @@ void gj_step_free(gj_step *s)
     free(s->contacts);
     free(s->tau);
     free(s->bcol);
-    free(s->pair_contact);
     free(s->prev.slot);
     free(s->next.slot);
     free(s->near);
@@ -65,9 +64,6 @@ static int grow_scratch(gj_step *s, size_t need)
     double *bcol = realloc(s->bcol, cap * sizeof *bcol);
     if (bcol == NULL) return -1;
     s->bcol = bcol;
-    size_t *pc = realloc(s->pair_contact, cap * sizeof *pc);
-    if (pc == NULL) return -1;
-    s->pair_contact = pc;
     s->cap_contacts = cap;
     return 0;
 }
@@ -202,6 +198,13 @@ static double scatter_and_dissipation(const gj_body *b, gj_grains *g)
     return lost;
 }
 
+/* The memory key of the pair (i, j): ids in ascending order. */
+static gj_step_key pair_key(const gj_grains *g, size_t i, size_t j)
+{
+    uint64_t a = g->id[i], b = g->id[j];
+    return (gj_step_key){a < b ? a : b, a < b ? b : a, 0.0, 0.0};
+}
+
 static inline double max2(double a, double b)
 {
     return a > b ? a : b;
@@ -319,8 +322,9 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     if (st != GJ_OK) return st;
     st = gj_cells_pairs(&s->cells, g->x, g->y, g->r, margin, &s->pairs);
     if (st != GJ_OK) return st;
-    if (grow_scratch(s, s->pairs.count + (s->target ? n : 0) + 1) != 0 ||
-        grow_memory(&s->next, s->pairs.count + (s->target ? n : 0)) != 0)
+    /* At most one contact per watched pair and one per grain at the target. */
+    const size_t max_contacts = s->pairs.count + (s->target ? n : 0);
+    if (grow_scratch(s, max_contacts + 1) != 0 || grow_memory(&s->next, max_contacts) != 0)
         return GJ_ERR_NOMEM;
     if (s->cap_grains < n) {
         size_t *near = realloc(s->near, n * sizeof *near);
@@ -340,7 +344,6 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     /* The collision record gets room for every contact of this step now,
      * before any velocity or position changes, so that running out of memory
      * cannot leave a half-done step. */
-    size_t max_contacts = s->pairs.count + (s->target ? n : 0);
     if (s->record && s->nlog + max_contacts > s->cap_log) {
         size_t cap = s->cap_log ? s->cap_log : 256;
         while (cap < s->nlog + max_contacts) cap *= 2;
@@ -359,17 +362,13 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         const gj_cell_pair *p = &s->pairs.pairs[k];
         size_t i = p->i, j = p->j;
         if (g->inv_m[i] == 0.0 && g->inv_m[j] == 0.0) continue;
-        s->pair_contact[np] = SIZE_MAX;
         s->pairs.pairs[np++] = *p;
         double d = sqrt(p->dx * p->dx + p->dy * p->dy), sigma = g->r[i] + g->r[j];
         if (d >= sigma) continue;
-        s->pair_contact[np - 1] = nc;
         double rel = (sigma - d) / min2(g->r[i], g->r[j]);
         s->diag.max_overlap = max2(s->diag.max_overlap, rel);
         overlap_sum += rel;
-        gj_step_key key = {g->id[i] < g->id[j] ? g->id[i] : g->id[j],
-                           g->id[i] < g->id[j] ? g->id[j] : g->id[i], 0.0, 0.0};
-        const gj_step_key *before = previous_contact(s, key);
+        const gj_step_key *before = previous_contact(s, pair_key(g, i, j));
         int fresh = before == NULL;
         double dx = p->dx, dy = p->dy, tau = 0.0;
         if (fresh) {
@@ -404,8 +403,6 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     s->diag.contacts = nc;
     s->diag.mean_overlap = nc ? overlap_sum / (double)nc : 0.0;
 
-    /* Energy of the grains in contact, before and after the solve (the only
-     * place a step changes a velocity). */
     /* The active sets, before anything changes (they allocate). */
     st = gj_active_build(&s->solve_set, n, s->contacts, sizeof *s->contacts, nc, 2);
     if (st == GJ_OK)
@@ -468,35 +465,35 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
      * is the same contact going on (no new restitution), which keeps a
      * pressed pile from chattering; a pair that ends apart collides afresh.
      * (Taking the contacts found after the drift instead would call a pile
-     * contact that the correction opened a new collision each step.) Each
-     * contact keeps its impulses for the warm start. */
+     * contact that the correction opened a new collision each step.) Only
+     * a contact of this step can go on: a pair that the correction pushed
+     * into overlap without having touched collides afresh. Each contact
+     * keeps its impulses for the warm start. */
     gj_step_memory *mem = &s->next;
     mem->count = 0;
-    for (size_t q = 0; q < np; q++) {
-        const gj_cell_pair *p = &s->pairs.pairs[q];
-        size_t i = p->i, j = p->j;
-        double dx = gj_min_image(g->x[j] - g->x[i], s->lx), dy = gj_min_image(g->y[j] - g->y[i], s->ly);
-        double reach = g->r[i] + g->r[j];
-        size_t k = s->pair_contact[q];
-        /* Only a contact of this step can go on: a pair that the correction
-         * pushed into overlap without having touched collides afresh. */
-        if (k == SIZE_MAX || dx * dx + dy * dy >= reach * reach) continue;
-        gj_step_key key = {g->id[i] < g->id[j] ? g->id[i] : g->id[j],
-                           g->id[i] < g->id[j] ? g->id[j] : g->id[i], 0.0, 0.0};
+    for (size_t k = 0; k < nc; k++) {
+        const gj_contact *c = &s->contacts[k];
+        size_t i = c->i, j = c->j;
+        if (j == GJ_CONTACT_WALL) continue; /* the target's below */
+        double dx = gj_min_image(g->x[j] - g->x[i], s->lx);
+        double dy = gj_min_image(g->y[j] - g->y[i], s->ly), reach = g->r[i] + g->r[j];
+        if (dx * dx + dy * dy >= reach * reach) continue;
+        gj_step_key key = pair_key(g, i, j);
         /* A collision's impulse is no estimate of a lasting contact's. */
-        if (!s->contacts[k].fresh) {
-            key.pn = s->contacts[k].pn;
-            key.pt = s->contacts[k].pt;
+        if (!c->fresh) {
+            key.pn = c->pn;
+            key.pt = c->pt;
         }
         mem->slot[mem->count++] = key;
     }
     if (s->target != NULL) {
+        /* Grains touching the target at the end, with the impulses of their
+         * wall contact if they had one. */
         for (size_t q = 0; q < wall.count; q++) s->wall_of[s->near[q]] = SIZE_MAX;
         for (size_t k = 0; k < nc; k++)
             if (s->contacts[k].j == GJ_CONTACT_WALL) s->wall_of[s->contacts[k].i] = k;
         for (size_t q = 0; q < wall.count; q++) {
             size_t i = s->near[q];
-            if (g->inv_m[i] == 0.0) continue; /* frozen at the target */
             double nx, ny, d = gj_target_geom_distance(&geom, g->x[i], g->y[i], &nx, &ny);
             if (d >= g->r[i]) continue;
             gj_step_key key = {g->id[i], UINT64_MAX, 0.0, 0.0};

@@ -89,7 +89,6 @@ typedef struct {
     gj_contact *contacts;
     double *tau;
     double *bcol; /* collision parameter of each contact at its creation */
-    size_t *pair_contact; /* contact index of each watched pair, SIZE_MAX if none */
     size_t cap_contacts;
     gj_step_memory prev, next; /* contacts at the end of the last step, and the one being written */
     size_t nprev;
