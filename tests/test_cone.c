@@ -1,6 +1,7 @@
 /* Cone angle and A - B: the Psi0 <-> A - B conversions, estimates from
  * synthetic outflows whose angle is known, time windows, bad input. */
 #include "gj_test.h"
+#include "gj_rng.h"
 #include <stdlib.h>
 #include <granjet/granjet.h>
 
@@ -8,25 +9,6 @@
 #define DEG (PI / 180.0)
 
 /* ---- Synthetic grains --------------------------------------------------- */
-
-/* splitmix64: a seeded stream, identical on every platform. */
-typedef struct {
-    uint64_t s;
-} rng;
-
-static double uniform(rng *r) /* [0, 1) */
-{
-    uint64_t z = (r->s += 0x9E3779B97F4A7C15u);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9u;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBu;
-    z ^= z >> 31;
-    return (double)(z >> 11) * 0x1p-53;
-}
-
-static double between(rng *r, double lo, double hi)
-{
-    return lo + (hi - lo) * uniform(r);
-}
 
 typedef struct {
     size_t n, cap;

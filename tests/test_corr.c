@@ -2,24 +2,11 @@
  * g(r) = 1 for an ideal gas, the decay length of a synthetic g(r), bad
  * input. */
 #include "gj_test.h"
+#include "gj_rng.h"
 #include <stdlib.h>
 #include <granjet/granjet.h>
 
 #define PI 3.14159265358979323846
-
-/* splitmix64: a seeded stream, identical on every platform. */
-typedef struct {
-    uint64_t s;
-} rng;
-
-static double uniform(rng *r) /* [0, 1) */
-{
-    uint64_t z = (r->s += 0x9E3779B97F4A7C15u);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9u;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBu;
-    z ^= z >> 31;
-    return (double)(z >> 11) * 0x1p-53;
-}
 
 static double gauss(rng *r)
 {

@@ -4,32 +4,11 @@
  * invariant checker after every step, and the target's hot-loop kernels
  * against the public queries. */
 #include "gj_test.h"
+#include "gj_rng.h"
 #include <stdlib.h>
 
 #include "grains_internal.h"
 #include "target_internal.h"
-
-typedef struct {
-    uint64_t s;
-} rng;
-
-static uint64_t next_u64(rng *r)
-{
-    uint64_t z = (r->s += 0x9E3779B97F4A7C15u);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9u;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBu;
-    return z ^ (z >> 31);
-}
-
-static size_t below(rng *r, size_t n)
-{
-    return (size_t)(next_u64(r) % n);
-}
-
-static double between(rng *r, double lo, double hi)
-{
-    return lo + (hi - lo) * ((double)(next_u64(r) >> 11) * 0x1p-53);
-}
 
 static void assert_checked(gj_grains *g)
 {

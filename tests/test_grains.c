@@ -3,26 +3,9 @@
  * input. The layout-level checks (pointer stability, the invariant checker
  * under random operation sequences) are in test_engine_internal.c. */
 #include "gj_test.h"
+#include "gj_rng.h"
 #include <stdlib.h>
 #include <granjet/granjet.h>
-
-/* splitmix64: a seeded stream, identical on every platform. */
-typedef struct {
-    uint64_t s;
-} rng;
-
-static uint64_t next_u64(rng *r)
-{
-    uint64_t z = (r->s += 0x9E3779B97F4A7C15u);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9u;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBu;
-    return z ^ (z >> 31);
-}
-
-static double between(rng *r, double lo, double hi)
-{
-    return lo + (hi - lo) * ((double)(next_u64(r) >> 11) * 0x1p-53);
-}
 
 static gj_grains *new_grains(void)
 {

@@ -3,26 +3,9 @@
  * away), the normal as the unit gradient of the distance, the disc against
  * the square, the array form, bounds, bad input. */
 #include "gj_test.h"
+#include "gj_rng.h"
 #include <stdlib.h>
 #include <granjet/granjet.h>
-
-typedef struct {
-    uint64_t s;
-} rng;
-
-static double uniform(rng *r)
-{
-    uint64_t z = (r->s += 0x9E3779B97F4A7C15u);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9u;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBu;
-    z ^= z >> 31;
-    return (double)(z >> 11) * 0x1p-53;
-}
-
-static double between(rng *r, double lo, double hi)
-{
-    return lo + (hi - lo) * uniform(r);
-}
 
 static gj_target *new_target(const char *shape)
 {

@@ -1,0 +1,38 @@
+/* The tests' seeded stream: splitmix64, identical on every platform, so
+ * that a test's fixed seed gives the same scene everywhere. */
+#ifndef GJ_TESTS_RNG_H
+#define GJ_TESTS_RNG_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+typedef struct {
+    uint64_t s;
+} rng;
+
+static inline uint64_t next_u64(rng *r)
+{
+    uint64_t z = (r->s += 0x9E3779B97F4A7C15u);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9u;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBu;
+    return z ^ (z >> 31);
+}
+
+/* Uniform on [0, 1). */
+static inline double uniform(rng *r)
+{
+    return (double)(next_u64(r) >> 11) * 0x1p-53;
+}
+
+static inline double between(rng *r, double lo, double hi)
+{
+    return lo + (hi - lo) * uniform(r);
+}
+
+/* An integer in [0, n). */
+static inline size_t below(rng *r, size_t n)
+{
+    return (size_t)(next_u64(r) % n);
+}
+
+#endif
