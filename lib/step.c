@@ -35,8 +35,9 @@ void gj_step_free(gj_step *s)
     free(s->contacts);
     free(s->tau);
     free(s->bcol);
-    free(s->prev.slot);
-    free(s->next.slot);
+    free(s->memory.entry);
+    free(s->memory.raw);
+    free(s->memory.row);
     free(s->near);
     free(s->wall_of);
     free(s->body);
@@ -68,48 +69,111 @@ static int grow_scratch(gj_step *s, size_t need)
     return 0;
 }
 
-/* Makes the memory being written hold up to `keys` keys; its content is
- * not kept (it is written from scratch at the step's end). */
-static int grow_memory(gj_step_memory *m, size_t keys)
+/* Makes the memory hold up to `entries` entries (keeping those it has) and
+ * rows for `grains` grains. All or nothing. */
+static int grow_memory(gj_step_memory *m, size_t entries, size_t grains)
 {
-    if (keys <= m->capacity && m->slot != NULL) return 0;
-    size_t cap = 64;
-    while (cap < keys) {
-        if (cap > SIZE_MAX / 2 / sizeof(gj_step_key)) return -1;
-        cap *= 2;
+    if (entries > m->capacity || m->entry == NULL) {
+        size_t cap = m->capacity > 64 ? m->capacity : 64;
+        while (cap < entries) {
+            if (cap > SIZE_MAX / 2 / sizeof(gj_step_entry)) return -1;
+            cap *= 2;
+        }
+        gj_step_entry *raw = realloc(m->raw, cap * sizeof *raw);
+        if (raw == NULL) return -1;
+        m->raw = raw;
+        gj_step_entry *entry = realloc(m->entry, cap * sizeof *entry);
+        if (entry == NULL) return -1; /* raw is larger, which is harmless */
+        m->entry = entry;
+        m->capacity = cap;
     }
-    gj_step_key *slot = malloc(cap * sizeof *slot);
-    if (slot == NULL) return -1;
-    free(m->slot);
-    m->slot = slot;
-    m->capacity = cap;
+    if (grains + 1 > m->cap_rows) {
+        size_t *row = realloc(m->row, (grains + 1) * sizeof *row);
+        if (row == NULL) return -1;
+        m->row = row;
+        m->cap_rows = grains + 1;
+    }
     return 0;
 }
 
-static int key_less(const gj_step_key *a, const gj_step_key *b)
+/* Sorts the memory's raw entries into rows for `grains` grains: a stable
+ * counting sort by the lower index. */
+static void memory_sort(gj_step_memory *m, size_t grains)
 {
-    return a->a < b->a || (a->a == b->a && a->b < b->b);
+    size_t *row = m->row;
+    memset(row, 0, (grains + 1) * sizeof *row);
+    for (size_t k = 0; k < m->count; k++) row[m->raw[k].lo + 1]++;
+    for (size_t i = 0; i < grains; i++) row[i + 1] += row[i];
+    for (size_t k = 0; k < m->count; k++) m->entry[row[m->raw[k].lo]++] = m->raw[k];
+    /* row[i] now points one past row i's last entry: shift back. */
+    for (size_t i = grains; i > 0; i--) row[i] = row[i - 1];
+    row[0] = 0;
+    m->rows = grains;
 }
 
-static int cmp_key(const void *pa, const void *pb)
+/* The current index of the grain with this id, or SIZE_MAX if it is gone. */
+static size_t index_of(const gj_grains *g, uint64_t id)
 {
-    const gj_step_key *a = pa, *b = pb;
-    return key_less(a, b) ? -1 : key_less(b, a) ? 1 : 0;
+    size_t slot = gj_grains_map_find(g, id);
+    return slot == GJ_GRAINS_EMPTY ? SIZE_MAX : g->map[slot].index;
 }
 
-/* The previous step's entry for the pair (a, b), or NULL: a binary search
- * of the sorted keys (sorting once per step and searching beat a hash
- * table here, whose random probes miss the cache). */
-static const gj_step_key *previous_contact(const gj_step *s, gj_step_key k)
+/* Whether an entry's indices still name its grains. */
+static int entry_holds(const gj_step_entry *e, const gj_grains *g)
 {
-    const gj_step_memory *m = &s->prev;
-    size_t lo = 0, hi = m->count;
-    while (lo < hi) {
-        size_t mid = lo + (hi - lo) / 2;
-        if (key_less(&m->slot[mid], &k)) lo = mid + 1;
-        else hi = mid;
+    if (e->lo >= g->count || g->id[e->lo] != e->id_lo) return 0;
+    return e->hi == GJ_STEP_AT_TARGET || (e->hi < g->count && g->id[e->hi] == e->id_hi);
+}
+
+/* Brings the memory's indices up to date when grains were removed or
+ * reordered since it was written (the ids say which): entries of grains
+ * that are gone are dropped, the others re-indexed and re-sorted. Needs
+ * the memory grown for the current grain count. */
+static void memory_refresh(gj_step_memory *m, const gj_grains *g)
+{
+    size_t k = 0;
+    while (k < m->count && entry_holds(&m->entry[k], g)) k++;
+    if (k == m->count) return; /* the usual case: nothing moved */
+    size_t kept = 0;
+    for (k = 0; k < m->count; k++) {
+        gj_step_entry e = m->entry[k];
+        if (!entry_holds(&e, g)) {
+            e.lo = index_of(g, e.id_lo);
+            if (e.lo == SIZE_MAX) continue;
+            if (e.hi != GJ_STEP_AT_TARGET) {
+                e.hi = index_of(g, e.id_hi);
+                if (e.hi == SIZE_MAX) continue;
+                if (e.lo > e.hi) { /* (pn, pt) do not depend on the order */
+                    size_t t = e.lo;
+                    e.lo = e.hi;
+                    e.hi = t;
+                    uint64_t u = e.id_lo;
+                    e.id_lo = e.id_hi;
+                    e.id_hi = u;
+                }
+            }
+        }
+        m->raw[kept++] = e;
     }
-    return lo < m->count && m->slot[lo].a == k.a && m->slot[lo].b == k.b ? &m->slot[lo] : NULL;
+    m->count = kept;
+    memory_sort(m, g->count);
+}
+
+/* The last step's entry for the pair lo < hi (hi = GJ_STEP_AT_TARGET: the
+ * target), or NULL. */
+static const gj_step_entry *previous_contact(const gj_step *s, size_t lo, size_t hi)
+{
+    const gj_step_memory *m = &s->memory;
+    if (lo >= m->rows) return NULL;
+    for (size_t k = m->row[lo]; k < m->row[lo + 1]; k++)
+        if (m->entry[k].hi == hi) return &m->entry[k];
+    return NULL;
+}
+
+void gj_step_forget(gj_step *s)
+{
+    s->memory.count = 0;
+    s->memory.rows = 0;
 }
 
 static void wrap_all(gj_grains *g, double lx, double ly)
@@ -198,13 +262,6 @@ static double scatter_and_dissipation(const gj_body *b, gj_grains *g)
     return lost;
 }
 
-/* The memory key of the pair (i, j): ids in ascending order. */
-static gj_step_key pair_key(const gj_grains *g, size_t i, size_t j)
-{
-    uint64_t a = g->id[i], b = g->id[j];
-    return (gj_step_key){a < b ? a : b, a < b ? b : a, 0.0, 0.0};
-}
-
 static inline double max2(double a, double b)
 {
     return a > b ? a : b;
@@ -244,8 +301,7 @@ static size_t target_contacts(gj_step *s, gj_grains *g, double rmax, size_t nc,
         double r = g->r[i];
         if (d >= r) continue;
         double vn = -(g->vx[i] * nx + g->vy[i] * ny); /* speed into the surface */
-        gj_step_key key = {g->id[i], UINT64_MAX, 0.0, 0.0};
-        const gj_step_key *before = previous_contact(s, key);
+        const gj_step_entry *before = previous_contact(s, i, GJ_STEP_AT_TARGET);
         int fresh = before == NULL;
         double tau = fresh && vn > 0.0 ? fmin((r - d) / vn, s->dt) : 0.0;
         if (tau > 0.0) { /* the normal where it touched (matters at corners) */
@@ -324,7 +380,8 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     if (st != GJ_OK) return st;
     /* At most one contact per watched pair and one per grain at the target. */
     const size_t max_contacts = s->pairs.count + (s->target ? n : 0);
-    if (grow_scratch(s, max_contacts + 1) != 0 || grow_memory(&s->next, max_contacts) != 0)
+    if (grow_scratch(s, max_contacts + 1) != 0 ||
+        grow_memory(&s->memory, max_contacts > s->memory.count ? max_contacts : s->memory.count, n) != 0)
         return GJ_ERR_NOMEM;
     if (s->cap_grains < n) {
         size_t *near = realloc(s->near, n * sizeof *near);
@@ -352,6 +409,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         s->log = log;
         s->cap_log = cap;
     }
+    memory_refresh(&s->memory, g);
 
     /* Contacts: every overlapping pair with something movable. The pairs
      * list keeps (in place) those with something movable, for the position
@@ -368,7 +426,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         double rel = (sigma - d) / min2(g->r[i], g->r[j]);
         s->diag.max_overlap = max2(s->diag.max_overlap, rel);
         overlap_sum += rel;
-        const gj_step_key *before = previous_contact(s, pair_key(g, i, j));
+        const gj_step_entry *before = previous_contact(s, i, j);
         int fresh = before == NULL;
         double dx = p->dx, dy = p->dy, tau = 0.0;
         if (fresh) {
@@ -469,8 +527,8 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
      * a contact of this step can go on: a pair that the correction pushed
      * into overlap without having touched collides afresh. Each contact
      * keeps its impulses for the warm start. */
-    gj_step_memory *mem = &s->next;
-    mem->count = 0;
+    gj_step_memory *mem = &s->memory;
+    size_t count = 0;
     for (size_t k = 0; k < nc; k++) {
         const gj_contact *c = &s->contacts[k];
         size_t i = c->i, j = c->j;
@@ -478,13 +536,10 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         double dx = gj_min_image(g->x[j] - g->x[i], s->lx);
         double dy = gj_min_image(g->y[j] - g->y[i], s->ly), reach = g->r[i] + g->r[j];
         if (dx * dx + dy * dy >= reach * reach) continue;
-        gj_step_key key = pair_key(g, i, j);
         /* A collision's impulse is no estimate of a lasting contact's. */
-        if (!c->fresh) {
-            key.pn = c->pn;
-            key.pt = c->pt;
-        }
-        mem->slot[mem->count++] = key;
+        int lasting = !c->fresh;
+        mem->raw[count++] = (gj_step_entry){i, j, g->id[i], g->id[j], lasting ? c->pn : 0.0,
+                                             lasting ? c->pt : 0.0};
     }
     if (s->target != NULL) {
         /* Grains touching the target at the end, with the impulses of their
@@ -496,19 +551,16 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
             size_t i = s->near[q];
             double nx, ny, d = gj_target_geom_distance(&geom, g->x[i], g->y[i], &nx, &ny);
             if (d >= g->r[i]) continue;
-            gj_step_key key = {g->id[i], UINT64_MAX, 0.0, 0.0};
+            gj_step_entry e = {i, GJ_STEP_AT_TARGET, g->id[i], UINT64_MAX, 0.0, 0.0};
             size_t k = s->wall_of[i];
             if (k != SIZE_MAX && !s->contacts[k].fresh) {
-                key.pn = s->contacts[k].pn;
-                key.pt = s->contacts[k].pt;
+                e.pn = s->contacts[k].pn;
+                e.pt = s->contacts[k].pt;
             }
-            mem->slot[mem->count++] = key;
+            mem->raw[count++] = e;
         }
     }
-    qsort(mem->slot, mem->count, sizeof *mem->slot, cmp_key);
-    gj_step_memory t = s->prev;
-    s->prev = s->next;
-    s->next = t;
-    s->nprev = s->prev.count;
+    mem->count = count;
+    memory_sort(mem, n);
     return GJ_OK;
 }

@@ -35,15 +35,28 @@
 #include "grains_internal.h"
 #include "target_internal.h"
 
-typedef struct {
-    uint64_t a, b;  /* the two grains' ids, a < b (b = UINT64_MAX: the target) */
-    double pn, pt;  /* the impulses the contact ended its step with (warm start) */
-} gj_step_key;
+/* Marks a remembered contact with the target (its `hi`). */
+#define GJ_STEP_AT_TARGET SIZE_MAX
 
-/* The contact memory: keys sorted by (a, b). */
+/* One remembered contact: the pair as indices at the end of its step
+ * (lo < hi; hi = GJ_STEP_AT_TARGET for the target) and as ids, which tell
+ * whether the indices still hold when the grains were reordered or removed
+ * since (ids are unique, so an index whose id matches is right). */
 typedef struct {
-    gj_step_key *slot;
-    size_t count, capacity;
+    size_t lo, hi;
+    uint64_t id_lo, id_hi; /* id_hi = UINT64_MAX for the target */
+    double pn, pt;         /* the impulses the contact ended its step with (warm start) */
+} gj_step_entry;
+
+/* The contact memory: the contacts that ended the last step, in rows by
+ * their lower index (a counting sort: O(grains + contacts), no comparison
+ * sort), so that looking a pair up scans the few entries of one row. */
+typedef struct {
+    gj_step_entry *entry; /* by row */
+    gj_step_entry *raw;   /* scratch: entries in any order, before the sort */
+    size_t count, capacity; /* entries; both arrays hold capacity */
+    size_t *row;          /* row i: entry[row[i]] .. entry[row[i + 1] - 1] */
+    size_t rows, cap_rows; /* grains the rows cover (entries of lo >= rows: none) */
 } gj_step_memory;
 
 /* One resolved collision, for the optional record: the pair (ids; b of a
@@ -90,8 +103,7 @@ typedef struct {
     double *tau;
     double *bcol; /* collision parameter of each contact at its creation */
     size_t cap_contacts;
-    gj_step_memory prev, next; /* contacts at the end of the last step, and the one being written */
-    size_t nprev;
+    gj_step_memory memory; /* the contacts that ended the last step */
     size_t *near;         /* movable grains that can reach the target */
     size_t *wall_of;      /* per grain: its target contact (end of step) */
     gj_body *body;        /* the solve's compact copy of the grains */
@@ -111,5 +123,8 @@ void gj_step_free(gj_step *s);
 /* Advances g by s->dt. GJ_ERR_NOMEM leaves the grains as they were at the
  * failing stage (drifted, possibly) and the scratch usable. */
 gj_status gj_step_run(gj_step *s, gj_grains *g);
+
+/* Forgets every contact: the next step treats every overlap as new. */
+void gj_step_forget(gj_step *s);
 
 #endif

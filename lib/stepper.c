@@ -253,7 +253,7 @@ GJ_API gj_status gj_stepper_collisions(gj_stepper *stepper, size_t n, uint64_t *
 GJ_API gj_status gj_stepper_reset(gj_stepper *stepper)
 {
     GJ_CHECK_HANDLE(stepper);
-    stepper->step.nprev = 0;
+    gj_step_forget(&stepper->step);
     memset(&stepper->step.diag, 0, sizeof stepper->step.diag);
     stepper->time = 0.0;
     stepper->last_dt = 0.0;

@@ -40,6 +40,58 @@ static void head_on_collision(void **state)
     gj_grains_destroy(g);
 }
 
+/* The contact memory: a pair that ends a step touching goes on as the same
+ * contact (no restitution: the approach is simply stopped) even after the
+ * grains were renumbered by a removal; gj_stepper_reset() forgets it, so the
+ * same approach is then a new collision that rebounds at eps. */
+static void contact_memory_follows_ids_and_reset(void **state)
+{
+    (void)state;
+    gj_grains *g;
+    gj_stepper *s;
+    assert_int_equal(gj_grains_create(&g), GJ_OK);
+    assert_int_equal(gj_stepper_create(&s), GJ_OK);
+    assert_int_equal(gj_stepper_set(s, "dt", 0.01), GJ_OK);
+    assert_int_equal(gj_stepper_set(s, "eps", 0.9), GJ_OK);
+    assert_int_equal(gj_stepper_set(s, "mu", 0.0), GJ_OK);
+    /* A far grain F at index 0, then A and B overlapping by 1e-3 (inside
+     * the slop, so the correction leaves them touching), at rest. */
+    double x[3] = {100.0, 0.0, 1.999}, y[3] = {0.0, 0.0, 0.0}, r[3] = {1.0, 1.0, 1.0};
+    uint64_t ids[3];
+    assert_int_equal(gj_grains_add(g, 3, x, y, NULL, NULL, NULL, r, ids), GJ_OK);
+    double v;
+    assert_int_equal(gj_stepper_advance(s, g, 1), GJ_OK);
+    assert_int_equal(gj_stepper_diagnostic(s, "collisions", &v), GJ_OK);
+    assert_true(v == 0.0); /* touching, not approaching */
+    /* Removing F moves B (the last) to index 0: A is now index 1. */
+    assert_int_equal(gj_grains_remove(g, ids[0]), GJ_OK);
+    size_t ia, ib;
+    assert_int_equal(gj_grains_index_of(g, ids[1], &ia), GJ_OK);
+    assert_int_equal(gj_grains_index_of(g, ids[2], &ib), GJ_OK);
+    assert_true(ia == 1 && ib == 0);
+    double vx[2];
+    for (int round = 0; round < 2; round++) {
+        vx[ia] = 0.5;
+        vx[ib] = -0.5;
+        assert_int_equal(gj_grains_set_field(g, GJ_FIELD_VX, 2, vx), GJ_OK);
+        assert_int_equal(gj_stepper_advance(s, g, 1), GJ_OK);
+        assert_int_equal(gj_stepper_diagnostic(s, "collisions", &v), GJ_OK);
+        assert_int_equal(gj_grains_get_field(g, GJ_FIELD_VX, 2, vx), GJ_OK);
+        if (round == 0) { /* the same contact: approach stopped, no rebound */
+            assert_true(v == 0.0);
+            gj_assert_close(vx[ia], 0.0, 1e-14);
+            gj_assert_close(vx[ib], 0.0, 1e-14);
+            assert_int_equal(gj_stepper_reset(s), GJ_OK);
+        } else { /* forgotten: a new collision */
+            assert_true(v == 1.0);
+            gj_assert_close(vx[ia], -0.45, 1e-14);
+            gj_assert_close(vx[ib], 0.45, 1e-14);
+        }
+    }
+    gj_stepper_destroy(s);
+    gj_grains_destroy(g);
+}
+
 static void bad_input(void **state)
 {
     (void)state;
@@ -331,6 +383,7 @@ static const struct CMUnitTest stepper_tests[] = {
     cmocka_unit_test(attach_errors),
     cmocka_unit_test(reflecting_walls),
     cmocka_unit_test(head_on_collision),
+    cmocka_unit_test(contact_memory_follows_ids_and_reset),
     cmocka_unit_test(bad_input),
 };
 
