@@ -15,6 +15,7 @@ void gj_cells_free(gj_cells *c)
     free(c->start);
     free(c->order);
     free(c->cell_of);
+    free(c->packed);
     gj_cells_init(c);
 }
 
@@ -167,10 +168,63 @@ static int push(gj_cell_pairs *out, size_t i, size_t j, double dx, double dy)
     return 0;
 }
 
-gj_status gj_cells_pairs(const gj_cells *c, const double *x, const double *y, const double *r,
-                         double margin, gj_cell_pairs *out)
+/* Pairs of the grain `gi` (at position a of the cell order) with the
+ * grains at positions b0 .. b1 - 1; -1 when out of memory. */
+static int scan_range(const gj_cell_grain *packed, size_t a, size_t b0, size_t b1, double margin,
+                      int by_slot, gj_cell_pairs *out)
+{
+    const gj_cell_grain *gi = &packed[a];
+    for (size_t b = b0; b < b1; b++) {
+        const gj_cell_grain *gj = &packed[b];
+        double dx = gj->x - gi->x, dy = gj->y - gi->y, reach = gi->r + gj->r + margin;
+        if (dx * dx + dy * dy < reach * reach &&
+            push(out, by_slot ? a : gi->i, by_slot ? b : gj->i, dx, dy) != 0)
+            return -1;
+    }
+    return 0;
+}
+
+/* Open domains: each grain against the rest of its cell and the cell to
+ * the right (contiguous in the cell order), then against the three cells
+ * above (contiguous too), from a packed copy. */
+static gj_status open_pairs(gj_cells *c, const double *x, const double *y, const double *r,
+                            double margin, int by_slot, gj_cell_pairs *out)
+{
+    void *buf = c->packed;
+    if (grow(&buf, &c->cap_packed, c->n, sizeof(gj_cell_grain)) != 0) return GJ_ERR_NOMEM;
+    c->packed = buf;
+    gj_cell_grain *packed = c->packed;
+    for (size_t a = 0; a < c->n; a++) {
+        size_t k = c->order[a];
+        packed[a] = (gj_cell_grain){x[k], y[k], r[k], k};
+    }
+    const size_t nx = c->nx, ny = c->ny;
+    const size_t *start = c->start;
+    for (size_t cy = 0; cy < ny; cy++)
+        for (size_t cx = 0; cx < nx; cx++) {
+            size_t home = cy * nx + cx;
+            size_t a1 = start[home + 1];
+            if (start[home] == a1) continue;
+            size_t same_end = start[home + (cx + 1 < nx ? 2 : 1)];
+            size_t up_lo = 0, up_hi = 0;
+            if (cy + 1 < ny) {
+                size_t up = home + nx;
+                up_lo = start[up - (cx > 0 ? 1 : 0)];
+                up_hi = start[up + (cx + 1 < nx ? 2 : 1)];
+            }
+            for (size_t a = start[home]; a < a1; a++)
+                if (scan_range(packed, a, a + 1, same_end, margin, by_slot, out) != 0 ||
+                    scan_range(packed, a, up_lo, up_hi, margin, by_slot, out) != 0)
+                    return GJ_ERR_NOMEM;
+        }
+    return GJ_OK;
+}
+
+static gj_status find_pairs(gj_cells *c, const double *x, const double *y, const double *r,
+                            double margin, int by_slot, gj_cell_pairs *out)
 {
     out->count = 0;
+    if (!c->periodic_x && !c->periodic_y) return open_pairs(c, x, y, r, margin, by_slot, out);
     const size_t nx = c->nx, ny = c->ny;
     const double lx = c->periodic_x ? c->lx : 0.0, ly = c->periodic_y ? c->ly : 0.0;
     /* The half stencil: the cell itself, then right, up-left, up, up-right. */
@@ -197,11 +251,24 @@ gj_status gj_cells_pairs(const gj_cells *c, const double *x, const double *y, co
                         size_t j = c->order[b];
                         double dx = gj_min_image(x[j] - x[i], lx), dy = gj_min_image(y[j] - y[i], ly);
                         double reach = r[i] + r[j] + margin;
-                        if (dx * dx + dy * dy < reach * reach && push(out, i, j, dx, dy) != 0)
+                        if (dx * dx + dy * dy < reach * reach &&
+                            push(out, by_slot ? a : i, by_slot ? b : j, dx, dy) != 0)
                             return GJ_ERR_NOMEM;
                     }
                 }
             }
         }
     return GJ_OK;
+}
+
+gj_status gj_cells_pairs(gj_cells *c, const double *x, const double *y, const double *r,
+                         double margin, gj_cell_pairs *out)
+{
+    return find_pairs(c, x, y, r, margin, 0, out);
+}
+
+gj_status gj_cells_pairs_by_slot(gj_cells *c, const double *x, const double *y, const double *r,
+                                 double margin, gj_cell_pairs *out)
+{
+    return find_pairs(c, x, y, r, margin, 1, out);
 }

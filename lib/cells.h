@@ -10,7 +10,10 @@
  * its four "forward" neighbours (the half stencil); correct whenever the
  * cell side is at least the largest r_i + r_j + margin, which the build
  * ensures. The output order is deterministic: by cell, then by position in
- * the cell, whatever the thread count later.
+ * the cell (then, in open domains, the rest of the cell and the one to its
+ * right, then the three above, as one range each), whatever the thread
+ * count later. Open domains read the grains from a packed copy in cell
+ * order, so the scan is sequential in memory.
  *
  * Open domains take the bounding box of the grains; a box so large that it
  * would need more than GJ_CELLS_MAX_PER_GRAIN cells per grain is covered by
@@ -33,6 +36,12 @@
 
 #define GJ_CELLS_MAX_PER_GRAIN 4
 
+/* A grain as the pair search reads it, in cell order. */
+typedef struct gj_cell_grain {
+    double x, y, r;
+    size_t i;
+} gj_cell_grain;
+
 typedef struct {
     /* geometry of the last build */
     double x0, y0, cell;
@@ -44,6 +53,9 @@ typedef struct {
     size_t *order;  /* n entries */
     size_t *cell_of; /* n entries: the cell of each grain */
     size_t n, cap_cells, cap_grains;
+    /* scratch of the pair search: the grains in `order`, packed */
+    struct gj_cell_grain *packed;
+    size_t cap_packed;
 } gj_cells;
 
 /* A found pair: indices i < j and the separation (x_j - x_i, y_j - y_i),
@@ -82,7 +94,14 @@ gj_status gj_cells_build(gj_cells *c, size_t n, const double *x, const double *y
 /* Appends to `out` (after clearing it) every pair with distance below
  * r_i + r_j + margin. The grid must have been built from the same
  * coordinates with min_cell >= 2 max(r) + margin. */
-gj_status gj_cells_pairs(const gj_cells *c, const double *x, const double *y, const double *r,
+gj_status gj_cells_pairs(gj_cells *c, const double *x, const double *y, const double *r,
                          double margin, gj_cell_pairs *out);
+
+/* The same pairs in the same order, as positions in `order` (slots:
+ * order[i] is the grain) instead of grain indices, i < j as slots. Code
+ * that works on copies of the grains gathered in slot order (the stepper's
+ * solve and correction) then reads them sequentially along the cells. */
+gj_status gj_cells_pairs_by_slot(gj_cells *c, const double *x, const double *y, const double *r,
+                                 double margin, gj_cell_pairs *out);
 
 #endif

@@ -8,25 +8,6 @@
 /* A push smaller than this fraction of the slop is not made. */
 #define GJ_SEPARATE_NEGLIGIBLE 1e-3
 
-/* Overlap of a pair over its smaller radius, and the push that removes the
- * part beyond slop. */
-static double pair_overlap(const gj_cell_pair *p, const double *x, const double *y,
-                           const double *r, double lx, double ly, double *ux, double *uy,
-                           double *depth)
-{
-    double dx = gj_min_image(x[p->j] - x[p->i], lx), dy = gj_min_image(y[p->j] - y[p->i], ly);
-    double d = sqrt(dx * dx + dy * dy), sum = r[p->i] + r[p->j];
-    *depth = sum - d;
-    if (d > 0.0) {
-        *ux = dx / d;
-        *uy = dy / d;
-    } else { /* coincident centres: a fixed, documented direction */
-        *ux = 1.0;
-        *uy = 0.0;
-    }
-    return *depth / fmin(r[p->i], r[p->j]);
-}
-
 /* Pushes grain i out of the wall to within slop; returns its overlap
  * before the push, over its radius. */
 static double wall_push(const gj_target_geom *t, gj_sep_body *b, double slop)
@@ -56,8 +37,8 @@ gj_status gj_separate(const gj_cell_pair *pairs, size_t npairs, double *x, doubl
                       size_t max_passes, double slop, gj_separate_stats *stats)
 {
     size_t n = grains_referenced(pairs, npairs);
-    return gj_separate_active(pairs, npairs, n, x, y, r, inv_m, lx, ly, max_passes, slop, NULL,
-                              NULL, NULL, stats);
+    return gj_separate_active(pairs, npairs, n, x, y, r, inv_m, NULL, lx, ly, max_passes, slop,
+                              NULL, NULL, NULL, stats);
 }
 
 /* Wall pushes of one pass; marks the grains moved. */
@@ -76,8 +57,8 @@ static double wall_pass(const gj_separate_wall *wall, gj_sep_body *b, double slo
 }
 
 gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n, double *x,
-                             double *y, const double *r, const double *inv_m, double lx,
-                             double ly, size_t max_passes, double slop,
+                             double *y, const double *r, const double *inv_m, const size_t *map,
+                             double lx, double ly, size_t max_passes, double slop,
                              const gj_separate_wall *wall, gj_active *active,
                              gj_sep_body *scratch, gj_separate_stats *stats)
 {
@@ -89,7 +70,10 @@ gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n,
         b = malloc(n * sizeof *b);
         if (b == NULL) return GJ_ERR_NOMEM;
     }
-    for (size_t k = 0; k < n; k++) b[k] = (gj_sep_body){x[k], y[k], r[k], inv_m[k]};
+    for (size_t k = 0; k < n; k++) {
+        size_t src = map != NULL ? map[k] : k;
+        b[k] = (gj_sep_body){x[src], y[src], r[src], inv_m[src]};
+    }
     size_t pass = 0;
     double worst = 0.0;
     /* Pass p has stamp p + 2; every pair is due in the first. */
@@ -134,32 +118,31 @@ gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n,
         if (wall != NULL && !backward) worst = fmax(worst, wall_pass(wall, b, slop, active, stamp));
         if (worst <= slop) break;
     }
-    for (size_t k = 0; k < n; k++) {
-        x[k] = b[k].x;
-        y[k] = b[k].y;
-    }
-    if (scratch == NULL) free(b);
     if (stats != NULL) {
         /* Only overlapping pairs can raise it above 0: no sqrt for the
          * others, most of the watched pairs. */
         double after = 0.0;
         for (size_t k = 0; k < npairs; k++) {
-            const gj_cell_pair *p = &pairs[k];
-            double dx = gj_min_image(x[p->j] - x[p->i], lx), dy = gj_min_image(y[p->j] - y[p->i], ly);
-            double sum = r[p->i] + r[p->j];
-            if (dx * dx + dy * dy >= sum * sum) continue;
-            double ux, uy, depth;
-            after = fmax(after, pair_overlap(p, x, y, r, lx, ly, &ux, &uy, &depth));
+            const gj_sep_body *bi = &b[pairs[k].i], *bj = &b[pairs[k].j];
+            double dx = gj_min_image(bj->x - bi->x, lx), dy = gj_min_image(bj->y - bi->y, ly);
+            double sum = bi->r + bj->r, d2 = dx * dx + dy * dy;
+            if (d2 >= sum * sum) continue;
+            after = fmax(after, (sum - sqrt(d2)) / fmin(bi->r, bj->r));
         }
         if (wall != NULL)
             for (size_t k = 0; k < wall->count; k++) {
-                double nx, ny;
-                size_t g = wall->grains[k];
-                double d = gj_target_geom_distance(wall->geom, x[g], y[g], &nx, &ny);
-                after = fmax(after, (r[g] - d) / r[g]);
+                const gj_sep_body *bg = &b[wall->grains[k]];
+                double nx, ny, d = gj_target_geom_distance(wall->geom, bg->x, bg->y, &nx, &ny);
+                after = fmax(after, (bg->r - d) / bg->r);
             }
         stats->passes = pass;
         stats->max_overlap = after;
     }
+    for (size_t k = 0; k < n; k++) {
+        size_t dst = map != NULL ? map[k] : k;
+        x[dst] = b[k].x;
+        y[dst] = b[k].y;
+    }
+    if (scratch == NULL) free(b);
     return GJ_OK;
 }

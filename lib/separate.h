@@ -53,10 +53,13 @@ typedef struct {
  * chain of contacts listed in either direction in one pass. A pass skips
  * the pairs neither of whose grains moved in this pass or the previous one,
  * which cannot have changed; the result is the same as without it.
- * scratch: n entries (NULL: allocated here). */
+ * scratch: n entries (NULL: allocated here). map (NULL: the identity):
+ * the pairs, the wall's grains and the active set refer to slots, slot k
+ * being the grain map[k] of x, y, r, inv_m (the stepper passes the cell
+ * order, so that the passes read the grains sequentially). */
 gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n, double *x,
-                             double *y, const double *r, const double *inv_m, double lx,
-                             double ly, size_t max_passes, double slop,
+                             double *y, const double *r, const double *inv_m, const size_t *map,
+                             double lx, double ly, size_t max_passes, double slop,
                              const gj_separate_wall *wall, gj_active *active,
                              gj_sep_body *scratch, gj_separate_stats *stats);
 

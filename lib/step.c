@@ -39,6 +39,7 @@ void gj_step_free(gj_step *s)
     free(s->memory.raw);
     free(s->memory.row);
     free(s->near);
+    free(s->slot);
     free(s->wall_of);
     free(s->body);
     free(s->sep_body);
@@ -178,6 +179,7 @@ void gj_step_forget(gj_step *s)
 
 static void wrap_all(gj_grains *g, double lx, double ly)
 {
+    if (!(lx > 0.0) && !(ly > 0.0)) return; /* open: nothing to wrap */
     for (size_t k = 0; k < g->count; k++) {
         if (lx > 0.0) {
             g->x[k] -= lx * floor(g->x[k] / lx);
@@ -247,11 +249,12 @@ static double backtrack(double dx, double dy, double dvx, double dvy, double sig
  * kinetic energy (translational + rotational) they lost: summed per grain
  * over the grains whose velocity changed, which is exact where a difference
  * of two sums over all grains would lose digits. */
-static double scatter_and_dissipation(const gj_body *b, gj_grains *g)
+static double scatter_and_dissipation(const gj_body *b, const size_t *slot, gj_grains *g)
 {
     double lost = 0.0;
     for (size_t k = 0; k < g->count; k++) {
-        double vx = b[k].vx, vy = b[k].vy, w = b[k].w;
+        const gj_body *bk = &b[slot[k]];
+        double vx = bk->vx, vy = bk->vy, w = bk->w;
         if (vx == g->vx[k] && vy == g->vy[k] && w == g->w[k]) continue;
         lost += 0.5 * (g->m[k] * ((g->vx[k] * g->vx[k] + g->vy[k] * g->vy[k]) - (vx * vx + vy * vy)) +
                        g->I[k] * (g->w[k] * g->w[k] - w * w));
@@ -322,7 +325,7 @@ static size_t target_contacts(gj_step *s, gj_grains *g, double rmax, size_t nc,
         /* Lever arm: r at the touching instant, the centre's distance to the
          * surface for an enduring contact. */
         double lever = tau > 0.0 ? r : fmin(fmax(d, 0.0), r);
-        s->contacts[nc] = (gj_contact){.i = i, .j = GJ_CONTACT_WALL, .nx = -nx, .ny = -ny,
+        s->contacts[nc] = (gj_contact){.i = s->slot[i], .j = GJ_CONTACT_WALL, .nx = -nx, .ny = -ny,
                                         .li = lever, .lj = 0.0, .eps = slip ? 1.0 : s->eps_t,
                                         .mu = slip ? 0.0 : s->mu_t, .beta0 = s->beta0,
                                         .fresh = fresh};
@@ -376,7 +379,10 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     const double margin = s->margin * rmin;
     gj_status st = gj_cells_build(&s->cells, n, g->x, g->y, 2.0 * rmax + margin, s->lx, s->ly);
     if (st != GJ_OK) return st;
-    st = gj_cells_pairs(&s->cells, g->x, g->y, g->r, margin, &s->pairs);
+    /* The solve and the correction work on copies of the grains in the
+     * cells' order (slots), so their sweeps read memory sequentially
+     * whatever the grains' own order: pairs and contacts name slots. */
+    st = gj_cells_pairs_by_slot(&s->cells, g->x, g->y, g->r, margin, &s->pairs);
     if (st != GJ_OK) return st;
     /* At most one contact per watched pair and one per grain at the target. */
     const size_t max_contacts = s->pairs.count + (s->target ? n : 0);
@@ -396,8 +402,13 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         gj_sep_body *sep_body = realloc(s->sep_body, n * sizeof *sep_body);
         if (sep_body == NULL) return GJ_ERR_NOMEM;
         s->sep_body = sep_body;
+        size_t *slot = realloc(s->slot, n * sizeof *slot);
+        if (slot == NULL) return GJ_ERR_NOMEM;
+        s->slot = slot;
         s->cap_grains = n;
     }
+    const size_t *grain = s->cells.order; /* slot -> grain */
+    for (size_t a = 0; a < n; a++) s->slot[grain[a]] = a;
     /* The collision record gets room for every contact of this step now,
      * before any velocity or position changes, so that running out of memory
      * cannot leave a half-done step. */
@@ -418,15 +429,16 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     double overlap_sum = 0.0;
     for (size_t k = 0; k < s->pairs.count; k++) {
         const gj_cell_pair *p = &s->pairs.pairs[k];
-        size_t i = p->i, j = p->j;
+        size_t i = grain[p->i], j = grain[p->j];
         if (g->inv_m[i] == 0.0 && g->inv_m[j] == 0.0) continue;
         s->pairs.pairs[np++] = *p;
-        double d = sqrt(p->dx * p->dx + p->dy * p->dy), sigma = g->r[i] + g->r[j];
-        if (d >= sigma) continue;
+        double d2 = p->dx * p->dx + p->dy * p->dy, sigma = g->r[i] + g->r[j];
+        if (d2 >= sigma * sigma) continue; /* watched, not touching: no sqrt */
+        double d = sqrt(d2);
         double rel = (sigma - d) / min2(g->r[i], g->r[j]);
         s->diag.max_overlap = max2(s->diag.max_overlap, rel);
         overlap_sum += rel;
-        const gj_step_entry *before = previous_contact(s, i, j);
+        const gj_step_entry *before = previous_contact(s, i < j ? i : j, i < j ? j : i);
         int fresh = before == NULL;
         double dx = p->dx, dy = p->dy, tau = 0.0;
         if (fresh) {
@@ -441,7 +453,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
             dy = 0.0;
             dn = 1.0;
         }
-        s->contacts[nc] = (gj_contact){.i = i, .j = j, .nx = dx / dn, .ny = dy / dn,
+        s->contacts[nc] = (gj_contact){.i = p->i, .j = p->j, .nx = dx / dn, .ny = dy / dn,
                                         .li = g->r[i] * dn / sigma, .lj = g->r[j] * dn / sigma,
                                         .eps = s->eps, .mu = s->mu, .beta0 = s->beta0,
                                         .fresh = fresh};
@@ -467,12 +479,15 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         st = gj_active_build(&s->correct_set, n, s->pairs.pairs, sizeof *s->pairs.pairs, np, 2);
     if (st != GJ_OK) return st;
     /* The solve works on a compact copy of the grains it touches. */
-    gj_collide_gather(s->body, n, g->vx, g->vy, g->w, g->inv_m, g->inv_I);
+    for (size_t a = 0; a < n; a++) {
+        size_t k = grain[a];
+        s->body[a] = (gj_body){g->vx[k], g->vy[k], g->w[k], g->inv_m[k], g->inv_I[k]};
+    }
     gj_collide_state cs = {s->body};
     int friction = gj_collide_prepare(s->contacts, nc, &cs);
     gj_collide_stats stats = {0, 0};
     if (nc > 0) gj_collide_solve(s->contacts, nc, &cs, s->sweeps, s->tol, friction, &s->solve_set, &stats);
-    s->diag.dissipated = scatter_and_dissipation(s->body, g);
+    s->diag.dissipated = scatter_and_dissipation(s->body, s->slot, g);
     s->diag.sweeps = stats.iterations;
     s->diag.residual = stats.residual;
 
@@ -480,22 +495,23 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
      * which puts an isolated pair on its continuous-time trajectory. */
     for (size_t k = 0; k < nc; k++) {
         const gj_contact *c = &s->contacts[k];
+        size_t i = grain[c->i], j = c->j == GJ_CONTACT_WALL ? GJ_CONTACT_WALL : grain[c->j];
         if (c->gn0 > 0.0 && c->fresh) {
             s->diag.collisions++;
             if (s->record)
                 s->log[s->nlog++] = (gj_step_collision){
-                    g->id[c->i], c->j == GJ_CONTACT_WALL ? UINT64_MAX : g->id[c->j], s->bcol[k],
-                    c->pn, c->pt};
+                    g->id[i], j == GJ_CONTACT_WALL ? UINT64_MAX : g->id[j], s->bcol[k], c->pn,
+                    c->pt};
         }
         s->diag.virial += (c->li + c->lj) * c->pn;
         double tau = s->tau[k];
         if (tau == 0.0 || (c->pn == 0.0 && c->pt == 0.0)) continue;
         double px = c->pn * c->nx - c->pt * c->ny, py = c->pn * c->ny + c->pt * c->nx;
-        g->x[c->i] -= px * g->inv_m[c->i] * tau;
-        g->y[c->i] -= py * g->inv_m[c->i] * tau;
-        if (c->j == GJ_CONTACT_WALL) continue;
-        g->x[c->j] += px * g->inv_m[c->j] * tau;
-        g->y[c->j] += py * g->inv_m[c->j] * tau;
+        g->x[i] -= px * g->inv_m[i] * tau;
+        g->y[i] -= py * g->inv_m[i] * tau;
+        if (j == GJ_CONTACT_WALL) continue;
+        g->x[j] += px * g->inv_m[j] * tau;
+        g->y[j] += py * g->inv_m[j] * tau;
     }
 
     /* What overlap remains is pushed out, velocities untouched, over the
@@ -507,9 +523,9 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         gj_target_geom_of(s->target, &geom);
         for (size_t i = 0; i < n; i++)
             if (g->inv_m[i] != 0.0 && near_target(&geom, g->x[i], g->y[i], rmax))
-                s->near[wall.count++] = i;
+                s->near[wall.count++] = s->slot[i]; /* the correction's wall grains are slots */
     }
-    gj_separate_active(s->pairs.pairs, np, n, g->x, g->y, g->r, g->inv_m, s->lx, s->ly, s->passes,
+    gj_separate_active(s->pairs.pairs, np, n, g->x, g->y, g->r, g->inv_m, grain, s->lx, s->ly, s->passes,
                        s->slop, s->target != NULL ? &wall : NULL, &s->correct_set, s->sep_body,
                        &sep);
     s->diag.overlap_after = sep.max_overlap;
@@ -531,8 +547,13 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     size_t count = 0;
     for (size_t k = 0; k < nc; k++) {
         const gj_contact *c = &s->contacts[k];
-        size_t i = c->i, j = c->j;
-        if (j == GJ_CONTACT_WALL) continue; /* the target's below */
+        if (c->j == GJ_CONTACT_WALL) continue; /* the target's below */
+        size_t i = grain[c->i], j = grain[c->j];
+        if (i > j) { /* entries name the lower grain index first */
+            size_t t = i;
+            i = j;
+            j = t;
+        }
         double dx = gj_min_image(g->x[j] - g->x[i], s->lx);
         double dy = gj_min_image(g->y[j] - g->y[i], s->ly), reach = g->r[i] + g->r[j];
         if (dx * dx + dy * dy >= reach * reach) continue;
@@ -544,11 +565,11 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     if (s->target != NULL) {
         /* Grains touching the target at the end, with the impulses of their
          * wall contact if they had one. */
-        for (size_t q = 0; q < wall.count; q++) s->wall_of[s->near[q]] = SIZE_MAX;
+        for (size_t q = 0; q < wall.count; q++) s->wall_of[grain[s->near[q]]] = SIZE_MAX;
         for (size_t k = 0; k < nc; k++)
-            if (s->contacts[k].j == GJ_CONTACT_WALL) s->wall_of[s->contacts[k].i] = k;
+            if (s->contacts[k].j == GJ_CONTACT_WALL) s->wall_of[grain[s->contacts[k].i]] = k;
         for (size_t q = 0; q < wall.count; q++) {
-            size_t i = s->near[q];
+            size_t i = grain[s->near[q]];
             double nx, ny, d = gj_target_geom_distance(&geom, g->x[i], g->y[i], &nx, &ny);
             if (d >= g->r[i]) continue;
             gj_step_entry e = {i, GJ_STEP_AT_TARGET, g->id[i], UINT64_MAX, 0.0, 0.0};

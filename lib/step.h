@@ -104,7 +104,8 @@ typedef struct {
     double *bcol; /* collision parameter of each contact at its creation */
     size_t cap_contacts;
     gj_step_memory memory; /* the contacts that ended the last step */
-    size_t *near;         /* movable grains that can reach the target */
+    size_t *near;         /* slots of the movable grains that can reach the target */
+    size_t *slot;         /* grain -> its slot in the cells' order (the solve's index) */
     size_t *wall_of;      /* per grain: its target contact (end of step) */
     gj_body *body;        /* the solve's compact copy of the grains */
     gj_sep_body *sep_body; /* the correction's */
