@@ -89,6 +89,7 @@ int gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s)
         ct->mt = ct->inv_mt > 0.0 ? 1.0 / ct->inv_mt : 0.0;
         if (ct->mu > 0.0 && ct->inv_mt > 0.0) friction = 1;
         contact_speeds(ct, s, &ct->gn0, &ct->gt0);
+        ct->slip_target = -ct->beta0 * ct->gt0;
         ct->pn = ct->pt = ct->pn_compression = 0.0;
     }
     /* Warm start after all initial speeds are taken: gn0, gt0 are the
@@ -131,7 +132,7 @@ static inline double visit(gj_contact *ct, const gj_collide_state *s, int restit
     if (!friction || ct->mu == 0.0 || ct->inv_mt == 0.0) return change;
     /* The normal update changed the slip speed only through the normal
      * impulse, which has no tangential component: gt is still current. */
-    double target = restitution ? -ct->beta0 * ct->gt0 : 0.0;
+    double target = restitution ? ct->slip_target : 0.0;
     /* No normal impulse, no friction (also for mu = inf). */
     double bound = ct->pn == 0.0 ? 0.0 : (isinf(ct->mu) ? INFINITY : ct->mu * ct->pn);
     double pt = ct->pt + (gt - target) * ct->mt;

@@ -56,23 +56,33 @@
 #define GJ_CONTACT_WALL SIZE_MAX
 
 typedef struct {
-    /* the fields a sweep reads first, together in one cache line */
+    /* What a sweep reads, in the first two cache lines (the array is
+     * 64-byte aligned and a contact is three lines long): a sweep streams
+     * the contacts, so every byte it does not need costs bandwidth. */
     size_t i, j;      /* grain indices; j may be GJ_CONTACT_WALL */
     double nx, ny;    /* unit normal from i towards j (into the wall) */
     double li, lj;    /* lever arms: centre to contact point */
     double pn, pt;    /* accumulated impulses */
     /* filled by gj_collide_prepare */
-    double inv_mn, inv_mt; /* 1/m_n and 1/m_t (0: both sides immovable) */
     double mn, mt;         /* m_n and m_t (0 where the inverse is 0): no division in a sweep */
-    double pn_floor; /* restitution phase: P_n may grow from here, never shrink */
-    double mu, eps, beta0;
+    double inv_mn, inv_mt; /* 1/m_n and 1/m_t (0: both sides immovable) */
+    double pn_floor;       /* restitution phase: P_n may grow from here, never shrink */
+    double mu;
+    double slip_target;    /* restitution phase: the slip speed friction aims at, -beta0 g_t0 */
+    double spare_;         /* keeps the cold fields on the third line */
+    /* read once per step */
+    double eps, beta0;
     double gn0, gt0;       /* approach and slip speeds before the solve */
     double pn_compression; /* the compression part of pn */
-    int fresh;        /* 1: a new collision (restitution applies), 0: an enduring contact */
     /* set by the caller: the impulses this contact ended the previous step
      * with (warm start; 0 for a new contact) */
     double pn_warm, pt_warm;
+    int fresh;        /* 1: a new collision (restitution applies), 0: an enduring contact */
 } gj_contact;
+
+/* The stepper allocates its contacts on this boundary. */
+#define GJ_CONTACT_ALIGN 64
+_Static_assert(sizeof(gj_contact) == 3 * GJ_CONTACT_ALIGN, "a contact is three cache lines");
 
 /* What the solve reads and changes of each grain, together in one place
  * (one cache line holds a grain's, where the grains' own arrays would need

@@ -57,8 +57,10 @@ static int grow_scratch(gj_step *s, size_t need)
         if (cap > SIZE_MAX / 2 / sizeof(gj_contact)) return -1;
         cap *= 2;
     }
-    gj_contact *c = realloc(s->contacts, cap * sizeof *c);
+    /* Contents need not survive (rebuilt every step): a fresh aligned block. */
+    gj_contact *c = aligned_alloc(GJ_CONTACT_ALIGN, cap * sizeof *c);
     if (c == NULL) return -1;
+    free(s->contacts);
     s->contacts = c;
     double *tau = realloc(s->tau, cap * sizeof *tau);
     if (tau == NULL) return -1;
