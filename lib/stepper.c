@@ -104,9 +104,20 @@ static size_t delete_outside(gj_stepper *stepper, gj_grains *g)
 
 GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint64_t steps)
 {
+    return gj_stepper_run(stepper, grains, steps, 0, NULL, NULL, NULL);
+}
+
+GJ_API gj_status gj_stepper_run(gj_stepper *stepper, gj_grains *grains, uint64_t steps,
+                                uint64_t every, gj_progress_fn progress, void *user,
+                                uint64_t *done)
+{
+    if (done != NULL) *done = 0;
     GJ_CHECK_HANDLE(stepper);
     GJ_CHECK_PTR(&stepper->base, grains);
     if (steps == 0) return gj_fail(&stepper->base, GJ_ERR_SIZE, "steps must be >= 1, got 0");
+    if (progress != NULL && every == 0)
+        return gj_fail(&stepper->base, GJ_ERR_SIZE,
+                       "every (steps between progress calls) must be >= 1, got 0");
     double rmax = 0.0;
     for (size_t k = 0; k < grains->count; k++) rmax = fmax(rmax, grains->r[k]);
     const char *axis[2] = {"box_x", "box_y"};
@@ -179,6 +190,10 @@ GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint
         stepper->steps++;
         stepper->deleted_last = delete_outside(stepper, grains);
         stepper->deleted += stepper->deleted_last;
+        if (done != NULL) *done = k + 1;
+        if (progress != NULL && ((k + 1) % every == 0 || k + 1 == steps) &&
+            progress(user, k + 1, steps) != 0)
+            break;
     }
     return GJ_OK;
 }

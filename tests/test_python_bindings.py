@@ -12,6 +12,9 @@ module from PYTHONPATH. Groups:
             with GRANJET_NO_NUMPY=1 the same calls on plain lists
   theory    values bit for bit equal to granjet-theory's CSV
   jet       a small jet run: Grains + Jet + Target + Boundary + Stepper
+  progress  Stepper.advance with a progress callback: called, stops on a
+            truthy return; Ctrl-C (a real SIGINT) during a long run stops it
+            between steps, raises KeyboardInterrupt, and the state goes on
   analysis  every other wrapper once (field, corr, bhist, cone, target, pb, fit, ...)
   loading   library lookup order and the major-version check
 Exit status: 0 pass, 1 fail, 77 skipped (meson's SKIP)."""
@@ -84,7 +87,7 @@ def exported_symbols(path):
 # ---- a small C declaration parser, independent of the hand-written table ----
 _BASE = {"double": ctypes.c_double, "int": ctypes.c_int, "size_t": ctypes.c_size_t,
          "uint64_t": ctypes.c_uint64, "uint32_t": ctypes.c_uint32, "gj_status": ctypes.c_int,
-         "char": ctypes.c_char}
+         "char": ctypes.c_char, "gj_progress_fn": L.PROGRESS_FN}
 
 
 def c_type(decl):
@@ -99,6 +102,8 @@ def c_type(decl):
     base = names[0]
     if base == "void" and stars == 0:
         return None
+    if base == "void" and stars == 1:
+        return ctypes.c_void_p
     m = re.fullmatch(r"gj_(\w+)", base)
     if m and m.group(1) in L.HANDLE:
         t = L.HANDLE[m.group(1)]
@@ -400,6 +405,67 @@ elif GROUP == "jet":
     check(st.diagnostic("steps") == steps, "steps diagnostic")
     ys = gr.get_field("y")
     check(min(ys) >= -12 - 1e-9, "no grain below the exit: %r" % min(ys))
+    done()
+
+elif GROUP == "progress":
+    import signal
+    import threading
+
+    def gas(n=400):
+        g = granjet.Grains()
+        side = 40.0
+        xs = [2.0 * (k % 20) + 1.0 for k in range(n)]
+        ys = [2.0 * (k // 20) + 1.0 for k in range(n)]
+        vx = [math.sin(1.3 * k) for k in range(n)]
+        vy = [math.cos(0.7 * k) for k in range(n)]
+        g.add(xs, ys, [0.9] * n, vx=vx, vy=vy)
+        s = granjet.Stepper(dt=0.01, box_x=side, box_y=side, sweeps=10, tolerance=1e-3)
+        return g, s
+
+    g, s = gas()
+    seen = []
+    done_steps = s.advance(g, 10, progress=lambda d, t: seen.append((d, t)), every=4)
+    check(seen == [(4, 10), (8, 10), (10, 10)], "progress calls: %r" % seen)
+    check(done_steps == 10, "advance returns the steps done: %r" % done_steps)
+    done_steps = s.advance(g, 10, progress=lambda d, t: d >= 3)
+    check(done_steps == 3 and s.diagnostic("steps") == 13, "a truthy return stops: %d, %g"
+          % (done_steps, s.diagnostic("steps")))
+    try:
+        s.advance(g, 5, progress=lambda d, t: None, every=0)
+        check(False, "every=0 with a callback is refused")
+    except ValueError:
+        pass
+    try:
+        s.advance(g, 10, progress=lambda d, t: 1 / 0)
+        check(False, "an exception in progress propagates")
+    except ZeroDivisionError:
+        pass
+    check(s.diagnostic("steps") == 14, "it stopped after the first step: %g"
+          % s.diagnostic("steps"))
+    # The same steps with and without a callback: the same bits.
+    g2, s2 = gas()
+    s2.advance(g2, 14)
+    check(list(g.get_field("x")) == list(g2.get_field("x")), "callback changes no bit")
+
+    # A real Ctrl-C in the middle of a long run.
+    before = s.diagnostic("steps")
+    timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    interrupted = False
+    try:
+        s.advance(g, 10 ** 7)
+    except KeyboardInterrupt:
+        interrupted = True
+    timer.cancel()
+    ran = s.diagnostic("steps") - before
+    print("Ctrl-C after %d steps" % ran)
+    check(interrupted, "Ctrl-C raised KeyboardInterrupt")
+    check(0 < ran < 10 ** 7, "stopped between steps: %d" % ran)
+    check(len(g) == 400 and all(math.isfinite(v) for v in g.get_field("x")),
+          "grains intact after Ctrl-C")
+    check(s.advance(g, 5) == 5, "the stepper goes on after Ctrl-C")
+    check(signal.getsignal(signal.SIGINT) is signal.default_int_handler,
+          "Python's own SIGINT handler is back")
     done()
 
 elif GROUP == "analysis":

@@ -92,6 +92,66 @@ static void contact_memory_follows_ids_and_reset(void **state)
     gj_grains_destroy(g);
 }
 
+/* gj_stepper_run(): the callback sees every `every` steps and the last;
+ * a nonzero return stops between steps with GJ_OK and *done < steps; the
+ * steps done are the same bits as gj_stepper_advance() of as many. */
+typedef struct {
+    uint64_t calls, last_done, stop_at;
+} progress_log;
+
+static int log_progress(void *user, uint64_t done, uint64_t total)
+{
+    progress_log *p = user;
+    assert_true(total == 10);
+    assert_true(done > p->last_done && done <= total);
+    p->calls++;
+    p->last_done = done;
+    return p->stop_at != 0 && done >= p->stop_at;
+}
+
+static void run_with_progress(void **state)
+{
+    (void)state;
+    gj_grains *g[2];
+    gj_stepper *s[2];
+    double x[2] = {0.0, 2.5}, y[2] = {0.0, 0.3}, vx[2] = {1.0, -1.0}, r[2] = {1.0, 1.0};
+    for (int k = 0; k < 2; k++) {
+        assert_int_equal(gj_grains_create(&g[k]), GJ_OK);
+        assert_int_equal(gj_stepper_create(&s[k]), GJ_OK);
+        assert_int_equal(gj_grains_add(g[k], 2, x, y, vx, NULL, NULL, r, NULL), GJ_OK);
+        assert_int_equal(gj_stepper_set(s[k], "dt", 0.05), GJ_OK);
+    }
+    progress_log p = {0, 0, 0};
+    uint64_t done = 99;
+    assert_int_equal(gj_stepper_run(s[0], g[0], 10, 3, log_progress, &p, &done), GJ_OK);
+    assert_true(done == 10 && p.calls == 4 && p.last_done == 10); /* 3, 6, 9, 10 */
+    p = (progress_log){0, 0, 4};
+    assert_int_equal(gj_stepper_run(s[0], g[0], 10, 1, log_progress, &p, &done), GJ_OK);
+    assert_true(done == 4 && p.calls == 4);
+    double steps;
+    assert_int_equal(gj_stepper_diagnostic(s[0], "steps", &steps), GJ_OK);
+    assert_true(steps == 14.0);
+    assert_int_equal(gj_stepper_advance(s[1], g[1], 14), GJ_OK);
+    double a[2], b[2];
+    for (int f = GJ_FIELD_X; f <= GJ_FIELD_W; f++) {
+        assert_int_equal(gj_grains_get_field(g[0], f, 2, a), GJ_OK);
+        assert_int_equal(gj_grains_get_field(g[1], f, 2, b), GJ_OK);
+        assert_memory_equal(a, b, sizeof a);
+    }
+    /* No callback: every is ignored; a callback needs every >= 1. */
+    assert_int_equal(gj_stepper_run(s[0], g[0], 2, 0, NULL, NULL, &done), GJ_OK);
+    assert_true(done == 2);
+    gj_assert_fails(gj_stepper_run(s[0], g[0], 2, 0, log_progress, &p, &done), GJ_ERR_SIZE,
+                    gj_stepper_errmsg(s[0]), "every");
+    assert_true(done == 0);
+    gj_assert_fails(gj_stepper_run(s[0], NULL, 2, 1, NULL, NULL, &done), GJ_ERR_NULL,
+                    gj_stepper_errmsg(s[0]), "grains");
+    for (int k = 0; k < 2; k++) {
+        gj_stepper_destroy(s[k]);
+        gj_grains_destroy(g[k]);
+    }
+}
+
 static void bad_input(void **state)
 {
     (void)state;
@@ -384,6 +444,7 @@ static const struct CMUnitTest stepper_tests[] = {
     cmocka_unit_test(reflecting_walls),
     cmocka_unit_test(head_on_collision),
     cmocka_unit_test(contact_memory_follows_ids_and_reset),
+    cmocka_unit_test(run_with_progress),
     cmocka_unit_test(bad_input),
 };
 

@@ -110,6 +110,32 @@ GJ_API gj_status gj_stepper_param_choice(gj_stepper *stepper, const char *name, 
 GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint64_t steps);
 
 /**
+ * A progress callback of gj_stepper_run(): `done` steps of `total` are
+ * complete. Return 0 to go on, nonzero to stop there.
+ */
+typedef int (*gj_progress_fn)(void *user, uint64_t done, uint64_t total);
+
+/**
+ * gj_stepper_advance() with a progress callback, for long runs that a
+ * caller (a GUI, Python's Ctrl-C) must be able to watch and stop.
+ * `progress` (NULL: none) is called after every `every` steps and after
+ * the last step, always between steps, when the grains and the stepper
+ * are a complete, valid state; a nonzero return stops the run there.
+ * Stopping is not an error: the call returns #GJ_OK with *done < steps.
+ * The steps done are the same bits as the same number of steps without a
+ * callback. The callback must not destroy the stepper or the grains; it may
+ * read them (diagnostics, fields).
+ * @param done   steps completed in this call (NULL: not wanted); set on
+ *               every return, also on errors
+ * @param every  >= 1 when `progress` is given (ignored otherwise)
+ * @return as gj_stepper_advance(); #GJ_ERR_SIZE for every = 0 with a
+ *         callback.
+ */
+GJ_API gj_status gj_stepper_run(gj_stepper *stepper, gj_grains *grains, uint64_t steps,
+                                uint64_t every, gj_progress_fn progress, void *user,
+                                uint64_t *done);
+
+/**
  * A diagnostic of the last step, by name: "contacts" (overlapping pairs
  * after the drift), "collisions" (new collisions that were approaching),
  * "max_overlap" and "mean_overlap" (after the drift, over the smaller

@@ -1,7 +1,10 @@
 """One class per libgranjet handle type."""
+import signal
+import threading
 from ctypes import byref, c_double, c_int, c_size_t, c_uint32, c_uint64
 
 from ._core import Handle, _In, _Out, _Users, _in, _ptr, _same_length, lib
+from ._lib import PROGRESS_FN
 
 FIELDS = {"x": 0, "y": 1, "vx": 2, "vy": 3, "w": 4, "r": 5, "m": 6, "I": 7}
 GRAIN_FROZEN = 1
@@ -164,8 +167,60 @@ class Stepper(Handle):
         self._boundary = None
         super().__init__(**params)
 
-    def advance(self, grains, steps=1):
-        self._call("advance", grains._handle(), int(steps))
+    def advance(self, grains, steps=1, progress=None, every=1):
+        """Advances by `steps` timesteps; returns the steps done.
+
+        progress(done, total), if given, is called after every `every`
+        steps and after the last; a truthy return stops the run there (the
+        state is a complete step). Ctrl-C (or any exception in progress)
+        stops the run between two steps too, and is raised once the C call
+        has returned, so the grains and the stepper stay valid and usable.
+
+        A C call cannot see Ctrl-C, and Python's own handler would raise it
+        inside the callback at any bytecode, where ctypes swallows it; so,
+        from the main thread, SIGINT is handled here for the call's
+        duration by a handler that only records it, the callback (run after
+        every step: microseconds against a step's milliseconds) stops the
+        run, and KeyboardInterrupt is raised after the call."""
+        steps = int(steps)
+        every = int(every)
+        if progress is not None and every < 1:
+            raise ValueError("every must be >= 1, got %d" % every)
+        raised = []
+        interrupted = []
+
+        def relay(_user, done, total):
+            if interrupted:
+                return 1
+            try:
+                if progress is not None and (done % every == 0 or done == total):
+                    return 1 if progress(done, total) else 0
+                return 0
+            except BaseException as e:  # stop cleanly, raise after the call
+                raised.append(e)
+                return 1
+
+        callback = PROGRESS_FN(relay)  # kept alive by this frame during the call
+        done = c_uint64(0)
+        installed = False
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.getsignal(signal.SIGINT)
+            if previous is not None:  # None: set outside Python, could not be restored
+                try:
+                    signal.signal(signal.SIGINT, lambda *_: interrupted.append(1))
+                    installed = True
+                except (ValueError, TypeError, OSError):
+                    pass
+        try:
+            self._call("run", grains._handle(), steps, 1, callback, None, byref(done))
+        finally:
+            if installed:
+                signal.signal(signal.SIGINT, previous)
+        if raised:
+            raise raised[0]
+        if interrupted:
+            raise KeyboardInterrupt
+        return done.value
 
     def diagnostic(self, name):
         return self._d("diagnostic", name.encode())

@@ -52,6 +52,9 @@ _u32 = POINTER(c_uint32)
 _i = POINTER(c_int)
 _str_out = POINTER(c_char_p)
 
+#: gj_progress_fn of stepper.h: int (*)(void *user, uint64_t done, uint64_t total).
+PROGRESS_FN = ctypes.CFUNCTYPE(c_int, ctypes.c_void_p, c_uint64, c_uint64)
+
 
 def _common(m):
     """The 13 functions every handle type has (common.h conventions)."""
@@ -112,6 +115,8 @@ SIGNATURES = {
     # boundary.h: the common functions only
     # stepper.h
     "gj_stepper_advance": (gj_status, [_S, _G, c_uint64]),
+    "gj_stepper_run": (gj_status, [_S, _G, c_uint64, c_uint64, PROGRESS_FN, ctypes.c_void_p,
+                                   _u64]),
     "gj_stepper_diagnostic": (gj_status, [_S, c_char_p, _d]),
     "gj_stepper_attach": (gj_status, [_S, _T, _B]),
     "gj_stepper_collision_count": (gj_status, [_S, _sz]),
