@@ -23,3 +23,14 @@ granjet_jet = executable('granjet-jet', 'granjet-jet.c',
   c_args : jet_args,
   dependencies : [granjet_dep, m_dep, cairo_dep, fontconfig_dep],
   install : true)
+
+# The Python module (pure ctypes) goes into the interpreter's site directory
+# under the prefix (Debian: <prefix>/lib/python3/dist-packages); it then
+# loads the installed soname.
+py_inst = import('python').find_installation('/usr/bin/python3', required : false)
+if py_inst.found()
+  py_inst.install_sources(
+    files('python/granjet/__init__.py', 'python/granjet/_core.py',
+          'python/granjet/_handles.py', 'python/granjet/_lib.py'),
+    subdir : 'granjet', pure : true)
+endif
