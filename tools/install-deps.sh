@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages libgranjet needs, only those missing.
 # Usage: tools/install-deps.sh [extra-package ...]
+# Extras that tools need: doxygen (the API reference), abigail-tools
+# (tools/abi-check.sh); .ci/run asks for both.
 set -euo pipefail
 pkgs=(meson ninja-build pkg-config gcc g++ libgsl-dev libcmocka-dev libcairo2-dev python3 python3-mpmath python3-numpy locales "$@")
 missing=()
