@@ -57,6 +57,36 @@ static inline void apply(const gj_contact *c, const gj_collide_state *s, double 
     }
 }
 
+/* Kinetic energy change when a contact's impulse changes by d while its
+ * relative speed along that direction (approach for the normal, slip for
+ * the tangent) is g, inv_m being 1/m_n or 1/m_t. Exact: the normal and
+ * tangential directions of a disc contact do not couple. */
+static inline double work_of(double d, double g, double inv_m)
+{
+    return d * (0.5 * d * inv_m - g);
+}
+
+/* The part of an impulse change d (from 0 towards d) whose work stays
+ * within `budget`: d itself when it fits, else the root of
+ * work_of(x) = budget on d's side, or 0 when no move fits. */
+static double within_budget(double d, double g, double inv_m, double budget)
+{
+    if (work_of(d, g, inv_m) <= budget) return d;
+    double disc = g * g + 2.0 * inv_m * budget;
+    if (!(disc >= 0.0) || inv_m == 0.0) return 0.0;
+    double x = d > 0.0 ? (g + sqrt(disc)) / inv_m : (g - sqrt(disc)) / inv_m;
+    /* x lies between 0 and d when 0 fits; rounding can push it out. */
+    if (d > 0.0) return x < 0.0 ? 0.0 : (x > d ? d : x);
+    return x > 0.0 ? 0.0 : (x < d ? d : x);
+}
+
+/* Adds one impulse's work to the solve's account. */
+static inline void add_work(gj_collide_state *s, double w)
+{
+    s->work += w;
+    s->moved += w < 0.0 ? -w : w;
+}
+
 void gj_collide_gather(gj_body *b, size_t n, const double *vx, const double *vy, const double *w,
                        const double *inv_m, const double *inv_I)
 {
@@ -72,8 +102,9 @@ void gj_collide_scatter(const gj_body *b, size_t n, double *vx, double *vy, doub
     }
 }
 
-int gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s)
+int gj_collide_prepare(gj_contact *c, size_t n, gj_collide_state *s)
 {
+    s->work = s->moved = 0.0;
     int friction = 0;
     for (size_t k = 0; k < n; k++) {
         gj_contact *ct = &c[k];
@@ -89,7 +120,9 @@ int gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s)
         ct->mt = ct->inv_mt > 0.0 ? 1.0 / ct->inv_mt : 0.0;
         if (ct->mu > 0.0 && ct->inv_mt > 0.0) friction = 1;
         contact_speeds(ct, s, &ct->gn0, &ct->gt0);
-        ct->slip_target = -ct->beta0 * ct->gt0;
+        /* Tangential restitution, like the normal one, belongs to a collision:
+         * a lasting contact aims at sticking (slip 0). */
+        ct->slip_target = ct->fresh ? -ct->beta0 * ct->gt0 : 0.0;
         ct->pn = ct->pt = ct->pn_compression = 0.0;
     }
     /* Warm start after all initial speeds are taken: gn0, gt0 are the
@@ -99,6 +132,9 @@ int gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s)
         if (ct->inv_mn == 0.0 || !(ct->pn_warm > 0.0)) continue;
         double bound = isinf(ct->mu) ? INFINITY : ct->mu * ct->pn_warm;
         double pt = friction && ct->inv_mt > 0.0 ? fmax(-bound, fmin(bound, ct->pt_warm)) : 0.0;
+        double gn, gt;
+        contact_speeds(ct, s, &gn, &gt);
+        add_work(s, work_of(ct->pn_warm, gn, ct->inv_mn) + work_of(pt, gt, ct->inv_mt));
         ct->pn = ct->pn_warm;
         ct->pt = pt;
         apply(ct, s, ct->pn, pt);
@@ -114,7 +150,7 @@ int gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s)
  * compression, beta0 in restitution) within |P_t| <= mu P_n. Each update is
  * an exact line minimisation of the kinetic energy within its bound.
  * Returns the larger impulse change. */
-static inline double visit(gj_contact *ct, const gj_collide_state *s, int restitution,
+static inline double visit(gj_contact *ct, gj_collide_state *s, int restitution,
                            int friction)
 {
     if (ct->mn == 0.0) return 0.0;
@@ -124,8 +160,9 @@ static inline double visit(gj_contact *ct, const gj_collide_state *s, int restit
     if (friction) contact_speeds(ct, s, &gn, &gt);
     double pn = max2(floor_pn, ct->pn + gn * ct->mn);
     double d = pn - ct->pn;
-    if (d != 0.0) {
+    if (d != 0.0) { /* a line minimisation from a feasible point: work <= 0 */
         ct->pn = pn;
+        add_work(s, work_of(d, gn, ct->inv_mn));
         apply(ct, s, d, 0.0);
         change = d < 0.0 ? -d : d;
     }
@@ -138,8 +175,17 @@ static inline double visit(gj_contact *ct, const gj_collide_state *s, int restit
     double pt = ct->pt + (gt - target) * ct->mt;
     pt = pt > bound ? bound : (pt < -bound ? -bound : pt);
     d = pt - ct->pt;
+    /* A tangential move can add energy: towards a restitution target
+     * (beta0 != 0) that neighbours keep undoing, or onto a friction bound
+     * that shrank with P_n. Such a move is cut to what the solve has
+     * removed so far, so the solve as a whole never adds kinetic energy. */
+    if (d != 0.0 && work_of(d, gt, ct->inv_mt) > 0.0) {
+        d = within_budget(d, gt, ct->inv_mt, -s->work);
+        pt = ct->pt + d;
+    }
     if (d != 0.0) {
         ct->pt = pt;
+        add_work(s, work_of(d, gt, ct->inv_mt));
         apply(ct, s, 0.0, d);
         change = max2(change, d < 0.0 ? -d : d);
     }
@@ -153,7 +199,7 @@ static inline double visit(gj_contact *ct, const gj_collide_state *s, int restit
  * the rest cannot have changed their speeds, so a visit would find them
  * converged. Dense piles keep sweeping; a free-flying pack around them
  * costs one visit. */
-static double sweep(gj_contact *c, size_t n, const gj_collide_state *s, int restitution,
+static double sweep(gj_contact *c, size_t n, gj_collide_state *s, int restitution,
                     int friction, int backward, gj_active *active, uint32_t stamp, double quiet,
                     double *biggest)
 {
@@ -176,7 +222,7 @@ static double sweep(gj_contact *c, size_t n, const gj_collide_state *s, int rest
     return change;
 }
 
-void gj_collide_solve(gj_contact *c, size_t n, const gj_collide_state *s, size_t max_iterations,
+void gj_collide_solve(gj_contact *c, size_t n, gj_collide_state *s, size_t max_iterations,
                       double tol, int friction, gj_active *active, gj_collide_stats *stats)
 {
     size_t sweeps = 0;
@@ -198,9 +244,16 @@ void gj_collide_solve(gj_contact *c, size_t n, const gj_collide_state *s, size_t
         ct->pn_compression = ct->pn;
         ct->pn_floor = ct->pn;
         if (!ct->fresh || ct->eps == 0.0 || ct->pn == 0.0) continue;
+        /* The kick returns at most eps^2 of the compression's loss when the
+         * compression converged; the last-resort solve cuts it to the
+         * budget (collide.h). */
+        double gn = normal_speed(ct, s);
         double d = ct->eps * ct->pn;
+        if (s->clamp_kicks) d = within_budget(d, gn, ct->inv_mn, -s->work);
+        if (d == 0.0) continue;
         ct->pn += d;
         ct->pn_floor = ct->pn;
+        add_work(s, work_of(d, gn, ct->inv_mn));
         apply(ct, s, d, 0.0);
     }
     if (active != NULL) gj_active_reset(active, stamp);
@@ -215,5 +268,7 @@ void gj_collide_solve(gj_contact *c, size_t n, const gj_collide_state *s, size_t
             if (c[k].inv_mn > 0.0) residual = max2(residual, normal_speed(&c[k], s));
         stats->iterations = sweeps;
         stats->residual = residual;
+        stats->work = s->work;
+        stats->moved = s->moved;
     }
 }

@@ -14,22 +14,29 @@
  * For an isolated pair this reproduces the analytic rule exactly
  * (J_n = (1 + eps) m_n g_n, J_t = clamp((1 + beta0) m_t g_t, mu J_n)); for
  * many contacts it is the standard rigid-body LCP with Poisson restitution.
- * With beta0 = 0 (the paper's value) it never adds kinetic energy for
- * eps <= 1: every sweep step is an exact line minimisation of the kinetic
- * energy within its bound, and the restitution kick returns at most eps^2
- * of what the compression removed along the normals. A contact that a
- * neighbour's bounce makes approach again within the same step is held
- * inelastically (restitution is applied once per collision), so even for
- * eps = 1 a cluster of simultaneous contacts loses energy; binary
- * collisions keep it exactly.
- * beta0 != 0 targets -beta0 g_t0 from the start of the step: exact for an
- * isolated pair, with no energy guarantee for simultaneous contacts.
+ * Energy: the solve keeps the kinetic energy change of every impulse change
+ * (exact per impulse: normal and tangential directions do not couple).
+ * Normal updates are line minimisations from a feasible point (work <= 0).
+ * A tangential move that would add energy (towards a restitution target
+ * -beta0 g_t0 that neighbours keep undoing, or onto a friction bound that
+ * shrank with P_n) and a restitution kick are cut to the energy removed so
+ * far. The kicks are cut only when clamp_kicks is set: a compression
+ * stopped early lets the kicks of a cluster return more than it removed,
+ * but cutting them costs an elastic gas energy (2-3x the loss at 10
+ * sweeps), so the stepper sets it only for a last-resort solve. With it, a
+ * solve started cold never adds kinetic energy for eps <= 1, beta0 in
+ * [-1, 1] and any mu; an isolated pair always fits, so its impulses stay
+ * the analytic ones. Restitution (normal and tangential) applies to
+ * new collisions only: a lasting contact aims at zero approach and slip.
+ * A contact that a neighbour's bounce makes approach again within the same
+ * step is held inelastically, so even for eps = 1 a cluster of simultaneous
+ * contacts loses energy; binary collisions keep it exactly.
  * Warm starting (enduring contacts start from last step's impulses, which
  * a dense pile under steady load needs: pressure crosses tens of grains)
- * keeps the solution of a converged solve, but a solve stopped early can
- * leave part of a warm impulse that the cold solve would not have applied,
- * so the energy guarantee holds for converged solves only; the stepper
- * measures the energy change of every step (doc/method.md).
+ * keeps the solution of a converged solve, but the warm impulses can add
+ * energy that a solve stopped early does not take back: stats->work says
+ * so (> 0), and the stepper then solves the step again from cold, and if
+ * that still adds energy, once more from cold with clamp_kicks.
  *
  * Linear momentum is conserved exactly by every impulse; angular momentum
  * about any point too, because each impulse acts at the contact point:
@@ -92,7 +99,10 @@ typedef struct {
 } gj_body;
 
 typedef struct {
-    gj_body *b; /* indexed by grain index */
+    gj_body *b;      /* indexed by grain index */
+    double work;     /* kinetic energy change of the impulses so far (prepare and solve) */
+    double moved;    /* sum of |work| of those impulses: the scale of `work`'s rounding */
+    int clamp_kicks; /* nonzero: restitution kicks are cut to the budget too */
 } gj_collide_state;
 
 /* Copies n grains' velocities, spins and inverse masses into b. */
@@ -104,6 +114,8 @@ void gj_collide_scatter(const gj_body *b, size_t n, double *vx, double *vy, doub
 typedef struct {
     size_t iterations;  /* Gauss-Seidel sweeps done (both phases) */
     double residual;    /* largest remaining approach speed at an active contact */
+    double work;        /* kinetic energy change of the whole solve, warm start included */
+    double moved;       /* sum of |work| of its impulses */
 } gj_collide_stats;
 
 /* Computes the effective masses and the initial speeds (before any
@@ -111,7 +123,7 @@ typedef struct {
  * |pt_warm| clamped to mu pn_warm) as the starting point of the solve.
  * Returns nonzero when some contact has friction (mu > 0 and a finite
  * tangential mass): without it the solve skips all tangential work. */
-int gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s);
+int gj_collide_prepare(gj_contact *c, size_t n, gj_collide_state *s);
 
 /* Runs both phases with at most max_iterations sweeps each, stopping a
  * phase early when no impulse changes by more than tol times the largest
@@ -123,7 +135,7 @@ int gj_collide_prepare(gj_contact *c, size_t n, const gj_collide_state *s);
  * sweep of a phase, a contact is revisited only while one of its grains
  * receives impulse changes above tol times the largest impulse; the others
  * are converged to that tolerance already. */
-void gj_collide_solve(gj_contact *c, size_t n, const gj_collide_state *s, size_t max_iterations,
+void gj_collide_solve(gj_contact *c, size_t n, gj_collide_state *s, size_t max_iterations,
                       double tol, int friction, gj_active *active, gj_collide_stats *stats);
 
 #endif

@@ -485,10 +485,27 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         size_t k = grain[a];
         s->body[a] = (gj_body){g->vx[k], g->vy[k], g->w[k], g->inv_m[k], g->inv_I[k]};
     }
-    gj_collide_state cs = {s->body};
+    gj_collide_state cs = {s->body, 0.0, 0.0, 0};
     int friction = gj_collide_prepare(s->contacts, nc, &cs);
-    gj_collide_stats stats = {0, 0};
+    gj_collide_stats stats = {0, 0, 0.0, 0.0};
     if (nc > 0) gj_collide_solve(s->contacts, nc, &cs, s->sweeps, s->tol, friction, &s->solve_set, &stats);
+    /* A solve that added kinetic energy (beyond the rounding of the energy
+     * it moved) is done again from cold, where only unconverged restitution
+     * kicks can add any; if they did, once more with the kicks cut to the
+     * budget, which cannot (collide.h). The grains still hold the
+     * velocities from before the solve. */
+    for (int retry = 0; retry < 2 && stats.work > 1e-10 * stats.moved; retry++) {
+        if (retry == 0 && !s->warm) continue;
+        s->diag.cold_restarts++;
+        for (size_t a = 0; a < n; a++) {
+            size_t k = grain[a];
+            s->body[a] = (gj_body){g->vx[k], g->vy[k], g->w[k], g->inv_m[k], g->inv_I[k]};
+        }
+        for (size_t k = 0; k < nc; k++) s->contacts[k].pn_warm = s->contacts[k].pt_warm = 0.0;
+        cs.clamp_kicks = retry == 1;
+        friction = gj_collide_prepare(s->contacts, nc, &cs);
+        gj_collide_solve(s->contacts, nc, &cs, s->sweeps, s->tol, friction, &s->solve_set, &stats);
+    }
     s->diag.dissipated = scatter_and_dissipation(s->body, s->slot, g);
     s->diag.sweeps = stats.iterations;
     s->diag.residual = stats.residual;

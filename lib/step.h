@@ -79,6 +79,7 @@ typedef struct {
     double dissipated;    /* kinetic energy (translational + rotational) lost in the solve */
     size_t frozen;        /* grains frozen on the target in this step (stick rule) */
     double overlap_after; /* largest overlap left by the position correction */
+    size_t cold_restarts; /* solves redone because one added energy (0, 1 or 2) */
 } gj_step_diag;
 
 /* Rules at the target, as in boundary.h. */

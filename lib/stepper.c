@@ -228,6 +228,7 @@ GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, do
         {"dt", stepper->last_dt},           {"dissipated", d->dissipated},
         {"frozen", (double)d->frozen},      {"deleted", (double)stepper->deleted_last},
         {"deleted_total", (double)stepper->deleted},
+        {"cold_restarts", (double)d->cold_restarts},
         {"steps", (double)stepper->steps},
     };
     for (size_t k = 0; k < sizeof table / sizeof table[0]; k++)

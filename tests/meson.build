@@ -28,6 +28,7 @@ gj_unit_tests = {
   'test_grains': [files('test_grains.c'),
     ['add', 'remove', 'bulk', 'frozen', 'sort', 'kinetic', 'errors']],
   'test_jet': [files('test_jet.c'), ['flight', 'determinism', 'errors']],
+  'test_stress': [files('test_stress.c'), ['engine']],
   'test_target': [files('test_target.c'), ['box', 'disc', 'gradient', 'array', 'errors']],
   'test_engine_internal': [files('test_engine_internal.c'),
     ['grains_layout', 'grains_random', 'target_kernels'], [granjet_internal_dep]],
@@ -43,6 +44,11 @@ foreach name, spec : gj_unit_tests
     test(name.substring(5) + '-' + group, exe, args : [group],
       suite : 'unit', timeout : 120)
   endforeach
+  if name == 'test_stress'
+    # A small jet for a million steps: its own suite, left out of the
+    # sanitized run (minutes there; the engine group covers the same code).
+    test('stress-jet-1e6-steps', exe, args : ['jet'], suite : 'stress', timeout : 900)
+  endif
   if name == 'test_base'
     test('base-locale', find_program('with_comma_locale.sh'), args : [exe, 'locale'],
       suite : 'unit')

@@ -146,7 +146,9 @@ GJ_API gj_status gj_stepper_run(gj_stepper *stepper, gj_grains *grains, uint64_t
  * step), "frozen" (grains frozen on the target in the last step, stick rule),
  * "deleted" (grains that left the domain in the last step) and "deleted_total",
  * "sweeps" (solve sweeps), "dissipated" (kinetic energy, translational
- * plus rotational, lost in the step's collisions), "dt" (the last step's length), and
+ * plus rotational, lost in the step's collisions), "cold_restarts" (1 when the
+ * warm-started solve would have added kinetic energy and the step was solved
+ * again from cold, which cannot: doc/method.md), "dt" (the last step's length), and
  * cumulative "time" and "steps" since creation or reset.
  */
 GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, double *value);
