@@ -566,6 +566,17 @@ GJ_API gj_status gj_jet_feed(gj_jet *j, gj_grains *g, double dt)
     if (!isfinite(travel))
         return gj_fail(&j->base, GJ_ERR_INVALID, "the jet's travel u0 * time = %s is not finite",
                        GJ_NUM(travel));
+    /* One call packs at most JET_MAX_BLOCK_GRAINS grains of new column (at
+     * the smallest grain size): a huge dt would otherwise make blocks for
+     * ever. */
+    const double amin = 1.0 - 0.5 * j->p, column = travel - fmax(j->made_to, 0.0);
+    if (column > 0.0 && j->phi * j->width * column / (GJ_PI * amin * amin) > JET_MAX_BLOCK_GRAINS)
+        return gj_fail(&j->base, GJ_ERR_SIZE,
+                       "dt = %s would bring in %s of new jet, about %s grains in one call (at "
+                       "most %s): feed in smaller steps",
+                       GJ_NUM(dt), GJ_NUM(column),
+                       GJ_NUM(floor(j->phi * j->width * column / (GJ_PI * (1.0 + j->p * j->p / 12.0)))),
+                       GJ_NUM(JET_MAX_BLOCK_GRAINS));
     /* Every grain with s < travel must be final. */
     while (travel > 0.0 && horizon(j) < travel) {
         gj_status st = make_block(j);

@@ -298,6 +298,10 @@ static void errors(void **state)
     /* Bad times and fronts; nothing happens. */
     gj_assert_fails(gj_jet_feed(j, g, -1.0), GJ_ERR_INVALID, gj_jet_errmsg(j), "-1");
     gj_assert_fails(gj_jet_feed(j, g, NAN), GJ_ERR_INVALID, gj_jet_errmsg(j), "dt");
+    /* A finite but absurd dt: refused before any packing (found by the API
+     * sweep, tests/test_api_sweep.py: it made blocks for ever). */
+    gj_assert_fails(gj_jet_feed(j, g, 1e308), GJ_ERR_SIZE, gj_jet_errmsg(j), "smaller steps");
+    gj_assert_fails(gj_jet_fill(j, g, -1e12), GJ_ERR_SIZE, gj_jet_errmsg(j), "smaller steps");
     gj_assert_fails(gj_jet_feed(j, g, INFINITY), GJ_ERR_INVALID, gj_jet_errmsg(j), "dt");
     gj_assert_fails(gj_jet_fill(j, g, 401.0), GJ_ERR_INVALID, gj_jet_errmsg(j), "401");
     size_t n;

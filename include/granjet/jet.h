@@ -156,7 +156,8 @@ GJ_API gj_status gj_jet_param_choice(gj_jet *jet, const char *name, size_t index
  *         #GJ_ERR_STATE if an entering grain would overlap (the message
  *         names the grain in the domain by id and the overlap);
  *         #GJ_ERR_NUMERIC if a block does not relax to relax_tol (phi too
- *         close to jamming for the tolerance); #GJ_ERR_SIZE for a block
+ *         close to jamming for the tolerance); #GJ_ERR_SIZE for a dt that would bring in more
+ *         than 5e7 grains at once, or for a block
  *         too large; #GJ_ERR_NOMEM. On error no grain is added and the
  *         clock and the injected count are unchanged (blocks already made
  *         are kept: they are the same whatever happens later).
