@@ -24,6 +24,7 @@ gj_sources = files(
   'stepper.c',
   'rng.c',
   'target.c',
+  'vtk.c',
 )
 
 gj_inc = include_directories('..' / 'include')

@@ -23,5 +23,6 @@ gj_public_headers = files(
   'grains.h',
   'jet.h',
   'target.h',
+  'vtk.h',
 )
 install_headers(gj_public_headers, subdir : 'granjet')

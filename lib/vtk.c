@@ -1,0 +1,779 @@
+/* VTK XML output: grains as PolyData (.vtp), fields as ImageData (.vti),
+ * time series as a ParaView collection (.pvd). Definitions:
+ * include/granjet/vtk.h, doc/output.md. Reads the grains through the private
+ * layout (never writes them) and the fields through the public API.
+ *
+ * Every file is written to a temporary name beside the target and renamed
+ * into place only when it is complete: a failure or a crash never leaves a
+ * truncated file under the final name. */
+#include "granjet/vtk.h"
+
+#include <errno.h>
+#include <locale.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "grains_internal.h"
+#include "object.h"
+
+/* ---- Host checks ---------------------------------------------------------- */
+
+/* The byte order the binary files declare, or NULL when the host's doubles
+ * are not IEEE 754 binary64 stored in the same byte order as its integers
+ * (VTK's readers assume both). */
+static const char *host_byte_order(void)
+{
+    const uint64_t probe = UINT64_C(0x0102030405060708);
+    unsigned char b[8];
+    memcpy(b, &probe, sizeof b);
+    int little = 1, big = 1;
+    for (int k = 0; k < 8; k++) {
+        little &= b[k] == 8 - k;
+        big &= b[k] == k + 1;
+    }
+    if (!little && !big) return NULL;
+    if (sizeof(double) != 8 || sizeof(uint32_t) != 4) return NULL;
+    /* -2.5 = -1.01b x 2^1: sign 1, exponent 1024, fraction 0100...0 */
+    const double d = -2.5;
+    uint64_t bits;
+    memcpy(&bits, &d, sizeof bits);
+    if (bits != UINT64_C(0xC004000000000000)) return NULL;
+    return little ? "LittleEndian" : "BigEndian";
+}
+
+/* Numbers as text in the C locale whatever the process chose (a host in a
+ * comma-decimal locale must still write "0.5"), for this thread only. */
+typedef struct {
+    locale_t c, previous;
+} c_numeric;
+
+static gj_status c_numeric_enter(gj_object *obj, c_numeric *s)
+{
+    s->c = newlocale(LC_NUMERIC_MASK, "C", (locale_t)0);
+    if (s->c == (locale_t)0)
+        return gj_fail(obj, GJ_ERR_NOMEM, "out of memory creating the C locale for numbers");
+    s->previous = uselocale(s->c);
+    return GJ_OK;
+}
+
+static void c_numeric_leave(c_numeric *s)
+{
+    uselocale(s->previous);
+    freelocale(s->c);
+}
+
+/* The shortest of 15, 16 or 17 significant digits that reads back to the
+ * same double (17 always does), or nan / inf / -inf. Needs the C numeric
+ * locale. Returns the length written into buf[32]. */
+static int fmt_double(char *buf, double v)
+{
+    if (isnan(v)) return snprintf(buf, 32, "nan");
+    if (isinf(v)) return snprintf(buf, 32, v > 0 ? "inf" : "-inf");
+    int n = 0;
+    for (int prec = 15; prec <= 17; prec++) {
+        n = snprintf(buf, 32, "%.*g", prec, v);
+        if (prec == 17 || strtod(buf, NULL) == v) break;
+    }
+    return n;
+}
+
+/* ---- Files replaced atomically --------------------------------------------- */
+
+typedef struct {
+    gj_object *obj; /* where the error goes */
+    const char *path;
+    char *tmp;
+    FILE *f;
+    int err;          /* errno of the first failure, 0 while all is well */
+    const char *step; /* what failed */
+} ofile;
+
+/* The system's reason for errno e, thread-safely. */
+static const char *reason(int e, char *buf, size_t size)
+{
+    if (strerror_r(e, buf, size) != 0) snprintf(buf, size, "error %d", e);
+    return buf;
+}
+
+static gj_status io_error(gj_object *obj, const char *path, int e, const char *step)
+{
+    char why[96];
+    return gj_fail(obj, GJ_ERR_IO, "cannot write '%.150s': %s (%s)", path,
+                   reason(e, why, sizeof why), step);
+}
+
+/* Checks the path arguments shared by every writer. */
+static gj_status check_path(gj_object *obj, const char *path)
+{
+    GJ_CHECK_PTR(obj, path);
+    if (path[0] == '\0') return gj_fail(obj, GJ_ERR_INVALID, "path must not be empty");
+    return GJ_OK;
+}
+
+/* Creates a new temporary file beside `path`: <path>.<pid>-<k>.tmp, created
+ * exclusively (an existing file of that name, e.g. left by a crash, is
+ * skipped, never overwritten). */
+static gj_status ofile_open(ofile *o, gj_object *obj, const char *path)
+{
+    memset(o, 0, sizeof *o);
+    o->obj = obj;
+    o->path = path;
+    size_t len = strlen(path), size = len + 48;
+    o->tmp = malloc(size);
+    if (o->tmp == NULL)
+        return gj_fail(obj, GJ_ERR_NOMEM, "out of memory for the temporary name of '%.150s'",
+                       path);
+    const long pid = (long)getpid();
+    for (int k = 0; k < 1000; k++) {
+        snprintf(o->tmp, size, "%s.%ld-%d.tmp", path, pid, k);
+        errno = 0;
+        o->f = fopen(o->tmp, "wbx");
+        if (o->f != NULL) return GJ_OK;
+        if (errno != EEXIST) break;
+    }
+    int e = errno ? errno : EEXIST;
+    free(o->tmp);
+    o->tmp = NULL;
+    return io_error(obj, path, e, "creating a temporary file beside it");
+}
+
+static void ofile_write(ofile *o, const void *p, size_t n)
+{
+    if (o->err || n == 0) return;
+    errno = 0;
+    if (fwrite(p, 1, n, o->f) != n) {
+        o->err = errno ? errno : EIO;
+        o->step = "writing";
+    }
+}
+
+static void ofile_puts(ofile *o, const char *s)
+{
+    ofile_write(o, s, strlen(s));
+}
+
+static void ofile_printf(ofile *o, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+static void ofile_printf(ofile *o, const char *fmt, ...)
+{
+    char line[512];
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    /* Every caller's line is far shorter than the buffer. */
+    if (n > 0) ofile_write(o, line, (size_t)n < sizeof line ? (size_t)n : sizeof line - 1);
+}
+
+/* Discards the temporary file. */
+static void ofile_abort(ofile *o)
+{
+    if (o->f != NULL) fclose(o->f);
+    o->f = NULL;
+    if (o->tmp != NULL) remove(o->tmp);
+    free(o->tmp);
+    o->tmp = NULL;
+}
+
+/* Flushes, optionally syncs, closes and renames the temporary file into
+ * place; on any failure removes it and reports the first error. */
+static gj_status ofile_commit(ofile *o, int sync)
+{
+    if (!o->err) {
+        errno = 0;
+        if (fflush(o->f) != 0) {
+            o->err = errno ? errno : EIO;
+            o->step = "flushing";
+        }
+    }
+    if (!o->err && sync && fsync(fileno(o->f)) != 0) {
+        o->err = errno;
+        o->step = "syncing to the disc";
+    }
+    errno = 0;
+    int closed = fclose(o->f);
+    o->f = NULL;
+    if (closed != 0 && !o->err) {
+        o->err = errno ? errno : EIO;
+        o->step = "closing";
+    }
+    if (!o->err && rename(o->tmp, o->path) != 0) {
+        o->err = errno;
+        o->step = "renaming the complete temporary file into place";
+    }
+    if (o->err) {
+        int e = o->err;
+        const char *step = o->step;
+        ofile_abort(o);
+        return io_error(o->obj, o->path, e, step);
+    }
+    free(o->tmp);
+    o->tmp = NULL;
+    return GJ_OK;
+}
+
+/* ---- The writer handle ---------------------------------------------------------- */
+
+/* Tuples staged per write in the handle's buffer: 3 doubles each. */
+enum { CHUNK = 2048 };
+
+struct gj_vtk {
+    gj_object base;
+    double encoding, fsync;
+    union {
+        double d[3 * CHUNK];
+        int64_t i64[3 * CHUNK];
+        char text[3 * CHUNK * sizeof(double)];
+    } buf;
+};
+
+static const char *const vtk_encodings[] = {"binary", "ascii", NULL};
+
+static const gj_param_desc vtk_params[] = {
+    {"encoding", "binary: appended raw, bit-exact; ascii: numbers as decimal text",
+     GJ_PARAM_CHOICE, 0.0, 1.0, 0, 0, GJ_VTK_BINARY, offsetof(gj_vtk, encoding), vtk_encodings},
+    {"fsync", "1: force each file to the disc (fsync) before renaming it into place",
+     GJ_PARAM_INT, 0.0, 1.0, 0, 0, 0.0, offsetof(gj_vtk, fsync), NULL},
+};
+static const gj_param_table vtk_table = {vtk_params, sizeof vtk_params / sizeof vtk_params[0]};
+
+GJ_API gj_status gj_vtk_create(gj_vtk **out)
+{
+    if (out == NULL) return GJ_ERR_NULL;
+    *out = NULL;
+    gj_vtk *h = malloc(sizeof *h);
+    if (h == NULL) return GJ_ERR_NOMEM;
+    memset(h, 0, sizeof *h);
+    gj_object_init(&h->base, &vtk_table);
+    *out = h;
+    return GJ_OK;
+}
+
+GJ_API void gj_vtk_destroy(gj_vtk *vtk)
+{
+    free(vtk);
+}
+
+GJ_DEFINE_OBJECT_API(gj_vtk, gj_vtk)
+
+/* ---- Arrays ----------------------------------------------------------------- */
+
+typedef enum {
+    SRC_F64,   /* a[i] */
+    SRC_VEC2,  /* (a[i], b[i], 0) */
+    SRC_U32,   /* u32[i] */
+    SRC_U64,   /* u64[i] */
+    SRC_SEQ,   /* seq0 + i, as Int64 */
+    SRC_FIELD, /* gj_field_data(name) */
+    SRC_FIELD_VELOCITY /* (vx, vy, 0) from gj_field_data */
+} src_kind;
+
+typedef struct {
+    const char *name, *type;
+    int ncomp;
+    size_t n; /* tuples */
+    src_kind kind;
+    const double *a, *b;
+    const uint32_t *u32;
+    const uint64_t *u64;
+    int64_t seq0;
+    int field_data; /* 1: write NumberOfTuples (arrays of <FieldData>) */
+} array_spec;
+
+static size_t elem_size(const array_spec *s)
+{
+    return s->kind == SRC_U32 ? 4 : 8;
+}
+
+/* Bytes of the array's values in the appended block. */
+static size_t array_bytes(const array_spec *s)
+{
+    return s->n * (size_t)s->ncomp * elem_size(s);
+}
+
+typedef struct {
+    gj_vtk *w;
+    ofile *o;
+    int ascii;
+    gj_field *field; /* for SRC_FIELD* */
+    double *fbuf;    /* 2 ncells doubles for SRC_FIELD* */
+} writer;
+
+/* The data of SRC_FIELD* arrays, fetched into fbuf (the count was checked
+ * by the caller, so gj_field_data cannot fail). */
+static void fetch_field(writer *wr, array_spec *s)
+{
+    if (s->kind == SRC_FIELD) {
+        gj_field_data(wr->field, s->name, s->n, wr->fbuf);
+        s->a = wr->fbuf;
+    } else if (s->kind == SRC_FIELD_VELOCITY) {
+        gj_field_data(wr->field, "vx", s->n, wr->fbuf);
+        gj_field_data(wr->field, "vy", s->n, wr->fbuf + s->n);
+        s->a = wr->fbuf;
+        s->b = wr->fbuf + s->n;
+    }
+}
+
+/* Tuple i's component c as a double, for ascii (never used for the
+ * integer kinds). */
+static double value_at(const array_spec *s, size_t i, int c)
+{
+    if (s->kind == SRC_F64 || s->kind == SRC_FIELD) return s->a[i];
+    return c == 0 ? s->a[i] : c == 1 ? s->b[i] : 0.0;
+}
+
+/* The values as text, 6 numbers per line, through the handle's buffer. */
+static void write_ascii_values(writer *wr, const array_spec *s)
+{
+    char *text = wr->w->buf.text;
+    const size_t cap = sizeof wr->w->buf.text;
+    size_t used = 0, col = 0;
+    for (size_t i = 0; i < s->n; i++) {
+        for (int c = 0; c < s->ncomp; c++) {
+            char num[32];
+            int len;
+            if (s->kind == SRC_U32)
+                len = snprintf(num, sizeof num, "%lu", (unsigned long)s->u32[i]);
+            else if (s->kind == SRC_U64)
+                len = snprintf(num, sizeof num, "%llu", (unsigned long long)s->u64[i]);
+            else if (s->kind == SRC_SEQ)
+                len = snprintf(num, sizeof num, "%lld", (long long)(s->seq0 + (int64_t)i));
+            else
+                len = fmt_double(num, value_at(s, i, c));
+            if (used + (size_t)len + 2 > cap) {
+                ofile_write(wr->o, text, used);
+                used = 0;
+            }
+            memcpy(text + used, num, (size_t)len);
+            used += (size_t)len;
+            text[used++] = ++col % 6 == 0 ? '\n' : ' ';
+        }
+    }
+    if (used > 0 && text[used - 1] == ' ') text[used - 1] = '\n';
+    ofile_write(wr->o, text, used);
+}
+
+/* The values in binary: the UInt64 byte count, then the native bytes. */
+static void write_binary_values(writer *wr, const array_spec *s)
+{
+    const uint64_t bytes = (uint64_t)array_bytes(s);
+    ofile_write(wr->o, &bytes, sizeof bytes);
+    switch (s->kind) {
+    case SRC_F64:
+    case SRC_FIELD: ofile_write(wr->o, s->a, s->n * sizeof *s->a); break;
+    case SRC_U32: ofile_write(wr->o, s->u32, s->n * sizeof *s->u32); break;
+    case SRC_U64: ofile_write(wr->o, s->u64, s->n * sizeof *s->u64); break;
+    case SRC_VEC2:
+    case SRC_FIELD_VELOCITY:
+        for (size_t i0 = 0; i0 < s->n; i0 += CHUNK) {
+            size_t m = s->n - i0 < CHUNK ? s->n - i0 : CHUNK;
+            double *d = wr->w->buf.d;
+            for (size_t k = 0; k < m; k++) {
+                d[3 * k] = s->a[i0 + k];
+                d[3 * k + 1] = s->b[i0 + k];
+                d[3 * k + 2] = 0.0;
+            }
+            ofile_write(wr->o, d, 3 * m * sizeof *d);
+        }
+        break;
+    case SRC_SEQ:
+        for (size_t i0 = 0; i0 < s->n; i0 += 3 * CHUNK) {
+            size_t m = s->n - i0 < 3 * CHUNK ? s->n - i0 : 3 * CHUNK;
+            int64_t *v = wr->w->buf.i64;
+            for (size_t k = 0; k < m; k++) v[k] = s->seq0 + (int64_t)(i0 + k);
+            ofile_write(wr->o, v, m * sizeof *v);
+        }
+        break;
+    }
+}
+
+/* One <DataArray> element: inline text (ascii) or a reference into the
+ * appended block at *offset (binary), which it advances. */
+static void write_array_element(writer *wr, array_spec *s, const char *indent, uint64_t *offset)
+{
+    ofile *o = wr->o;
+    ofile_printf(o, "%s<DataArray type=\"%s\" Name=\"%s\" NumberOfComponents=\"%d\"", indent,
+                 s->type, s->name, s->ncomp);
+    if (s->field_data) ofile_printf(o, " NumberOfTuples=\"%zu\"", s->n);
+    if (!wr->ascii) {
+        ofile_printf(o, " format=\"appended\" offset=\"%llu\"/>\n", (unsigned long long)*offset);
+        *offset += sizeof(uint64_t) + (uint64_t)array_bytes(s);
+        return;
+    }
+    ofile_puts(o, " format=\"ascii\">\n");
+    fetch_field(wr, s);
+    write_ascii_values(wr, s);
+    ofile_printf(o, "%s</DataArray>\n", indent);
+}
+
+/* The <AppendedData> block of the binary encoding: every array, in the
+ * order of their elements. */
+static void write_appended(writer *wr, array_spec *specs, size_t n)
+{
+    if (wr->ascii) return;
+    ofile_puts(wr->o, "  <AppendedData encoding=\"raw\">\n   _");
+    for (size_t k = 0; k < n; k++) {
+        fetch_field(wr, &specs[k]);
+        write_binary_values(wr, &specs[k]);
+    }
+    ofile_puts(wr->o, "\n  </AppendedData>\n");
+}
+
+static void write_header(writer *wr, const char *type, const char *byte_order)
+{
+    ofile_puts(wr->o, "<?xml version=\"1.0\"?>\n");
+    ofile_printf(wr->o, "<VTKFile type=\"%s\" version=\"1.0\" byte_order=\"%s\"%s>\n", type,
+                 byte_order, wr->ascii ? "" : " header_type=\"UInt64\"");
+}
+
+/* Common entry checks of the two writers; enters the C numeric locale. */
+static gj_status begin(gj_vtk *w, const void *what, const char *what_name, const char *path,
+                       const char **byte_order, c_numeric *loc)
+{
+    if (what == NULL) return gj_fail(&w->base, GJ_ERR_NULL, "%s must not be NULL", what_name);
+    gj_status st = check_path(&w->base, path);
+    if (st != GJ_OK) return st;
+    const char *order = host_byte_order();
+    if (order == NULL) {
+        if (w->encoding == GJ_VTK_BINARY)
+            return gj_fail(&w->base, GJ_ERR_STATE,
+                           "binary VTK output needs IEEE 754 doubles in the byte order of the "
+                           "host's integers, which this host does not have: set encoding ascii");
+        order = "LittleEndian"; /* ascii has no binary data: the attribute is moot */
+    }
+    *byte_order = order;
+    return c_numeric_enter(&w->base, loc);
+}
+
+/* ---- Grains: PolyData ---------------------------------------------------------- */
+
+GJ_API gj_status gj_vtk_write_grains(gj_vtk *vtk, const gj_grains *grains, const char *path)
+{
+    GJ_CHECK_HANDLE(vtk);
+    const char *order;
+    c_numeric loc = {(locale_t)0, (locale_t)0};
+    gj_status st = begin(vtk, grains, "grains", path, &order, &loc);
+    if (st != GJ_OK) return st;
+    ofile o;
+    st = ofile_open(&o, &vtk->base, path);
+    if (st != GJ_OK) {
+        c_numeric_leave(&loc);
+        return st;
+    }
+    const gj_grains *g = grains;
+    const size_t n = g->count;
+    array_spec specs[] = {
+        {"radius", "Float64", 1, n, SRC_F64, g->r, NULL, NULL, NULL, 0, 0},
+        {"velocity", "Float64", 3, n, SRC_VEC2, g->vx, g->vy, NULL, NULL, 0, 0},
+        {"spin", "Float64", 1, n, SRC_F64, g->w, NULL, NULL, NULL, 0, 0},
+        {"mass", "Float64", 1, n, SRC_F64, g->m, NULL, NULL, NULL, 0, 0},
+        {"flags", "UInt32", 1, n, SRC_U32, NULL, NULL, g->flags, NULL, 0, 0},
+        {"id", "UInt64", 1, n, SRC_U64, NULL, NULL, NULL, g->id, 0, 0},
+        {"Points", "Float64", 3, n, SRC_VEC2, g->x, g->y, NULL, NULL, 0, 0},
+        {"connectivity", "Int64", 1, n, SRC_SEQ, NULL, NULL, NULL, NULL, 0, 0},
+        {"offsets", "Int64", 1, n, SRC_SEQ, NULL, NULL, NULL, NULL, 1, 0},
+    };
+    const size_t nspecs = sizeof specs / sizeof specs[0];
+    writer wr = {vtk, &o, vtk->encoding == GJ_VTK_ASCII, NULL, NULL};
+    uint64_t offset = 0;
+    write_header(&wr, "PolyData", order);
+    ofile_puts(&o, "  <PolyData>\n");
+    ofile_printf(&o,
+                 "    <Piece NumberOfPoints=\"%zu\" NumberOfVerts=\"%zu\" NumberOfLines=\"0\" "
+                 "NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n",
+                 n, n);
+    ofile_puts(&o, "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n");
+    for (size_t k = 0; k < 6; k++) write_array_element(&wr, &specs[k], "        ", &offset);
+    ofile_puts(&o, "      </PointData>\n      <Points>\n");
+    write_array_element(&wr, &specs[6], "        ", &offset);
+    ofile_puts(&o, "      </Points>\n      <Verts>\n");
+    for (size_t k = 7; k < 9; k++) write_array_element(&wr, &specs[k], "        ", &offset);
+    ofile_puts(&o, "      </Verts>\n    </Piece>\n  </PolyData>\n");
+    write_appended(&wr, specs, nspecs);
+    ofile_puts(&o, "</VTKFile>\n");
+    c_numeric_leave(&loc);
+    return ofile_commit(&o, vtk->fsync != 0.0);
+}
+
+/* ---- Fields: ImageData ---------------------------------------------------------- */
+
+GJ_API gj_status gj_vtk_write_field(gj_vtk *vtk, gj_field *field, const char *path)
+{
+    GJ_CHECK_HANDLE(vtk);
+    if (field == NULL) return gj_fail(&vtk->base, GJ_ERR_NULL, "field must not be NULL");
+    gj_status st = check_path(&vtk->base, path);
+    if (st != GJ_OK) return st;
+    size_t frames = 0;
+    gj_field_frames(field, &frames);
+    if (frames == 0)
+        return gj_fail(&vtk->base, GJ_ERR_STATE,
+                       "the field holds no frame yet (gj_field_accumulate()): nothing to write");
+    /* The geometry is frozen while frames are held and was checked by the
+     * first frame; read it back by name. */
+    double x0, x1, y0, y1, nxd, nyd;
+    gj_field_get(field, "x_min", &x0);
+    gj_field_get(field, "x_max", &x1);
+    gj_field_get(field, "y_min", &y0);
+    gj_field_get(field, "y_max", &y1);
+    gj_field_get(field, "nx", &nxd);
+    gj_field_get(field, "ny", &nyd);
+    const size_t nx = (size_t)nxd, ny = (size_t)nyd, ncells = nx * ny;
+    const char *order;
+    c_numeric loc = {(locale_t)0, (locale_t)0};
+    st = begin(vtk, field, "field", path, &order, &loc);
+    if (st != GJ_OK) return st;
+    double *fbuf = malloc(2 * ncells * sizeof *fbuf); /* ncells <= GJ_FIELD_MAX_CELLS */
+    if (fbuf == NULL) {
+        c_numeric_leave(&loc);
+        return gj_fail(&vtk->base, GJ_ERR_NOMEM,
+                       "out of memory for 2 x %zu doubles of field values", ncells);
+    }
+    ofile o;
+    st = ofile_open(&o, &vtk->base, path);
+    if (st != GJ_OK) {
+        free(fbuf);
+        c_numeric_leave(&loc);
+        return st;
+    }
+    const uint64_t nframes = (uint64_t)frames;
+    array_spec specs[] = {
+        {"frames", "UInt64", 1, 1, SRC_U64, NULL, NULL, NULL, &nframes, 0, 1},
+        {"velocity", "Float64", 3, ncells, SRC_FIELD_VELOCITY, NULL, NULL, NULL, NULL, 0, 0},
+        {"speed_l1", "Float64", 1, ncells, SRC_FIELD, NULL, NULL, NULL, NULL, 0, 0},
+        {"grain_speed_l1", "Float64", 1, ncells, SRC_FIELD, NULL, NULL, NULL, NULL, 0, 0},
+        {"phi", "Float64", 1, ncells, SRC_FIELD, NULL, NULL, NULL, NULL, 0, 0},
+        {"samples", "Float64", 1, ncells, SRC_FIELD, NULL, NULL, NULL, NULL, 0, 0},
+    };
+    const size_t nspecs = sizeof specs / sizeof specs[0];
+    writer wr = {vtk, &o, vtk->encoding == GJ_VTK_ASCII, field, fbuf};
+    uint64_t offset = 0;
+    char ox[32], oy[32], dx[32], dy[32];
+    fmt_double(ox, x0);
+    fmt_double(oy, y0);
+    fmt_double(dx, (x1 - x0) / nxd); /* the cell size exactly as gj_field computes it */
+    fmt_double(dy, (y1 - y0) / nyd);
+    write_header(&wr, "ImageData", order);
+    ofile_printf(&o, "  <ImageData WholeExtent=\"0 %zu 0 %zu 0 0\" Origin=\"%s %s 0\" "
+                     "Spacing=\"%s %s 1\">\n",
+                 nx, ny, ox, oy, dx, dy);
+    ofile_puts(&o, "    <FieldData>\n");
+    write_array_element(&wr, &specs[0], "      ", &offset);
+    ofile_puts(&o, "    </FieldData>\n");
+    ofile_printf(&o, "    <Piece Extent=\"0 %zu 0 %zu 0 0\">\n", nx, ny);
+    ofile_puts(&o, "      <CellData Scalars=\"phi\" Vectors=\"velocity\">\n");
+    for (size_t k = 1; k < nspecs; k++) write_array_element(&wr, &specs[k], "        ", &offset);
+    ofile_puts(&o, "      </CellData>\n    </Piece>\n  </ImageData>\n");
+    write_appended(&wr, specs, nspecs);
+    ofile_puts(&o, "</VTKFile>\n");
+    c_numeric_leave(&loc);
+    st = ofile_commit(&o, vtk->fsync != 0.0);
+    free(fbuf);
+    return st;
+}
+
+/* ---- Collections: .pvd ---------------------------------------------------------- */
+
+struct gj_pvd {
+    gj_object base;
+    double fsync;
+    char *path;        /* NULL: no collection open */
+    char *text;        /* the <DataSet> lines, len bytes (not NUL-terminated) */
+    size_t len, cap;
+    size_t count;
+};
+
+static const gj_param_desc pvd_params[] = {
+    {"fsync", "1: force the .pvd to the disc (fsync) before renaming it into place",
+     GJ_PARAM_INT, 0.0, 1.0, 0, 0, 0.0, offsetof(gj_pvd, fsync), NULL},
+};
+static const gj_param_table pvd_table = {pvd_params, sizeof pvd_params / sizeof pvd_params[0]};
+
+GJ_API gj_status gj_pvd_create(gj_pvd **out)
+{
+    if (out == NULL) return GJ_ERR_NULL;
+    *out = NULL;
+    gj_pvd *h = malloc(sizeof *h);
+    if (h == NULL) return GJ_ERR_NOMEM;
+    memset(h, 0, sizeof *h);
+    gj_object_init(&h->base, &pvd_table);
+    *out = h;
+    return GJ_OK;
+}
+
+GJ_API void gj_pvd_destroy(gj_pvd *pvd)
+{
+    if (pvd == NULL) return;
+    free(pvd->path);
+    free(pvd->text);
+    free(pvd);
+}
+
+GJ_DEFINE_OBJECT_API(gj_pvd, gj_pvd)
+
+/* Writes the collection with `len` bytes of entries to `path`, atomically. */
+static gj_status pvd_write(gj_pvd *p, const char *path, const char *text, size_t len)
+{
+    ofile o;
+    gj_status st = ofile_open(&o, &p->base, path);
+    if (st != GJ_OK) return st;
+    const char *order = host_byte_order();
+    ofile_puts(&o, "<?xml version=\"1.0\"?>\n");
+    ofile_printf(&o, "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"%s\">\n",
+                 order ? order : "LittleEndian");
+    ofile_puts(&o, "  <Collection>\n");
+    ofile_write(&o, text, len);
+    ofile_puts(&o, "  </Collection>\n</VTKFile>\n");
+    return ofile_commit(&o, p->fsync != 0.0);
+}
+
+GJ_API gj_status gj_pvd_open(gj_pvd *pvd, const char *path)
+{
+    GJ_CHECK_HANDLE(pvd);
+    gj_status st = check_path(&pvd->base, path);
+    if (st != GJ_OK) return st;
+    size_t n = strlen(path) + 1;
+    char *copy = malloc(n);
+    if (copy == NULL)
+        return gj_fail(&pvd->base, GJ_ERR_NOMEM, "out of memory copying the path '%.150s'", path);
+    memcpy(copy, path, n);
+    st = pvd_write(pvd, copy, NULL, 0);
+    if (st != GJ_OK) {
+        free(copy);
+        return st;
+    }
+    free(pvd->path);
+    pvd->path = copy;
+    pvd->len = 0;
+    pvd->count = 0;
+    return GJ_OK;
+}
+
+/* 0 if s is well-formed UTF-8 without control characters, else the
+ * position of the first offending byte plus one. */
+static size_t bad_name_byte(const char *s)
+{
+    const unsigned char *u = (const unsigned char *)s;
+    size_t i = 0;
+    while (u[i] != 0) {
+        unsigned c = u[i];
+        size_t more;
+        unsigned min;
+        if (c < 0x20 || c == 0x7F) return i + 1;
+        if (c < 0x80) {
+            i++;
+            continue;
+        }
+        if (c >= 0xC2 && c <= 0xDF) {
+            more = 1;
+            min = 0x80;
+        } else if (c >= 0xE0 && c <= 0xEF) {
+            more = 2;
+            min = 0x800;
+        } else if (c >= 0xF0 && c <= 0xF4) {
+            more = 3;
+            min = 0x10000;
+        } else {
+            return i + 1;
+        }
+        unsigned long cp = c & (0x3Fu >> more);
+        for (size_t k = 1; k <= more; k++) {
+            if ((u[i + k] & 0xC0) != 0x80) return i + 1;
+            cp = (cp << 6) | (u[i + k] & 0x3Fu);
+        }
+        if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return i + 1;
+        i += more + 1;
+    }
+    return 0;
+}
+
+/* Appends s to the entry text, XML-escaped for an attribute value (room was
+ * made by the caller). */
+static void append_escaped(gj_pvd *p, const char *s)
+{
+    for (; *s; s++) {
+        const char *rep = NULL;
+        switch (*s) {
+        case '&': rep = "&amp;"; break;
+        case '<': rep = "&lt;"; break;
+        case '>': rep = "&gt;"; break;
+        case '"': rep = "&quot;"; break;
+        case '\'': rep = "&apos;"; break;
+        default: p->text[p->len++] = *s; continue;
+        }
+        size_t k = strlen(rep);
+        memcpy(p->text + p->len, rep, k);
+        p->len += k;
+    }
+}
+
+GJ_API gj_status gj_pvd_add(gj_pvd *pvd, double time, const char *file)
+{
+    GJ_CHECK_HANDLE(pvd);
+    GJ_CHECK_PTR(&pvd->base, file);
+    if (pvd->path == NULL)
+        return gj_fail(&pvd->base, GJ_ERR_STATE, "no collection is open (gj_pvd_open())");
+    if (!isfinite(time))
+        return gj_fail(&pvd->base, GJ_ERR_INVALID, "time must be finite, got %s", GJ_NUM(time));
+    if (file[0] == '\0') return gj_fail(&pvd->base, GJ_ERR_INVALID, "file must not be empty");
+    size_t bad = bad_name_byte(file);
+    if (bad != 0)
+        return gj_fail(&pvd->base, GJ_ERR_INVALID,
+                       "file '%.100s' has a control character or is not valid UTF-8 at byte %zu",
+                       file, bad);
+    c_numeric loc = {(locale_t)0, (locale_t)0};
+    gj_status st = c_numeric_enter(&pvd->base, &loc);
+    if (st != GJ_OK) return st;
+    char t[32];
+    fmt_double(t, time);
+    c_numeric_leave(&loc);
+    static const char head[] = "    <DataSet timestep=\"", mid[] = "\" group=\"\" part=\"0\" file=\"",
+                      tail[] = "\"/>\n";
+    const size_t flen = strlen(file);
+    if (flen > (SIZE_MAX - 256 - pvd->len) / 6)
+        return gj_fail(&pvd->base, GJ_ERR_SIZE, "file name of %zu bytes is too long", flen);
+    size_t need = pvd->len + sizeof head + strlen(t) + sizeof mid + 6 * flen + sizeof tail;
+    if (need > pvd->cap) {
+        size_t cap = pvd->cap ? pvd->cap : 1024;
+        while (cap < need) cap = cap > SIZE_MAX / 2 ? need : 2 * cap;
+        char *grown = realloc(pvd->text, cap);
+        if (grown == NULL)
+            return gj_fail(&pvd->base, GJ_ERR_NOMEM,
+                           "out of memory growing the collection's entries to %zu bytes", cap);
+        pvd->text = grown;
+        pvd->cap = cap;
+    }
+    const size_t old_len = pvd->len;
+    memcpy(pvd->text + pvd->len, head, sizeof head - 1);
+    pvd->len += sizeof head - 1;
+    memcpy(pvd->text + pvd->len, t, strlen(t));
+    pvd->len += strlen(t);
+    memcpy(pvd->text + pvd->len, mid, sizeof mid - 1);
+    pvd->len += sizeof mid - 1;
+    append_escaped(pvd, file);
+    memcpy(pvd->text + pvd->len, tail, sizeof tail - 1);
+    pvd->len += sizeof tail - 1;
+    st = pvd_write(pvd, pvd->path, pvd->text, pvd->len);
+    if (st != GJ_OK) {
+        pvd->len = old_len; /* the entry is not added */
+        return st;
+    }
+    pvd->count++;
+    return GJ_OK;
+}
+
+GJ_API gj_status gj_pvd_count(gj_pvd *pvd, size_t *count)
+{
+    GJ_CHECK_HANDLE(pvd);
+    GJ_CHECK_PTR(&pvd->base, count);
+    *count = pvd->path != NULL ? pvd->count : 0;
+    return GJ_OK;
+}
