@@ -31,6 +31,7 @@ gj_unit_tests = {
   'test_target': [files('test_target.c'), ['box', 'disc', 'gradient', 'array', 'errors']],
   'test_engine_internal': [files('test_engine_internal.c'),
     ['grains_layout', 'grains_random', 'target_kernels'], [granjet_internal_dep]],
+  'test_vtk': [files('test_vtk.c'), ['grains', 'field', 'pvd', 'errors']],
 }
 foreach name, spec : gj_unit_tests
   extra = spec.length() > 2 ? spec[2] : []
@@ -43,9 +44,9 @@ foreach name, spec : gj_unit_tests
     test(name.substring(5) + '-' + group, exe, args : [group],
       suite : 'unit', timeout : 120)
   endforeach
-  if name == 'test_base'
-    test('base-locale', find_program('with_comma_locale.sh'), args : [exe, 'locale'],
-      suite : 'unit')
+  if name in ['test_base', 'test_vtk']
+    test(name.substring(5) + '-locale', find_program('with_comma_locale.sh'),
+      args : [exe, 'locale'], suite : 'unit')
   endif
 endforeach
 
@@ -58,7 +59,7 @@ if cc.has_multi_link_arguments(gj_wrap_args)
     link_args : gj_wrap_args,
     dependencies : [granjet_internal_dep, cmocka_dep, m_dep],
     build_by_default : true)
-  foreach group : ['cone', 'theory', 'grains', 'cells', 'field', 'corr', 'bhist', 'jet']
+  foreach group : ['cone', 'theory', 'grains', 'cells', 'field', 'corr', 'bhist', 'jet', 'vtk']
     test('nomem-' + group, nomem_exe, args : [group], suite : 'unit', timeout : 120)
   endforeach
 endif

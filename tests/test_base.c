@@ -164,6 +164,8 @@ HANDLE_WRAPPERS(target)
 HANDLE_WRAPPERS(stepper)
 HANDLE_WRAPPERS(boundary)
 HANDLE_WRAPPERS(jet)
+HANDLE_WRAPPERS(vtk)
+HANDLE_WRAPPERS(pvd)
 
 #define HANDLE_API(t)                                                                           \
     {#t, t##_w_create, t##_w_destroy, t##_w_errmsg, t##_w_set, t##_w_get, t##_w_set_text,      \
@@ -176,7 +178,7 @@ static void every_handle_by_name(void **state)
     const handle_api apis[] = {HANDLE_API(pb), HANDLE_API(dissipation), HANDLE_API(euler),
                                HANDLE_API(cone), HANDLE_API(field), HANDLE_API(fit),
                                HANDLE_API(grains), HANDLE_API(target), HANDLE_API(stepper), HANDLE_API(boundary),
-                               HANDLE_API(jet)};
+                               HANDLE_API(jet), HANDLE_API(vtk), HANDLE_API(pvd)};
     for (size_t a = 0; a < sizeof apis / sizeof apis[0]; a++) {
         const handle_api *api = &apis[a];
         void *h = NULL;

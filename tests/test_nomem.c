@@ -3,6 +3,8 @@
  * TOOLCHAIN.md), so a test can make the k-th allocation fail. */
 #include "gj_test.h"
 #include <granjet/granjet.h>
+#include <stdlib.h>
+#include <unistd.h>
 
 #include "cells.h"
 
@@ -619,7 +621,122 @@ static const struct CMUnitTest bhist_tests[] = {
 
 static const struct CMUnitTest jet_tests[] = {cmocka_unit_test(jet_allocations_fail)};
 
+/* ---- vtk --------------------------------------------------------------- */
+
+/* The file's bytes into buf (no allocation); its length, or -1 if absent. */
+static long read_small(const char *path, char *buf, size_t size)
+{
+    FILE *f = fopen(path, "rb");
+    if (f == NULL) return -1;
+    size_t n = fread(buf, 1, size - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+    return (long)n;
+}
+
+/* Creation fails cleanly; every write that cannot allocate fails with
+ * NOMEM and a message, writes no file and changes nothing (the collection
+ * keeps its path and entries); a snapshot allocates exactly one block (the
+ * temporary name) and a field write two. */
+static void vtk_allocations_fail(void **state)
+{
+    (void)state;
+    gj_vtk *w = (gj_vtk *)&w;
+    gj_pvd *p = (gj_pvd *)&p;
+    malloc_budget = 0;
+    assert_int_equal(gj_vtk_create(&w), GJ_ERR_NOMEM);
+    malloc_budget = 0;
+    assert_int_equal(gj_pvd_create(&p), GJ_ERR_NOMEM);
+    malloc_budget = -1;
+    assert_null(w);
+    assert_null(p);
+    assert_int_equal(gj_vtk_create(&w), GJ_OK);
+    assert_int_equal(gj_pvd_create(&p), GJ_OK);
+    const char *base = getenv("TMPDIR");
+    char dir[512], vtp[600], vti[600], pvd[600], pvd2[600], text[4096];
+    snprintf(dir, sizeof dir, "%s/gj-nomem-vtk-XXXXXX", base && *base ? base : "/tmp");
+    assert_non_null(mkdtemp(dir));
+    snprintf(vtp, sizeof vtp, "%s/g.vtp", dir);
+    snprintf(vti, sizeof vti, "%s/f.vti", dir);
+    snprintf(pvd, sizeof pvd, "%s/s.pvd", dir);
+    snprintf(pvd2, sizeof pvd2, "%s/t.pvd", dir);
+    gj_grains *g = field_grains();
+    gj_field *f = NULL;
+    assert_int_equal(gj_field_create(&f), GJ_OK);
+    const char *geometry[] = {"x_min", "x_max", "nx", "y_min", "y_max", "ny"};
+    const double values[] = {0.0, 8.0, 4.0, 0.0, 8.0, 4.0};
+    for (int i = 0; i < 6; i++) assert_int_equal(gj_field_set(f, geometry[i], values[i]), GJ_OK);
+    assert_int_equal(gj_field_accumulate(f, g), GJ_OK);
+
+    malloc_budget = realloc_budget = 0;
+    gj_assert_fails(gj_vtk_write_grains(w, g, vtp), GJ_ERR_NOMEM, gj_vtk_errmsg(w),
+                    "out of memory for the temporary name");
+    for (int budget = 0; budget < 2; budget++) {
+        malloc_budget = budget;
+        gj_assert_fails(gj_vtk_write_field(w, f, vti), GJ_ERR_NOMEM, gj_vtk_errmsg(w),
+                        "out of memory");
+    }
+    malloc_budget = realloc_budget = -1;
+    assert_int_equal(read_small(vtp, text, sizeof text), -1);
+    assert_int_equal(read_small(vti, text, sizeof text), -1);
+    malloc_budget = 1;
+    realloc_budget = 0;
+    assert_int_equal(gj_vtk_write_grains(w, g, vtp), GJ_OK);
+    malloc_budget = 2;
+    assert_int_equal(gj_vtk_write_field(w, f, vti), GJ_OK);
+    malloc_budget = realloc_budget = -1;
+    assert_true(read_small(vtp, text, sizeof text) > 0);
+
+    size_t n = 9;
+    for (int budget = 0; budget < 2; budget++) { /* the path's copy, the temporary name */
+        malloc_budget = budget;
+        gj_assert_fails(gj_pvd_open(p, pvd), GJ_ERR_NOMEM, gj_pvd_errmsg(p), "out of memory");
+        malloc_budget = -1;
+        assert_int_equal(read_small(pvd, text, sizeof text), -1);
+        gj_assert_fails(gj_pvd_add(p, 1.0, "g.vtp"), GJ_ERR_STATE, gj_pvd_errmsg(p), "no collection");
+    }
+    assert_int_equal(gj_pvd_open(p, pvd), GJ_OK);
+    long empty = read_small(pvd, text, sizeof text);
+    assert_true(empty > 0);
+    realloc_budget = 0; /* the entries' first block */
+    gj_assert_fails(gj_pvd_add(p, 1.0, "g.vtp"), GJ_ERR_NOMEM, gj_pvd_errmsg(p),
+                    "out of memory growing the collection's entries");
+    realloc_budget = -1;
+    malloc_budget = 0; /* the temporary name */
+    gj_assert_fails(gj_pvd_add(p, 1.0, "g.vtp"), GJ_ERR_NOMEM, gj_pvd_errmsg(p), "out of memory");
+    malloc_budget = -1;
+    assert_int_equal(gj_pvd_count(p, &n), GJ_OK);
+    assert_int_equal(n, 0);
+    assert_int_equal(read_small(pvd, text, sizeof text), empty);
+    assert_int_equal(gj_pvd_add(p, 1.0, "g.vtp"), GJ_OK);
+    malloc_budget = 1; /* room for more entries: only the temporary name */
+    realloc_budget = 0;
+    assert_int_equal(gj_pvd_add(p, 2.0, "g.vtp"), GJ_OK);
+    /* A new collection that cannot be made leaves the old one open. */
+    malloc_budget = 1;
+    gj_assert_fails(gj_pvd_open(p, pvd2), GJ_ERR_NOMEM, gj_pvd_errmsg(p), "out of memory");
+    malloc_budget = realloc_budget = -1;
+    assert_int_equal(read_small(pvd2, text, sizeof text), -1);
+    assert_int_equal(gj_pvd_add(p, 3.0, "g.vtp"), GJ_OK);
+    assert_int_equal(gj_pvd_count(p, &n), GJ_OK);
+    assert_int_equal(n, 3);
+    assert_true(read_small(pvd, text, sizeof text) > empty);
+    assert_non_null(strstr(text, "timestep=\"3\""));
+
+    gj_pvd_destroy(p);
+    gj_vtk_destroy(w);
+    gj_field_destroy(f);
+    gj_grains_destroy(g);
+    assert_int_equal(unlink(vtp), 0);
+    assert_int_equal(unlink(vti), 0);
+    assert_int_equal(unlink(pvd), 0);
+    assert_int_equal(rmdir(dir), 0);
+}
+
+static const struct CMUnitTest vtk_tests[] = {cmocka_unit_test(vtk_allocations_fail)};
+
 GJ_TEST_MAIN(GJ_GROUP("cone", cone_tests), GJ_GROUP("theory", theory_tests),
              GJ_GROUP("grains", grains_tests), GJ_GROUP("cells", cells_tests),
              GJ_GROUP("field", field_tests), GJ_GROUP("corr", corr_tests),
-             GJ_GROUP("bhist", bhist_tests), GJ_GROUP("jet", jet_tests))
+             GJ_GROUP("bhist", bhist_tests), GJ_GROUP("jet", jet_tests),
+             GJ_GROUP("vtk", vtk_tests))
