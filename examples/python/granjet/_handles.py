@@ -1,4 +1,5 @@
 """One class per libgranjet handle type."""
+import os
 from ctypes import byref, c_double, c_int, c_size_t, c_uint32, c_uint64
 
 from ._core import Handle, _In, _Out, _Users, _in, _ptr, _same_length, lib
@@ -6,6 +7,11 @@ from ._core import Handle, _In, _Out, _Users, _in, _ptr, _same_length, lib
 FIELDS = {"x": 0, "y": 1, "vx": 2, "vy": 3, "w": 4, "r": 5, "m": 6, "I": 7}
 GRAIN_FROZEN = 1
 UINT64_MAX = 2 ** 64 - 1
+
+
+def _path(path):
+    """A file name for C: str, bytes or os.PathLike, as the OS spells it."""
+    return os.fsencode(path)
 
 
 def _field_index(field):
@@ -111,6 +117,12 @@ class Grains(Handle):
         a, b, c = c_double(), c_double(), c_double()
         self._call("momentum", byref(a), byref(b), byref(c))
         return a.value, b.value, c.value
+
+    def write_vtp(self, path, **params):
+        """Writes a VTK PolyData snapshot (.vtp) through a Vtk writer with
+        these parameters (encoding="binary" or "ascii", fsync=0 or 1)."""
+        with Vtk(**params) as w:
+            w.write_grains(self, path)
 
 
 class _Borrowed(Handle):
@@ -340,6 +352,12 @@ class Field(Handle):
     def deadzone(self, name):
         return self._d("deadzone", name.encode())
 
+    def write_vti(self, path, **params):
+        """Writes the time-averaged fields as VTK ImageData (.vti) through a
+        Vtk writer with these parameters (encoding, fsync)."""
+        with Vtk(**params) as w:
+            w.write_field(self, path)
+
 
 class Corr(Handle):
     """gj_corr: pair correlation C(r), g(r), peaks, decay (corr.h)."""
@@ -552,5 +570,47 @@ class Fit(Handle):
         return tuple(v.value for v in o)
 
 
+class Vtk(Handle):
+    """gj_vtk: writes grains as .vtp and fields as .vti (vtk.h). Parameters:
+    encoding ("binary": appended raw, bit-exact; "ascii"), fsync (0, 1)."""
+    _module = "vtk"
+
+    def write_grains(self, grains, path):
+        """Every grain of `grains` into the PolyData file `path` (replaced
+        atomically; granjet.Error with ERR_IO naming the path on failure)."""
+        self._call("write_grains", grains._handle(), _path(path))
+
+    def write_field(self, field, path):
+        """The time-averaged fields of `field` into the ImageData file `path`."""
+        self._call("write_field", field._handle(), _path(path))
+
+
+class Pvd(Handle):
+    """gj_pvd: a ParaView collection (.pvd) of (time, file) entries, valid on
+    disc after every add() (vtk.h). Pvd(path) opens it at once."""
+    _module = "pvd"
+
+    def __init__(self, path=None, **params):
+        super().__init__(**params)
+        if path is not None:
+            self.open(path)
+
+    def open(self, path):
+        """Starts a new, empty collection at `path` (written at once)."""
+        self._call("open", _path(path))
+        return self
+
+    def add(self, time, file):
+        """Appends (time, file): `file` as ParaView should find it, relative
+        to the .pvd's directory or absolute. Rewrites the .pvd atomically."""
+        self._call("add", float(time), _path(file))
+
+    def count(self):
+        return self._size("count")
+
+    def __len__(self):
+        return self.count()
+
+
 HANDLE_CLASSES = (Grains, Target, Boundary, Stepper, Jet, Cone, Field, Corr, Bhist, Pb,
-                  Dissipation, Euler, Fit)
+                  Dissipation, Euler, Fit, Vtk, Pvd)

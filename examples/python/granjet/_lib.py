@@ -38,7 +38,7 @@ class VersionMismatch(ImportError):
 # is the handle, and ctypes refuses a handle of the wrong kind (a gj_pb* where
 # a gj_grains* is expected) with an ArgumentError instead of a crash.
 MODULES = ("grains", "target", "boundary", "stepper", "jet", "cone", "field", "corr",
-           "bhist", "pb", "dissipation", "euler", "fit")
+           "bhist", "pb", "dissipation", "euler", "fit", "vtk", "pvd")
 HANDLE_TYPES = {}
 for _m in MODULES:
     HANDLE_TYPES[_m] = type("gj_" + _m, (ctypes.Structure,), {"__doc__": "opaque gj_%s" % _m})
@@ -77,6 +77,7 @@ def _common(m):
 _G, _T, _B, _S, _J = (HANDLE[m] for m in ("grains", "target", "boundary", "stepper", "jet"))
 _CO, _FI, _CR, _BH = (HANDLE[m] for m in ("cone", "field", "corr", "bhist"))
 _PB, _DI, _EU, _FT = (HANDLE[m] for m in ("pb", "dissipation", "euler", "fit"))
+_VT, _PV = HANDLE["vtk"], HANDLE["pvd"]
 
 #: name -> (restype, argtypes) for every GJ_API function of the public headers.
 SIGNATURES = {
@@ -184,6 +185,12 @@ SIGNATURES = {
     "gj_fit_line": (gj_status, [_FT, c_size_t, _d, _d, _d, _d, _d, _d]),
     "gj_fit_joint": (gj_status, [_FT, c_size_t, _d, _d, _d, _i, _d, _d, _d]),
     "gj_fit_shared_slope_test": (gj_status, [_FT, c_size_t, _d, _d, _d, _i, _d, _d, _d, _d]),
+    # vtk.h (paths are bytes: os.fsencode)
+    "gj_vtk_write_grains": (gj_status, [_VT, _G, c_char_p]),
+    "gj_vtk_write_field": (gj_status, [_VT, _FI, c_char_p]),
+    "gj_pvd_open": (gj_status, [_PV, c_char_p]),
+    "gj_pvd_add": (gj_status, [_PV, c_double, c_char_p]),
+    "gj_pvd_count": (gj_status, [_PV, _sz]),
 }
 for _m in MODULES:
     SIGNATURES.update(_common(_m))
