@@ -106,6 +106,12 @@ if get_option('default_library') != 'static'
       env : gj_py_env, depends : [libgranjet, granjet_theory], suite : 'python',
       timeout : 300)
   endforeach
+  # The VTK output read back by VTK's own readers (python3-vtk9); SKIP (77)
+  # where VTK or numpy is missing.
+  foreach group : ['vtp', 'vti', 'pvd']
+    test('python-vtk-' + group, python3, args : [files('test_python_vtk.py'), group],
+      env : gj_py_env, depends : [libgranjet], suite : 'python', timeout : 300)
+  endforeach
   gj_py_env_nonumpy = environment()
   gj_py_env_nonumpy.set('GRANJET_LIBRARY', libgranjet.full_path())
   gj_py_env_nonumpy.set('PYTHONPATH', meson.project_source_root() / 'examples' / 'python')
