@@ -3,6 +3,11 @@
 # Usage: tools/install-deps.sh [extra-package ...]
 set -euo pipefail
 pkgs=(meson ninja-build pkg-config gcc g++ libgsl-dev libcmocka-dev libcairo2-dev python3 python3-mpmath python3-numpy locales "$@")
+# VTK's readers for the test of the .vtp/.vti/.pvd output (python-vtk-*; about 50 s and 58
+# packages on a fresh machine). python3-paraview provides the same vtkmodules and conflicts
+# with python3-vtk9: where it is installed, it is used and kept.
+dpkg-query -W -f='${Status}' python3-paraview 2>/dev/null | grep -q "install ok installed" ||
+  pkgs+=(python3-vtk9)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
