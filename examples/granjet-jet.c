@@ -73,6 +73,10 @@ static const char usage[] =
     "  --max-time T      give up if not steady after T D_j/U0 (default 30)\n"
     "Output:\n"
     "  --out DIR         output directory, created if missing (default results)\n"
+    "  --vtk-every K     also write VTK files for ParaView: the grains every K steps from\n"
+    "                    step 0 (snapshot_<step>.vtp, listed with their times in jet.pvd,\n"
+    "                    valid after every snapshot) and the time-averaged fields at the\n"
+    "                    end (fields.vti); default 0: none (doc/output.md)\n"
     "  --quiet           no progress on stderr\n"
     "  --help            this text\n"
     "\n"
@@ -86,7 +90,8 @@ static const char usage[] =
     "\n"
     "Writes DIR/results.json (parameters, version, seed, results), fields.csv,\n"
     "profile_transverse.csv, profile_longitudinal.csv, cone_windows.csv, steady.csv,\n"
-    "corr.csv, bhist.csv and, when built with cairo, snapshot.png and l1_map.png.\n"
+    "corr.csv, bhist.csv and, when built with cairo, snapshot.png and l1_map.png\n"
+    "(with --vtk-every also jet.pvd, snapshot_*.vtp and fields.vti).\n"
     "Exit status: 0 done, 2 bad arguments (nothing run), 1 failure at run time (library\n"
     "error, or no steady state before --max-time).\n";
 
@@ -99,6 +104,7 @@ static const char *const rule_names[] = {"slip", "stick", "frictional", NULL}; /
 typedef struct {
     double dj, chi, aspect, eps_t, mu_t, mu, eps, beta0, p, phi, u0, seed, threads;
     double dt, sweeps, tolerance, passes, cut, nozzle, up, windows, window, frame_every, max_time;
+    double vtk_every;
     int shape, rule, quiet, dt_given, frame_every_given;
     const char *out;
 } options;
@@ -194,6 +200,7 @@ static int parse_args(int argc, char **argv, options *o)
         {"frame-every", OPT_INT, &o->frame_every, 1, 1e9, 0, NULL, NULL, NULL},
         {"max-time", OPT_REAL, &o->max_time, 0, 1e6, 1, NULL, NULL, NULL},
         {"out", OPT_STRING, NULL, 0, 0, 0, NULL, NULL, &o->out},
+        {"vtk-every", OPT_INT, &o->vtk_every, 0, 1e9, 0, NULL, NULL, NULL},
         {"quiet", OPT_FLAG, &quiet, 0, 0, 0, NULL, NULL, NULL},
     };
     const size_t nspec = sizeof spec / sizeof spec[0];
@@ -906,6 +913,8 @@ int main(int argc, char **argv)
     gj_bhist *bh = NULL;
     gj_euler *eu = NULL;
     gj_pb *pb = NULL;
+    gj_vtk *vtk = NULL;
+    gj_pvd *pvd = NULL;
     frame fr = {0};
     nozzle nz = {0};
     dvec bvals = {0};
@@ -924,7 +933,8 @@ int main(int argc, char **argv)
     if (gj_grains_create(&g) || gj_jet_create(&jet) || gj_target_create(&tg) ||
         gj_boundary_create(&bd) || gj_stepper_create(&stp) || gj_cone_create(&cone) ||
         gj_cone_create(&probe_cone) || gj_field_create(&fd) || gj_corr_create(&corr) ||
-        gj_bhist_create(&bh) || gj_euler_create(&eu) || gj_pb_create(&pb)) {
+        gj_bhist_create(&bh) || gj_euler_create(&eu) || gj_pb_create(&pb) ||
+        (o.vtk_every > 0 && (gj_vtk_create(&vtk) || gj_pvd_create(&pvd)))) {
         fprintf(stderr, PROG ": out of memory creating the handles\n");
         rc = 1;
         goto done;
@@ -998,6 +1008,21 @@ int main(int argc, char **argv)
         goto done;
     }
 
+    /* VTK snapshots (--vtk-every): the collection is valid on disc after
+     * every snapshot, so an interrupted run still opens in ParaView. */
+    const uint64_t vtk_every = (uint64_t)o.vtk_every;
+    size_t vtk_snapshots = 0;
+    char vtk_name[64];
+    if (vtk_every) {
+        snprintf(path, sizeof path, "%s/jet.pvd", o.out);
+        TRY(gj_pvd_open(pvd, path), gj_pvd_errmsg(pvd));
+        snprintf(vtk_name, sizeof vtk_name, "snapshot_%06d.vtp", 0);
+        snprintf(path, sizeof path, "%s/%s", o.out, vtk_name);
+        TRY(gj_vtk_write_grains(vtk, g, path), gj_vtk_errmsg(vtk));
+        TRY(gj_pvd_add(pvd, 0.0, vtk_name), gj_pvd_errmsg(pvd)); /* relative to jet.pvd */
+        vtk_snapshots++;
+    }
+
     progress pr = {isatty(2), o.quiet, now(), 0, 0};
     pr.last = pr.start - 10;
     const double sort_cell = 2 * sc.rmax_grain;
@@ -1052,6 +1077,13 @@ int main(int argc, char **argv)
         max_end = fmax(max_end, v);
         if (measuring) max_end_measure = fmax(max_end_measure, v);
         if ((uint64_t)steps % 20 == 0) TRY(gj_grains_sort_spatial(g, sort_cell), gj_grains_errmsg(g));
+        if (vtk_every && (uint64_t)steps % vtk_every == 0) {
+            snprintf(vtk_name, sizeof vtk_name, "snapshot_%06llu.vtp", (unsigned long long)steps);
+            snprintf(path, sizeof path, "%s/%s", o.out, vtk_name);
+            TRY(gj_vtk_write_grains(vtk, g, path), gj_vtk_errmsg(vtk));
+            TRY(gj_pvd_add(pvd, t, vtk_name), gj_pvd_errmsg(pvd));
+            vtk_snapshots++;
+        }
 
         if (frame_step) {
             if (frame_read(&fr, g) != 0) {
@@ -1257,6 +1289,10 @@ int main(int argc, char **argv)
             TRY(gj_field_data(fd, fnames[k], ncell, fbuf + k * ncell), gj_field_errmsg(fd));
         TRY(gj_field_cell_x(fd, (size_t)sc.fnx, cell_x), gj_field_errmsg(fd));
         TRY(gj_field_cell_y(fd, (size_t)sc.fny, cell_y), gj_field_errmsg(fd));
+        if (vtk_every) {
+            snprintf(path, sizeof path, "%s/fields.vti", o.out);
+            TRY(gj_vtk_write_field(vtk, fd, path), gj_vtk_errmsg(vtk));
+        }
         snprintf(path, sizeof path, "%s/fields.csv", o.out);
         if (!(f = fopen(path, "w"))) goto io_error;
         fputs("x,y,vx,vy,speed_l1,grain_speed_l1,phi,samples\n", f);
@@ -1379,9 +1415,11 @@ int main(int argc, char **argv)
     fprintf(f, ", \"mu\": ");
     if (isinf(o.mu)) fputs("\"inf\"", f); else json_num(f, o.mu);
     const char *kn[] = {"eps", "beta0", "p", "phi", "u0", "seed", "threads", "dt", "sweeps",
-                        "tolerance", "passes", "nozzle", "upstream", "cut", "windows", "window", "frame_every", "max_time"};
+                        "tolerance", "passes", "nozzle", "upstream", "cut", "windows", "window", "frame_every", "max_time",
+                        "vtk_every"};
     const double kv[] = {o.eps, o.beta0, o.p, o.phi, o.u0, o.seed, o.threads, o.dt, o.sweeps,
-                         o.tolerance, o.passes, o.nozzle, o.up, o.cut, o.windows, o.window, o.frame_every, o.max_time};
+                         o.tolerance, o.passes, o.nozzle, o.up, o.cut, o.windows, o.window, o.frame_every, o.max_time,
+                         o.vtk_every};
     for (size_t k = 0; k < sizeof kn / sizeof kn[0]; k++) {
         fprintf(f, k % 6 == 0 ? ",\n    \"%s\": " : ", \"%s\": ", kn[k]);
         json_num(f, kv[k]);
@@ -1519,6 +1557,9 @@ int main(int argc, char **argv)
 #else
     printf("  output      %s/ (results.json, CSV; no PNG: built without cairo)\n", o.out);
 #endif
+    if (vtk_every)
+        printf("  VTK         %zu snapshots every %llu steps in %s/jet.pvd%s\n", vtk_snapshots,
+               (unsigned long long)vtk_every, o.out, steady ? ", fields.vti" : "");
     if (!steady) rc = 1;
     goto done;
 
@@ -1528,6 +1569,8 @@ io_error:
     rc = 1;
 done:
     (void)b_sampled;
+    gj_pvd_destroy(pvd);
+    gj_vtk_destroy(vtk);
     gj_pb_destroy(pb);
     gj_euler_destroy(eu);
     gj_bhist_destroy(bh);

@@ -9,6 +9,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import xml.etree.ElementTree as ET
 
 PROG, GROUP, CAIRO = sys.argv[1], sys.argv[2], sys.argv[3] == "1"
 failures = []
@@ -53,6 +54,8 @@ if GROUP == "errors":
         (["--aspect", "0.5"], "only applies to --target rectangle"),
         (["--mu-t", "0.1"], "only apply to --rule frictional"),
         (["stray"], "unexpected argument"),
+        (["--vtk-every", "2.5"], "whole number"),
+        (["--vtk-every", "-1"], "--vtk-every"),
     ]
     for args, needle in cases:
         out = os.path.join(tmp, "never")
@@ -63,6 +66,7 @@ if GROUP == "errors":
     h = run("--help")
     check(h.returncode == 0 and "--max-time" in h.stdout and "Steady state" in h.stdout,
           "--help documents the flags and the steady-state rule")
+    check("--vtk-every K" in h.stdout and "jet.pvd" in h.stdout, "--help documents --vtk-every")
     # a file where the directory should go: refused before any work
     blocker = os.path.join(tmp, "file")
     open(blocker, "w").close()
@@ -122,6 +126,8 @@ elif GROUP == "stick":
             check(not os.path.exists(path), f"{name} without cairo")
     for word in ("Psi0", "A - B", "0.35", "ideal fluid", "collisions", "wall time"):
         check(word in p.stdout, f"summary mentions {word!r}")
+    check(not any(n.endswith((".vtp", ".pvd", ".vti")) for n in os.listdir(out)),
+          "no VTK file without --vtk-every")
 
 elif GROUP == "slip":
     out = os.path.join(tmp, "slip")
@@ -132,6 +138,37 @@ elif GROUP == "slip":
     check(d["grains"]["bookkeeping_exact"] is True, "bookkeeping")
     psi = d["cone"]["psi0_deg_mean"]
     check(psi is not None and 5 < psi < 80, f"slip Psi0 {psi}")
+    # the same run with VTK output (doc/output.md; VTK's readers check the
+    # files' content in tests/test_python_vtk.py): the same results, a
+    # snapshot every K steps from step 0 listed in jet.pvd, fields.vti
+    vtk_out = os.path.join(tmp, "slip_vtk")
+    K = 250
+    p = run("--dj", "10", "--rule", "slip", "--vtk-every", str(K), "--out", vtk_out + "/")
+    check(p.returncode == 0 and "snapshots every 250 steps" in p.stdout,
+          f"slip run with --vtk-every failed: {p.returncode} {p.stderr}")
+    dv = load(vtk_out)
+    check(dv["parameters"]["vtk_every"] == K, "vtk_every recorded")
+    check(dv["cone"] == d["cone"] and dv["grains"] == d["grains"],
+          "writing snapshots changes no result")
+    steps = int(dv["run"]["steps"])
+    entries = ET.parse(os.path.join(vtk_out, "jet.pvd")).getroot().find("Collection")
+    files = [(float(e.get("timestep")), e.get("file")) for e in entries.findall("DataSet")]
+    check(len(files) == steps // K + 1, f"{len(files)} snapshots for {steps} steps every {K}")
+    check([f for _, f in files] == [f"snapshot_{k * K:06d}.vtp" for k in range(len(files))],
+          f"snapshot names {files[:3]}")
+    check(files[0][0] == 0.0 and all(a[0] < b[0] for a, b in zip(files, files[1:])),
+          "times start at 0 and increase")
+    check(abs(files[-1][0] - dv["run"]["time"]) < 1e-9 * dv["run"]["time"] or steps % K != 0,
+          f"last snapshot time {files[-1][0]} vs run time {dv['run']['time']}")
+    for _, name in (files[0], files[-1]):
+        with open(os.path.join(vtk_out, name), "rb") as f:
+            head = f.read(400)
+        check(head.startswith(b'<?xml version="1.0"?>\n<VTKFile type="PolyData"') and
+              b'header_type="UInt64"' in head, f"{name} is VTK PolyData")
+    with open(os.path.join(vtk_out, "fields.vti"), "rb") as f:
+        head = f.read(400)
+    check(b'<VTKFile type="ImageData"' in head, "fields.vti is VTK ImageData")
+    check(not [n for n in os.listdir(vtk_out) if n.endswith(".tmp")], "no temporary file left")
 
 elif GROUP == "determinism":
     res = []
