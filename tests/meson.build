@@ -149,3 +149,6 @@ benchmark('engine', bench_engine, timeout : 300)
 bench_jet = executable('bench_jet', 'bench_jet.c', c_args : gj_test_c_args,
   dependencies : [granjet_internal_dep, m_dep], build_by_default : true)
 benchmark('jet', bench_jet, timeout : 1200)
+bench_vtk = executable('bench_vtk', 'bench_vtk.c', c_args : gj_test_c_args,
+  dependencies : [granjet_dep, m_dep], build_by_default : true)
+benchmark('vtk', bench_vtk, timeout : 300)

@@ -45,7 +45,9 @@
  * and every number reads back bit for bit. "ascii" writes the numbers as
  * text (the shortest decimal form that reads back to the same double, in the
  * C locale whatever the process's locale): for small files meant to be read
- * by eye; about 3 times larger and much slower. Its numbers read back
+ * by eye; for full-precision values about 1.6 times larger and some 50
+ * times slower to write (140,000 grains: 14 MB in 0.03-0.05 s binary, 22 MB
+ * in 2-3 s ascii; tests/bench_vtk.c, doc/output.md). Its numbers read back
  * exactly in VTK too, NaN included (but VTK 9.1 reads "-inf" as +inf; no
  * quantity written here is infinite).
  *
@@ -84,9 +86,9 @@
  * handle: writing a snapshot allocates only the temporary file's name (and
  * what the C library's stdio allocates for the stream). Writing a field
  * allocates 2 nx ny doubles for the duration of the call. A gj_pvd keeps a
- * copy of its path and the text of its entries (about 80 bytes each), and
+ * copy of its path and the text of its entries (about 75 bytes each), and
  * rewrites the whole file on each gj_pvd_add(): O(entries) bytes per call,
- * 80 kB for a series of 1000 snapshots.
+ * 76 kB (about 4 ms) at 1000 entries.
  *
  * **Ownership and threads.** The caller creates and destroys the handles;
  * grains, fields and strings are borrowed for the duration of a call only.
