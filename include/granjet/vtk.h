@@ -45,9 +45,9 @@
  * and every number reads back bit for bit. "ascii" writes the numbers as
  * text (the shortest decimal form that reads back to the same double, in the
  * C locale whatever the process's locale): for small files meant to be read
- * by eye; for full-precision values about 1.6 times larger and some 50
- * times slower to write (140,000 grains: 14 MB in 0.03-0.05 s binary, 22 MB
- * in 2-3 s ascii; tests/bench_vtk.c, doc/output.md). Its numbers read back
+ * by eye; for full-precision values about 1.6 times larger and some 60
+ * times slower to write (140,000 grains: 14 MB in 0.012 s binary, 22 MB in
+ * 0.8 s ascii; tests/bench_vtk.c, doc/output.md). Its numbers read back
  * exactly in VTK too, NaN included (but VTK 9.1 reads "-inf" as +inf; no
  * quantity written here is infinite).
  *
@@ -88,7 +88,7 @@
  * allocates 2 nx ny doubles for the duration of the call. A gj_pvd keeps a
  * copy of its path and the text of its entries (about 75 bytes each), and
  * rewrites the whole file on each gj_pvd_add(): O(entries) bytes per call,
- * 76 kB (about 4 ms) at 1000 entries.
+ * 76 kB (0.15 ms) at 1000 entries.
  *
  * **Ownership and threads.** The caller creates and destroys the handles;
  * grains, fields and strings are borrowed for the duration of a call only.
