@@ -6,6 +6,7 @@ usage: test_jet_cli.py PATH/TO/granjet-jet GROUP CAIRO
 GROUP: errors | stick | slip | determinism; CAIRO: 1 if built with cairo."""
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -169,6 +170,7 @@ elif GROUP == "slip":
         head = f.read(400)
     check(b'<VTKFile type="ImageData"' in head, "fields.vti is VTK ImageData")
     check(not [n for n in os.listdir(vtk_out) if n.endswith(".tmp")], "no temporary file left")
+    shutil.rmtree(vtk_out)  # some 2 MB of snapshots
 
 elif GROUP == "determinism":
     res = []
