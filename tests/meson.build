@@ -32,6 +32,7 @@ gj_unit_tests = {
   'test_target': [files('test_target.c'), ['box', 'disc', 'gradient', 'array', 'errors']],
   'test_engine_internal': [files('test_engine_internal.c'),
     ['grains_layout', 'grains_random', 'target_kernels'], [granjet_internal_dep]],
+  'test_vtk': [files('test_vtk.c'), ['grains', 'field', 'pvd', 'errors']],
 }
 foreach name, spec : gj_unit_tests
   extra = spec.length() > 2 ? spec[2] : []
@@ -49,9 +50,9 @@ foreach name, spec : gj_unit_tests
     # sanitized run (minutes there; the engine group covers the same code).
     test('stress-jet-1e6-steps', exe, args : ['jet'], suite : 'stress', timeout : 900)
   endif
-  if name == 'test_base'
-    test('base-locale', find_program('with_comma_locale.sh'), args : [exe, 'locale'],
-      suite : 'unit')
+  if name in ['test_base', 'test_vtk']
+    test(name.substring(5) + '-locale', find_program('with_comma_locale.sh'),
+      args : [exe, 'locale'], suite : 'unit')
   endif
 endforeach
 
@@ -64,7 +65,7 @@ if cc.has_multi_link_arguments(gj_wrap_args)
     link_args : gj_wrap_args,
     dependencies : [granjet_internal_dep, cmocka_dep, m_dep],
     build_by_default : true)
-  foreach group : ['cone', 'theory', 'grains', 'cells', 'field', 'corr', 'bhist', 'jet']
+  foreach group : ['cone', 'theory', 'grains', 'cells', 'field', 'corr', 'bhist', 'jet', 'vtk']
     test('nomem-' + group, nomem_exe, args : [group], suite : 'unit', timeout : 120)
   endforeach
 endif
@@ -112,6 +113,12 @@ if get_option('default_library') != 'static'
       env : gj_py_env, depends : [libgranjet, granjet_theory], suite : 'python',
       timeout : 300)
   endforeach
+  # The VTK output read back by VTK's own readers (python3-vtk9); SKIP (77)
+  # where VTK or numpy is missing.
+  foreach group : ['vtp', 'vti', 'pvd']
+    test('python-vtk-' + group, python3, args : [files('test_python_vtk.py'), group],
+      env : gj_py_env, depends : [libgranjet], suite : 'python', timeout : 300)
+  endforeach
   gj_py_env_nonumpy = environment()
   gj_py_env_nonumpy.set('GRANJET_LIBRARY', libgranjet.full_path())
   gj_py_env_nonumpy.set('PYTHONPATH', meson.project_source_root() / 'examples' / 'python')
@@ -149,3 +156,6 @@ benchmark('engine', bench_engine, timeout : 300)
 bench_jet = executable('bench_jet', 'bench_jet.c', c_args : gj_test_c_args,
   dependencies : [granjet_internal_dep, m_dep], build_by_default : true)
 benchmark('jet', bench_jet, timeout : 1200)
+bench_vtk = executable('bench_vtk', 'bench_vtk.c', c_args : gj_test_c_args,
+  dependencies : [granjet_dep, m_dep], build_by_default : true)
+benchmark('vtk', bench_vtk, timeout : 300)

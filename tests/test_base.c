@@ -9,7 +9,7 @@ static void strerror_covers_codes(void **state)
     (void)state;
     const int codes[] = {GJ_OK, GJ_ERR_NULL, GJ_ERR_INVALID, GJ_ERR_NOMEM, GJ_ERR_SIZE,
                          GJ_ERR_UNKNOWN_PARAM, GJ_ERR_STATE, GJ_ERR_NUMERIC, GJ_ERR_RANGE,
-                         GJ_ERR_PARSE};
+                         GJ_ERR_PARSE, GJ_ERR_IO};
     for (size_t i = 0; i < sizeof codes / sizeof codes[0]; i++) {
         const char *s = gj_strerror(codes[i]);
         assert_non_null(s);
@@ -20,6 +20,8 @@ static void strerror_covers_codes(void **state)
     assert_string_equal(gj_status_name(GJ_OK), "GJ_OK");
     assert_string_equal(gj_status_name(GJ_ERR_INVALID), "GJ_ERR_INVALID");
     assert_string_equal(gj_status_name(GJ_ERR_PARSE), "GJ_ERR_PARSE");
+    assert_string_equal(gj_status_name(GJ_ERR_IO), "GJ_ERR_IO");
+    assert_int_equal(GJ_ERR_IO, -10); /* frozen */
     for (size_t i = 0; i < sizeof codes / sizeof codes[0]; i++)
         assert_non_null(gj_status_name(codes[i]));
     assert_null(gj_status_name(-9999));
@@ -162,6 +164,8 @@ HANDLE_WRAPPERS(target)
 HANDLE_WRAPPERS(stepper)
 HANDLE_WRAPPERS(boundary)
 HANDLE_WRAPPERS(jet)
+HANDLE_WRAPPERS(vtk)
+HANDLE_WRAPPERS(pvd)
 
 #define HANDLE_API(t)                                                                           \
     {#t, t##_w_create, t##_w_destroy, t##_w_errmsg, t##_w_set, t##_w_get, t##_w_set_text,      \
@@ -174,7 +178,7 @@ static void every_handle_by_name(void **state)
     const handle_api apis[] = {HANDLE_API(pb), HANDLE_API(dissipation), HANDLE_API(euler),
                                HANDLE_API(cone), HANDLE_API(field), HANDLE_API(fit),
                                HANDLE_API(grains), HANDLE_API(target), HANDLE_API(stepper), HANDLE_API(boundary),
-                               HANDLE_API(jet)};
+                               HANDLE_API(jet), HANDLE_API(vtk), HANDLE_API(pvd)};
     for (size_t a = 0; a < sizeof apis / sizeof apis[0]; a++) {
         const handle_api *api = &apis[a];
         void *h = NULL;
