@@ -183,6 +183,10 @@ GJ_API gj_status gj_pb_sample(gj_pb *pb, uint64_t seed, uint64_t nsamples, size_
     gj_status st = check_nbins(pb, nbins);
     if (st != GJ_OK) return st;
     if (nsamples == 0) return gj_fail(&pb->base, GJ_ERR_SIZE, "nsamples must be >= 1, got 0");
+    /* About a day on one core: beyond it a call is a mistake, not a run. */
+    if (nsamples > UINT64_C(1000000000000))
+        return gj_fail(&pb->base, GJ_ERR_SIZE, "nsamples must be at most 1e12, got %llu",
+                       (unsigned long long)nsamples);
     st = check_radii(pb);
     if (st != GJ_OK) return st;
     gsl_rng *rng = gj_rng_new(seed);

@@ -119,6 +119,8 @@ if get_option('default_library') != 'static'
     test('python-vtk-' + group, python3, args : [files('test_python_vtk.py'), group],
       env : gj_py_env, depends : [libgranjet], suite : 'python', timeout : 300)
   endforeach
+  test('api-sweep', python3, args : [files('test_api_sweep.py')], env : gj_py_env,
+    depends : [libgranjet], suite : 'python', timeout : 600)
   gj_py_env_nonumpy = environment()
   gj_py_env_nonumpy.set('GRANJET_LIBRARY', libgranjet.full_path())
   gj_py_env_nonumpy.set('PYTHONPATH', meson.project_source_root() / 'examples' / 'python')

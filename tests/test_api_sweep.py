@@ -134,7 +134,9 @@ def baseline(fname, argtypes, handles):
             args.append(0)
         elif t is ctypes.c_uint32:
             args.append(0)
-        elif t is L.PROGRESS_FN or t is ctypes.c_void_p:
+        elif t is L.PROGRESS_FN:
+            args.append(L.PROGRESS_FN())  # a NULL function pointer
+        elif t is ctypes.c_void_p:
             args.append(None)
         elif t is ctypes.POINTER(ctypes.c_char):
             args.append(ctypes.create_string_buffer(256))
@@ -145,7 +147,12 @@ def baseline(fname, argtypes, handles):
     return args
 
 
-def alternatives(t):
+# Functions whose uint64 argument is an amount of work the caller may
+# legitimately ask for (steps): huge values would just run for ever.
+LONG_RUNS = {"gj_stepper_advance", "gj_stepper_run"}
+
+
+def alternatives(t, long_run=False):
     if t in L.HANDLE.values() or id(t) in BUFS or t is L._str_out:
         alts = [None]
         if t is L._d:
@@ -155,6 +162,8 @@ def alternatives(t):
         return NAMES
     if t is ctypes.c_double:
         return DOUBLES[1:]
+    if long_run and t in (ctypes.c_size_t, ctypes.c_uint64):  # the same type on LP64
+        return [0]
     if t is ctypes.c_size_t:
         return SIZES[1:]
     if t is ctypes.c_uint64:
@@ -188,6 +197,20 @@ def check_handles(handles, what):
             fail("%s: the %s handle is no longer usable (param_count -> %d)" % (what, m, st))
 
 
+# Non-finite doubles these functions take by their documentation; any other
+# acceptance of NaN or an infinity fails the test.
+NONFINITE_OK = {
+    "gj_dissipation_bstar(arg 1 = inf)": "mu = inf: always stick (dissipation.h)",
+    "gj_dissipation_gamma(arg 1 = inf)": "mu = inf",
+    "gj_dissipation_gamma_array(arg 1 = inf)": "mu = inf",
+    "gj_dissipation_integral(arg 1 = inf)": "mu = inf",
+    "gj_euler_a(arg 1 = inf)": "chi in [0, +inf] (euler.h)",
+    "gj_euler_theta(arg 1 = inf)": "chi in [0, +inf]",
+    "gj_pb_set(arg 2 = inf)": "lambda = inf: the dilute limit (pb.h)",
+}
+# Functions returning a plain int that is not a status code.
+NOT_STATUS = {"gj_version_number"}
+
 calls = 0
 codes = Counter()
 accepted_nonfinite = []
@@ -205,7 +228,7 @@ for fname in sorted(L.SIGNATURES):
     base = baseline(fname, argtypes, handles)
     trials = [("baseline", list(base))]
     for k, t in enumerate(argtypes):
-        for v in alternatives(t):
+        for v in alternatives(t, fname in LONG_RUNS):
             a = list(base)
             a[k] = v
             trials.append(("arg %d = %r" % (k, v if not isinstance(v, ctypes.Array) else
@@ -223,7 +246,7 @@ for fname in sorted(L.SIGNATURES):
         a = [ctypes.byref(made[0]) if isinstance(v, Out) else v for v in a]
         ret = f(*a)
         calls += 1
-        if restype is L.gj_status:
+        if restype is L.gj_status and fname not in NOT_STATUS:
             codes[ret] += 1
             if ret not in STATUS:
                 fail("%s returned %r, not a status code" % (label, ret))
@@ -245,9 +268,12 @@ for fname in sorted(L.SIGNATURES):
 
 print("%d calls on %d functions; status codes returned: %s" %
       (calls, len(L.SIGNATURES), dict(sorted(codes.items()))))
-print("%d calls accepted a non-finite double (for review):" % len(accepted_nonfinite))
+print("%d calls accepted a non-finite double:" % len(accepted_nonfinite))
 for a in accepted_nonfinite:
-    print("  ", a)
+    why = NONFINITE_OK.get(a.split("(")[0] + "(" + a.split("(", 1)[1])
+    print("  ", a, "--", why or "NOT DOCUMENTED")
+    if why is None:
+        fail("%s accepted a non-finite value" % a)
 if failures:
     print("%d failure(s)" % len(failures))
     sys.exit(1)

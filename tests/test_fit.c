@@ -751,9 +751,29 @@ static void tails_chi2(void **state)
     }
 }
 
+/* Slack for the tolerances that rest on long double: 1 where long double
+ * arithmetic really is extended at run time, 10 where it is not. Valgrind
+ * runs x87 long double at double precision; the library then degrades to
+ * double accuracy as fit_stats.c documents, and so do this file's own long
+ * double references. */
+static double long_double_slack(void)
+{
+    volatile long double one = 1.0L, tiny = LDBL_EPSILON;
+    static int said = 0;
+    int extended = LDBL_MANT_DIG > DBL_MANT_DIG && one + tiny != one;
+    if (!extended && !said) {
+        printf("long double runs at double precision here (valgrind?): tolerances x10\n");
+        said = 1;
+    }
+    return extended ? 1.0 : 10.0;
+}
+
 static void tails_f(void **state)
 {
     (void)state;
+    /* Without extended long double (valgrind) the tails lose what the
+     * condition number a / (1 - x) costs in double: up to ~1e-11. */
+    const double degraded = long_double_slack() > 1.0 ? 100.0 : 1.0;
     const double fs[] = {1e-6, 0.01, 0.3, 1.0, 2.5, 4.0, 7.7, 15.0, 40.0};
     double worst = 0;
     /* nu = 1 (Cauchy): P = (2/pi) atan(1/sqrt f); nu = 2: P = 1 - sqrt(f/(f+2))
@@ -767,8 +787,8 @@ static void tails_f(void **state)
         double r = sqrt(f / (f + 2.0));
         double e1 = (double)(2.0L / PI_L * atanl(1.0L / sqrtl(f)));
         double e2 = 2.0 / ((f + 2.0) * (1.0 + r));
-        assert_rel(q1, e1, 1e-13);
-        assert_rel(q2, e2, 1e-13);
+        assert_rel(q1, e1, 1e-13 * degraded);
+        assert_rel(q2, e2, 1e-13 * degraded);
         if (fabs(q1 - e1) / e1 > worst) worst = fabs(q1 - e1) / e1;
         if (fabs(q2 - e2) / e2 > worst) worst = fabs(q2 - e2) / e2;
     }
@@ -781,7 +801,10 @@ static void tails_f(void **state)
             assert_int_equal(gj_stat_f1_q(fs[i], nus[j], &q), 0);
             double e = (double)t_two_sided(fs[i], nus[j]);
             if (e < 1e-6) continue;
-            assert_rel(q, e, 1e-12);
+            /* The series' 1 - A cancels to e: in double (no extended long
+             * double) it keeps only ~DBL_EPSILON / e relative, and its many
+             * terms add rounding of their own: 1e-10 at least. */
+            assert_rel(q, e, long_double_slack() > 1.0 ? fmax(1e-10, 8.0 * DBL_EPSILON / e) : 1e-12);
             if (fabs(q - e) / e > worst) worst = fabs(q - e) / e;
         }
     }
@@ -806,7 +829,7 @@ static void tails_f(void **state)
     for (size_t i = 0; i < sizeof ref / sizeof ref[0]; i++) {
         double q;
         assert_int_equal(gj_stat_f1_q(ref[i].f, ref[i].nu, &q), 0);
-        assert_rel(q, ref[i].p, 1e-13);
+        assert_rel(q, ref[i].p, 1e-13 * degraded);
         if (fabs(q - ref[i].p) / ref[i].p > worst_ref) worst_ref = fabs(q - ref[i].p) / ref[i].p;
     }
     fprintf(stderr, "F(1, nu) tail vs 200-digit references: max rel err %.2e\n", worst_ref);
@@ -881,7 +904,8 @@ static void tails_beta(void **state)
         /* lgammal is good to a few long-double ulps of each term. */
         double tol =
             1e-14 * fmax(1.0, fabs((double)e)) +
-            1e-18 * (double)(fabsl(lgammal(a)) + fabsl(lgammal(b)) + fabsl(lgammal(a + b)));
+            1e-18 * long_double_slack() * long_double_slack() * long_double_slack() *
+                (double)(fabsl(lgammal(a)) + fabsl(lgammal(b)) + fabsl(lgammal(a + b)));
         assert_within(gj_stat_lbeta((double)a, (double)b), (double)e, tol);
     }
 }

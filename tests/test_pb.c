@@ -306,6 +306,8 @@ static void bad_inputs(void **state)
     gj_assert_fails(gj_pb_sample(pb, 1, 10, SIZE_MAX, counts), GJ_ERR_SIZE, gj_pb_errmsg(pb), "2^32");
     gj_assert_fails(gj_pb_sample(pb, 1, 10, ((size_t)1 << 61) + 1, counts), GJ_ERR_SIZE, gj_pb_errmsg(pb), "2^32");
     gj_assert_fails(gj_pb_sample(pb, 1, 0, 4, counts), GJ_ERR_SIZE, gj_pb_errmsg(pb), "nsamples");
+    gj_assert_fails(gj_pb_sample(pb, 1, UINT64_C(1000000000001), 4, counts), GJ_ERR_SIZE,
+                    gj_pb_errmsg(pb), "1e12");
     gj_assert_fails(gj_pb_sample(pb, 1, 10, 0, counts), GJ_ERR_SIZE, gj_pb_errmsg(pb), "nbins");
     gj_assert_fails(gj_pb_sample(pb, 1, 10, 4, NULL), GJ_ERR_NULL, gj_pb_errmsg(pb), "counts");
     gj_assert_fails(gj_pb_bin_polydisperse(pb, 0.2, 0.1, &v, NULL), GJ_ERR_INVALID, gj_pb_errmsg(pb), "b_lo");
