@@ -72,6 +72,7 @@ static size_t nbins(const gj_bhist *h)
 GJ_API gj_status gj_bhist_add(gj_bhist *h, size_t n, const double *b)
 {
     GJ_CHECK_HANDLE(h);
+    GJ_CHECK_COUNT(&h->base, n, sizeof(double));
     GJ_CHECK_PTR(&h->base, b);
     gj_status st = check_geometry(h);
     if (st != GJ_OK) return st;
@@ -234,6 +235,7 @@ GJ_API gj_status gj_bhist_compare_probs(gj_bhist *h, size_t n, const double *pro
                                         double *chi2, double *dof, double *p_value)
 {
     GJ_CHECK_HANDLE(h);
+    GJ_CHECK_COUNT(&h->base, n, sizeof(double));
     GJ_CHECK_PTR(&h->base, prob);
     GJ_CHECK_PTR(&h->base, chi2);
     gj_status st = check_counts(h);

@@ -263,6 +263,7 @@ GJ_API gj_status gj_cone_estimate(gj_cone *cone, size_t n, const double *x, cons
                                   double *psi0, size_t *selected)
 {
     GJ_CHECK_HANDLE(cone);
+    GJ_CHECK_COUNT(&cone->base, n, sizeof(double));
     GJ_CHECK_PTR(&cone->base, psi0);
     gj_status st = check_frame(cone, n, x, y, vx, vy, m);
     if (st != GJ_OK) return st;
@@ -277,6 +278,7 @@ GJ_API gj_status gj_cone_accumulate(gj_cone *cone, size_t n, const double *x, co
                                     const double *vx, const double *vy, const double *m)
 {
     GJ_CHECK_HANDLE(cone);
+    GJ_CHECK_COUNT(&cone->base, n, sizeof(double));
     gj_status st = check_frame(cone, n, x, y, vx, vy, m);
     if (st != GJ_OK) return st;
     /* Summing each frame first, then the frames, keeps the rounding of long

@@ -271,6 +271,7 @@ GJ_API gj_status gj_corr_accumulate_points(gj_corr *corr, size_t n, const double
                                            const double *y)
 {
     GJ_CHECK_HANDLE(corr);
+    GJ_CHECK_COUNT(&corr->base, n, sizeof(double));
     GJ_CHECK_PTR(&corr->base, x);
     GJ_CHECK_PTR(&corr->base, y);
     for (size_t k = 0; k < n; k++) {
@@ -419,6 +420,7 @@ GJ_API gj_status gj_corr_find_peaks(gj_corr *corr, size_t nr, const double *r, c
                                     size_t n, double *r_peak, double *g_peak, size_t *npeaks)
 {
     GJ_CHECK_HANDLE(corr);
+    GJ_CHECK_COUNT(&corr->base, nr, sizeof(double));
     GJ_CHECK_PTR(&corr->base, r);
     GJ_CHECK_PTR(&corr->base, g);
     GJ_CHECK_PTR(&corr->base, npeaks);
@@ -542,6 +544,7 @@ GJ_API gj_status gj_corr_fit_decay(gj_corr *corr, size_t n, const double *r_peak
                                    double *ell_err, double *amplitude, size_t *used)
 {
     GJ_CHECK_HANDLE(corr);
+    GJ_CHECK_COUNT(&corr->base, n, sizeof(double));
     GJ_CHECK_PTR(&corr->base, r_peak);
     GJ_CHECK_PTR(&corr->base, g_peak);
     GJ_CHECK_PTR(&corr->base, ell);

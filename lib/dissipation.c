@@ -144,6 +144,7 @@ GJ_API gj_status gj_dissipation_gamma_array(gj_dissipation *d, double mu, size_t
                                             const double *b, double *gamma)
 {
     GJ_CHECK_HANDLE(d);
+    GJ_CHECK_COUNT(&d->base, n, sizeof(double));
     GJ_CHECK_PTR(&d->base, b);
     GJ_CHECK_PTR(&d->base, gamma);
     if (n == 0) return gj_fail(&d->base, GJ_ERR_SIZE, "n must be >= 1, got 0");
@@ -279,6 +280,7 @@ GJ_API gj_status gj_dissipation_integral_array(gj_dissipation *d, size_t n, cons
                                                double *value, double *abserr, double *bstar)
 {
     GJ_CHECK_HANDLE(d);
+    GJ_CHECK_COUNT(&d->base, n, sizeof(double));
     GJ_CHECK_PTR(&d->base, mu);
     GJ_CHECK_PTR(&d->base, value);
     if (n == 0) return gj_fail(&d->base, GJ_ERR_SIZE, "n must be >= 1, got 0");

@@ -193,6 +193,7 @@ GJ_API gj_status gj_euler_eval(gj_euler *euler, size_t n, const double *chi, dou
                                double *a_euler)
 {
     GJ_CHECK_HANDLE(euler);
+    GJ_CHECK_COUNT(&euler->base, n, sizeof(double));
     GJ_CHECK_PTR(&euler->base, chi);
     if (theta == NULL && a_euler == NULL)
         return gj_fail(&euler->base, GJ_ERR_NULL, "theta and a_euler must not both be NULL");

@@ -175,6 +175,7 @@ GJ_API gj_status gj_fit_line(gj_fit *fit, size_t n, const double *x, const doubl
                              const double *sigma, double coef[2], double cov[4], double *chi2)
 {
     GJ_CHECK_HANDLE(fit);
+    GJ_CHECK_COUNT(&fit->base, n, sizeof(double));
     GJ_CHECK_PTR(&fit->base, x);
     GJ_CHECK_PTR(&fit->base, y);
     GJ_CHECK_PTR(&fit->base, sigma);
@@ -243,6 +244,7 @@ GJ_API gj_status gj_fit_joint(gj_fit *fit, size_t n, const double *x, const doub
                               double *chi2)
 {
     GJ_CHECK_HANDLE(fit);
+    GJ_CHECK_COUNT(&fit->base, n, sizeof(double));
     GJ_CHECK_PTR(&fit->base, coef);
     double s0;
     group_sums gs[2];
@@ -295,6 +297,7 @@ GJ_API gj_status gj_fit_shared_slope_test(gj_fit *fit, size_t n, const double *x
                                           double *p_chi2, double *f_stat, double *p_f)
 {
     GJ_CHECK_HANDLE(fit);
+    GJ_CHECK_COUNT(&fit->base, n, sizeof(double));
     double s0;
     group_sums gs[2];
     gj_status st =

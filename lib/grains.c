@@ -346,6 +346,7 @@ GJ_API gj_status gj_grains_remove(gj_grains *g, uint64_t id)
 GJ_API gj_status gj_grains_remove_many(gj_grains *g, size_t n, const uint64_t *ids)
 {
     GJ_CHECK_HANDLE(g);
+    GJ_CHECK_COUNT(&g->base, n, sizeof(uint64_t));
     GJ_CHECK_PTR(&g->base, ids);
     if (n > g->count)
         return gj_fail(&g->base, GJ_ERR_SIZE, "cannot remove %zu grains: only %zu are held", n,

@@ -4,6 +4,7 @@
 #define GJ_LIB_OBJECT_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include "granjet/common.h"
 
 typedef enum {
@@ -73,6 +74,17 @@ int gj_parse_real(const char *text, double *out);
 #define GJ_CHECK_HANDLE(h)                                              \
     do {                                                                      \
         if ((h) == NULL) return GJ_ERR_NULL;                                  \
+    } while (0)
+
+/* An input array of n elements of `size` bytes must be a possible object
+ * (at most PTRDIFF_MAX bytes): a larger n is a caller's mistake, such as
+ * a negative count converted to size_t, that would read past the array. */
+#define GJ_CHECK_COUNT(obj, n, size)                                                   \
+    do {                                                                               \
+        if ((n) > (size_t)PTRDIFF_MAX / (size))                                        \
+            return gj_fail((obj), GJ_ERR_SIZE,                                         \
+                           "%s = %zu is not a possible array length (more than %zu " \
+                           "bytes)", #n, (size_t)(n), (size_t)PTRDIFF_MAX);            \
     } while (0)
 
 #define GJ_CHECK_PTR(obj, p)                                                  \

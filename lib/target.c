@@ -89,6 +89,7 @@ GJ_API gj_status gj_target_distance_array(gj_target *t, size_t n, const double *
                                           double *ny)
 {
     GJ_CHECK_HANDLE(t);
+    GJ_CHECK_COUNT(&t->base, n, sizeof(double));
     GJ_CHECK_PTR(&t->base, x);
     GJ_CHECK_PTR(&t->base, y);
     GJ_CHECK_PTR(&t->base, distance);

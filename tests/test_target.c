@@ -294,7 +294,7 @@ static void array_matches_points(void **state)
     for (int i = 0; i < N; i++) assert_true(d[i] == 42.0 && nx[i] == 42.0);
     assert_int_equal(gj_target_distance_array(t, 0, x, y, d, NULL, NULL), GJ_OK);
     gj_assert_fails(gj_target_distance_array(t, SIZE_MAX, x, y, d, NULL, NULL), GJ_ERR_SIZE,
-                    gj_target_errmsg(t), "overflow");
+                    gj_target_errmsg(t), "not a possible array length");
     gj_assert_fails(gj_target_distance_array(t, 1, NULL, y, d, NULL, NULL), GJ_ERR_NULL,
                     gj_target_errmsg(t), "x must not be NULL");
     gj_assert_fails(gj_target_distance_array(t, 1, x, NULL, d, NULL, NULL), GJ_ERR_NULL,
