@@ -44,6 +44,17 @@ static inline int gj_test_main(int argc, char **argv, const gj_test_group *group
         return gj_test_main(argc, argv, groups, sizeof groups / sizeof groups[0]); \
     }
 
+/* Whether long double arithmetic is extended at run time. Valgrind runs x87
+ * long double at double precision, so a reference computed in long double
+ * is then only a double one; GJ_LD_TOL(tol) loosens a tolerance that rests
+ * on such a reference to 1e-9 there (still far below any real error). */
+static inline int gj_long_double_extended(void)
+{
+    volatile long double one = 1.0L, tiny = 1.0L / 4294967296.0L / 4294967296.0L * 2.0L;
+    return one + tiny != one; /* 2^-63: visible only with a 64-bit mantissa */
+}
+#define GJ_LD_TOL(tol) (gj_long_double_extended() || (tol) > 1e-9 ? (tol) : 1e-9)
+
 /* |actual - expected| <= tol * max(1, |expected|) with a readable failure. */
 #define gj_assert_close(actual, expected, tol)                                                 \
     do {                                                                                       \

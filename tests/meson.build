@@ -5,6 +5,10 @@
 # library (never both: the same code twice in one process).
 gj_test_c_args = ['-D_DEFAULT_SOURCE',
   '-DGJ_TEST_PROJECT_VERSION="' + meson.project_version() + '"']
+# Tests that take minutes under valgrind (measured: nomem-jet 885 s,
+# step-physics 393 s, jet-determinism 86 s, jet-flight 75 s): suite 'slow'
+# too, which the valgrind run of .ci/run leaves out.
+gj_slow_under_valgrind = ['nomem-jet', 'step-physics', 'jet-determinism', 'jet-flight']
 gj_unit_tests = {
   'test_base': [files('test_base.c'), ['status', 'params']],
   'test_pb': [files('test_pb.c'), ['density', 'montecarlo', 'errors']],
@@ -43,7 +47,8 @@ foreach name, spec : gj_unit_tests
     build_by_default : true)
   foreach group : spec[1]
     test(name.substring(5) + '-' + group, exe, args : [group],
-      suite : 'unit', timeout : 120)
+      suite : gj_slow_under_valgrind.contains(name.substring(5) + '-' + group) ? ['unit', 'slow'] : 'unit',
+      timeout : 120)
   endforeach
   if name == 'test_stress'
     # A small jet for a million steps: its own suite, left out of the
@@ -66,7 +71,9 @@ if cc.has_multi_link_arguments(gj_wrap_args)
     dependencies : [granjet_internal_dep, cmocka_dep, m_dep],
     build_by_default : true)
   foreach group : ['cone', 'theory', 'grains', 'cells', 'field', 'corr', 'bhist', 'jet', 'vtk']
-    test('nomem-' + group, nomem_exe, args : [group], suite : 'unit', timeout : 120)
+    test('nomem-' + group, nomem_exe, args : [group],
+      suite : gj_slow_under_valgrind.contains('nomem-' + group) ? ['unit', 'slow'] : 'unit',
+      timeout : 120)
   endforeach
 endif
 

@@ -89,13 +89,13 @@ static void chi_matches_independent(void **state)
     /* Long double, paper form. */
     const double mid[] = {0.3, 0.5, 0.8, 1.0, 1.2, 1.3, 1.5, 1.55};
     for (size_t i = 0; i < sizeof mid / sizeof mid[0]; i++)
-        assert_rel(chi_of(h, mid[i]), (double)chi_paper_ld(mid[i]), 1e-14);
+        assert_rel(chi_of(h, mid[i]), (double)chi_paper_ld(mid[i]), GJ_LD_TOL(1e-14));
     /* Long double power series: small angles, down to where chi ~ 1e-16. */
     const double small[] = {1e-8, 1e-5, 1e-3, 0.01, 0.1, 0.2, 0.3};
     for (size_t i = 0; i < sizeof small / sizeof small[0]; i++)
-        assert_rel(chi_of(h, small[i]), (double)chi_series_ld(small[i]), 1e-14);
+        assert_rel(chi_of(h, small[i]), (double)chi_series_ld(small[i]), GJ_LD_TOL(1e-14));
     /* The two independent forms agree where both hold (checks the checkers). */
-    assert_rel((double)chi_series_ld(0.3L), (double)chi_paper_ld(0.3L), 1e-15);
+    assert_rel((double)chi_series_ld(0.3L), (double)chi_paper_ld(0.3L), GJ_LD_TOL(1e-15));
     /* mpmath, 50 digits, the paper's form (doc/theory.md, sections 4-5). */
     assert_rel(chi_of(h, 0.001), 1.136619730700930259729e-6, 1e-15);
     assert_rel(chi_of(h, 0.1), 0.01136204663331160017593, 1e-15);
@@ -250,7 +250,7 @@ static void momentum_balance(void **state)
         double chi = pow(10.0, 0.1 * k); /* 1e-6 .. 20 */
         double t = theta_of(h, chi), a = a_of(h, chi);
         /* Force balance: A chi = 1 - cos theta (long double reference). */
-        assert_rel(a * chi, (double)(1.0L - cosl((long double)t)), 1e-13);
+        assert_rel(a * chi, (double)(1.0L - cosl((long double)t)), GJ_LD_TOL(1e-13));
         /* B = 0: the cone model with A_Euler returns the Euler angle. */
         double psi0 = -1;
         assert_int_equal(gj_cone_psi0_from_ab(cone, a, chi, &psi0), GJ_OK);
