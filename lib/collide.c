@@ -104,7 +104,7 @@ void gj_collide_scatter(const gj_body *b, size_t n, double *vx, double *vy, doub
 
 int gj_collide_prepare(gj_contact *c, size_t n, gj_collide_state *s)
 {
-    s->work = s->moved = 0.0;
+    s->work = s->moved = s->warm_work = 0.0;
     int friction = 0;
     for (size_t k = 0; k < n; k++) {
         gj_contact *ct = &c[k];
@@ -139,6 +139,10 @@ int gj_collide_prepare(gj_contact *c, size_t n, gj_collide_state *s)
         ct->pt = pt;
         apply(ct, s, ct->pn, pt);
     }
+    /* The sweeps' budget is what they remove themselves: a warm start that
+     * added energy (to be taken back by converging) must not block the
+     * friction updates that converge it. */
+    s->warm_work = s->work;
     return friction;
 }
 
@@ -177,10 +181,10 @@ static inline double visit(gj_contact *ct, gj_collide_state *s, int restitution,
     d = pt - ct->pt;
     /* A tangential move can add energy: towards a restitution target
      * (beta0 != 0) that neighbours keep undoing, or onto a friction bound
-     * that shrank with P_n. Such a move is cut to what the solve has
-     * removed so far, so the solve as a whole never adds kinetic energy. */
+     * that shrank with P_n. Such a move is cut to what the sweeps have
+     * removed so far, so a cold solve never adds kinetic energy. */
     if (d != 0.0 && work_of(d, gt, ct->inv_mt) > 0.0) {
-        d = within_budget(d, gt, ct->inv_mt, -s->work);
+        d = within_budget(d, gt, ct->inv_mt, s->warm_work - s->work);
         pt = ct->pt + d;
     }
     if (d != 0.0) {
@@ -249,7 +253,7 @@ void gj_collide_solve(gj_contact *c, size_t n, gj_collide_state *s, size_t max_i
          * budget (collide.h). */
         double gn = normal_speed(ct, s);
         double d = ct->eps * ct->pn;
-        if (s->clamp_kicks) d = within_budget(d, gn, ct->inv_mn, -s->work);
+        if (s->clamp_kicks) d = within_budget(d, gn, ct->inv_mn, s->warm_work - s->work);
         if (d == 0.0) continue;
         ct->pn += d;
         ct->pn_floor = ct->pn;

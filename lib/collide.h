@@ -19,8 +19,9 @@
  * Normal updates are line minimisations from a feasible point (work <= 0).
  * A tangential move that would add energy (towards a restitution target
  * -beta0 g_t0 that neighbours keep undoing, or onto a friction bound that
- * shrank with P_n) and a restitution kick are cut to the energy removed so
- * far. The kicks are cut only when clamp_kicks is set: a compression
+ * shrank with P_n) and a restitution kick are cut to the energy the sweeps
+ * have removed so far (not counting the warm start's work, which the
+ * sweeps take back as they converge). The kicks are cut only when clamp_kicks is set: a compression
  * stopped early lets the kicks of a cluster return more than it removed,
  * but cutting them costs an elastic gas energy (2-3x the loss at 10
  * sweeps), so the stepper sets it only for a last-resort solve. With it, a
@@ -102,6 +103,7 @@ typedef struct {
     gj_body *b;      /* indexed by grain index */
     double work;     /* kinetic energy change of the impulses so far (prepare and solve) */
     double moved;    /* sum of |work| of those impulses: the scale of `work`'s rounding */
+    double warm_work; /* the part of `work` done by the warm start (prepare) */
     int clamp_kicks; /* nonzero: restitution kicks are cut to the budget too */
 } gj_collide_state;
 

@@ -485,7 +485,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         size_t k = grain[a];
         s->body[a] = (gj_body){g->vx[k], g->vy[k], g->w[k], g->inv_m[k], g->inv_I[k]};
     }
-    gj_collide_state cs = {s->body, 0.0, 0.0, 0};
+    gj_collide_state cs = {s->body, 0.0, 0.0, 0.0, 0};
     int friction = gj_collide_prepare(s->contacts, nc, &cs);
     gj_collide_stats stats = {0, 0, 0.0, 0.0};
     if (nc > 0) gj_collide_solve(s->contacts, nc, &cs, s->sweeps, s->tol, friction, &s->solve_set, &stats);

@@ -90,7 +90,7 @@ static void two_body_matches_the_rule(void **state)
                         .beta0 = beta0, .fresh = 1};
         gj_body body[2];
         gj_collide_gather(body, 2, p.vx, p.vy, p.w, p.inv_m, p.inv_I);
-        gj_collide_state s = {body, 0.0, 0.0, 0};
+        gj_collide_state s = {body, 0.0, 0.0, 0.0, 0};
         int friction = gj_collide_prepare(&c, 1, &s);
         gj_collide_stats stats;
         gj_collide_solve(&c, 1, &s, 50, 1e-15, friction, NULL, &stats);
@@ -181,7 +181,7 @@ static void many_contacts_conserve_and_dissipate(void **state)
         totals(&cl, &p0x, &p0y, &L0, &E0);
         gj_body body[NC];
         gj_collide_gather(body, NC, cl.vx, cl.vy, cl.w, cl.inv_m, cl.inv_I);
-        gj_collide_state s = {body, 0.0, 0.0, 0};
+        gj_collide_state s = {body, 0.0, 0.0, 0.0, 0};
         int friction = gj_collide_prepare(cl.c, cl.nc, &s);
         gj_collide_stats stats;
         gj_collide_solve(cl.c, cl.nc, &s, 2000, 1e-14, friction, NULL, &stats);
@@ -230,7 +230,7 @@ static void enduring_contacts_do_not_bounce(void **state)
                         .mu = 0.5, .beta0 = 0, .fresh = fresh};
         gj_body body[2];
         gj_collide_gather(body, 2, p.vx, p.vy, p.w, p.inv_m, p.inv_I);
-        gj_collide_state s = {body, 0.0, 0.0, 0};
+        gj_collide_state s = {body, 0.0, 0.0, 0.0, 0};
         int friction = gj_collide_prepare(&c, 1, &s);
         gj_collide_solve(&c, 1, &s, 10, 1e-15, friction, NULL, NULL);
         gj_collide_scatter(body, 2, p.vx, p.vy, p.w);
