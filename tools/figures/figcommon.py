@@ -8,7 +8,10 @@ Each figure script does three things:
         figure's JSON from --out), writes the JSON beside the PNGs, plots.
 
 Jet figures run build/examples/granjet-jet, one run at a time (one process),
-and cache every run under --cache (default BUILD/figures-cache) in a directory
+with seed 1; if the jet source cannot pack a block (seen with monodisperse
+grains, p = 0, at phi = 0.82) the next seed is tried, at most RETRIES times,
+and the seed used and the failed attempts are recorded in the figure's JSON.
+Every run is cached under --cache (default BUILD/figures-cache) in a directory
 named by a hash of the run's parameters and of the granjet-jet and
 libgranjet.so files: the same parameters with the same binaries give the same
 bits (granjet-jet is deterministic), so a cached run is reused; a rebuilt
@@ -23,6 +26,7 @@ import hashlib
 import json
 import math
 import os
+import resource
 import shutil
 import subprocess
 import sys
@@ -186,7 +190,7 @@ def scale_text(data):
     s = data["scale_info"]
     dj = s.get("dj")
     djt = ("D_j = %s d" % _fmt(dj)) if not isinstance(dj, list) else \
-        "D_j = %s d" % ", ".join(_fmt(v) for v in dj)
+        "D_j = %s to %s d" % (_fmt(min(dj)), _fmt(max(dj)))
     kind = {"quick": "QUICK TEST RUN, not physics", "reduced": "reduced scale",
             "paper": "paper scale"}[data["provenance"]["scale"]]
     text = ("%s: %s (paper: %d d), dt = %s, %d run%s"
@@ -234,6 +238,7 @@ class JetRunner:
                 sys.exit("%s: not found (build first: meson compile -C %s)" % (f, args.build))
         self.binaries = _sha256(self.prog)[:16] + "-" + _sha256(os.path.realpath(lib))[:16]
         self.used = []           # every run this figure used, in order
+        self.failed = []         # attempts whose jet source failed (retried with the next seed)
         os.makedirs(args.cache, exist_ok=True)
 
     @staticmethod
@@ -249,15 +254,37 @@ class JetRunner:
                            "binaries": self.binaries}, sort_keys=True)
         return hashlib.sha1(text.encode()).hexdigest()[:16]
 
-    def run(self, **params):
-        """One granjet-jet run; returns a dict: params, results (results.json),
-        dir, wall_s (of the run when it was made), cached, steady."""
+    # The jet source can fail to pack a block (GJ_ERR_NUMERIC: "did not relax"),
+    # seen with monodisperse grains (p = 0) at phi = 0.82: then the next seed
+    # is tried, at most `retries` times, and the attempt is recorded.
+    JET_SOURCE_FAILURE = "did not relax"
+
+    def run(self, retries=0, **params):
+        """One granjet-jet run; returns a dict: params (with the seed used),
+        results (results.json), dir, wall_s and cpu_s (of the run when it was
+        made), cached, steady, failed_seeds (seeds whose jet did not pack)."""
         full = dict(JET_DEFAULTS)
         full.update(params)
+        failed = []
+        for attempt in range(retries + 1):
+            r = self._run_one(dict(full, seed=full["seed"] + attempt))
+            if r is not None:
+                break
+            failed.append(full["seed"] + attempt)
+        else:
+            sys.exit("granjet-jet: the jet source failed for seeds %s (%s); see %s"
+                     % (failed, self.JET_SOURCE_FAILURE, self.args.cache))
+        r["failed_seeds"] = failed
+        if all(u["dir"] != r["dir"] for u in self.used):     # a run asked twice counts once
+            self.used.append(r)
+        return r
+
+    def _run_one(self, full):
         d = os.path.join(self.args.cache, self.key(full))
         meta_path = os.path.join(d, "run.json")
         cached = os.path.exists(meta_path) and not self.args.rerun
-        label = " ".join("%s=%s" % (k, _fmt(full[k])) for k in sorted(params))
+        label = " ".join("%s=%s" % (k, _fmt(full[k])) for k in sorted(full)
+                         if full[k] != JET_DEFAULTS.get(k) or k in ("rule", "mu", "chi"))
         n = len(self.used) + 1
         if not cached:
             print("[run %d] %s ..." % (n, label), end=" ", flush=True)
@@ -265,30 +292,42 @@ class JetRunner:
             tmp = tempfile.mkdtemp(prefix="run-", dir=self.args.cache)
             argv = [self.prog, "--quiet", *self.argv(full), "--out", tmp]
             t0 = time.monotonic()
+            u0 = _children_cpu()
             p = subprocess.run(argv, capture_output=True, text=True)
             wall = time.monotonic() - t0
-            if p.returncode not in (0, 1) or not os.path.exists(os.path.join(tmp, "results.json")):
+            cpu = _children_cpu() - u0
+            meta = {"params": full, "argv": argv[1:-2], "exit": p.returncode, "wall_s": wall,
+                    "cpu_s": cpu, "binaries": self.binaries,
+                    "load_average": list(os.getloadavg()),
+                    "created_utc": datetime.datetime.now(datetime.timezone.utc)
+                    .strftime("%Y-%m-%d %H:%M:%S")}
+            ok = p.returncode in (0, 1) and os.path.exists(os.path.join(tmp, "results.json"))
+            if not ok and self.JET_SOURCE_FAILURE in p.stderr:
+                meta["failed"] = p.stderr.strip()   # cached too: the same seed fails again
+            elif not ok:
                 shutil.rmtree(tmp, ignore_errors=True)
                 sys.exit("granjet-jet failed (exit %d): %s\n%s"
                          % (p.returncode, " ".join(argv), p.stderr))
             for png in ("snapshot.png", "l1_map.png"):      # not needed; keep the cache small
                 if os.path.exists(os.path.join(tmp, png)):
                     os.remove(os.path.join(tmp, png))
-            meta = {"params": full, "argv": argv[1:-2], "exit": p.returncode, "wall_s": wall,
-                    "binaries": self.binaries, "load_average": list(os.getloadavg()),
-                    "created_utc": datetime.datetime.now(datetime.timezone.utc)
-                    .strftime("%Y-%m-%d %H:%M:%S")}
             with open(os.path.join(tmp, "run.json"), "w") as f:
                 json.dump(meta, f, indent=1)
             os.replace(tmp, d)
         with open(meta_path) as f:
             meta = json.load(f)
+        if meta.get("failed"):
+            if all(f["params"] != full for f in self.failed):
+                self.failed.append({"params": full, "wall_s": meta["wall_s"],
+                                    "cpu_s": meta.get("cpu_s"), "error": meta["failed"]})
+            print("%sjet source FAILED (%s)" % ("[run %d] %s (cached): " % (n, label)
+                                                 if cached else "", meta["failed"][-160:]))
+            return None
         with open(os.path.join(d, "results.json")) as f:
             res = json.load(f)
         steady = bool(res["steady_state"]["reached"])
-        r = {"params": full, "dir": d, "wall_s": meta["wall_s"], "cached": cached,
-             "steady": steady, "results": res}
-        self.used.append(r)
+        r = {"params": full, "dir": d, "wall_s": meta["wall_s"], "cpu_s": meta.get("cpu_s"),
+             "cached": cached, "steady": steady, "results": res}
         c = res["cone"]
         txt = ("Psi0 = %.2f +- %.2f deg, A - B = %.4f +- %.4f"
                % (c["psi0_deg_mean"], c["psi0_deg_std"], c["a_minus_b_mean"],
@@ -296,7 +335,7 @@ class JetRunner:
         if cached:
             print("[run %d] %s (cached, %.1f s when run): %s" % (n, label, meta["wall_s"], txt))
         else:
-            print("%.1f s: %s" % (meta["wall_s"], txt), flush=True)
+            print("%.1f s (cpu %.1f s): %s" % (meta["wall_s"], meta["cpu_s"], txt), flush=True)
         return r
 
     def summary(self):
@@ -305,7 +344,9 @@ class JetRunner:
         for r in self.used:
             res = r["results"]
             out.append({"params": r["params"], "key": os.path.basename(r["dir"]),
-                        "wall_s": r["wall_s"], "cached": r["cached"], "steady": r["steady"],
+                        "failed_seeds": r.get("failed_seeds", []),
+                        "wall_s": r["wall_s"], "cpu_s": r["cpu_s"], "cached": r["cached"],
+                        "steady": r["steady"],
                         "steady_time": res["steady_state"]["time"],
                         "run_time": res["run"]["time"], "steps": res["run"]["steps"],
                         "grains_in_domain": res["grains"]["in_domain"],
@@ -314,8 +355,22 @@ class JetRunner:
         return out
 
     def simulation_seconds(self):
-        """Total wall time of the runs this figure used, as measured when each was run."""
-        return sum(r["wall_s"] for r in self.used)
+        """Total wall time of the runs this figure used (failed attempts
+        included), as measured when each was run."""
+        return sum(r["wall_s"] for r in self.used + self.failed)
+
+    def simulation_cpu_seconds(self):
+        """Total CPU time (user + system) of those runs; None if one is unknown."""
+        c = [r["cpu_s"] for r in self.used + self.failed]
+        return None if any(v is None for v in c) else sum(c)
+
+
+def _children_cpu():
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
+RETRIES = 3     # seeds tried after the requested one if the jet source fails
 
 
 def cone(r):
@@ -324,6 +379,11 @@ def cone(r):
         return None, None, None, None
     c = r["results"]["cone"]
     return c["psi0_deg_mean"], c["psi0_deg_std"], c["a_minus_b_mean"], c["a_minus_b_std"]
+
+
+def finite(v):
+    """A number that is neither None (JSON's NaN) nor NaN nor inf."""
+    return v is not None and math.isfinite(v)
 
 
 def read_csv(path):
@@ -342,5 +402,7 @@ def jet_data(runner, args, dj, dt=0.04, note=""):
     """The parts of a jet figure's JSON every script has."""
     return {"scale_info": {"dj": dj, "dt": dt, "runs": len(runner.used), "note": note},
             "runs": runner.summary(),
+            "failed_attempts": runner.failed,
             "simulation_time_s": runner.simulation_seconds(),
+            "simulation_cpu_s": runner.simulation_cpu_seconds(),
             "runs_made_now": sum(1 for r in runner.used if not r["cached"])}
