@@ -114,6 +114,15 @@ if get_option('default_library') != 'static'
       args : [files('test_python_bindings.py'), group],
       env : gj_py_env_nonumpy, depends : [libgranjet], suite : 'python', timeout : 300)
   endforeach
+  # The paper-figure scripts (tools/figures) in --quick mode: the theory
+  # figures, and Fig. 2 with two tiny granjet-jet runs; SKIP (77) without
+  # matplotlib or numpy.
+  foreach group : ['theory', 'jet']
+    test('python-figures-' + group, python3,
+      args : [files('test_figures.py'), group, meson.project_build_root()],
+      env : gj_py_env, depends : [libgranjet, granjet_jet], suite : 'python',
+      timeout : 300)
+  endforeach
 endif
 
 # Install into a temporary prefix and build C and C++ consumers with pkg-config.

@@ -11,7 +11,9 @@ the free jet below the nozzle, over the 4 measurement windows; the decay fit
 of ln(g - 1) at the peaks, Poisson-weighted, contact peak left out;
 doc/analysis.md). The middle panel shows the peaks (found by the library's
 gj_corr_find_peaks on granjet-jet's g(r)) with a line of slope -1/ell through
-the fitted ones, ell being granjet-jet's.
+the fitted ones, ell being granjet-jet's. As a check of how much ell depends
+on the fit, gj_corr_fit_decay is also run with equal weights on the peaks up
+to 10 radii and on all of them (JSON; the first in the right panel).
 
 Seed 1; where the jet source cannot pack a monodisperse block (p = 0, seen
 at D_j = 40 with seed 1) the next seed is used, and the plot says so.
@@ -30,6 +32,7 @@ NAME = "fig8_corr"
 PS = [0.0, 0.1, 0.2, 0.3, 0.4]
 SHOWN = [0.0, 0.4]
 PAPER_ELL = {0.0: 3.5, 0.3: 2.8}
+SHORT_FIT = 10.0     # radii: the short equal-weight fit of the peaks (a sensitivity check)
 
 
 def scale(args):
@@ -59,7 +62,21 @@ def compute(args):
         if r["steady"]:
             with g.Corr() as corr:
                 rp, gp = corr.find_peaks(c["r"], c["g"])
-            item["peaks_r"], item["peaks_g"] = list(rp), list(gp)
+                item["peaks_r"], item["peaks_g"] = list(rp), list(gp)
+                # how much the decay length depends on the fit: equal weights
+                # (no Poisson errors: corr.csv has no pair counts), contact
+                # peak left out, peaks up to SHORT_FIT radii and all of them
+                item["equal_weight_fits"] = {}
+                for rmax in (SHORT_FIT, max(rp)):
+                    sel = [(a, b) for a, b in zip(rp, gp) if a <= rmax and b > 1]
+                    try:
+                        ell, err, amp, used = corr.fit_decay([a for a, _ in sel],
+                                                             [b for _, b in sel])
+                        item["equal_weight_fits"]["%g" % rmax] = {
+                            "ell": ell, "ell_err": err, "amplitude": amp, "used": used}
+                    except g.Error as e:
+                        item["equal_weight_fits"]["%g" % rmax] = {"error": str(e)}
+            item["second_peak_height"] = gp[1] - 1 if len(gp) > 1 else None
         out.append(item)
     data = {"figure": "Fig. 8", "provenance": fc.provenance(args, g), "dj": dj,
             "paper_decay_length": {"%g" % k: v for k, v in PAPER_ELL.items()}, "results": out}
@@ -102,7 +119,14 @@ def plot(data, args):
     errs = [it["decay_length_err"] for it in data["results"]
             if it["steady"] and it["decay_length"]]
     cx.errorbar(ps, ells, yerr=errs, fmt="s", color="k", ms=4, capsize=2,
-                label="ours (granjet-jet)")
+                label="ours (granjet-jet: Poisson weights)")
+    short = [(it["p"], it["equal_weight_fits"]["%g" % SHORT_FIT])
+             for it in data["results"] if it.get("equal_weight_fits")]
+    short = [(p, f) for p, f in short if "ell" in f]
+    if short:
+        cx.errorbar([p + 0.01 for p, _ in short], [f["ell"] for _, f in short],
+                    yerr=[f["ell_err"] for _, f in short], fmt="o", mfc="none", color="0.4",
+                    ms=4, capsize=2, label="equal weights, peaks $r \\leq %g$" % SHORT_FIT)
     pp = data["paper_decay_length"]
     cx.plot([float(k) for k in pp], list(pp.values()), "r*", ms=10,
             label="paper: $\\leq 3.5$ ($p = 0$), 2.8 ($p = 0.3$)")
