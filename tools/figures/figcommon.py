@@ -162,7 +162,7 @@ def write_json(args, name, data):
     path = json_path(args, name)
     tmp = path + ".tmp"
     with open(tmp, "w") as f:
-        json.dump(_clean(data), f, indent=1, allow_nan=False)
+        json.dump(_clean(data), f, separators=(",", ":"), allow_nan=False)
         f.write("\n")
     os.replace(tmp, path)
     print("wrote", path)
