@@ -9,7 +9,9 @@ the grains at least one D_j beside the target, PHYSICS.md). Error bars: the
 sample std of granjet-jet's 4 measurement windows (the paper's).
 
 Scales: default D_j = 20 grain diameters, chi in {0.25, 0.5, 0.75, 1, 1.5, 2,
-2.5, 3}, 32 runs (about 5 min on one core); --paper D_j = 100 (hours);
+2.5, 3}, 32 runs (measured: 8 min wall, 4.4 min CPU, one core of a shared
+2-vCPU VM); --paper D_j = 100 (estimated 16 h or more: about 30 min per run at
+chi = 0.5, doc/jet.md, and longer at large chi);
 --quick D_j = 10, chi = 0.5, mu = 1 only (seconds; not physics).
 usage: tools/figures/fig2_cone.py [--out DIR] [--build DIR] [--cache DIR]
        [--quick | --paper] [--rerun] [--replot]"""

@@ -14,8 +14,9 @@ Runs: granjet-jet, square target, chi = 0.5, eps = 0.9, p = 0.4, seed 1,
 dt = 0.04, rule in {slip, stick} x mu in {0.01, 1}: 4 runs. The fields are
 granjet-jet's (cells of one grain diameter, averaged over its 4 measurement
 windows after the steady state; doc/jet.md, doc/analysis.md).
-Scales: default D_j = 40 grain diameters (about 6 min on one core); --paper
-D_j = 100 (about 2 h); --quick D_j = 10, mu = 1 only (seconds; not physics).
+Scales: default D_j = 40 grain diameters (measured: 9 min wall, 4.4 min CPU,
+one core of a shared 2-vCPU VM); --paper D_j = 100 (estimated 2-2.5 h: 30-36
+min per run, doc/jet.md); --quick D_j = 10, mu = 1 only (seconds; not physics).
 usage: tools/figures/fig3_deadzone.py [--out DIR] [--build DIR] [--cache DIR]
        [--quick | --paper] [--rerun] [--replot]"""
 import math

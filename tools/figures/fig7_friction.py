@@ -15,8 +15,9 @@ At mu = 0.2, stick, seeds 2-4 are run too, to show the seed-to-seed scatter
 that the window std does not contain.
 
 Scales: default D_j = 20 grain diameters, mu in {0.001, 0.01, 0.03, 0.1, 0.2,
-0.3, 1, 3, 10}, eps in {0.5, 0.7, 0.9, 0.99}: 27 runs (about 4 min on one
-core); --paper D_j = 100 (many hours); --quick D_j = 10, three mu, two eps
+0.3, 1, 3, 10}, eps in {0.5, 0.7, 0.9, 0.99}: 27 runs (measured: 6 min wall,
+3.4 min CPU, one core of a shared 2-vCPU VM); --paper D_j = 100 (estimated
+14 h: about 30 min per run, doc/jet.md); --quick D_j = 10, three mu, two eps
 (seconds; not physics).
 usage: tools/figures/fig7_friction.py [--out DIR] [--build DIR] [--cache DIR]
        [--quick | --paper] [--rerun] [--replot]"""

@@ -17,8 +17,9 @@ to 10 radii and on all of them (JSON; the first in the right panel).
 
 Seed 1; where the jet source cannot pack a monodisperse block (p = 0, seen
 at D_j = 40 with seed 1) the next seed is used, and the plot says so.
-Scales: default D_j = 40 grain diameters (5 runs, about 8 min on one core);
---paper D_j = 100; --quick D_j = 10, p = 0 and 0.4 (seconds; not physics).
+Scales: default D_j = 40 grain diameters (5 runs; measured: 9.3 min wall,
+6.4 min CPU, one core of a shared 2-vCPU VM); --paper D_j = 100 (estimated
+2.5 h); --quick D_j = 10, p = 0 and 0.4 (seconds; not physics).
 usage: tools/figures/fig8_corr.py [--out DIR] [--build DIR] [--cache DIR]
        [--quick | --paper] [--rerun] [--replot]"""
 import math

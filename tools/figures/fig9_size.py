@@ -6,11 +6,11 @@ Runs: granjet-jet (square target, eps = 0.9, phi = 0.82, seed 1, dt = 0.04);
 error bars: the sample std of the 4 measurement windows (the paper's).
 Seed 1; where the jet source cannot pack a monodisperse block (p = 0, seen
 at D_j = 40 with seed 1) the next seed is used, and the plot says so.
-Scales: default D_j/d_g in {8, 10, 12, 15, 20, 25, 30, 40}: 24 runs (about
-9 min on one core; the paper's range reaches 100, where the paper places its
-monodisperse size effect at D_j/d_g = 50, beyond this range); --paper adds
-50, 70, 100 (hours); --quick D_j/d_g = 8 and 10, p = 0 and 0.4 (seconds; not
-physics).
+Scales: default D_j/d_g in {8, 10, 12, 15, 20, 25, 30, 40}: 24 runs
+(measured: 8 min wall, 6.1 min CPU, one core of a shared 2-vCPU VM). The
+paper's range reaches 100, and it places its monodisperse size effect at
+D_j/d_g = 50, beyond our range; --paper adds 50, 70, 100 (estimated 3 h
+more); --quick D_j/d_g = 8 and 10, p = 0 and 0.4 (seconds; not physics).
 usage: tools/figures/fig9_size.py [--out DIR] [--build DIR] [--cache DIR]
        [--quick | --paper] [--rerun] [--replot]"""
 import os
@@ -67,7 +67,7 @@ def plot(data, args):
         for q in pts:
             if q.get("seed", 1) != 1:
                 ax.annotate("seed %d" % q["seed"], (q["dj"] * f, q["ab"]), fontsize=6,
-                            xytext=(3, -9), textcoords="offset points")
+                            xytext=(-34, 5), textcoords="offset points")
     ax.axhline(fc.PAPER_AB, color="k", ls="--", lw=1, label="paper's line $A - B = 0.35$")
     ax.set_xscale("log")
     top = max(q["dj"] for q in data["points"])

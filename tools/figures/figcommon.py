@@ -135,7 +135,7 @@ def provenance(args, g=None):
             "library_version": g.version() if g is not None else None,
             "command": " ".join([os.path.relpath(sys.argv[0], ROOT)] + sys.argv[1:]),
             "scale": args.scale,
-            "load_average_at_start": list(os.getloadavg())}
+            "load_average_at_end": list(os.getloadavg())}
 
 
 # ---- figure JSON and PNG ---------------------------------------------------------
