@@ -19,25 +19,10 @@ import sys
 import tempfile
 import time
 
-SKIP = 77
 HERE = os.path.dirname(os.path.abspath(__file__))
 FIGS = os.path.join(os.path.dirname(HERE), "tools", "figures")
 PNG = b"\x89PNG\r\n\x1a\n"
-failures = []
-
-
-def check(cond, what):
-    if not cond:
-        failures.append(what)
-        print("FAIL:", what)
-
-
-def done():
-    if failures:
-        print("%d check(s) failed" % len(failures))
-        sys.exit(1)
-    print("ok")
-    sys.exit(0)
+from gj_pycheck import SKIP, check, done, failures  # noqa: F401,E402  (shared glue)
 
 
 if len(sys.argv) != 3:

@@ -27,23 +27,8 @@ import re
 import subprocess
 import sys
 
-SKIP = 77
 HERE = os.path.dirname(os.path.abspath(__file__))
-failures = []
-
-
-def check(cond, what):
-    if not cond:
-        failures.append(what)
-        print("FAIL:", what)
-
-
-def done():
-    if failures:
-        print("%d check(s) failed" % len(failures))
-        sys.exit(1)
-    print("ok")
-    sys.exit(0)
+from gj_pycheck import SKIP, check, done, failures  # noqa: F401,E402  (shared glue)
 
 
 if len(sys.argv) < 2:

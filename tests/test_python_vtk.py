@@ -26,22 +26,7 @@ import tempfile
 import time
 import xml.etree.ElementTree as ET
 
-SKIP = 77
-failures = []
-
-
-def check(cond, what):
-    if not cond:
-        failures.append(what)
-        print("FAIL:", what)
-
-
-def done():
-    if failures:
-        print("%d check(s) failed" % len(failures))
-        sys.exit(1)
-    print("ok")
-    sys.exit(0)
+from gj_pycheck import SKIP, check, done, failures  # noqa: F401  (shared glue)
 
 
 if len(sys.argv) < 2:
