@@ -29,6 +29,16 @@ if not os.environ.get("GRANJET_LIBRARY"):
 import granjet  # noqa: E402
 from granjet import _lib as L  # noqa: E402
 
+# Names double as file names for the writers (vtk, checkpoint): work in a
+# scratch directory, removed at the end, so nothing lands in the caller's.
+import atexit  # noqa: E402
+import shutil  # noqa: E402
+import tempfile  # noqa: E402
+
+SCRATCH = tempfile.mkdtemp(prefix="gj-api-sweep-")
+atexit.register(shutil.rmtree, SCRATCH, True)
+os.chdir(SCRATCH)
+
 lib = granjet.lib
 STATUS = {getattr(granjet, n) for n in dir(granjet) if n == "OK" or n.startswith("ERR_")}
 BUF = 1 << 20  # elements per buffer: more than any output the sweep can ask for
