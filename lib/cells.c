@@ -48,11 +48,28 @@ static int grow(void **buf, size_t *cap, size_t need, size_t size)
     return 0;
 }
 
-/* Cells of side `cell` that cover an open extent. */
+/* A cell count from a double: converting a double of 2^64 or more to
+ * size_t is undefined (x86 gives 0, which made a grid of no cells), so
+ * anything beyond 2^62, which no budget allows, comes back as 2^62 and the
+ * caller coarsens the cells. */
+#define CELLS_COUNT_CAP 0x1p62
+#define CELLS_MAX_TOTAL 0x1p40
+
+static size_t cell_count(double n)
+{
+    if (!(n < CELLS_COUNT_CAP)) return (size_t)1 << 62;
+    return n < 1.0 ? 0 : (size_t)n;
+}
+
+/* Cells of side `cell` that cover an open extent. An extent that overflows
+ * a double (finite coordinates near +-DBL_MAX) gets one column: every pair
+ * is then found within it, slowly but correctly, and no cell side could
+ * do better. */
 static size_t cells_along(double extent, double cell)
 {
-    double n = floor(extent / cell) + 1.0;
-    return n < 1.0 ? 1 : (size_t)n;
+    if (!isfinite(extent)) return 1;
+    size_t n = cell_count(floor(extent / cell) + 1.0);
+    return n < 1 ? 1 : n;
 }
 
 gj_status gj_cells_build(gj_cells *c, size_t n, const double *x, const double *y,
@@ -82,14 +99,14 @@ gj_status gj_cells_build(gj_cells *c, size_t n, const double *x, const double *y
     size_t budget = GJ_CELLS_MAX_PER_GRAIN * (n > 256 ? n : 256);
     size_t nx, ny;
     for (;;) {
-        nx = c->periodic_x ? (size_t)floor(lx / cell) : cells_along(xmax - xmin, cell);
-        ny = c->periodic_y ? (size_t)floor(ly / cell) : cells_along(ymax - ymin, cell);
+        nx = c->periodic_x ? cell_count(floor(lx / cell)) : cells_along(xmax - xmin, cell);
+        ny = c->periodic_y ? cell_count(floor(ly / cell)) : cells_along(ymax - ymin, cell);
         int periodic_too_coarse = (c->periodic_x && nx < 3) || (c->periodic_y && ny < 3);
         if ((double)nx * (double)ny <= (double)budget || periodic_too_coarse) {
             if (periodic_too_coarse) { /* back off to the last valid side */
                 cell *= 0.5;
-                nx = c->periodic_x ? (size_t)floor(lx / cell) : cells_along(xmax - xmin, cell);
-                ny = c->periodic_y ? (size_t)floor(ly / cell) : cells_along(ymax - ymin, cell);
+                nx = c->periodic_x ? cell_count(floor(lx / cell)) : cells_along(xmax - xmin, cell);
+                ny = c->periodic_y ? cell_count(floor(ly / cell)) : cells_along(ymax - ymin, cell);
             }
             c->cell = cell;
             c->x0 = c->periodic_x ? 0.0 : xmin;
@@ -100,6 +117,10 @@ gj_status gj_cells_build(gj_cells *c, size_t n, const double *x, const double *y
         }
         cell *= 2.0;
     }
+    /* Only a periodic direction backed off above can leave more cells than
+     * the budget, and only a period absurdly long next to the other
+     * direction's can make that too many to count. */
+    if ((double)nx * (double)ny > CELLS_MAX_TOTAL) return GJ_ERR_INVALID;
     size_t ncells = nx * ny;
     size_t cap_cells = c->cap_cells, cap_grains = c->cap_grains;
     void *start = c->start, *order = c->order, *cell_of = c->cell_of;

@@ -22,7 +22,10 @@
  * at least three cells across (so the stencil never meets a cell twice) and
  * the minimum-image separation; coordinates are wrapped into the box by the
  * caller. A period shorter than three minimum cell sides is refused
- * (GJ_ERR_INVALID): such a box needs a brute-force search.
+ * (GJ_ERR_INVALID): such a box needs a brute-force search; so is a grid
+ * that would need more than 2^40 cells (a period near 1e300 next to a
+ * short one). Extents that overflow a double (finite coordinates near
+ * +-DBL_MAX) get one column or row: slow, never wrong.
  *
  * Memory: grows on demand, never shrinks; a build or search within the
  * capacity reached allocates nothing. */

@@ -129,7 +129,36 @@ static void periodic_pairs_across_the_seam(void **state)
     gj_cells_free(&cells);
 }
 
+/* Finite coordinates at the ends of the double range: the cell counts
+ * computed from such extents once overflowed size_t (a grid of no cells,
+ * then writes outside it), found by the checkpoint tests' corruptions
+ * (a grain with vx = -5e303 stepped once). */
+static void extreme_extents(void **state)
+{
+    (void)state;
+    gj_cells cells;
+    gj_cell_pairs found;
+    gj_cells_init(&cells);
+    gj_cell_pairs_init(&found);
+    /* An extent near DBL_MAX (cells coarsened), and one that overflows to
+     * inf (one column). */
+    double x1[4] = {-1.1e302, 0.0, 1.5, 3.0}, y1[4] = {0.0, 0.0, 0.0, 0.0};
+    double x2[4] = {-1.7e308, 1.7e308, 0.0, 1.5}, y2[4] = {5.0, 5.0, 0.0, 0.0};
+    double r[4] = {1.0, 1.0, 1.0, 1.0};
+    assert_int_equal(compare(4, x1, y1, r, 0.0, 0.0, 0.0, &cells, &found), 2);
+    assert_int_equal(compare(4, x2, y2, r, 0.0, 0.0, 0.0, &cells, &found), 1);
+    assert_int_equal(compare(4, y2, x2, r, 0.0, 0.0, 0.0, &cells, &found), 1);
+    /* A period near DBL_MAX: coarsened, or refused when the other period
+     * allows too few cells to coarsen with it. */
+    double x3[3] = {0.0, 1.5, 1e300}, y3[3] = {1.0, 1.0, 1.0};
+    assert_int_equal(compare(3, x3, y3, r, 0.0, 1.5e300, 0.0, &cells, &found), 1);
+    assert_int_equal(gj_cells_build(&cells, 3, x3, y3, 2.0, 1.5e300, 10.0), GJ_ERR_INVALID);
+    gj_cell_pairs_free(&found);
+    gj_cells_free(&cells);
+}
+
 static const struct CMUnitTest pair_tests[] = {
+    cmocka_unit_test(extreme_extents),
     cmocka_unit_test(open_and_periodic_match_brute_force),
     cmocka_unit_test(far_grain_does_not_explode_the_grid),
     cmocka_unit_test(periodic_pairs_across_the_seam),
