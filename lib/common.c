@@ -13,6 +13,7 @@ GJ_API const char *gj_strerror(gj_status status)
     case GJ_ERR_NUMERIC: return "a numerical method did not reach its tolerance";
     case GJ_ERR_RANGE: return "index out of range";
     case GJ_ERR_PARSE: return "text could not be parsed";
+    case GJ_ERR_IO: return "input/output error";
     default: return "unknown status code";
     }
 }
@@ -30,6 +31,7 @@ GJ_API const char *gj_status_name(gj_status status)
     case GJ_ERR_NUMERIC: return "GJ_ERR_NUMERIC";
     case GJ_ERR_RANGE: return "GJ_ERR_RANGE";
     case GJ_ERR_PARSE: return "GJ_ERR_PARSE";
+    case GJ_ERR_IO: return "GJ_ERR_IO";
     default: return NULL;
     }
 }

@@ -9,7 +9,7 @@ static void strerror_covers_codes(void **state)
     (void)state;
     const int codes[] = {GJ_OK, GJ_ERR_NULL, GJ_ERR_INVALID, GJ_ERR_NOMEM, GJ_ERR_SIZE,
                          GJ_ERR_UNKNOWN_PARAM, GJ_ERR_STATE, GJ_ERR_NUMERIC, GJ_ERR_RANGE,
-                         GJ_ERR_PARSE};
+                         GJ_ERR_PARSE, GJ_ERR_IO};
     for (size_t i = 0; i < sizeof codes / sizeof codes[0]; i++) {
         const char *s = gj_strerror(codes[i]);
         assert_non_null(s);

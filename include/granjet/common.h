@@ -53,7 +53,8 @@ enum {
     GJ_ERR_STATE = -6,         /**< the call is not valid in the handle's current state */
     GJ_ERR_NUMERIC = -7,       /**< a numerical method did not reach its tolerance */
     GJ_ERR_RANGE = -8,         /**< an index is past the end (also ends enumerations) */
-    GJ_ERR_PARSE = -9          /**< a text value could not be parsed */
+    GJ_ERR_PARSE = -9,         /**< a text value could not be parsed */
+    GJ_ERR_IO = -10  /**< a file could not be created, written, flushed or renamed */
 };
 
 /** Kinds of by-name parameters, from `gj_<object>_param_info`. Frozen values. */

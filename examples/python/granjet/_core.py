@@ -29,6 +29,7 @@ ERR_STATE = -6
 ERR_NUMERIC = -7
 ERR_RANGE = -8
 ERR_PARSE = -9
+ERR_IO = -10
 
 PARAM_KIND_NAMES = {0: "real", 1: "integer", 2: "choice"}
 
