@@ -11,6 +11,7 @@
 
 #include "chisq.h"
 #include "mathconst.h"
+#include "ckpt.h"
 #include "object.h"
 #include "pb_math.h"
 
@@ -275,4 +276,65 @@ GJ_API gj_status gj_bhist_lambda_from_phi(gj_bhist *h, double phi, double p, dou
                        GJ_NUM(phi), GJ_NUM(p), GJ_NUM(l), GJ_NUM(phi_hex * r2));
     *lambda = l;
     return GJ_OK;
+}
+
+/* ---- Checkpoint (ckpt.h) ------------------------------------------------- */
+
+void gj_bhist_ckpt_save(const gj_bhist *h, gj_ckw *w)
+{
+    gj_ckw_params(w, &h->base);
+    gj_ckw_u64(w, h->total);
+    if (h->total == 0) return; /* no counts held */
+    gj_ckw_u64(w, h->acc_bins);
+    for (size_t k = 0; k < h->acc_bins; k++) gj_ckw_u64(w, h->count[k]);
+}
+
+static gj_status load_counts(gj_ckr *r, gj_bhist *h)
+{
+    size_t bins;
+    gj_status st = gj_ckr_count(r, "bins of the counts", 8, &bins);
+    if (st != GJ_OK) return st;
+    if (bins < 1 || bins > 1000000) /* the bounds of the "bins" parameter */
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "bins of the counts must be in [1, 1e6], got %zu",
+                           bins);
+    h->count = malloc(bins * sizeof *h->count);
+    if (h->count == NULL) return gj_ckr_nomem(r, "the histogram");
+    h->cap = bins;
+    h->acc_bins = bins;
+    uint64_t sum = 0;
+    for (size_t k = 0; k < bins; k++) {
+        st = gj_ckr_u64(r, "count", &h->count[k]);
+        if (st != GJ_OK) return st;
+        if (h->count[k] > UINT64_MAX - sum)
+            return gj_ckr_fail(r, GJ_ERR_PARSE, "the counts overflow 64 bits at bin %zu", k);
+        sum += h->count[k];
+    }
+    if (sum != h->total)
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "the counts add up to %llu, but the total is %llu",
+                           (unsigned long long)sum, (unsigned long long)h->total);
+    return GJ_OK;
+}
+
+gj_status gj_bhist_ckpt_load(gj_ckr *r, gj_bhist **out)
+{
+    *out = NULL;
+    gj_bhist *h;
+    if (gj_bhist_create(&h) != GJ_OK) return gj_ckr_nomem(r, "a bhist handle");
+    gj_status st = gj_ckr_params(r, &h->base);
+    if (st == GJ_OK) st = gj_ckr_u64(r, "total", &h->total);
+    if (st == GJ_OK && h->total > 0) st = load_counts(r, h);
+    if (st == GJ_OK) st = gj_ckr_end(r);
+    if (st != GJ_OK) {
+        gj_bhist_destroy(h);
+        return st;
+    }
+    *out = h;
+    return GJ_OK;
+}
+
+void gj_bhist_ckpt_swap(gj_bhist *live, gj_bhist *staged)
+{
+    gj_bhist t = *live;
+    *live = *staged;
+    *staged = t;
 }

@@ -1,5 +1,6 @@
 /* The rule at the target: parameters only; the stepper applies them. */
 #include "boundary_internal.h"
+#include "ckpt.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -51,3 +52,32 @@ GJ_API void gj_boundary_destroy(gj_boundary *boundary)
 }
 
 GJ_DEFINE_OBJECT_API(gj_boundary, gj_boundary)
+
+/* ---- Checkpoint (ckpt.h): the parameters are the whole state. ---------- */
+
+void gj_boundary_ckpt_save(const gj_boundary *b, gj_ckw *w)
+{
+    gj_ckw_params(w, &b->base);
+}
+
+gj_status gj_boundary_ckpt_load(gj_ckr *r, gj_boundary **out)
+{
+    *out = NULL;
+    gj_boundary *b;
+    if (gj_boundary_create(&b) != GJ_OK) return gj_ckr_nomem(r, "a boundary handle");
+    gj_status st = gj_ckr_params(r, &b->base);
+    if (st == GJ_OK) st = gj_ckr_end(r);
+    if (st != GJ_OK) {
+        gj_boundary_destroy(b);
+        return st;
+    }
+    *out = b;
+    return GJ_OK;
+}
+
+void gj_boundary_ckpt_swap(gj_boundary *live, gj_boundary *staged)
+{
+    gj_boundary t = *live;
+    *live = *staged;
+    *staged = t;
+}

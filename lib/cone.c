@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "ckpt.h"
 #include "object.h"
 #include "mathconst.h"
 
@@ -385,4 +386,73 @@ GJ_API gj_status gj_cone_reset(gj_cone *cone)
     cone->open = (cone_sums){0.0, 0.0, 0.0, 0};
     cone->nwindows = 0;
     return GJ_OK;
+}
+
+/* ---- Checkpoint (ckpt.h) ------------------------------------------------- */
+
+void gj_cone_ckpt_save(const gj_cone *h, gj_ckw *w)
+{
+    gj_ckw_params(w, &h->base);
+    gj_ckw_f64(w, h->open.mass);
+    gj_ckw_f64(w, h->open.p_out);
+    gj_ckw_f64(w, h->open.p_y);
+    gj_ckw_u64(w, h->open.count);
+    gj_ckw_u64(w, h->nwindows);
+    for (size_t k = 0; k < h->nwindows; k++) {
+        gj_ckw_f64(w, h->windows[k].psi0);
+        gj_ckw_f64(w, h->windows[k].ab);
+    }
+}
+
+static gj_status load_state(gj_ckr *r, gj_cone *h)
+{
+    gj_status st = gj_ckr_params(r, &h->base);
+    /* The open sums may hold any double: sums_angle() reports a NaN or an
+     * overflow when the window closes, as it would have without the
+     * checkpoint. */
+    if (st == GJ_OK) st = gj_ckr_f64(r, "open mass", &h->open.mass);
+    if (st == GJ_OK) st = gj_ckr_f64(r, "open outward momentum", &h->open.p_out);
+    if (st == GJ_OK) st = gj_ckr_f64(r, "open axial momentum", &h->open.p_y);
+    if (st == GJ_OK) st = gj_ckr_size(r, "open count", &h->open.count);
+    size_t n = 0;
+    if (st == GJ_OK) st = gj_ckr_count(r, "windows", 16, &n);
+    if (st != GJ_OK) return st;
+    if (n > h->capacity) {
+        cone_window *w = realloc(h->windows, n * sizeof *w);
+        if (w == NULL) return gj_ckr_nomem(r, "the cone's windows");
+        h->windows = w;
+        h->capacity = n;
+    }
+    for (size_t k = 0; k < n; k++) {
+        cone_window *w = &h->windows[k];
+        st = gj_ckr_finite(r, "window psi0", &w->psi0);
+        if (st == GJ_OK) st = gj_ckr_finite(r, "window A - B", &w->ab);
+        if (st != GJ_OK) return st;
+        if (!(fabs(w->psi0) <= GJ_PI)) /* atan2's range */
+            return gj_ckr_fail(r, GJ_ERR_PARSE, "window %zu: psi0 must be in [-pi, pi], got %s",
+                               k, GJ_NUM(w->psi0));
+        h->nwindows = k + 1;
+    }
+    return gj_ckr_end(r);
+}
+
+gj_status gj_cone_ckpt_load(gj_ckr *r, gj_cone **out)
+{
+    *out = NULL;
+    gj_cone *h;
+    if (gj_cone_create(&h) != GJ_OK) return gj_ckr_nomem(r, "a cone handle");
+    gj_status st = load_state(r, h);
+    if (st != GJ_OK) {
+        gj_cone_destroy(h);
+        return st;
+    }
+    *out = h;
+    return GJ_OK;
+}
+
+void gj_cone_ckpt_swap(gj_cone *live, gj_cone *staged)
+{
+    gj_cone t = *live;
+    *live = *staged;
+    *staged = t;
 }

@@ -11,6 +11,7 @@
 #include "cells.h"
 #include "grains_internal.h"
 #include "mathconst.h"
+#include "ckpt.h"
 #include "object.h"
 
 /* Per-bin storage, one block of CORR_BIN_BYTES per bin: the counts and the
@@ -561,4 +562,68 @@ GJ_API gj_status gj_corr_fit_decay(gj_corr *corr, size_t n, const double *r_peak
                            "sigma[%zu] must be finite and > 0, got %s", k, GJ_NUM(sigma[k]));
     }
     return fit_decay(corr, n, r_peak, g_peak, sigma, NULL, ell, ell_err, amplitude, used);
+}
+
+/* ---- Checkpoint (ckpt.h) ------------------------------------------------- */
+
+void gj_corr_ckpt_save(const gj_corr *h, gj_ckw *w)
+{
+    gj_ckw_params(w, &h->base);
+    gj_ckw_u64(w, h->frames);
+    if (h->frames == 0) return; /* the counts and norms start afresh */
+    gj_ckw_u64(w, h->acc_bins);
+    gj_ckw_f64(w, h->acc_rmax);
+    gj_ckw_u64(w, h->centres);
+    gj_ckw_f64(w, h->pair_norm);
+    for (size_t k = 0; k < h->acc_bins; k++) gj_ckw_u64(w, h->hist[k]);
+}
+
+static gj_status load_counts(gj_ckr *r, gj_corr *h)
+{
+    size_t bins;
+    gj_status st = gj_ckr_size(r, "bins of the counts", &bins);
+    if (st == GJ_OK) st = gj_ckr_finite(r, "r_max of the counts", &h->acc_rmax);
+    if (st == GJ_OK) st = gj_ckr_u64(r, "centres", &h->centres);
+    if (st == GJ_OK) st = gj_ckr_nonneg(r, "pair norm", &h->pair_norm);
+    if (st != GJ_OK) return st;
+    /* The bounds of the "bins" and "r_max" parameters. */
+    if (bins < 1 || bins > 1000000)
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "bins of the counts must be in [1, 1e6], got %zu",
+                           bins);
+    if (!(h->acc_rmax > 0.0))
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "r_max of the counts must be > 0, got %s",
+                           GJ_NUM(h->acc_rmax));
+    if (bins > (r->size - r->pos) / 8)
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "truncated: %zu counts need %zu bytes, %zu left",
+                           bins, bins * 8, r->size - r->pos);
+    if (reserve_bins(h, bins) != GJ_OK) return gj_ckr_nomem(r, "the pair counts");
+    h->acc_bins = bins;
+    for (size_t k = 0; k < bins && st == GJ_OK; k++) st = gj_ckr_u64(r, "pair count", &h->hist[k]);
+    return st;
+}
+
+gj_status gj_corr_ckpt_load(gj_ckr *r, gj_corr **out)
+{
+    *out = NULL;
+    gj_corr *h;
+    if (gj_corr_create(&h) != GJ_OK) return gj_ckr_nomem(r, "a corr handle");
+    size_t frames = 0;
+    gj_status st = gj_ckr_params(r, &h->base);
+    if (st == GJ_OK) st = gj_ckr_size(r, "frames", &frames);
+    if (st == GJ_OK && frames > 0) st = load_counts(r, h);
+    if (st == GJ_OK) st = gj_ckr_end(r);
+    if (st != GJ_OK) {
+        gj_corr_destroy(h);
+        return st;
+    }
+    h->frames = frames;
+    *out = h;
+    return GJ_OK;
+}
+
+void gj_corr_ckpt_swap(gj_corr *live, gj_corr *staged)
+{
+    gj_corr t = *live;
+    *live = *staged;
+    *staged = t;
 }

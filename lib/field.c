@@ -11,6 +11,7 @@
 
 #include "grains_internal.h"
 #include "mathconst.h"
+#include "ckpt.h"
 #include "object.h"
 
 /* Per-cell sums over all frames, one array of ncells each. */
@@ -617,4 +618,79 @@ GJ_API gj_status gj_field_deadzone(gj_field *field, const char *name, double *va
     if (st != GJ_OK) return st;
     memcpy(value, (const char *)&d + quantities[q].offset, sizeof *value);
     return GJ_OK;
+}
+
+/* ---- Checkpoint (ckpt.h) ------------------------------------------------- */
+
+void gj_field_ckpt_save(const gj_field *h, gj_ckw *w)
+{
+    gj_ckw_params(w, &h->base);
+    gj_ckw_u64(w, h->frames);
+    if (h->frames == 0) return; /* no sums held (the block, if any, is zero) */
+    gj_ckw_u64(w, h->ncells);
+    gj_ckw_u64(w, h->nrows);
+    /* The sums only: line_h and line_s are the deadzone's scratch. */
+    for (int k = 0; k < NSUMS; k++) gj_ckw_f64s(w, h->sum[k], h->ncells);
+}
+
+static gj_status load_sums(gj_ckr *r, gj_field *h)
+{
+    size_t ncells, nrows;
+    gj_status st = gj_ckr_size(r, "cells", &ncells);
+    if (st == GJ_OK) st = gj_ckr_size(r, "rows", &nrows);
+    if (st != GJ_OK) return st;
+    /* The grid cannot change while frames are held: the parameters must
+     * describe the sums' grid. */
+    grid gr;
+    if (get_grid(h, &gr) != GJ_OK)
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "frames are held on an invalid grid: %s",
+                           gj_object_errmsg(&h->base));
+    if (ncells != gr.ncells || nrows != gr.ny)
+        return gj_ckr_fail(r, GJ_ERR_PARSE,
+                           "sums of %zu cells in %zu rows, but nx * ny = %zu * %zu", ncells, nrows,
+                           gr.nx, gr.ny);
+    /* gr.ncells <= GJ_FIELD_MAX_CELLS, so this product cannot overflow. */
+    if (NSUMS * ncells > (r->size - r->pos) / 8)
+        return gj_ckr_fail(r, GJ_ERR_PARSE,
+                           "truncated: %d sums of %zu cells need %zu bytes, %zu left", NSUMS,
+                           ncells, NSUMS * ncells * 8, r->size - r->pos);
+    if (ensure_block(h, &gr) != GJ_OK) return gj_ckr_nomem(r, "the field's sums");
+    static const char *const names[NSUMS] = {"mass sum", "x momentum sum", "y momentum sum",
+                                             "L1 momentum sum", "area sum", "sample count"};
+    for (int k = 0; k < NSUMS; k++) {
+        st = gj_ckr_f64s(r, names[k], h->sum[k], ncells, 1);
+        if (st != GJ_OK) return st;
+        if (k == SUM_MVX || k == SUM_MVY) continue;
+        for (size_t c = 0; c < ncells; c++)
+            if (!(h->sum[k][c] >= 0.0))
+                return gj_ckr_fail(r, GJ_ERR_PARSE, "%s of cell %zu must be >= 0, got %s",
+                                   names[k], c, GJ_NUM(h->sum[k][c]));
+    }
+    return GJ_OK;
+}
+
+gj_status gj_field_ckpt_load(gj_ckr *r, gj_field **out)
+{
+    *out = NULL;
+    gj_field *h;
+    if (gj_field_create(&h) != GJ_OK) return gj_ckr_nomem(r, "a field handle");
+    size_t frames = 0;
+    gj_status st = gj_ckr_params(r, &h->base);
+    if (st == GJ_OK) st = gj_ckr_size(r, "frames", &frames);
+    if (st == GJ_OK && frames > 0) st = load_sums(r, h);
+    if (st == GJ_OK) st = gj_ckr_end(r);
+    if (st != GJ_OK) {
+        gj_field_destroy(h);
+        return st;
+    }
+    h->frames = frames;
+    *out = h;
+    return GJ_OK;
+}
+
+void gj_field_ckpt_swap(gj_field *live, gj_field *staged)
+{
+    gj_field t = *live;
+    *live = *staged;
+    *staged = t;
 }

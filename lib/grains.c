@@ -2,6 +2,7 @@
  * to indices, O(1) removal, spatial sort by Morton cell order. Layout and
  * invariants: grains_internal.h. Plain C and libm only (no GSL). */
 #include "grains_internal.h"
+#include "ckpt.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -850,4 +851,105 @@ gj_status gj_grains_check(gj_grains *g)
     if (used != g->count) return BROKEN("map holds %zu entries for %zu grains", used, g->count);
     if (2 * g->capacity > g->map_mask + 1) return BROKEN("map more than half full at capacity");
     return GJ_OK;
+}
+
+/* ---- Checkpoint (ckpt.h) ------------------------------------------------- */
+
+/* Bytes per grain in the file: eight doubles, the flags and the id. */
+#define GRAINS_CKPT_BYTES (8 * 8 + 4 + 8)
+
+void gj_grains_ckpt_save(const gj_grains *g, gj_ckw *w)
+{
+    gj_ckw_params(w, &g->base);
+    gj_ckw_u64(w, g->count);
+    gj_ckw_u64(w, g->next_id);
+    /* inv_m and inv_I are not written: the invariants make them 1 / m and
+     * 1 / I, or 0 for a frozen grain, exactly. */
+    const double *dbl[8] = {g->x, g->y, g->vx, g->vy, g->w, g->r, g->m, g->I};
+    for (int k = 0; k < 8; k++) gj_ckw_f64s(w, dbl[k], g->count);
+    for (size_t i = 0; i < g->count; i++) gj_ckw_u32(w, g->flags[i]);
+    for (size_t i = 0; i < g->count; i++) gj_ckw_u64(w, g->id[i]);
+}
+
+/* Every invariant of grains_internal.h, for grain i of a loaded handle
+ * whose arrays, flags and ids are in place (inverses and map not yet). */
+static gj_status check_loaded_grain(gj_ckr *r, const gj_grains *g, size_t i)
+{
+    if (!(g->r[i] > 0.0))
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "grain %zu: r must be > 0, got %s", i, GJ_NUM(g->r[i]));
+    if (!positive_with_inverse(g->m[i]) || !positive_with_inverse(g->I[i]))
+        return gj_ckr_fail(r, GJ_ERR_PARSE,
+                           "grain %zu: m = %s and I = %s must be > 0 with finite inverses", i,
+                           GJ_NUM(g->m[i]), GJ_NUM(g->I[i]));
+    if (g->flags[i] & ~GJ_GRAIN_FROZEN)
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "grain %zu: flags 0x%x use reserved bits", i,
+                           (unsigned)g->flags[i]);
+    if ((g->flags[i] & GJ_GRAIN_FROZEN) && (g->vx[i] != 0.0 || g->vy[i] != 0.0 || g->w[i] != 0.0))
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "grain %zu: frozen but moving (vx %s, vy %s, w %s)", i,
+                           GJ_NUM(g->vx[i]), GJ_NUM(g->vy[i]), GJ_NUM(g->w[i]));
+    if (g->id[i] >= g->next_id)
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "grain %zu: id %llu is not below next_id %llu", i,
+                           (unsigned long long)g->id[i], (unsigned long long)g->next_id);
+    return GJ_OK;
+}
+
+gj_status gj_grains_ckpt_load(gj_ckr *r, gj_grains **out)
+{
+    *out = NULL;
+    gj_grains *g;
+    if (gj_grains_create(&g) != GJ_OK) return gj_ckr_nomem(r, "a grains handle");
+    size_t n = 0;
+    uint64_t next_id = 0;
+    gj_status st = gj_ckr_params(r, &g->base);
+    if (st == GJ_OK) st = gj_ckr_count(r, "count", GRAINS_CKPT_BYTES, &n);
+    if (st == GJ_OK) st = gj_ckr_u64(r, "next_id", &next_id);
+    if (st == GJ_OK && n > GJ_GRAINS_MAX_CAPACITY)
+        st = gj_ckr_fail(r, GJ_ERR_PARSE, "count %zu exceeds the largest supported (%zu grains)",
+                         n, (size_t)GJ_GRAINS_MAX_CAPACITY);
+    /* The capacity is not restored (it would let a file ask for any amount
+     * of memory): the loaded handle holds exactly the grains. */
+    if (st == GJ_OK && n > 0 && gj_grains_grow(g, n) != GJ_OK) st = gj_ckr_nomem(r, "the grains");
+    if (st != GJ_OK) {
+        gj_grains_destroy(g);
+        return st;
+    }
+    g->next_id = next_id;
+    static const char *const names[8] = {"x", "y", "vx", "vy", "w", "r", "m", "I"};
+    double *dbl[8] = {g->x, g->y, g->vx, g->vy, g->w, g->r, g->m, g->I};
+    for (int k = 0; k < 8 && st == GJ_OK; k++) st = gj_ckr_f64s(r, names[k], dbl[k], n, 1);
+    for (size_t i = 0; i < n && st == GJ_OK; i++) st = gj_ckr_u32(r, "flags", &g->flags[i]);
+    for (size_t i = 0; i < n && st == GJ_OK; i++) st = gj_ckr_u64(r, "id", &g->id[i]);
+    if (st == GJ_OK) st = gj_ckr_end(r);
+    for (size_t i = 0; i < n && st == GJ_OK; i++) {
+        st = check_loaded_grain(r, g, i);
+        if (st != GJ_OK) break;
+        if (gj_grains_map_find(g, g->id[i]) != GJ_GRAINS_EMPTY) {
+            st = gj_ckr_fail(r, GJ_ERR_PARSE, "grain %zu: id %llu is also grain %zu's", i,
+                             (unsigned long long)g->id[i],
+                             g->map[gj_grains_map_find(g, g->id[i])].index);
+            break;
+        }
+        map_insert(g->map, g->map_mask, g->map_shift, g->id[i], i);
+        if (g->flags[i] & GJ_GRAIN_FROZEN) {
+            g->inv_m[i] = g->inv_I[i] = 0.0;
+            g->nfrozen++;
+        } else {
+            g->inv_m[i] = 1.0 / g->m[i];
+            g->inv_I[i] = 1.0 / g->I[i];
+        }
+        g->count = i + 1;
+    }
+    if (st != GJ_OK) {
+        gj_grains_destroy(g);
+        return st;
+    }
+    *out = g;
+    return GJ_OK;
+}
+
+void gj_grains_ckpt_swap(gj_grains *live, gj_grains *staged)
+{
+    gj_grains t = *live;
+    *live = *staged;
+    *staged = t;
 }

@@ -13,6 +13,7 @@
 #include "grains_internal.h"
 #include "mathconst.h"
 #include "object.h"
+#include "ckpt.h"
 #include "pack.h"
 #include "rng.h"
 
@@ -652,4 +653,181 @@ GJ_API gj_status gj_jet_diagnostic(gj_jet *j, const char *name, double *value)
                        name);
     *value = v;
     return GJ_OK;
+}
+
+/* ---- Checkpoint (ckpt.h) ------------------------------------------------- */
+
+/* The state of GSL's MT19937 (gsl/rng/mt.c keeps it private): 624 words of
+ * 32 bits stored in unsigned longs, and the position in them. Written as
+ * 624 u32 and a u32 position, so the file does not depend on the width of
+ * long; the layout is checked against the type's size before use. */
+#define JET_MT_N 624
+typedef struct {
+    unsigned long mt[JET_MT_N];
+    int mti;
+} jet_mt_state;
+
+static int mt_layout_ok(const gsl_rng *r)
+{
+    return r->type == gsl_rng_mt19937 && r->type->size == sizeof(jet_mt_state);
+}
+
+#define JET_GRAIN_CKPT_BYTES 32 /* s, x, r, seq */
+
+static void save_grains(gj_ckw *w, const jet_grain *a, size_t n)
+{
+    gj_ckw_u64(w, n);
+    for (size_t k = 0; k < n; k++) {
+        gj_ckw_f64(w, a[k].s);
+        gj_ckw_f64(w, a[k].x);
+        gj_ckw_f64(w, a[k].r);
+        gj_ckw_u64(w, a[k].seq);
+    }
+}
+
+void gj_jet_ckpt_save(const gj_jet *j, gj_ckw *w)
+{
+    gj_ckw_params(w, &j->base);
+    gj_ckw_f64(w, j->time);
+    gj_ckw_u64(w, j->injected);
+    gj_ckw_u64(w, j->blocks);
+    gj_ckw_u64(w, j->made);
+    gj_ckw_f64(w, j->made_to);
+    gj_ckw_f64(w, j->area_made);
+    gj_ckw_f64(w, j->max_overlap);
+    gj_ckw_u64(w, j->rounds);
+    save_grains(w, j->queue + j->head, j->pending);
+    save_grains(w, j->slab, j->nslab);
+    /* The scratch and rng_saved (a copy taken at the start of each block)
+     * hold nothing between calls. */
+    gj_ckw_u32(w, j->rng != NULL);
+    if (j->rng == NULL) return;
+    if (!mt_layout_ok(j->rng)) {
+        w->error = "the jet's random stream is not GSL's mt19937 of the expected layout";
+        return;
+    }
+    const jet_mt_state *m = j->rng->state;
+    gj_ckw_u32(w, (uint32_t)m->mti);
+    for (int k = 0; k < JET_MT_N; k++) gj_ckw_u32(w, (uint32_t)m->mt[k]);
+}
+
+/* n grains (read before) into a, each finite with r > 0. */
+static gj_status load_grains(gj_ckr *r, const char *what, jet_grain *a, size_t n)
+{
+    for (size_t k = 0; k < n; k++) {
+        gj_status st = gj_ckr_finite(r, what, &a[k].s);
+        if (st == GJ_OK) st = gj_ckr_finite(r, what, &a[k].x);
+        if (st == GJ_OK) st = gj_ckr_finite(r, what, &a[k].r);
+        if (st == GJ_OK) st = gj_ckr_u64(r, what, &a[k].seq);
+        if (st != GJ_OK) return st;
+        if (!(a[k].r > 0.0))
+            return gj_ckr_fail(r, GJ_ERR_PARSE, "%s %zu: radius must be > 0, got %s", what, k,
+                               GJ_NUM(a[k].r));
+    }
+    return GJ_OK;
+}
+
+static gj_status load_state(gj_ckr *r, gj_jet *j)
+{
+    gj_status st = gj_ckr_params(r, &j->base);
+    if (st == GJ_OK) st = gj_ckr_nonneg(r, "time", &j->time);
+    if (st == GJ_OK) st = gj_ckr_u64(r, "injected", &j->injected);
+    if (st == GJ_OK) st = gj_ckr_size(r, "blocks", &j->blocks);
+    if (st == GJ_OK) st = gj_ckr_u64(r, "made", &j->made);
+    if (st == GJ_OK) st = gj_ckr_finite(r, "made_to", &j->made_to);
+    if (st == GJ_OK) st = gj_ckr_nonneg(r, "area_made", &j->area_made);
+    if (st == GJ_OK) st = gj_ckr_nonneg(r, "max_overlap", &j->max_overlap);
+    if (st == GJ_OK) st = gj_ckr_u64(r, "rounds", &j->rounds);
+    size_t pending = 0, nslab = 0;
+    if (st == GJ_OK) st = gj_ckr_count(r, "queued grains", JET_GRAIN_CKPT_BYTES, &pending);
+    if (st != GJ_OK) return st;
+    /* Made grains are injected or queued, nothing else. */
+    if (j->made < j->injected || j->made - j->injected != pending)
+        return gj_ckr_fail(r, GJ_ERR_PARSE,
+                           "%zu grains queued, but made - injected = %llu - %llu", pending,
+                           (unsigned long long)j->made, (unsigned long long)j->injected);
+    if (pending > 0) {
+        j->queue = malloc(pending * sizeof *j->queue);
+        if (j->queue == NULL) return gj_ckr_nomem(r, "the jet's queue");
+        j->queue_cap = pending;
+        st = load_grains(r, "queued grain", j->queue, pending);
+        if (st != GJ_OK) return st;
+        j->pending = pending;
+        /* Injection takes the queue's head while s < travel: it must be in
+         * the order make_block() keeps. */
+        for (size_t k = 1; k < pending; k++)
+            if (cmp_grain(&j->queue[k - 1], &j->queue[k]) > 0)
+                return gj_ckr_fail(r, GJ_ERR_PARSE,
+                                   "queued grains %zu and %zu are out of order (s %s, %s)", k - 1,
+                                   k, GJ_NUM(j->queue[k - 1].s), GJ_NUM(j->queue[k].s));
+    }
+    st = gj_ckr_count(r, "top grains", JET_GRAIN_CKPT_BYTES, &nslab);
+    if (st != GJ_OK) return st;
+    if (nslab > 0) {
+        j->slab = malloc(nslab * sizeof *j->slab);
+        if (j->slab == NULL) return gj_ckr_nomem(r, "the jet's top");
+        j->slab_cap = nslab;
+        st = load_grains(r, "top grain", j->slab, nslab);
+        if (st != GJ_OK) return st;
+        j->nslab = nslab;
+    }
+    if (j->blocks == 0 && (j->made > 0 || nslab > 0))
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "no block made, but %llu grains made and %zu on top",
+                           (unsigned long long)j->made, nslab);
+    uint32_t has_rng;
+    st = gj_ckr_u32(r, "random stream flag", &has_rng);
+    if (st != GJ_OK) return st;
+    if (has_rng > 1)
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "random stream flag must be 0 or 1, got %u",
+                           (unsigned)has_rng);
+    if (has_rng == 0) {
+        if (j->blocks > 0)
+            return gj_ckr_fail(r, GJ_ERR_PARSE, "%zu blocks made, but no random stream",
+                               j->blocks);
+        return gj_ckr_end(r);
+    }
+    j->rng = gj_rng_new((uint64_t)j->seed);
+    j->rng_saved = gj_rng_new((uint64_t)j->seed);
+    if (j->rng == NULL || j->rng_saved == NULL) return gj_ckr_nomem(r, "the jet's random stream");
+    if (!mt_layout_ok(j->rng))
+        return gj_ckr_fail(r, GJ_ERR_STATE,
+                           "this library's GSL mt19937 state has an unexpected layout");
+    jet_mt_state *m = j->rng->state;
+    uint32_t mti;
+    st = gj_ckr_u32(r, "random stream position", &mti);
+    if (st != GJ_OK) return st;
+    if (mti > JET_MT_N)
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "random stream position %u is past %d",
+                           (unsigned)mti, JET_MT_N);
+    m->mti = (int)mti;
+    for (int k = 0; k < JET_MT_N; k++) {
+        uint32_t v;
+        st = gj_ckr_u32(r, "random stream word", &v);
+        if (st != GJ_OK) return st;
+        m->mt[k] = v;
+    }
+    memcpy(j->rng_saved->state, j->rng->state, j->rng->type->size);
+    return gj_ckr_end(r);
+}
+
+gj_status gj_jet_ckpt_load(gj_ckr *r, gj_jet **out)
+{
+    *out = NULL;
+    gj_jet *j;
+    if (gj_jet_create(&j) != GJ_OK) return gj_ckr_nomem(r, "a jet handle");
+    /* A fresh handle has not started, so the parameters are settable. */
+    gj_status st = load_state(r, j);
+    if (st != GJ_OK) {
+        gj_jet_destroy(j);
+        return st;
+    }
+    *out = j;
+    return GJ_OK;
+}
+
+void gj_jet_ckpt_swap(gj_jet *live, gj_jet *staged)
+{
+    gj_jet t = *live;
+    *live = *staged;
+    *staged = t;
 }

@@ -9,6 +9,7 @@
 #include "grains_internal.h"
 #include "object.h"
 #include "boundary_internal.h"
+#include "ckpt.h"
 #include "step.h"
 #include "target_internal.h"
 
@@ -276,4 +277,163 @@ GJ_API gj_status gj_stepper_reset(gj_stepper *stepper)
     stepper->deleted = 0;
     stepper->deleted_last = 0;
     return GJ_OK;
+}
+
+/* ---- Checkpoint (ckpt.h) ------------------------------------------------- */
+
+/* The contact memory is written by ids only (with the impulses): its
+ * indices are a cache of where those ids were at the end of the last step.
+ * A loaded memory has every index invalid, so the next step's
+ * memory_refresh() (step.c) finds each entry's grains by id, as it does
+ * anyway after any removal or reorder; for entries whose indices still held
+ * it finds the same indices, and it keeps the entries' order, so the step
+ * sees exactly the memory it would have seen without the checkpoint. A
+ * file can then name no index (or row count) that would have to be
+ * allocated or trusted. */
+#define MEMORY_CKPT_BYTES 32 /* id_lo, id_hi, pn, pt */
+#define LOG_CKPT_BYTES 40    /* id_a, id_b, b, pn, pt */
+
+void gj_stepper_ckpt_save(const gj_stepper *s, gj_ckw *w)
+{
+    gj_ckw_params(w, &s->base);
+    gj_ckw_f64(w, s->time);
+    gj_ckw_f64(w, s->last_dt);
+    gj_ckw_u64(w, s->steps);
+    gj_ckw_u64(w, s->deleted);
+    gj_ckw_u64(w, s->deleted_last);
+    /* The last step's diagnostics: gj_stepper_diagnostic() reads them. */
+    const gj_step_diag *d = &s->step.diag;
+    gj_ckw_u64(w, d->contacts);
+    gj_ckw_u64(w, d->collisions);
+    gj_ckw_f64(w, d->max_overlap);
+    gj_ckw_f64(w, d->mean_overlap);
+    gj_ckw_f64(w, d->residual);
+    gj_ckw_f64(w, d->virial);
+    gj_ckw_u64(w, d->sweeps);
+    gj_ckw_f64(w, d->dissipated);
+    gj_ckw_u64(w, d->frozen);
+    gj_ckw_f64(w, d->overlap_after);
+    const gj_step_memory *m = &s->step.memory;
+    gj_ckw_u64(w, m->count);
+    for (size_t k = 0; k < m->count; k++) {
+        const gj_step_entry *e = &m->entry[k];
+        gj_ckw_u64(w, e->id_lo);
+        gj_ckw_u64(w, e->hi == GJ_STEP_AT_TARGET ? UINT64_MAX : e->id_hi);
+        gj_ckw_f64(w, e->pn);
+        gj_ckw_f64(w, e->pt);
+    }
+    /* The collision record of the last advance call (gj_stepper_collisions()). */
+    gj_ckw_u64(w, s->step.nlog);
+    for (size_t k = 0; k < s->step.nlog; k++) {
+        const gj_step_collision *c = &s->step.log[k];
+        gj_ckw_u64(w, c->id_a);
+        gj_ckw_u64(w, c->id_b);
+        gj_ckw_f64(w, c->b);
+        gj_ckw_f64(w, c->pn);
+        gj_ckw_f64(w, c->pt);
+    }
+}
+
+static gj_status load_diag(gj_ckr *r, gj_step_diag *d)
+{
+    gj_status st = gj_ckr_size(r, "contacts", &d->contacts);
+    if (st == GJ_OK) st = gj_ckr_size(r, "collisions", &d->collisions);
+    if (st == GJ_OK) st = gj_ckr_nonneg(r, "max_overlap", &d->max_overlap);
+    if (st == GJ_OK) st = gj_ckr_nonneg(r, "mean_overlap", &d->mean_overlap);
+    if (st == GJ_OK) st = gj_ckr_finite(r, "residual", &d->residual);
+    if (st == GJ_OK) st = gj_ckr_finite(r, "virial", &d->virial);
+    if (st == GJ_OK) st = gj_ckr_size(r, "sweeps", &d->sweeps);
+    if (st == GJ_OK) st = gj_ckr_finite(r, "dissipated", &d->dissipated);
+    if (st == GJ_OK) st = gj_ckr_size(r, "frozen", &d->frozen);
+    if (st == GJ_OK) st = gj_ckr_nonneg(r, "overlap_after", &d->overlap_after);
+    return st;
+}
+
+static gj_status load_memory(gj_ckr *r, gj_step_memory *m)
+{
+    size_t n;
+    gj_status st = gj_ckr_count(r, "contact memory count", MEMORY_CKPT_BYTES, &n);
+    if (st != GJ_OK || n == 0) return st;
+    m->entry = malloc(n * sizeof *m->entry);
+    m->raw = malloc(n * sizeof *m->raw);
+    if (m->entry == NULL || m->raw == NULL) return gj_ckr_nomem(r, "the contact memory");
+    m->capacity = n;
+    for (size_t k = 0; k < n; k++) {
+        gj_step_entry *e = &m->entry[k];
+        st = gj_ckr_u64(r, "contact id_lo", &e->id_lo);
+        if (st == GJ_OK) st = gj_ckr_u64(r, "contact id_hi", &e->id_hi);
+        if (st == GJ_OK) st = gj_ckr_finite(r, "contact pn", &e->pn);
+        if (st == GJ_OK) st = gj_ckr_finite(r, "contact pt", &e->pt);
+        if (st != GJ_OK) return st;
+        if (e->id_lo == UINT64_MAX || e->id_lo == e->id_hi)
+            return gj_ckr_fail(r, GJ_ERR_PARSE,
+                               "contact %zu: ids %llu and %llu do not name a pair of grains (or a "
+                               "grain and the target)",
+                               k, (unsigned long long)e->id_lo, (unsigned long long)e->id_hi);
+        /* No index holds: memory_refresh() re-indexes by id (see above). */
+        e->lo = SIZE_MAX;
+        e->hi = e->id_hi == UINT64_MAX ? GJ_STEP_AT_TARGET : 0;
+        m->count = k + 1;
+    }
+    return GJ_OK;
+}
+
+static gj_status load_log(gj_ckr *r, gj_step *s)
+{
+    size_t n;
+    gj_status st = gj_ckr_count(r, "collision record count", LOG_CKPT_BYTES, &n);
+    if (st != GJ_OK || n == 0) return st;
+    s->log = malloc(n * sizeof *s->log);
+    if (s->log == NULL) return gj_ckr_nomem(r, "the collision record");
+    s->cap_log = n;
+    for (size_t k = 0; k < n; k++) {
+        gj_step_collision *c = &s->log[k];
+        st = gj_ckr_u64(r, "collision id_a", &c->id_a);
+        if (st == GJ_OK) st = gj_ckr_u64(r, "collision id_b", &c->id_b);
+        if (st == GJ_OK) st = gj_ckr_nonneg(r, "collision b", &c->b);
+        if (st == GJ_OK) st = gj_ckr_finite(r, "collision pn", &c->pn);
+        if (st == GJ_OK) st = gj_ckr_finite(r, "collision pt", &c->pt);
+        if (st != GJ_OK) return st;
+        s->nlog = k + 1;
+    }
+    return GJ_OK;
+}
+
+gj_status gj_stepper_ckpt_load(gj_ckr *r, gj_stepper **out)
+{
+    *out = NULL;
+    gj_stepper *s;
+    if (gj_stepper_create(&s) != GJ_OK) return gj_ckr_nomem(r, "a stepper handle");
+    gj_status st = gj_ckr_params(r, &s->base);
+    if (st == GJ_OK) st = gj_ckr_nonneg(r, "time", &s->time);
+    if (st == GJ_OK) st = gj_ckr_nonneg(r, "last dt", &s->last_dt);
+    if (st == GJ_OK) st = gj_ckr_u64(r, "steps", &s->steps);
+    if (st == GJ_OK) st = gj_ckr_u64(r, "deleted", &s->deleted);
+    if (st == GJ_OK) st = gj_ckr_size(r, "deleted in the last step", &s->deleted_last);
+    if (st == GJ_OK && s->deleted_last > s->deleted)
+        st = gj_ckr_fail(r, GJ_ERR_PARSE, "deleted in the last step (%zu) exceeds deleted (%llu)",
+                         s->deleted_last, (unsigned long long)s->deleted);
+    if (st == GJ_OK) st = load_diag(r, &s->step.diag);
+    if (st == GJ_OK) st = load_memory(r, &s->step.memory);
+    if (st == GJ_OK) st = load_log(r, &s->step);
+    if (st == GJ_OK) st = gj_ckr_end(r);
+    if (st != GJ_OK) {
+        gj_stepper_destroy(s);
+        return st;
+    }
+    *out = s;
+    return GJ_OK;
+}
+
+void gj_stepper_ckpt_swap(gj_stepper *live, gj_stepper *staged)
+{
+    gj_stepper t = *live;
+    *live = *staged;
+    *staged = t;
+    /* The attachments stay the caller's (stepper.h): the live handle keeps
+     * the target and boundary it had. */
+    live->target = staged->target;
+    live->boundary = staged->boundary;
+    staged->target = NULL;
+    staged->boundary = NULL;
 }

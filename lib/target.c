@@ -2,6 +2,7 @@
  * Kernels: target_internal.h; rules: include/granjet/target.h. Plain libm
  * only (no GSL). */
 #include "target_internal.h"
+#include "ckpt.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -145,4 +146,33 @@ GJ_API gj_status gj_target_bounds(gj_target *t, double *xmin, double *ymin, doub
     *xmax = b[2];
     *ymax = b[3];
     return GJ_OK;
+}
+
+/* ---- Checkpoint (ckpt.h): the parameters are the whole state. ---------- */
+
+void gj_target_ckpt_save(const gj_target *t, gj_ckw *w)
+{
+    gj_ckw_params(w, &t->base);
+}
+
+gj_status gj_target_ckpt_load(gj_ckr *r, gj_target **out)
+{
+    *out = NULL;
+    gj_target *t;
+    if (gj_target_create(&t) != GJ_OK) return gj_ckr_nomem(r, "a target handle");
+    gj_status st = gj_ckr_params(r, &t->base);
+    if (st == GJ_OK) st = gj_ckr_end(r);
+    if (st != GJ_OK) {
+        gj_target_destroy(t);
+        return st;
+    }
+    *out = t;
+    return GJ_OK;
+}
+
+void gj_target_ckpt_swap(gj_target *live, gj_target *staged)
+{
+    gj_target t = *live;
+    *live = *staged;
+    *staged = t;
 }

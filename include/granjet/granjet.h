@@ -25,5 +25,6 @@
 #include "granjet/grains.h"
 #include "granjet/jet.h"
 #include "granjet/target.h"
+#include "granjet/checkpoint.h"
 
 #endif

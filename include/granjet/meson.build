@@ -10,6 +10,7 @@ version_h = configure_file(input : 'version.h.in', output : 'version.h',
 gj_public_headers = files(
   'granjet.h',
   'boundary.h',
+  'checkpoint.h',
   'common.h',
   'dissipation.h',
   'field.h',
