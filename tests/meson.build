@@ -25,6 +25,8 @@ gj_unit_tests = {
   'test_separate': [files('test_separate.c'), ['separate'], [granjet_internal_dep]],
   'test_step': [files('test_step.c'), ['step', 'physics'], [granjet_internal_dep]],
   'test_stepper': [files('test_stepper.c'), ['api']],
+  'test_checkpoint': [files('test_checkpoint.c'), ['restart', 'format', 'atomic', 'corrupt'],
+    [granjet_internal_dep]],
   'test_grains': [files('test_grains.c'),
     ['add', 'remove', 'bulk', 'frozen', 'sort', 'kinetic', 'errors']],
   'test_jet': [files('test_jet.c'), ['flight', 'determinism', 'errors']],
