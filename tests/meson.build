@@ -60,7 +60,8 @@ if cc.has_multi_link_arguments(gj_wrap_args)
     link_args : gj_wrap_args,
     dependencies : [granjet_internal_dep, cmocka_dep, m_dep],
     build_by_default : true)
-  foreach group : ['cone', 'theory', 'grains', 'cells', 'field', 'corr', 'bhist', 'jet']
+  foreach group : ['cone', 'theory', 'grains', 'cells', 'field', 'corr', 'bhist', 'jet',
+                   'checkpoint']
     test('nomem-' + group, nomem_exe, args : [group], suite : 'unit', timeout : 120)
   endforeach
 endif

@@ -4,7 +4,13 @@
 #include "gj_test.h"
 #include <granjet/granjet.h>
 
+#include <dirent.h>
+#include <stdlib.h>
+#include <unistd.h>
+
 #include "cells.h"
+#include "checkpoint_internal.h"
+#include "ckpt_scene.h"
 
 void *__real_malloc(size_t size);
 void *__real_realloc(void *p, size_t size);
@@ -619,7 +625,154 @@ static const struct CMUnitTest bhist_tests[] = {
 
 static const struct CMUnitTest jet_tests[] = {cmocka_unit_test(jet_allocations_fail)};
 
+/* ---- checkpoint --------------------------------------------------------- */
+
+static unsigned char *slurp(const char *path, size_t *size)
+{
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    assert_int_equal(fseek(f, 0, SEEK_END), 0);
+    long n = ftell(f);
+    assert_int_equal(fseek(f, 0, SEEK_SET), 0);
+    unsigned char *b = malloc(n > 0 ? (size_t)n : 1);
+    assert_non_null(b);
+    assert_int_equal(fread(b, 1, (size_t)n, f), (size_t)n);
+    fclose(f);
+    *size = (size_t)n;
+    return b;
+}
+
+static size_t entries_in(const char *dir)
+{
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    size_t n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL) n += e->d_name[0] != '.';
+    closedir(d);
+    return n;
+}
+
+/* What a checkpoint of the handles registered in ck holds now. */
+static unsigned char *state_of(gj_checkpoint *ck, size_t *size)
+{
+    gj_ckw w;
+    assert_int_equal(gj_checkpoint_build(ck, &w), GJ_OK);
+    *size = w.len;
+    return w.buf;
+}
+
+static void assert_bytes(const unsigned char *a, size_t na, const unsigned char *b, size_t nb)
+{
+    assert_int_equal(na, nb);
+    assert_memory_equal(a, b, na);
+}
+
+/* Every allocation of a save and of a load fails in turn: GJ_ERR_NOMEM
+ * with a message, the file on disc and the registered handles unchanged,
+ * nothing leaked (LeakSanitizer in the sanitized run); then the call
+ * succeeds. */
+static void checkpoint_allocations_fail(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/gj-nomem-ckpt-XXXXXX", path[64];
+    assert_non_null(mkdtemp(dir));
+    snprintf(path, sizeof path, "%s/ck.gjk", dir);
+    scene sc;
+    assert_int_equal(scene_create(&sc, SCENE_TINY, 1), GJ_OK);
+    assert_int_equal(scene_start(&sc), GJ_OK);
+    assert_int_equal(scene_run(&sc, 45), GJ_OK);
+    gj_checkpoint *ck;
+    assert_int_equal(gj_checkpoint_create(&ck), GJ_OK);
+    assert_int_equal(scene_register(ck, &sc), GJ_OK);
+    assert_int_equal(scene_put_step(ck, &sc), GJ_OK);
+    assert_int_equal(gj_checkpoint_save(ck, path), GJ_OK);
+    size_t n_old;
+    unsigned char *old = slurp(path, &n_old);
+    assert_int_equal(scene_run(&sc, 5), GJ_OK);
+    assert_int_equal(scene_put_step(ck, &sc), GJ_OK);
+
+    /* Saving: each malloc, then each realloc (the buffer's growth). */
+    int faults = 0;
+    int *budget[2] = {&malloc_budget, &realloc_budget};
+    for (int which = 0; which < 2; which++) {
+        for (int k = 0;; k++) {
+            *budget[which] = k;
+            gj_status st = gj_checkpoint_save(ck, path);
+            *budget[which] = -1;
+            if (st == GJ_OK) break;
+            faults++;
+            gj_assert_fails(st, GJ_ERR_NOMEM, gj_checkpoint_errmsg(ck), "out of memory");
+            size_t n;
+            unsigned char *now = slurp(path, &n);
+            assert_bytes(old, n_old, now, n);
+            free(now);
+            assert_int_equal(entries_in(dir), 1); /* no temporary file left */
+            assert_true(k < 100);
+        }
+        /* The save went through: the old file back for the next pass. */
+        FILE *f = fopen(path, "wb");
+        assert_non_null(f);
+        assert_int_equal(fwrite(old, 1, n_old, f), n_old);
+        fclose(f);
+    }
+    size_t n_new;
+    unsigned char *newer = state_of(ck, &n_new);
+
+    /* Loading into a blank scene: each malloc/calloc, then each realloc. */
+    scene blank;
+    assert_int_equal(scene_create(&blank, SCENE_TINY, 0), GJ_OK);
+    gj_checkpoint *ck2;
+    assert_int_equal(gj_checkpoint_create(&ck2), GJ_OK);
+    assert_int_equal(scene_register(ck2, &blank), GJ_OK);
+    size_t n_before;
+    unsigned char *before = state_of(ck2, &n_before);
+    for (int which = 0; which < 2; which++) {
+        for (int k = 0;; k++) {
+            *budget[which] = k;
+            gj_status st = gj_checkpoint_load(ck2, path);
+            *budget[which] = -1;
+            if (st == GJ_OK) break;
+            faults++;
+            gj_assert_fails(st, GJ_ERR_NOMEM, gj_checkpoint_errmsg(ck2), "out of memory");
+            size_t n;
+            unsigned char *now = state_of(ck2, &n);
+            assert_bytes(before, n_before, now, n);
+            free(now);
+            size_t us = 1;
+            assert_int_equal(gj_checkpoint_user_size(ck2, &us), GJ_OK);
+            assert_int_equal(us, 0);
+            assert_true(k < 200);
+        }
+        /* Loaded: the state of the file (user bytes included). */
+        size_t n;
+        unsigned char *now = state_of(ck2, &n);
+        assert_bytes(old, n_old, now, n);
+        free(now);
+        /* Reset to blank for the realloc pass: a fresh scene. */
+        gj_checkpoint_destroy(ck2);
+        scene_free(&blank);
+        assert_int_equal(scene_create(&blank, SCENE_TINY, 0), GJ_OK);
+        assert_int_equal(gj_checkpoint_create(&ck2), GJ_OK);
+        assert_int_equal(scene_register(ck2, &blank), GJ_OK);
+    }
+    print_message("checkpoint: %d allocation failures injected into save and load\n", faults);
+    free(before);
+    free(newer);
+    free(old);
+    gj_checkpoint_destroy(ck2);
+    gj_checkpoint_destroy(ck);
+    scene_free(&blank);
+    scene_free(&sc);
+    unlink(path);
+    rmdir(dir);
+}
+
+static const struct CMUnitTest checkpoint_tests[] = {cmocka_unit_test(checkpoint_allocations_fail)};
+
+
 GJ_TEST_MAIN(GJ_GROUP("cone", cone_tests), GJ_GROUP("theory", theory_tests),
              GJ_GROUP("grains", grains_tests), GJ_GROUP("cells", cells_tests),
              GJ_GROUP("field", field_tests), GJ_GROUP("corr", corr_tests),
-             GJ_GROUP("bhist", bhist_tests), GJ_GROUP("jet", jet_tests))
+             GJ_GROUP("bhist", bhist_tests), GJ_GROUP("jet", jet_tests),
+             GJ_GROUP("checkpoint", checkpoint_tests))
