@@ -102,7 +102,7 @@ if get_option('default_library') != 'static'
   gj_py_env.set('GRANJET_LIBRARY', libgranjet.full_path())
   gj_py_env.set('PYTHONPATH', meson.project_source_root() / 'examples' / 'python')
   foreach group : ['bindings', 'errors', 'handles', 'arrays', 'theory', 'jet', 'progress', 'analysis',
-                 'loading']
+                 'checkpoint', 'loading']
     test('python-' + group, python3,
       args : [files('test_python_bindings.py'), group] +
         (group == 'theory' ? [granjet_theory] : []),

@@ -16,6 +16,9 @@ module from PYTHONPATH. Groups:
             truthy return; Ctrl-C (a real SIGINT) during a long run stops it
             between steps, raises KeyboardInterrupt, and the state goes on
   analysis  every other wrapper once (field, corr, bhist, cone, target, pb, fit, ...)
+  checkpoint  Checkpoint: a jet run saved halfway and loaded into fresh objects
+            goes on with the same bits; user bytes; mismatched sets, missing and
+            corrupted files, closed handles raise
   loading   library lookup order and the major-version check
 Exit status: 0 pass, 1 fail, 77 skipped (meson's SKIP)."""
 import ctypes
@@ -579,6 +582,99 @@ elif GROUP == "analysis":
     g.remove(ids[0])
     g.clear()
     check(len(g) == 0, "clear")
+    done()
+
+elif GROUP == "checkpoint":
+    import tempfile
+
+    def scene():
+        gr = granjet.Grains()
+        jet = granjet.Jet(width=20, y_inject=60, block_length=24, seed=5, phi=0.6)
+        tg = granjet.Target(width=10)
+        bd = granjet.Boundary(rule="slip", ymin=0, xmin=-14, xmax=14)
+        st = granjet.Stepper(dt=0.02, mu=0.5)
+        st.attach(tg, bd)
+        cone = granjet.Cone(cut_y=100, mode="downstream")
+        return gr, jet, tg, bd, st, cone
+
+    def register(objs):
+        gr, jet, tg, bd, st, cone = objs
+        return granjet.Checkpoint(sync=0).add(gr).add(jet).add(tg).add(bd).add(st) \
+            .add(cone, "measure")
+
+    def run(objs, steps):
+        gr, jet, tg, bd, st, cone = objs
+        for _ in range(steps):
+            st.advance(gr, 1)
+            jet.feed(gr, st.diagnostic("dt"))
+            cone.accumulate(gr.get_field("x"), gr.get_field("y"), gr.get_field("vx"),
+                            gr.get_field("vy"), gr.get_field("m"))
+
+    def state(objs):
+        gr, jet, tg, bd, st, cone = objs
+        out = [list(gr.ids()), list(gr.flags())]
+        out += [list(gr.get_field(f)) for f in granjet.FIELDS]
+        out += [st.diagnostic(n) for n in ("time", "steps", "deleted_total", "contacts")]
+        out += [jet.injected(), jet.diagnostic("pending"), cone.open_count()]
+        return out
+
+    ref = scene()
+    ref[1].fill(ref[0], 5.2)
+    run(ref, 120)
+    a = scene()
+    a[1].fill(a[0], 5.2)
+    run(a, 60)
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "run.gjk")
+        ck = register(a)
+        check(len(ck) == 6, "six handles registered, got %d" % len(ck))
+        ck.user_data = b"step=60\0"
+        ck.save(path)
+        check(os.path.getsize(path) > 1000, "a checkpoint was written")
+        # fresh objects, parameters left at their defaults: the load brings them
+        gr = granjet.Grains()
+        jet, tg, bd = granjet.Jet(), granjet.Target(), granjet.Boundary()
+        st = granjet.Stepper()
+        st.attach(tg, bd)
+        cone = granjet.Cone()
+        b = (gr, jet, tg, bd, st, cone)
+        ck2 = register(b)
+        check(ck2.user_data == b"", "no user bytes before the load")
+        ck2.load(path)
+        check(ck2.user_data == b"step=60\0", "user bytes %r" % ck2.user_data)
+        check(jet.get("width") == 20 and bd.get_text("rule") == "slip" and st.get("dt") == 0.02,
+              "parameters restored")
+        run(b, 60)
+        check(state(b) == state(ref), "run(60) + save + load + run(60) == run(120), bit for bit")
+        # errors: a set that differs, a missing file, a corrupted one, a closed handle
+        ck3 = granjet.Checkpoint().add(granjet.Grains())
+        expect_error(lambda: ck3.load(path), granjet.ERR_STATE, "no such handle is registered",
+                     "load into another set of handles")
+        expect_error(lambda: ck3.load(os.path.join(d, "none.gjk")), granjet.ERR_IO,
+                     "No such file", "load a missing file")
+        with open(path, "r+b") as f:
+            f.seek(100)
+            byte = f.read(1)
+            f.seek(100)
+            f.write(bytes([byte[0] ^ 0xFF]))
+        before = state(b)
+        expect_error(lambda: ck2.load(path), granjet.ERR_PARSE, "corrupted", "a flipped byte")
+        check(state(b) == before, "a failed load changes nothing")
+        expect_error(lambda: ck2.save(os.path.join(d, "no", "dir.gjk")), granjet.ERR_IO,
+                     "cannot create the temporary file", "save into a missing directory")
+        try:
+            ck2.add(granjet.Pb())
+            check(False, "a Pb cannot be registered")
+        except TypeError:
+            pass
+        cone.close()
+        try:
+            ck2.save(path)
+            check(False, "save with a closed registered handle")
+        except granjet.ClosedHandleError:
+            pass
+        ck2.clear()
+        check(len(ck2) == 0, "clear")
     done()
 
 elif GROUP == "loading":

@@ -5,7 +5,8 @@
         D, err, bstar = d.integral(0.5)
 
 Every handle type of the C API is a class (Grains, Target, Boundary,
-Stepper, Jet, Cone, Field, Corr, Bhist, Pb, Dissipation, Euler, Fit) with
+Stepper, Jet, Cone, Field, Corr, Bhist, Pb, Dissipation, Euler, Fit,
+Checkpoint) with
 close(), `with` support and parameters by name (set(**kw), get(name),
 params(), param_info(name)). A failed call raises granjet.Error with .code,
 .name and the handle's .message; a call on a closed handle raises
@@ -21,9 +22,9 @@ declared (argtypes and restype), for calls the classes do not wrap.
 from ._core import (Error, ClosedHandleError, Handle, HAVE_NUMPY, lib, library_path,
                     strerror, status_name, version, version_number,
                     OK, ERR_NULL, ERR_INVALID, ERR_NOMEM, ERR_SIZE, ERR_UNKNOWN_PARAM,
-                    ERR_STATE, ERR_NUMERIC, ERR_RANGE, ERR_PARSE)
+                    ERR_STATE, ERR_NUMERIC, ERR_RANGE, ERR_PARSE, ERR_IO)
 from ._handles import (Grains, Target, Boundary, Stepper, Jet, Cone, Field, Corr, Bhist, Pb,
-                       Dissipation, Euler, Fit, HANDLE_CLASSES, FIELDS, GRAIN_FROZEN,
+                       Dissipation, Euler, Fit, Checkpoint, HANDLE_CLASSES, FIELDS, GRAIN_FROZEN,
                        UINT64_MAX)
 from ._lib import LibraryNotFound, VersionMismatch, EXPECTED_MAJOR, SIGNATURES
 
@@ -34,8 +35,9 @@ __version__ = version()
 
 __all__ = ["Error", "ClosedHandleError", "LibraryNotFound", "VersionMismatch", "Grains",
            "Target", "Boundary", "Stepper", "Jet", "Cone", "Field", "Corr", "Bhist", "Pb",
-           "Dissipation", "Euler", "Fit", "strerror", "status_name", "version",
+           "Dissipation", "Euler", "Fit", "Checkpoint", "strerror", "status_name", "version",
            "version_number", "lib", "library_path", "HAVE_NUMPY", "DECLARED", "Handle",
            "HANDLE_CLASSES", "FIELDS", "GRAIN_FROZEN", "UINT64_MAX", "EXPECTED_MAJOR",
            "SIGNATURES", "OK", "ERR_NULL", "ERR_INVALID", "ERR_NOMEM", "ERR_SIZE",
-           "ERR_UNKNOWN_PARAM", "ERR_STATE", "ERR_NUMERIC", "ERR_RANGE", "ERR_PARSE"]
+           "ERR_UNKNOWN_PARAM", "ERR_STATE", "ERR_NUMERIC", "ERR_RANGE", "ERR_PARSE",
+           "ERR_IO"]

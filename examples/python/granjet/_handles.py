@@ -1,9 +1,12 @@
 """One class per libgranjet handle type."""
+import ctypes
+import os
 import signal
 import threading
 from ctypes import byref, c_double, c_int, c_size_t, c_uint32, c_uint64
 
-from ._core import Handle, _In, _Out, _Users, _in, _ptr, _same_length, lib
+from ._core import (ClosedHandleError, Handle, _In, _Out, _Users, _in, _ptr, _same_length,
+                    lib)
 from ._lib import PROGRESS_FN
 
 FIELDS = {"x": 0, "y": 1, "vx": 2, "vy": 3, "w": 4, "r": 5, "m": 6, "I": 7}
@@ -607,5 +610,74 @@ class Fit(Handle):
         return tuple(v.value for v in o)
 
 
+class Checkpoint(Handle):
+    """gj_checkpoint: save and restore the state of a run (checkpoint.h).
+
+        ck = granjet.Checkpoint()
+        ck.add(grains).add(stepper).add(jet).add(cone, "measure")
+        ck.user_data = b"my loop counters"
+        ck.save("run.gjk")              # atomic; the handles are only read
+        ...
+        ck2 = granjet.Checkpoint().add(fresh_grains).add(fresh_stepper)...
+        ck2.load("run.gjk")             # all or nothing
+
+    Registered handles are kept alive by this object; closing one while it
+    is registered makes save() and load() raise ClosedHandleError (the C
+    handle would be gone)."""
+    _module = "checkpoint"
+    _KINDS = ("grains", "stepper", "target", "boundary", "jet", "field", "corr", "bhist",
+              "cone")
+
+    def __init__(self, **params):
+        self._registered = []
+        super().__init__(**params)
+
+    def add(self, handle, name=None):
+        """Registers a Grains, Stepper, Target, Boundary, Jet, Field, Corr,
+        Bhist or Cone under `name` (None: ""); returns self."""
+        kind = getattr(handle, "_module", None)
+        if kind not in self._KINDS:
+            raise TypeError("a checkpoint holds %s handles, not %r"
+                            % (", ".join(self._KINDS), type(handle).__name__))
+        self._call("add_" + kind, handle._handle(), None if name is None else name.encode())
+        self._registered.append(handle)
+        return self
+
+    def clear(self):
+        """Forgets every registration (the user bytes stay)."""
+        self._call("clear")
+        del self._registered[:]
+
+    def __len__(self):
+        return self._size("count")
+
+    def _check_open(self):
+        for h in self._registered:
+            if h.closed:
+                raise ClosedHandleError("a registered %s was closed: clear() and register "
+                                        "open handles" % type(h).__name__)
+
+    def save(self, path):
+        self._check_open()
+        self._call("save", os.fsencode(path))
+
+    def load(self, path):
+        self._check_open()
+        self._call("load", os.fsencode(path))
+
+    @property
+    def user_data(self):
+        """The user bytes (bytes): saved with the handles, replaced by a load."""
+        n = self._size("user_size")
+        buf = ctypes.create_string_buffer(max(n, 1))
+        self._call("user_data", buf, n)
+        return buf.raw[:n]
+
+    @user_data.setter
+    def user_data(self, data):
+        data = bytes(data)
+        self._call("set_user_data", data if data else None, len(data))
+
+
 HANDLE_CLASSES = (Grains, Target, Boundary, Stepper, Jet, Cone, Field, Corr, Bhist, Pb,
-                  Dissipation, Euler, Fit)
+                  Dissipation, Euler, Fit, Checkpoint)

@@ -38,7 +38,7 @@ class VersionMismatch(ImportError):
 # is the handle, and ctypes refuses a handle of the wrong kind (a gj_pb* where
 # a gj_grains* is expected) with an ArgumentError instead of a crash.
 MODULES = ("grains", "target", "boundary", "stepper", "jet", "cone", "field", "corr",
-           "bhist", "pb", "dissipation", "euler", "fit")
+           "bhist", "pb", "dissipation", "euler", "fit", "checkpoint")
 HANDLE_TYPES = {}
 for _m in MODULES:
     HANDLE_TYPES[_m] = type("gj_" + _m, (ctypes.Structure,), {"__doc__": "opaque gj_%s" % _m})
@@ -80,6 +80,7 @@ def _common(m):
 _G, _T, _B, _S, _J = (HANDLE[m] for m in ("grains", "target", "boundary", "stepper", "jet"))
 _CO, _FI, _CR, _BH = (HANDLE[m] for m in ("cone", "field", "corr", "bhist"))
 _PB, _DI, _EU, _FT = (HANDLE[m] for m in ("pb", "dissipation", "euler", "fit"))
+_CK = HANDLE["checkpoint"]
 
 #: name -> (restype, argtypes) for every GJ_API function of the public headers.
 SIGNATURES = {
@@ -189,6 +190,23 @@ SIGNATURES = {
     "gj_fit_line": (gj_status, [_FT, c_size_t, _d, _d, _d, _d, _d, _d]),
     "gj_fit_joint": (gj_status, [_FT, c_size_t, _d, _d, _d, _i, _d, _d, _d]),
     "gj_fit_shared_slope_test": (gj_status, [_FT, c_size_t, _d, _d, _d, _i, _d, _d, _d, _d]),
+    # checkpoint.h
+    "gj_checkpoint_add_grains": (gj_status, [_CK, _G, c_char_p]),
+    "gj_checkpoint_add_stepper": (gj_status, [_CK, _S, c_char_p]),
+    "gj_checkpoint_add_target": (gj_status, [_CK, _T, c_char_p]),
+    "gj_checkpoint_add_boundary": (gj_status, [_CK, _B, c_char_p]),
+    "gj_checkpoint_add_jet": (gj_status, [_CK, _J, c_char_p]),
+    "gj_checkpoint_add_field": (gj_status, [_CK, _FI, c_char_p]),
+    "gj_checkpoint_add_corr": (gj_status, [_CK, _CR, c_char_p]),
+    "gj_checkpoint_add_bhist": (gj_status, [_CK, _BH, c_char_p]),
+    "gj_checkpoint_add_cone": (gj_status, [_CK, _CO, c_char_p]),
+    "gj_checkpoint_clear": (gj_status, [_CK]),
+    "gj_checkpoint_count": (gj_status, [_CK, _sz]),
+    "gj_checkpoint_set_user_data": (gj_status, [_CK, ctypes.c_void_p, c_size_t]),
+    "gj_checkpoint_user_size": (gj_status, [_CK, _sz]),
+    "gj_checkpoint_user_data": (gj_status, [_CK, ctypes.c_void_p, c_size_t]),
+    "gj_checkpoint_save": (gj_status, [_CK, c_char_p]),
+    "gj_checkpoint_load": (gj_status, [_CK, c_char_p]),
 }
 for _m in MODULES:
     SIGNATURES.update(_common(_m))
