@@ -696,7 +696,8 @@ void gj_jet_ckpt_save(const gj_jet *j, gj_ckw *w)
     gj_ckw_f64(w, j->area_made);
     gj_ckw_f64(w, j->max_overlap);
     gj_ckw_u64(w, j->rounds);
-    save_grains(w, j->queue + j->head, j->pending);
+    /* (A jet that has made nothing has no queue: no pointer to offset.) */
+    save_grains(w, j->pending > 0 ? j->queue + j->head : NULL, j->pending);
     save_grains(w, j->slab, j->nslab);
     /* The scratch and rng_saved (a copy taken at the start of each block)
      * hold nothing between calls. */
