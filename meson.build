@@ -26,4 +26,7 @@ subdir('examples')
 if get_option('tests')
   subdir('tests')
 endif
+if get_option('fuzz')
+  subdir('tests/fuzz')
+endif
 subdir('doc')

@@ -66,6 +66,15 @@ if cc.has_multi_link_arguments(gj_wrap_args)
   endforeach
 endif
 
+# The fuzzers' seed corpus: written by fuzz_make_corpus (tests/fuzz), and
+# every checkpoint seed must still load (a format change must refresh them).
+fuzz_make_corpus = executable('fuzz_make_corpus', files('fuzz/make_corpus.c'),
+  c_args : gj_test_c_args,
+  dependencies : [granjet_internal_dep, m_dep],
+  build_by_default : true)
+test('fuzz-seeds', fuzz_make_corpus,
+  args : ['check', meson.current_source_dir() / 'fuzz' / 'corpus'], suite : 'unit')
+
 # The example program's command line: outputs and errors.
 python3 = find_program('/usr/bin/python3', 'python3')
 foreach group : ['output', 'errors']
