@@ -125,9 +125,14 @@ typedef int (*gj_progress_fn)(void *user, uint64_t done, uint64_t total);
  * The steps done are the same bits as the same number of steps without a
  * callback. The callback must not destroy the stepper or the grains; it may
  * read them (diagnostics, fields).
- * @param done   steps completed in this call (NULL: not wanted); set on
- *               every return, also on errors
- * @param every  >= 1 when `progress` is given (ignored otherwise)
+ * @param stepper  the stepper
+ * @param grains   the grains it advances (borrowed for the call)
+ * @param steps    timesteps to take (>= 1)
+ * @param every    >= 1 when `progress` is given (ignored otherwise)
+ * @param progress the callback, or NULL
+ * @param user     passed to `progress` as is
+ * @param done     steps completed in this call (NULL: not wanted); set on
+ *                 every return, also on errors
  * @return as gj_stepper_advance(); #GJ_ERR_SIZE for every = 0 with a
  *         callback.
  */
