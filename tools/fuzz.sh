@@ -56,7 +56,7 @@ for t in "${targets[@]}"; do
   mkdir -p "$corpus"
   if [ -n "$runs" ]; then limit=(-runs="$runs"); else limit=(-max_total_time="$secs"); fi
   log="$dir/fuzz-$t.log"
-  start=$(date +%s.%N)
+  start=$(date +%s%N)
   set +e
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
@@ -64,7 +64,7 @@ for t in "${targets[@]}"; do
       -artifact_prefix="$dir/artifacts/$t-" "$corpus" "tests/fuzz/corpus/$t" >"$log" 2>&1
   rc=$?
   set -e
-  end=$(date +%s.%N)
+  ms=$(( ($(date +%s%N) - start) / 1000000 ))
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   cov=$(sed -n 's/.*cov: \([0-9]*\).*/\1/p' "$log" | tail -1)
   result=ok
@@ -72,8 +72,8 @@ for t in "${targets[@]}"; do
     result="FAILED (exit $rc, see $log and $dir/artifacts)"
     status=1
   fi
-  printf 'fuzz %-10s %10s executions in %6.1f s, coverage %s edges, corpus %s files: %s\n' \
-    "$t" "${execs:-?}" "$(echo "$end - $start" | bc)" "${cov:-?}" \
+  printf 'fuzz %-10s %10s executions in %4d.%d s, coverage %s edges, corpus %s files: %s\n' \
+    "$t" "${execs:-?}" $((ms / 1000)) $((ms % 1000 / 100)) "${cov:-?}" \
     "$(find "$corpus" -type f | wc -l)" "$result"
 done
 exit $status

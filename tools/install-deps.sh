@@ -2,7 +2,8 @@
 # Installs the Debian 12 packages libgranjet needs, only those missing.
 # Usage: tools/install-deps.sh [extra-package ...]
 # Extras that tools need: doxygen (the API reference), abigail-tools
-# (tools/abi-check.sh); .ci/run asks for both.
+# (tools/abi-check.sh), clang and libclang-rt-14-dev (tools/fuzz.sh: clang's
+# libFuzzer and sanitizer runtimes); .ci/run asks for all four.
 set -euo pipefail
 pkgs=(meson ninja-build pkg-config gcc g++ libgsl-dev libcmocka-dev libcairo2-dev python3 python3-mpmath python3-numpy locales "$@")
 missing=()
