@@ -728,6 +728,37 @@ static gj_status load_grains(gj_ckr *r, const char *what, jet_grain *a, size_t n
     return GJ_OK;
 }
 
+/* What make_block() and gj_jet_feed() keep true between calls: the column
+ * is blocks x L_b long and holds grain area phi D_j times its length to
+ * within half a grain (make_block's target), every grain the clock has
+ * brought in front of the entrance is made (feed makes blocks until the
+ * horizon passes the travel) and injected (the queue starts behind it).
+ * Without these a hostile file could ask the next feed for a block of
+ * millions of grains, or for thousands of blocks. */
+static gj_status check_column(gj_ckr *r, const gj_jet *j)
+{
+    const double length = (double)j->blocks * j->block_length;
+    if (j->blocks == 0 ? j->made_to != 0.0 || j->area_made != 0.0
+                       : !(fabs(j->made_to - length) <= 1e-9 * length))
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "made_to = %s, but %zu blocks of block_length %s make %s",
+                           GJ_NUM(j->made_to), j->blocks, GJ_NUM(j->block_length), GJ_NUM(length));
+    const double b = rmax_of(j), expected = j->phi * j->width * j->made_to;
+    if (!(fabs(expected - j->area_made) <= GJ_PI * b * b + 1e-9 * expected))
+        return gj_ckr_fail(r, GJ_ERR_PARSE,
+                           "area_made = %s, but phi * width * made_to = %s: more than a grain apart",
+                           GJ_NUM(j->area_made), GJ_NUM(expected));
+    const double travel = j->u0 * j->time;
+    if (travel > 0.0 && !(travel <= horizon(j)))
+        return gj_ckr_fail(r, GJ_ERR_PARSE,
+                           "the jet's travel u0 * time = %s is past the grains made (up to %s)",
+                           GJ_NUM(travel), GJ_NUM(fmax(horizon(j), 0.0)));
+    if (j->pending > 0 && !(j->queue[0].s >= travel))
+        return gj_ckr_fail(r, GJ_ERR_PARSE,
+                           "queued grain 0 at s = %s should have entered (travel %s)",
+                           GJ_NUM(j->queue[0].s), GJ_NUM(travel));
+    return GJ_OK;
+}
+
 static gj_status load_state(gj_ckr *r, gj_jet *j)
 {
     gj_status st = gj_ckr_params(r, &j->base);
@@ -772,6 +803,8 @@ static gj_status load_state(gj_ckr *r, gj_jet *j)
         if (st != GJ_OK) return st;
         j->nslab = nslab;
     }
+    st = check_column(r, j);
+    if (st != GJ_OK) return st;
     if (j->blocks == 0 && (j->made > 0 || nslab > 0))
         return gj_ckr_fail(r, GJ_ERR_PARSE, "no block made, but %llu grains made and %zu on top",
                            (unsigned long long)j->made, nslab);

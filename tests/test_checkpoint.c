@@ -1066,6 +1066,17 @@ static void hostile_files(void **state)
     size_t jq = skip_params(file, jet) + 8 * 8; /* the queue's count */
     size_t pending = (size_t)le64(file + jq);
     assert_true(pending > 2);
+    const size_t jp = skip_params(file, jet); /* time, injected, blocks, made, made_to, area */
+    FRESH();
+    put_double(b + jp + 32, 1e9); /* made_to: thousands of blocks that were never made */
+    expect_rejected(&ts, b, n, GJ_ERR_PARSE,
+                    "made_to = 1000000000, but 2 blocks of block_length 24 make 48");
+    FRESH();
+    put_double(b + jp + 40, 0.5); /* area_made: the next block would hold the whole column */
+    expect_rejected(&ts, b, n, GJ_ERR_PARSE, "area_made = 0.5, but phi * width * made_to");
+    FRESH();
+    put_double(b + jp, 1e6); /* time: far past the grains made */
+    expect_rejected(&ts, b, n, GJ_ERR_PARSE, "the jet's travel u0 * time = 1000000 is past");
     FRESH();
     put64(b + jq, pending + 1);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "grains queued, but made - injected");

@@ -110,10 +110,14 @@ static void exercise(scene *sc)
          * contract: nothing more to try on them. */
         if (gj_grains_check(sc->g) != GJ_OK) return;
     }
-    /* A feed makes a block only when the column runs short: bounded for a
-     * narrow jet and a loose tolerance. */
+    /* A feed makes a block only when the column runs short (the loader
+     * checks that it is made up to the clock): a block is quick for a
+     * narrow jet of grains not too small, well below jamming, at a loose
+     * tolerance. Packing near jamming (phi 0.9) or with radii down to 0.05
+     * (p = 1.9) is valid but takes seconds under the sanitizers. */
     if (param(get_jet, sc->j, "width") <= 64 && param(get_jet, sc->j, "block_length") <= 64 &&
-        param(get_jet, sc->j, "relax_tol") >= 1e-4 && n <= 2000) {
+        param(get_jet, sc->j, "relax_tol") >= 1e-4 && param(get_jet, sc->j, "phi") <= 0.7 &&
+        param(get_jet, sc->j, "p") <= 1.0 && n <= 2000) {
         /* A feed only adds grains made by the jet, which the grains
          * handle checks: whatever the step did, the feed cannot make
          * things worse, so it is not asserted on. */
