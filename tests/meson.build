@@ -29,6 +29,8 @@ gj_unit_tests = {
   'test_separate': [files('test_separate.c'), ['separate'], [granjet_internal_dep]],
   'test_step': [files('test_step.c'), ['step', 'physics'], [granjet_internal_dep]],
   'test_stepper': [files('test_stepper.c'), ['api']],
+  'test_checkpoint': [files('test_checkpoint.c'), ['restart', 'format', 'atomic', 'corrupt'],
+    [granjet_internal_dep]],
   'test_grains': [files('test_grains.c'),
     ['add', 'remove', 'bulk', 'frozen', 'sort', 'kinetic', 'errors']],
   'test_jet': [files('test_jet.c'), ['flight', 'determinism', 'errors']],
@@ -70,12 +72,22 @@ if cc.has_multi_link_arguments(gj_wrap_args)
     link_args : gj_wrap_args,
     dependencies : [granjet_internal_dep, cmocka_dep, m_dep],
     build_by_default : true)
-  foreach group : ['cone', 'theory', 'grains', 'cells', 'field', 'corr', 'bhist', 'jet', 'vtk']
+  foreach group : ['cone', 'theory', 'grains', 'cells', 'field', 'corr', 'bhist', 'jet', 'vtk',
+                   'checkpoint']
     test('nomem-' + group, nomem_exe, args : [group],
       suite : gj_slow_under_valgrind.contains('nomem-' + group) ? ['unit', 'slow'] : 'unit',
       timeout : 120)
   endforeach
 endif
+
+# The fuzzers' seed corpus: written by fuzz_make_corpus (tests/fuzz), and
+# every checkpoint seed must still load (a format change must refresh them).
+fuzz_make_corpus = executable('fuzz_make_corpus', files('fuzz/make_corpus.c'),
+  c_args : gj_test_c_args,
+  dependencies : [granjet_internal_dep, m_dep],
+  build_by_default : true)
+test('fuzz-seeds', fuzz_make_corpus,
+  args : ['check', meson.current_source_dir() / 'fuzz' / 'corpus'], suite : 'unit')
 
 # The example program's command line: outputs and errors.
 python3 = find_program('/usr/bin/python3', 'python3')
@@ -113,7 +125,7 @@ if get_option('default_library') != 'static'
   gj_py_env.set('GRANJET_LIBRARY', libgranjet.full_path())
   gj_py_env.set('PYTHONPATH', meson.project_source_root() / 'examples' / 'python')
   foreach group : ['bindings', 'errors', 'handles', 'arrays', 'theory', 'jet', 'progress', 'analysis',
-                 'loading']
+                 'checkpoint', 'loading']
     test('python-' + group, python3,
       args : [files('test_python_bindings.py'), group] +
         (group == 'theory' ? [granjet_theory] : []),

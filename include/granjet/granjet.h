@@ -26,5 +26,6 @@
 #include "granjet/jet.h"
 #include "granjet/target.h"
 #include "granjet/vtk.h"
+#include "granjet/checkpoint.h"
 
 #endif
