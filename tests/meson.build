@@ -5,10 +5,14 @@
 # library (never both: the same code twice in one process).
 gj_test_c_args = ['-D_DEFAULT_SOURCE',
   '-DGJ_TEST_PROJECT_VERSION="' + meson.project_version() + '"']
-# Tests that take minutes under valgrind (measured: nomem-jet 885 s,
-# step-physics 393 s, jet-determinism 86 s, jet-flight 75 s): suite 'slow'
-# too, which the valgrind run of .ci/run leaves out.
-gj_slow_under_valgrind = ['nomem-jet', 'step-physics', 'jet-determinism', 'jet-flight']
+# Tests the valgrind run of .ci/run leaves out (suite 'slow' too; they run
+# under ASan): those that take minutes there (measured: nomem-jet 885 s,
+# step-physics 393 s, jet-determinism 86 s, jet-flight 75 s), and
+# checkpoint-atomic, whose forked child (it drops root to meet an
+# unwritable directory) exits holding the parent's heap, which valgrind
+# reports as the child's leaks and turns into its exit status.
+gj_slow_under_valgrind = ['nomem-jet', 'step-physics', 'jet-determinism', 'jet-flight',
+                          'checkpoint-atomic']
 gj_unit_tests = {
   'test_base': [files('test_base.c'), ['status', 'params']],
   'test_pb': [files('test_pb.c'), ['density', 'montecarlo', 'errors']],
