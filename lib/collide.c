@@ -66,12 +66,13 @@ static inline double work_of(double d, double g, double inv_m)
     return d * (0.5 * d * inv_m - g);
 }
 
-/* The part of an impulse change d (from 0 towards d) whose work stays
- * within `budget`: d itself when it fits, else the root of
- * work_of(x) = budget on d's side, or 0 when no move fits. */
-static double within_budget(double d, double g, double inv_m, double budget)
+/* The part of an impulse change d (from 0 towards d, its work w =
+ * work_of(d, g, inv_m)) whose work stays within `budget`: d itself when it
+ * fits, else the root of work_of(x) = budget on d's side, or 0 when no move
+ * fits. */
+static double within_budget(double d, double w, double g, double inv_m, double budget)
 {
-    if (work_of(d, g, inv_m) <= budget) return d;
+    if (w <= budget) return d;
     double disc = g * g + 2.0 * inv_m * budget;
     if (!(disc >= 0.0) || inv_m == 0.0) return 0.0;
     double x = d > 0.0 ? (g + sqrt(disc)) / inv_m : (g - sqrt(disc)) / inv_m;
@@ -87,10 +88,13 @@ static inline void add_work(gj_collide_state *s, double w)
     s->moved += w < 0.0 ? -w : w;
 }
 
-void gj_collide_gather(gj_body *b, size_t n, const double *vx, const double *vy, const double *w,
-                       const double *inv_m, const double *inv_I)
+void gj_collide_gather(gj_body *b, size_t n, const size_t *map, const double *vx, const double *vy,
+                       const double *w, const double *inv_m, const double *inv_I)
 {
-    for (size_t k = 0; k < n; k++) b[k] = (gj_body){vx[k], vy[k], w[k], inv_m[k], inv_I[k]};
+    for (size_t a = 0; a < n; a++) {
+        size_t k = map != NULL ? map[a] : a;
+        b[a] = (gj_body){vx[k], vy[k], w[k], inv_m[k], inv_I[k]};
+    }
 }
 
 void gj_collide_scatter(const gj_body *b, size_t n, double *vx, double *vy, double *w)
@@ -183,13 +187,15 @@ static inline double visit(gj_contact *ct, gj_collide_state *s, int restitution,
      * (beta0 != 0) that neighbours keep undoing, or onto a friction bound
      * that shrank with P_n. Such a move is cut to what the sweeps have
      * removed so far, so a cold solve never adds kinetic energy. */
-    if (d != 0.0 && work_of(d, gt, ct->inv_mt) > 0.0) {
-        d = within_budget(d, gt, ct->inv_mt, s->warm_work - s->work);
+    double w = d != 0.0 ? work_of(d, gt, ct->inv_mt) : 0.0;
+    if (w > 0.0) {
+        d = within_budget(d, w, gt, ct->inv_mt, s->warm_work - s->work);
         pt = ct->pt + d;
+        w = work_of(d, gt, ct->inv_mt);
     }
     if (d != 0.0) {
         ct->pt = pt;
-        add_work(s, work_of(d, gt, ct->inv_mt));
+        add_work(s, w);
         apply(ct, s, 0.0, d);
         change = max2(change, d < 0.0 ? -d : d);
     }
@@ -253,7 +259,8 @@ void gj_collide_solve(gj_contact *c, size_t n, gj_collide_state *s, size_t max_i
          * budget (collide.h). */
         double gn = normal_speed(ct, s);
         double d = ct->eps * ct->pn;
-        if (s->clamp_kicks) d = within_budget(d, gn, ct->inv_mn, s->warm_work - s->work);
+        if (s->clamp_kicks)
+            d = within_budget(d, work_of(d, gn, ct->inv_mn), gn, ct->inv_mn, s->warm_work - s->work);
         if (d == 0.0) continue;
         ct->pn += d;
         ct->pn_floor = ct->pn;

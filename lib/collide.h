@@ -107,9 +107,11 @@ typedef struct {
     int clamp_kicks; /* nonzero: restitution kicks are cut to the budget too */
 } gj_collide_state;
 
-/* Copies n grains' velocities, spins and inverse masses into b. */
-void gj_collide_gather(gj_body *b, size_t n, const double *vx, const double *vy, const double *w,
-                       const double *inv_m, const double *inv_I);
+/* Copies n grains' velocities, spins and inverse masses into b: b[a] is
+ * grain map[a] (map NULL: grain a), so the solve can work in another order
+ * than the grains' own (the stepper's: the cells'). */
+void gj_collide_gather(gj_body *b, size_t n, const size_t *map, const double *vx, const double *vy,
+                       const double *w, const double *inv_m, const double *inv_I);
 /* Copies the velocities and spins back. */
 void gj_collide_scatter(const gj_body *b, size_t n, double *vx, double *vy, double *w);
 

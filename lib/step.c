@@ -481,10 +481,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         st = gj_active_build(&s->correct_set, n, s->pairs.pairs, sizeof *s->pairs.pairs, np, 2);
     if (st != GJ_OK) return st;
     /* The solve works on a compact copy of the grains it touches. */
-    for (size_t a = 0; a < n; a++) {
-        size_t k = grain[a];
-        s->body[a] = (gj_body){g->vx[k], g->vy[k], g->w[k], g->inv_m[k], g->inv_I[k]};
-    }
+    gj_collide_gather(s->body, n, grain, g->vx, g->vy, g->w, g->inv_m, g->inv_I);
     gj_collide_state cs = {s->body, 0.0, 0.0, 0.0, 0};
     int friction = gj_collide_prepare(s->contacts, nc, &cs);
     gj_collide_stats stats = {0, 0, 0.0, 0.0};
@@ -497,10 +494,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     for (int retry = 0; retry < 2 && stats.work > 1e-10 * stats.moved; retry++) {
         if (retry == 0 && !s->warm) continue;
         s->diag.cold_restarts++;
-        for (size_t a = 0; a < n; a++) {
-            size_t k = grain[a];
-            s->body[a] = (gj_body){g->vx[k], g->vy[k], g->w[k], g->inv_m[k], g->inv_I[k]};
-        }
+        gj_collide_gather(s->body, n, grain, g->vx, g->vy, g->w, g->inv_m, g->inv_I);
         for (size_t k = 0; k < nc; k++) s->contacts[k].pn_warm = s->contacts[k].pt_warm = 0.0;
         cs.clamp_kicks = retry == 1;
         friction = gj_collide_prepare(s->contacts, nc, &cs);

@@ -89,7 +89,7 @@ static void two_body_matches_the_rule(void **state)
                         .li = p.r[0], .lj = kind == 2 ? 0 : p.r[1], .eps = eps, .mu = mu,
                         .beta0 = beta0, .fresh = 1};
         gj_body body[2];
-        gj_collide_gather(body, 2, p.vx, p.vy, p.w, p.inv_m, p.inv_I);
+        gj_collide_gather(body, 2, NULL, p.vx, p.vy, p.w, p.inv_m, p.inv_I);
         gj_collide_state s = {body, 0.0, 0.0, 0.0, 0};
         int friction = gj_collide_prepare(&c, 1, &s);
         gj_collide_stats stats;
@@ -180,7 +180,7 @@ static void many_contacts_conserve_and_dissipate(void **state)
         double p0x, p0y, L0, E0, p1x, p1y, L1, E1;
         totals(&cl, &p0x, &p0y, &L0, &E0);
         gj_body body[NC];
-        gj_collide_gather(body, NC, cl.vx, cl.vy, cl.w, cl.inv_m, cl.inv_I);
+        gj_collide_gather(body, NC, NULL, cl.vx, cl.vy, cl.w, cl.inv_m, cl.inv_I);
         gj_collide_state s = {body, 0.0, 0.0, 0.0, 0};
         int friction = gj_collide_prepare(cl.c, cl.nc, &s);
         gj_collide_stats stats;
@@ -229,7 +229,7 @@ static void enduring_contacts_do_not_bounce(void **state)
         gj_contact c = {.i = 0, .j = 1, .nx = 1, .ny = 0, .li = p.r[0], .lj = p.r[1], .eps = 0.9,
                         .mu = 0.5, .beta0 = 0, .fresh = fresh};
         gj_body body[2];
-        gj_collide_gather(body, 2, p.vx, p.vy, p.w, p.inv_m, p.inv_I);
+        gj_collide_gather(body, 2, NULL, p.vx, p.vy, p.w, p.inv_m, p.inv_I);
         gj_collide_state s = {body, 0.0, 0.0, 0.0, 0};
         int friction = gj_collide_prepare(&c, 1, &s);
         gj_collide_solve(&c, 1, &s, 10, 1e-15, friction, NULL, NULL);
