@@ -21,6 +21,7 @@
  * gj_checkpoint_load_buffer() (checkpoint_internal.h), which the corrupt
  * group uses to try tens of thousands of files without the disc. */
 #include "gj_test.h"
+#include "gj_files.h"
 #include <granjet/granjet.h>
 
 #include <dirent.h>
@@ -44,18 +45,6 @@ static void make_tmpdir(void)
 {
     snprintf(tmpdir, sizeof tmpdir, "/tmp/gj-test-ckpt-XXXXXX");
     assert_non_null(mkdtemp(tmpdir));
-}
-
-static size_t count_files(const char *dir)
-{
-    DIR *d = opendir(dir);
-    assert_non_null(d);
-    size_t n = 0;
-    struct dirent *e;
-    while ((e = readdir(d)) != NULL)
-        if (strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0) n++;
-    closedir(d);
-    return n;
 }
 
 static void remove_tree(const char *dir)

@@ -6,6 +6,7 @@
  * limit), stale temporary names. VTK's own readers are the Python test's
  * (tests/test_python_vtk.py). */
 #include "gj_test.h"
+#include "gj_files.h"
 #include <dirent.h>
 #include <locale.h>
 #include <signal.h>
@@ -45,19 +46,6 @@ static char *join(const char *dir, const char *name)
     assert_non_null(p);
     snprintf(p, n, "%s/%s", dir, name);
     return p;
-}
-
-/* Number of entries in dir (without . and ..). */
-static size_t count_files(const char *dir)
-{
-    DIR *d = opendir(dir);
-    assert_non_null(d);
-    size_t n = 0;
-    struct dirent *e;
-    while ((e = readdir(d)) != NULL)
-        if (strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0) n++;
-    closedir(d);
-    return n;
 }
 
 static void rm_dir(char *dir)
