@@ -39,14 +39,21 @@ static inline void ends(const void *base, size_t stride, size_t k, size_t *i, si
     *j = e[1];
 }
 
-gj_status gj_active_build(gj_active *a, size_t ngrains, const void *base, size_t stride,
-                          size_t nitems, uint32_t first)
+gj_status gj_active_reserve(gj_active *a, size_t ngrains, size_t nitems)
 {
     if (nitems > SIZE_MAX / 2 || ngrains == SIZE_MAX) return GJ_ERR_SIZE;
     if (grow((void **)&a->start, &a->cap_grains, ngrains + 1, sizeof *a->start) ||
         grow((void **)&a->items, &a->cap_entries, 2 * nitems, sizeof *a->items) ||
         grow((void **)&a->stamp, &a->cap_items, nitems, sizeof *a->stamp))
         return GJ_ERR_NOMEM;
+    return GJ_OK;
+}
+
+gj_status gj_active_build(gj_active *a, size_t ngrains, const void *base, size_t stride,
+                          size_t nitems, uint32_t first)
+{
+    gj_status st = gj_active_reserve(a, ngrains, nitems);
+    if (st != GJ_OK) return st;
     a->ngrains = ngrains;
     a->nitems = nitems;
     /* Counting sort of the item ends by grain. */

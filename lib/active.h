@@ -39,6 +39,11 @@ void gj_active_free(gj_active *a);
 gj_status gj_active_build(gj_active *a, size_t ngrains, const void *base, size_t stride,
                           size_t nitems, uint32_t first);
 
+/* Makes room for a build of up to nitems items over ngrains grains, so
+ * that such a build cannot fail: a caller that must not fail half-way
+ * reserves first. GJ_ERR_NOMEM keeps what was there. */
+gj_status gj_active_reserve(gj_active *a, size_t ngrains, size_t nitems);
+
 /* Stamps every item of every grain again (a new phase's first pass). */
 void gj_active_reset(gj_active *a, uint32_t first);
 

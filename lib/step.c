@@ -357,16 +357,51 @@ static void push_out_of_target(gj_step *s, gj_grains *g, double rmax)
     }
 }
 
+/* A step that cannot get its memory fails before changing anything but the
+ * drift (every allocation comes first), and this undoes the drift from the
+ * copies kept in the grains' sort scratch: the grains and the diagnostics
+ * are as before the step, bit for bit. */
+static gj_status undo_drift(gj_step *s, gj_grains *g, const gj_step_diag *before, gj_status st)
+{
+    const double *pos = (const double *)(void *)g->sort_a;
+    const double *vel = (const double *)(void *)g->sort_b;
+    for (size_t k = 0; k < g->count; k++) {
+        g->x[k] = pos[2 * k];
+        g->y[k] = pos[2 * k + 1];
+    }
+    if (s->walls) /* the only velocities changed so far: the reflections */
+        for (size_t k = 0; k < g->count; k++) {
+            g->vx[k] = vel[2 * k];
+            g->vy[k] = vel[2 * k + 1];
+        }
+    s->diag = *before;
+    return st;
+}
+
 gj_status gj_step_run(gj_step *s, gj_grains *g)
 {
     const size_t n = g->count;
     const double dt = s->dt;
+    const gj_step_diag diag_before = s->diag;
     memset(&s->diag, 0, sizeof s->diag);
+    /* The sort scratch holds 2 x 16 bytes per grain of capacity and nothing
+     * of value between calls (grains_internal.h): the positions and, with
+     * walls, velocities from before the drift, for undo_drift(). */
+    double *pos = (double *)(void *)g->sort_a;
     for (size_t k = 0; k < n; k++) {
+        pos[2 * k] = g->x[k];
+        pos[2 * k + 1] = g->y[k];
         g->x[k] += g->vx[k] * dt;
         g->y[k] += g->vy[k] * dt;
     }
-    if (s->walls) reflect_walls(s, g);
+    if (s->walls) {
+        double *vel = (double *)(void *)g->sort_b;
+        for (size_t k = 0; k < n; k++) {
+            vel[2 * k] = g->vx[k];
+            vel[2 * k + 1] = g->vy[k];
+        }
+        reflect_walls(s, g);
+    }
     wrap_all(g, s->lx, s->ly);
     if (n == 0) return GJ_OK;
 
@@ -380,32 +415,32 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
      * overlap after the drift. */
     const double margin = s->margin * rmin;
     gj_status st = gj_cells_build(&s->cells, n, g->x, g->y, 2.0 * rmax + margin, s->lx, s->ly);
-    if (st != GJ_OK) return st;
+    if (st != GJ_OK) return undo_drift(s, g, &diag_before, st);
     /* The solve and the correction work on copies of the grains in the
      * cells' order (slots), so their sweeps read memory sequentially
      * whatever the grains' own order: pairs and contacts name slots. */
     st = gj_cells_pairs_by_slot(&s->cells, g->x, g->y, g->r, margin, &s->pairs);
-    if (st != GJ_OK) return st;
+    if (st != GJ_OK) return undo_drift(s, g, &diag_before, st);
     /* At most one contact per watched pair and one per grain at the target. */
     const size_t max_contacts = s->pairs.count + (s->target ? n : 0);
     if (grow_scratch(s, max_contacts + 1) != 0 ||
         grow_memory(&s->memory, max_contacts > s->memory.count ? max_contacts : s->memory.count, n) != 0)
-        return GJ_ERR_NOMEM;
+        return undo_drift(s, g, &diag_before, GJ_ERR_NOMEM);
     if (s->cap_grains < n) {
         size_t *near = realloc(s->near, n * sizeof *near);
-        if (near == NULL) return GJ_ERR_NOMEM;
+        if (near == NULL) return undo_drift(s, g, &diag_before, GJ_ERR_NOMEM);
         s->near = near;
         size_t *wall_of = realloc(s->wall_of, n * sizeof *wall_of);
-        if (wall_of == NULL) return GJ_ERR_NOMEM;
+        if (wall_of == NULL) return undo_drift(s, g, &diag_before, GJ_ERR_NOMEM);
         s->wall_of = wall_of;
         gj_body *body = realloc(s->body, n * sizeof *body);
-        if (body == NULL) return GJ_ERR_NOMEM;
+        if (body == NULL) return undo_drift(s, g, &diag_before, GJ_ERR_NOMEM);
         s->body = body;
         gj_sep_body *sep_body = realloc(s->sep_body, n * sizeof *sep_body);
-        if (sep_body == NULL) return GJ_ERR_NOMEM;
+        if (sep_body == NULL) return undo_drift(s, g, &diag_before, GJ_ERR_NOMEM);
         s->sep_body = sep_body;
         size_t *slot = realloc(s->slot, n * sizeof *slot);
-        if (slot == NULL) return GJ_ERR_NOMEM;
+        if (slot == NULL) return undo_drift(s, g, &diag_before, GJ_ERR_NOMEM);
         s->slot = slot;
         s->cap_grains = n;
     }
@@ -418,10 +453,15 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         size_t cap = s->cap_log ? s->cap_log : 256;
         while (cap < s->nlog + max_contacts) cap *= 2;
         gj_step_collision *log = realloc(s->log, cap * sizeof *log);
-        if (log == NULL) return GJ_ERR_NOMEM;
+        if (log == NULL) return undo_drift(s, g, &diag_before, GJ_ERR_NOMEM);
         s->log = log;
         s->cap_log = cap;
     }
+    /* The active sets' room too: after this nothing can fail, and the
+     * target's stick rule below freezes grains. */
+    st = gj_active_reserve(&s->solve_set, n, max_contacts);
+    if (st == GJ_OK) st = gj_active_reserve(&s->correct_set, n, s->pairs.count);
+    if (st != GJ_OK) return undo_drift(s, g, &diag_before, st);
     memory_refresh(&s->memory, g);
 
     /* Contacts: every overlapping pair with something movable. The pairs
@@ -475,7 +515,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     s->diag.contacts = nc;
     s->diag.mean_overlap = nc ? overlap_sum / (double)nc : 0.0;
 
-    /* The active sets, before anything changes (they allocate). */
+    /* The active sets, in the room reserved above: these cannot fail. */
     st = gj_active_build(&s->solve_set, n, s->contacts, sizeof *s->contacts, nc, 2);
     if (st == GJ_OK)
         st = gj_active_build(&s->correct_set, n, s->pairs.pairs, sizeof *s->pairs.pairs, np, 2);

@@ -122,8 +122,11 @@ typedef struct {
 void gj_step_init(gj_step *s);
 void gj_step_free(gj_step *s);
 
-/* Advances g by s->dt. GJ_ERR_NOMEM leaves the grains as they were at the
- * failing stage (drifted, possibly) and the scratch usable. */
+/* Advances g by s->dt. Every allocation comes before anything but the drift
+ * changes, so GJ_ERR_NOMEM (or any other failure) leaves the grains, the
+ * contact memory and the diagnostics as they were before the step, bit for
+ * bit, and the scratch usable: retrying gives the step that would have
+ * been. Uses the grains' sort scratch during the call. */
 gj_status gj_step_run(gj_step *s, gj_grains *g);
 
 /* Forgets every contact: the next step treats every overlap as new. */

@@ -154,6 +154,9 @@ GJ_API gj_status gj_stepper_run(gj_stepper *stepper, gj_grains *grains, uint64_t
     st->record = stepper->record_collisions != 0.0;
     st->warm = stepper->warm_start != 0.0;
     st->margin = stepper->margin;
+    /* The record starts afresh, but a call whose first step fails leaves
+     * the last call's (a failed step writes nothing, step.h). */
+    const size_t nlog_before = st->nlog;
     st->nlog = 0;
     st->walls = 0;
     st->wall[0] = st->wall[2] = -INFINITY;
@@ -183,6 +186,7 @@ GJ_API gj_status gj_stepper_run(gj_stepper *stepper, gj_grains *grains, uint64_t
             if (v2 > 0.0) st->dt = fmin(st->dt, stepper->max_displacement * rmin / sqrt(v2));
         }
         gj_status s = gj_step_run(st, grains);
+        if (s != GJ_OK && k == 0) st->nlog = nlog_before;
         if (s != GJ_OK)
             return gj_fail(&stepper->base, s, "step %llu of %llu: %s",
                            (unsigned long long)(k + 1), (unsigned long long)steps, gj_strerror(s));

@@ -102,6 +102,7 @@ typedef struct {
     double max_overlap, mean_overlap, max_overlap_end, residual;
     double cold_restarts; /* steps whose warm-started solve was redone cold */
     double steps;
+    double mean_contacts, mean_sweeps; /* per step: where the solve's time goes */
 } jet_result;
 
 /* One run of the jet scene for t_end time units. */
@@ -183,6 +184,10 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
         res->residual = fmax(res->residual, v);
         CHECK(gj_stepper_diagnostic(s, "cold_restarts", &v));
         res->cold_restarts += v;
+        CHECK(gj_stepper_diagnostic(s, "contacts", &v));
+        res->mean_contacts += v / (double)steps;
+        CHECK(gj_stepper_diagnostic(s, "sweeps", &v));
+        res->mean_sweeps += v / (double)steps;
     }
     res->steps = (double)steps;
     res->mean_overlap = mean_sum / (double)steps;
@@ -287,10 +292,10 @@ static void row(size_t n, double dt, int sweeps, const char *variant, double t_e
     run_jet(n, dt, sweeps, variant, t_end, &j);
     double e_err = NAN, z_err = NAN;
     if (gas) run_gas(dt, sweeps, &e_err, &z_err);
-    printf("%zu,%s,%g,%d,%g,%.0f,%.3f,%.3g,%.3f,%.0f,%.4f,%.5f,%.4f,%.3g,%.0f,%.2e,%.4f\n", n,
+    printf("%zu,%s,%g,%d,%g,%.0f,%.3f,%.3g,%.3f,%.0f,%.4f,%.5f,%.4f,%.3g,%.0f,%.0f,%.1f,%.2e,%.4f\n", n,
            variant, dt, sweeps, t_end, j.steps, j.ms_per_step, j.grain_steps_per_s,
            j.time_per_wall_s, peak_rss_mib(), j.max_overlap, j.mean_overlap, j.max_overlap_end,
-           j.residual, j.cold_restarts, e_err, z_err);
+           j.residual, j.cold_restarts, j.mean_contacts, j.mean_sweeps, e_err, z_err);
     fflush(stdout);
 }
 
@@ -317,7 +322,7 @@ int main(int argc, char **argv)
     }
     puts("N,variant,dt,sweeps,time,steps,ms_per_step,grain_steps_per_s,sim_time_per_wall_s,"
          "peak_rss_mib,max_overlap_drift,mean_overlap_drift,max_overlap_end,max_residual,"
-         "cold_restarts,gas_energy_error,gas_Z_error");
+         "cold_restarts,mean_contacts,mean_sweeps,gas_energy_error,gas_Z_error");
     if (n > 0 || dt > 0.0 || sweeps > 0) { /* one row */
         row(n ? n : 20000, dt > 0 ? dt : 0.02, sweeps ? sweeps : 10, variant,
             t_end > 0 ? t_end : 2.0, 1);

@@ -200,11 +200,10 @@ static inline gj_status scene_collisions(scene *sc)
     return st;
 }
 
-/* One step of the loop: advance, feed, a spatial sort every 10 steps, the
- * accumulators every 5, a cone window closed every 40. */
-static inline gj_status scene_step(scene *sc)
+/* The loop's work after the advance: feed, a spatial sort every 10 steps,
+ * the accumulators every 5, a cone window closed every 40. */
+static inline gj_status scene_after_advance(scene *sc)
 {
-    SCENE_TRY(gj_stepper_advance(sc->s, sc->g, 1));
     if (sc->j != NULL) {
         double dt;
         SCENE_TRY(gj_stepper_diagnostic(sc->s, "dt", &dt));
@@ -220,6 +219,13 @@ static inline gj_status scene_step(scene *sc)
     }
     if (sc->cone != NULL && k % 40 == 39) SCENE_TRY(gj_cone_close_window(sc->cone));
     return GJ_OK;
+}
+
+/* One step of the loop: advance one timestep, then the rest. */
+static inline gj_status scene_step(scene *sc)
+{
+    SCENE_TRY(gj_stepper_advance(sc->s, sc->g, 1));
+    return scene_after_advance(sc);
 }
 
 static inline gj_status scene_run(scene *sc, uint64_t steps)

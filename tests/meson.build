@@ -77,7 +77,7 @@ if cc.has_multi_link_arguments(gj_wrap_args)
     dependencies : [granjet_internal_dep, cmocka_dep, m_dep],
     build_by_default : true)
   foreach group : ['cone', 'theory', 'grains', 'cells', 'field', 'corr', 'bhist', 'jet', 'vtk',
-                   'checkpoint']
+                   'checkpoint', 'step']
     test('nomem-' + group, nomem_exe, args : [group],
       suite : gj_slow_under_valgrind.contains('nomem-' + group) ? ['unit', 'slow'] : 'unit',
       timeout : 120)

@@ -886,10 +886,126 @@ static void checkpoint_allocations_fail(void **state)
 
 static const struct CMUnitTest checkpoint_tests[] = {cmocka_unit_test(checkpoint_allocations_fail)};
 
+/* ---- step --------------------------------------------------------------- */
+
+/* A closed box: grains bouncing off reflecting walls (whose reflections
+ * change velocities before the step's allocations), with friction. */
+static void walled_box(scene *sc)
+{
+    memset(sc, 0, sizeof *sc);
+    sc->kind = -1;
+    assert_int_equal(gj_grains_create(&sc->g), GJ_OK);
+    assert_int_equal(gj_stepper_create(&sc->s), GJ_OK);
+    assert_int_equal(gj_boundary_create(&sc->b), GJ_OK);
+    const char *wall[4] = {"wall_xmin", "wall_xmax", "wall_ymin", "wall_ymax"};
+    const double at[4] = {0.0, 24.0, 0.0, 24.0};
+    for (int k = 0; k < 4; k++) assert_int_equal(gj_boundary_set(sc->b, wall[k], at[k]), GJ_OK);
+    assert_int_equal(gj_stepper_attach(sc->s, NULL, sc->b), GJ_OK);
+    assert_int_equal(gj_stepper_set(sc->s, "mu", 0.4), GJ_OK);
+    assert_int_equal(gj_stepper_set(sc->s, "dt", 0.02), GJ_OK);
+    enum { SIDE = 10 };
+    double x[SIDE * SIDE], y[SIDE * SIDE], vx[SIDE * SIDE], vy[SIDE * SIDE], r[SIDE * SIDE];
+    rng q = {5};
+    for (int i = 0; i < SIDE * SIDE; i++) {
+        x[i] = 1.2 + 2.16 * (i % SIDE);
+        y[i] = 1.2 + 2.16 * (i / SIDE);
+        vx[i] = between(&q, -2.0, 2.0);
+        vy[i] = between(&q, -2.0, 2.0);
+        r[i] = between(&q, 0.8, 1.05);
+    }
+    assert_int_equal(gj_grains_add(sc->g, SIDE * SIDE, x, y, vx, vy, NULL, r, NULL), GJ_OK);
+}
+
+static void step_scene(scene *sc, int kind)
+{
+    if (kind < 0) {
+        walled_box(sc);
+        return;
+    }
+    assert_int_equal(scene_create(sc, kind, 1), GJ_OK);
+    assert_int_equal(scene_start(sc), GJ_OK);
+}
+
+static gj_checkpoint *step_state(scene *sc)
+{
+    gj_checkpoint *ck;
+    assert_int_equal(gj_checkpoint_create(&ck), GJ_OK);
+    assert_int_equal(gj_checkpoint_add_grains(ck, sc->g, NULL), GJ_OK);
+    assert_int_equal(gj_checkpoint_add_stepper(ck, sc->s, NULL), GJ_OK);
+    if (sc->j != NULL) assert_int_equal(gj_checkpoint_add_jet(ck, sc->j, NULL), GJ_OK);
+    return ck;
+}
+
+/* Every step of a run, every allocation in it fails in turn (malloc and
+ * realloc): the advance returns GJ_ERR_NOMEM with a message and leaves the
+ * grains and the stepper (contact memory, diagnostics, counters) as they
+ * were, bit for bit; the retry then gives the run that never failed. The
+ * scenes cover the stick rule (it freezes grains), outflow deletion, a
+ * displacement-bound dt, a periodic frictional gas and reflecting walls. */
+static void step_allocations_fail(void **state)
+{
+    (void)state;
+    const int kinds[4] = {SCENE_STICK, SCENE_SLIP, SCENE_GAS, -1};
+    enum { STEPS = 60 };
+    int faults = 0;
+    for (int c = 0; c < 4; c++) {
+        scene ref, sc;
+        step_scene(&ref, kinds[c]);
+        for (int k = 0; k < STEPS; k++) {
+            assert_int_equal(gj_stepper_advance(ref.s, ref.g, 1), GJ_OK);
+            if (kinds[c] >= 0) assert_int_equal(scene_after_advance(&ref), GJ_OK);
+        }
+        gj_checkpoint *ck_ref = step_state(&ref);
+        size_t n_ref;
+        unsigned char *want = state_of(ck_ref, &n_ref);
+
+        step_scene(&sc, kinds[c]);
+        gj_checkpoint *ck = step_state(&sc);
+        int scene_faults = 0;
+        for (int k = 0; k < STEPS; k++) {
+            for (int budget = 0;; budget++) {
+                size_t n_before;
+                unsigned char *before = state_of(ck, &n_before);
+                malloc_budget = realloc_budget = budget;
+                gj_status st = gj_stepper_advance(sc.s, sc.g, 1);
+                malloc_budget = realloc_budget = -1;
+                if (st != GJ_OK) {
+                    scene_faults++;
+                    gj_assert_fails(st, GJ_ERR_NOMEM, gj_stepper_errmsg(sc.s), "out of memory");
+                    size_t n_now;
+                    unsigned char *now = state_of(ck, &n_now);
+                    assert_bytes(before, n_before, now, n_now);
+                    free(now);
+                    assert_true(budget < 100);
+                }
+                free(before);
+                if (st == GJ_OK) break;
+            }
+            if (kinds[c] >= 0) assert_int_equal(scene_after_advance(&sc), GJ_OK);
+        }
+        size_t n_got;
+        unsigned char *got = state_of(ck, &n_got);
+        assert_bytes(want, n_ref, got, n_got);
+        /* Growth happens in the first steps and when the jet brings more
+         * grains and contacts: every scene meets several failures. */
+        assert_true(scene_faults >= 5);
+        faults += scene_faults;
+        free(got);
+        free(want);
+        gj_checkpoint_destroy(ck);
+        gj_checkpoint_destroy(ck_ref);
+        scene_free(&sc);
+        scene_free(&ref);
+    }
+    print_message("step: %d allocation failures injected into steps of 4 scenes\n", faults);
+}
+
+static const struct CMUnitTest step_tests[] = {cmocka_unit_test(step_allocations_fail)};
+
 
 GJ_TEST_MAIN(GJ_GROUP("cone", cone_tests), GJ_GROUP("theory", theory_tests),
              GJ_GROUP("grains", grains_tests), GJ_GROUP("cells", cells_tests),
              GJ_GROUP("field", field_tests), GJ_GROUP("corr", corr_tests),
              GJ_GROUP("bhist", bhist_tests), GJ_GROUP("jet", jet_tests),
              GJ_GROUP("vtk", vtk_tests),
-             GJ_GROUP("checkpoint", checkpoint_tests))
+             GJ_GROUP("checkpoint", checkpoint_tests), GJ_GROUP("step", step_tests))

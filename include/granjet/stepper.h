@@ -104,8 +104,12 @@ GJ_API gj_status gj_stepper_param_choice(gj_stepper *stepper, const char *name, 
  * max_displacement (steps >= 1). In a
  * periodic direction positions are wrapped into [0, period) first; the
  * period must be at least 3 times the largest diameter (GJ_ERR_INVALID).
- * GJ_ERR_NOMEM (scratch growth) stops at the failing step: the grains are
- * then mid-step (drifted, not yet collided) and the message says which step.
+ * GJ_ERR_NOMEM (scratch growth) stops at the failing step, which leaves no
+ * trace: the grains and the stepper (contact memory, diagnostics, time,
+ * counters) are as after the last completed step, bit for bit, and the
+ * message says which step failed. Calling again continues the run exactly
+ * as if nothing had failed. (If the first step fails, the collision record
+ * of the previous call is kept too.)
  */
 GJ_API gj_status gj_stepper_advance(gj_stepper *stepper, gj_grains *grains, uint64_t steps);
 
