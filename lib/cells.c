@@ -189,19 +189,34 @@ static int push(gj_cell_pairs *out, size_t i, size_t j, double dx, double dy)
     return 0;
 }
 
-/* Pairs of the grain `gi` (at position a of the cell order) with the
- * grains at positions b0 .. b1 - 1; -1 when out of memory. */
+/* Pairs of the grain at position a of the cell order with the grains at
+ * positions b0 .. b1 - 1; -1 when out of memory. Room for every candidate
+ * first, then each is written and kept or not by its test: about half the
+ * candidates pass, a branch the processor cannot predict. By slot, a < b
+ * always (b is later in the cell order), so the pair needs no swap. */
 static int scan_range(const gj_cell_grain *packed, size_t a, size_t b0, size_t b1, double margin,
                       int by_slot, gj_cell_pairs *out)
 {
+    if (b1 <= b0) return 0;
+    if (out->count + (b1 - b0) > out->capacity) {
+        void *buf = out->pairs;
+        size_t cap = out->capacity;
+        if (grow(&buf, &cap, out->count + (b1 - b0), sizeof(gj_cell_pair)) != 0) return -1;
+        out->pairs = buf;
+        out->capacity = cap;
+    }
     const gj_cell_grain *gi = &packed[a];
+    gj_cell_pair *dst = out->pairs;
+    size_t count = out->count;
     for (size_t b = b0; b < b1; b++) {
         const gj_cell_grain *gj = &packed[b];
         double dx = gj->x - gi->x, dy = gj->y - gi->y, reach = gi->r + gj->r + margin;
-        if (dx * dx + dy * dy < reach * reach &&
-            push(out, by_slot ? a : gi->i, by_slot ? b : gj->i, dx, dy) != 0)
-            return -1;
+        size_t i = by_slot ? a : gi->i, j = by_slot ? b : gj->i;
+        int swap = i > j;
+        dst[count] = (gj_cell_pair){swap ? j : i, swap ? i : j, swap ? -dx : dx, swap ? -dy : dy};
+        count += dx * dx + dy * dy < reach * reach;
     }
+    out->count = count;
     return 0;
 }
 

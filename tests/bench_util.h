@@ -4,12 +4,18 @@
 #define GJ_TESTS_BENCH_UTIL_H
 
 #include <stdint.h>
+#include <stdlib.h>
 #include <time.h>
 
+/* Wall time; with GJ_BENCH_CPU_TIME set in the environment, the thread's
+ * CPU time instead, which other processes on a shared machine disturb
+ * much less (for A/B comparisons; the tables report wall time). */
 static inline double bench_now(void)
 {
+    static int cpu = -1;
+    if (cpu < 0) cpu = getenv("GJ_BENCH_CPU_TIME") != NULL;
     struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
+    clock_gettime(cpu ? CLOCK_THREAD_CPUTIME_ID : CLOCK_MONOTONIC, &t);
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
