@@ -631,7 +631,7 @@ gj_status gj_checkpoint_load_buffer(gj_checkpoint *ck, const void *buffer, size_
     for (size_t i = 0; i < nsec && st == GJ_OK; i++) {
         const ck_section *s = &sec[i];
         char where[200];
-        gj_ckr r = {s->body, s->size, 0, where, ck->base.errmsg, sizeof ck->base.errmsg};
+        gj_ckr r = {s->body, s->size, 0, where, ck->base.errmsg, sizeof ck->base.errmsg, s->version};
         if (s->kind < 0) {
             snprintf(where, sizeof where, "%.100s: the user section", origin);
             size_t n;

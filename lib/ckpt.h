@@ -98,6 +98,7 @@ typedef struct {
     const char *where;      /* "grains 'main'": starts every message */
     char *msg;              /* the caller's message buffer */
     size_t msg_size;
+    uint32_t version;       /* the section's version (what its body holds) */
 } gj_ckr;
 
 /* Records "<where>: <message>" and returns status. */
@@ -149,7 +150,7 @@ struct gj_corr;
 struct gj_bhist;
 struct gj_cone;
 GJ_DECLARE_CKPT(gj_grains, struct gj_grains, 1)
-GJ_DECLARE_CKPT(gj_stepper, struct gj_stepper, 1)
+GJ_DECLARE_CKPT(gj_stepper, struct gj_stepper, 2)
 GJ_DECLARE_CKPT(gj_target, struct gj_target, 1)
 GJ_DECLARE_CKPT(gj_boundary, struct gj_boundary, 1)
 GJ_DECLARE_CKPT(gj_jet, struct gj_jet, 1)

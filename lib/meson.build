@@ -19,6 +19,7 @@ gj_sources = files(
   'jet.c',
   'object.c',
   'pack.c',
+  'pairlist.c',
   'pb.c',
   'quad.c',
   'separate.c',

@@ -12,6 +12,7 @@ void gj_step_init(gj_step *s)
     memset(s, 0, sizeof *s);
     gj_cells_init(&s->cells);
     gj_cell_pairs_init(&s->pairs);
+    gj_pairlist_init(&s->list);
     gj_active_init(&s->solve_set);
     gj_active_init(&s->correct_set);
     s->dt = 0.01;
@@ -24,6 +25,7 @@ void gj_step_init(gj_step *s)
     s->passes = 20;
     s->warm = 1;
     s->margin = 0.1;
+    s->skin = 0.0;
     s->wall[0] = s->wall[2] = -INFINITY;
     s->wall[1] = s->wall[3] = INFINITY;
 }
@@ -32,6 +34,7 @@ void gj_step_free(gj_step *s)
 {
     gj_cells_free(&s->cells);
     gj_cell_pairs_free(&s->pairs);
+    gj_pairlist_free(&s->list);
     free(s->contacts);
     free(s->tau);
     free(s->bcol);
@@ -177,6 +180,7 @@ void gj_step_forget(gj_step *s)
 {
     s->memory.count = 0;
     s->memory.rows = 0;
+    gj_pairlist_forget(&s->list);
 }
 
 static void wrap_all(gj_grains *g, double lx, double ly)
@@ -414,12 +418,24 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
      * and the collision shifts move grains into neighbours that did not
      * overlap after the drift. */
     const double margin = s->margin * rmin;
-    gj_status st = gj_cells_build(&s->cells, n, g->x, g->y, 2.0 * rmax + margin, s->lx, s->ly);
-    if (st != GJ_OK) return undo_drift(s, g, &diag_before, st);
+    /* The pairs come from the list of the last build while it holds
+     * (pairlist.h). A periodic box needs three cells across, which bounds
+     * the skin. */
+    double skin = s->skin * rmin;
+    const double period[2] = {s->lx, s->ly};
+    for (int a = 0; a < 2; a++)
+        if (period[a] > 0.0) skin = fmin(skin, fmax(0.0, 0.999 * period[a] / 3.0 - 2.0 * rmax - margin));
+    gj_status st = GJ_OK;
+    if (!gj_pairlist_holds(&s->list, g, margin, skin, s->lx, s->ly)) {
+        st = gj_pairlist_stage(&s->list, &s->cells, g, margin, skin, rmax, s->lx, s->ly, &s->pairs);
+        if (st != GJ_OK) return undo_drift(s, g, &diag_before, st);
+        s->diag.list_built = 1;
+    }
     /* The solve and the correction work on copies of the grains in the
-     * cells' order (slots), so their sweeps read memory sequentially
-     * whatever the grains' own order: pairs and contacts name slots. */
-    st = gj_cells_pairs_by_slot(&s->cells, g->x, g->y, g->r, margin, &s->pairs);
+     * list's order (slots: by cell at the build), so their sweeps read
+     * memory sequentially whatever the grains' own order: pairs and
+     * contacts name slots. */
+    st = gj_pairlist_filter(&s->list, margin, &s->pairs);
     if (st != GJ_OK) return undo_drift(s, g, &diag_before, st);
     /* At most one contact per watched pair and one per grain at the target. */
     const size_t max_contacts = s->pairs.count + (s->target ? n : 0);
@@ -444,8 +460,6 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         s->slot = slot;
         s->cap_grains = n;
     }
-    const size_t *grain = s->cells.order; /* slot -> grain */
-    for (size_t a = 0; a < n; a++) s->slot[grain[a]] = a;
     /* The collision record gets room for every contact of this step now,
      * before any velocity or position changes, so that running out of memory
      * cannot leave a half-done step. */
@@ -462,6 +476,10 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     st = gj_active_reserve(&s->solve_set, n, max_contacts);
     if (st == GJ_OK) st = gj_active_reserve(&s->correct_set, n, s->pairs.count);
     if (st != GJ_OK) return undo_drift(s, g, &diag_before, st);
+    /* Nothing fails from here on. */
+    gj_pairlist_commit(&s->list, &s->cells, g);
+    const size_t *grain = s->list.grain; /* slot -> grain */
+    for (size_t a = 0; a < n; a++) s->slot[grain[a]] = a;
     memory_refresh(&s->memory, g);
 
     /* Contacts: every overlapping pair with something movable. The pairs

@@ -30,6 +30,7 @@
 
 #include "active.h"
 #include "cells.h"
+#include "pairlist.h"
 #include "collide.h"
 #include "separate.h"
 #include "grains_internal.h"
@@ -80,6 +81,7 @@ typedef struct {
     size_t frozen;        /* grains frozen on the target in this step (stick rule) */
     double overlap_after; /* largest overlap left by the position correction */
     size_t cold_restarts; /* solves redone because one added energy (0, 1 or 2) */
+    size_t list_built;    /* 1: this step built the pair list (pairlist.h), 0: reused it */
 } gj_step_diag;
 
 /* Rules at the target, as in boundary.h. */
@@ -90,6 +92,7 @@ typedef struct {
     double lx, ly;        /* periodic box (0: open) */
     double slop;          /* overlap tolerated by the position correction, over the smaller radius */
     double margin;        /* gap (over the smallest radius) of the pairs the correction watches */
+    double skin;          /* extra gap (over the smallest radius) of the reused pair list; 0: none */
     const gj_target *target; /* NULL: none */
     int rule;             /* GJ_STEP_SLIP / STICK / FRICTIONAL */
     double eps_t, mu_t;   /* frictional rule */
@@ -99,7 +102,8 @@ typedef struct {
     size_t sweeps, passes;
     /* scratch, grown on demand */
     gj_cells cells;
-    gj_cell_pairs pairs;
+    gj_cell_pairs pairs;  /* this step's watched pairs, by slot */
+    gj_pairlist list;     /* the candidates they are filtered from */
     gj_contact *contacts;
     double *tau;
     double *bcol; /* collision parameter of each contact at its creation */

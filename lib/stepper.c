@@ -16,7 +16,7 @@
 struct gj_stepper {
     gj_object base;
     double dt, max_displacement, eps, mu, beta0, box_x, box_y, sweeps, tolerance, slop, passes;
-    double record_collisions, warm_start, margin;
+    double record_collisions, warm_start, margin, skin;
     double last_dt;
     gj_step step;
     gj_target *target;     /* borrowed, may be NULL */
@@ -55,6 +55,8 @@ static const gj_param_desc stepper_params[] = {
      0.0, 1.0, 0, 0, 1.0, offsetof(gj_stepper, warm_start), NULL},
     {"margin", "pairs closer than this gap (over the smallest radius) join the position correction",
      GJ_PARAM_REAL, 0.0, 10.0, 0, 0, 0.1, offsetof(gj_stepper, margin), NULL},
+    {"skin", "extra gap (over the smallest radius) of the pair list kept across steps; 0: search every step",
+     GJ_PARAM_REAL, 0.0, 10.0, 0, 0, 0.0, offsetof(gj_stepper, skin), NULL},
 };
 static const gj_param_table stepper_table = {stepper_params,
                                              sizeof stepper_params / sizeof stepper_params[0]};
@@ -154,6 +156,7 @@ GJ_API gj_status gj_stepper_run(gj_stepper *stepper, gj_grains *grains, uint64_t
     st->record = stepper->record_collisions != 0.0;
     st->warm = stepper->warm_start != 0.0;
     st->margin = stepper->margin;
+    st->skin = stepper->skin;
     /* The record starts afresh, but a call whose first step fails leaves
      * the last call's (a failed step writes nothing, step.h). */
     const size_t nlog_before = st->nlog;
@@ -234,6 +237,7 @@ GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, do
         {"frozen", (double)d->frozen},      {"deleted", (double)stepper->deleted_last},
         {"deleted_total", (double)stepper->deleted},
         {"cold_restarts", (double)d->cold_restarts},
+        {"list_built", (double)d->list_built},
         {"steps", (double)stepper->steps},
     };
     for (size_t k = 0; k < sizeof table / sizeof table[0]; k++)
@@ -337,6 +341,32 @@ void gj_stepper_ckpt_save(const gj_stepper *s, gj_ckw *w)
         gj_ckw_f64(w, c->pn);
         gj_ckw_f64(w, c->pt);
     }
+    /* Version 2: whether the last step built the pair list, and the list
+     * (pairlist.h): the next steps filter it, in its order, so a run that
+     * goes on from a load sees the pairs in the order it would have. Slots
+     * are written by id; the candidates name slots of this list. */
+    gj_ckw_u64(w, d->list_built);
+    const gj_pairlist *L = &s->step.list;
+    /* Without a skin the list never holds (a build every step): not saved. */
+    const int keep = L->valid && L->skin > 0.0;
+    gj_ckw_u64(w, keep ? 1 : 0);
+    if (!keep) return;
+    gj_ckw_f64(w, L->margin);
+    gj_ckw_f64(w, L->skin);
+    gj_ckw_f64(w, L->lx);
+    gj_ckw_f64(w, L->ly);
+    gj_ckw_u64(w, L->n);
+    for (size_t k = 0; k < L->n; k++) {
+        gj_ckw_u64(w, L->id[k]);
+        gj_ckw_f64(w, L->x0[k]);
+        gj_ckw_f64(w, L->y0[k]);
+        gj_ckw_f64(w, L->r[k]);
+    }
+    gj_ckw_u64(w, L->cand.count);
+    for (size_t k = 0; k < L->cand.count; k++) {
+        gj_ckw_u64(w, L->cand.pairs[k].i);
+        gj_ckw_u64(w, L->cand.pairs[k].j);
+    }
 }
 
 static gj_status load_diag(gj_ckr *r, gj_step_diag *d)
@@ -404,6 +434,87 @@ static gj_status load_log(gj_ckr *r, gj_step *s)
     return GJ_OK;
 }
 
+static int compare_u64(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return (x > y) - (x < y);
+}
+
+/* The pair list of a version-2 body. Slots get no grain index (SIZE_MAX):
+ * the next step finds each by id, or builds if one is missing. Ids must be
+ * distinct, candidates a < b < n. */
+static gj_status load_list(gj_ckr *r, gj_step *s)
+{
+    gj_pairlist *L = &s->list;
+    uint64_t valid;
+    gj_status st = gj_ckr_u64(r, "pair list flag", &valid);
+    if (st != GJ_OK) return st;
+    if (valid > 1) return gj_ckr_fail(r, GJ_ERR_PARSE, "pair list flag is %llu, not 0 or 1",
+                                      (unsigned long long)valid);
+    if (valid == 0) return GJ_OK;
+    double margin, skin, lx, ly;
+    st = gj_ckr_nonneg(r, "pair list margin", &margin);
+    if (st == GJ_OK) st = gj_ckr_nonneg(r, "pair list skin", &skin);
+    if (st == GJ_OK) st = gj_ckr_nonneg(r, "pair list period x", &lx);
+    if (st == GJ_OK) st = gj_ckr_nonneg(r, "pair list period y", &ly);
+    size_t n, m;
+    if (st == GJ_OK) st = gj_ckr_count(r, "pair list slots", 32, &n);
+    if (st != GJ_OK) return st;
+    size_t cap = n > 0 ? n : 1;
+    L->grain = malloc(cap * sizeof *L->grain);
+    L->id = malloc(cap * sizeof *L->id);
+    L->x0 = malloc(cap * sizeof *L->x0);
+    L->y0 = malloc(cap * sizeof *L->y0);
+    L->r = malloc(cap * sizeof *L->r);
+    L->pos = malloc(cap * sizeof *L->pos);
+    uint64_t *sorted = malloc(cap * sizeof *sorted);
+    if (!L->grain || !L->id || !L->x0 || !L->y0 || !L->r || !L->pos || !sorted) {
+        free(sorted);
+        return gj_ckr_nomem(r, "the pair list");
+    }
+    L->cap = cap;
+    for (size_t k = 0; k < n && st == GJ_OK; k++) {
+        L->grain[k] = SIZE_MAX;
+        st = gj_ckr_u64(r, "pair list id", &L->id[k]);
+        if (st == GJ_OK) st = gj_ckr_finite(r, "pair list x", &L->x0[k]);
+        if (st == GJ_OK) st = gj_ckr_finite(r, "pair list y", &L->y0[k]);
+        if (st == GJ_OK) st = gj_ckr_finite(r, "pair list radius", &L->r[k]);
+        sorted[k] = L->id[k];
+    }
+    if (st == GJ_OK && n > 1) {
+        qsort(sorted, n, sizeof *sorted, compare_u64);
+        for (size_t k = 1; k < n && st == GJ_OK; k++)
+            if (sorted[k] == sorted[k - 1])
+                st = gj_ckr_fail(r, GJ_ERR_PARSE, "pair list: id %llu is in two slots",
+                                 (unsigned long long)sorted[k]);
+    }
+    free(sorted);
+    if (st == GJ_OK) st = gj_ckr_count(r, "pair list candidates", 16, &m);
+    if (st != GJ_OK) return st;
+    L->cand.pairs = malloc((m > 0 ? m : 1) * sizeof *L->cand.pairs);
+    if (L->cand.pairs == NULL) return gj_ckr_nomem(r, "the pair list");
+    L->cand.capacity = m > 0 ? m : 1;
+    for (size_t k = 0; k < m; k++) {
+        size_t a, b;
+        st = gj_ckr_size(r, "pair list candidate a", &a);
+        if (st == GJ_OK) st = gj_ckr_size(r, "pair list candidate b", &b);
+        if (st != GJ_OK) return st;
+        if (!(a < b && b < n))
+            return gj_ckr_fail(r, GJ_ERR_PARSE,
+                               "pair list candidate %zu: slots %zu, %zu are not a < b < %zu", k, a,
+                               b, n);
+        L->cand.pairs[k] = (gj_cell_pair){a, b, 0.0, 0.0};
+        L->cand.count = k + 1;
+    }
+    L->n = n;
+    L->margin = margin;
+    L->skin = skin;
+    L->lx = lx;
+    L->ly = ly;
+    L->valid = 1;
+    return GJ_OK;
+}
+
 gj_status gj_stepper_ckpt_load(gj_ckr *r, gj_stepper **out)
 {
     *out = NULL;
@@ -421,6 +532,11 @@ gj_status gj_stepper_ckpt_load(gj_ckr *r, gj_stepper **out)
     if (st == GJ_OK) st = load_diag(r, &s->step.diag);
     if (st == GJ_OK) st = load_memory(r, &s->step.memory);
     if (st == GJ_OK) st = load_log(r, &s->step);
+    /* Version 1 has no pair list: the next step builds one. */
+    if (st == GJ_OK && r->version >= 2) st = gj_ckr_size(r, "list built", &s->step.diag.list_built);
+    if (st == GJ_OK && s->step.diag.list_built > 1)
+        st = gj_ckr_fail(r, GJ_ERR_PARSE, "list built is %zu, not 0 or 1", s->step.diag.list_built);
+    if (st == GJ_OK && r->version >= 2) st = load_list(r, &s->step);
     if (st == GJ_OK) st = gj_ckr_end(r);
     if (st != GJ_OK) {
         gj_stepper_destroy(s);

@@ -103,11 +103,13 @@ typedef struct {
     double cold_restarts; /* steps whose warm-started solve was redone cold */
     double steps;
     double mean_contacts, mean_sweeps; /* per step: where the solve's time goes */
+    double list_builds;                /* steps that built the pair list */
 } jet_result;
 
 /* One run of the jet scene for t_end time units. */
 static int passes = 20;     /* position-correction passes (the stepper's default) */
 static double slop = 5e-3;  /* overlap the correction leaves (the stepper's default) */
+static double skin = -1.0;  /* pair-list skin; < 0: the stepper's default */
 
 static void run_jet(size_t n, double dt, int sweeps, const char *variant, double t_end,
                     jet_result *res)
@@ -164,6 +166,7 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
     CHECK(gj_stepper_set(s, "tolerance", 1e-3));
     CHECK(gj_stepper_set(s, "passes", passes));
     CHECK(gj_stepper_set(s, "slop", slop));
+    if (skin >= 0.0) CHECK(gj_stepper_set(s, "skin", skin));
     if (!no_target) CHECK(gj_stepper_attach(s, t, b));
     long steps = lround(t_end / dt);
     memset(res, 0, sizeof *res);
@@ -188,6 +191,8 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
         res->mean_contacts += v / (double)steps;
         CHECK(gj_stepper_diagnostic(s, "sweeps", &v));
         res->mean_sweeps += v / (double)steps;
+        CHECK(gj_stepper_diagnostic(s, "list_built", &v));
+        res->list_builds += v;
     }
     res->steps = (double)steps;
     res->mean_overlap = mean_sum / (double)steps;
@@ -292,10 +297,10 @@ static void row(size_t n, double dt, int sweeps, const char *variant, double t_e
     run_jet(n, dt, sweeps, variant, t_end, &j);
     double e_err = NAN, z_err = NAN;
     if (gas) run_gas(dt, sweeps, &e_err, &z_err);
-    printf("%zu,%s,%g,%d,%g,%.0f,%.3f,%.3g,%.3f,%.0f,%.4f,%.5f,%.4f,%.3g,%.0f,%.0f,%.1f,%.2e,%.4f\n", n,
+    printf("%zu,%s,%g,%d,%g,%.0f,%.3f,%.3g,%.3f,%.0f,%.4f,%.5f,%.4f,%.3g,%.0f,%.0f,%.1f,%.0f,%.2e,%.4f\n", n,
            variant, dt, sweeps, t_end, j.steps, j.ms_per_step, j.grain_steps_per_s,
            j.time_per_wall_s, peak_rss_mib(), j.max_overlap, j.mean_overlap, j.max_overlap_end,
-           j.residual, j.cold_restarts, j.mean_contacts, j.mean_sweeps, e_err, z_err);
+           j.residual, j.cold_restarts, j.mean_contacts, j.mean_sweeps, j.list_builds, e_err, z_err);
     fflush(stdout);
 }
 
@@ -314,6 +319,7 @@ int main(int argc, char **argv)
         else if (k + 1 < argc && strcmp(argv[k], "--variant") == 0) variant = argv[++k];
         else if (k + 1 < argc && strcmp(argv[k], "--passes") == 0) passes = atoi(argv[++k]);
         else if (k + 1 < argc && strcmp(argv[k], "--slop") == 0) slop = atof(argv[++k]);
+        else if (k + 1 < argc && strcmp(argv[k], "--skin") == 0) skin = atof(argv[++k]);
         else {
             fprintf(stderr, "usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] "
                             "[--passes P] [--slop S] [--variant full|frictionless|no_target]\n");
@@ -322,7 +328,7 @@ int main(int argc, char **argv)
     }
     puts("N,variant,dt,sweeps,time,steps,ms_per_step,grain_steps_per_s,sim_time_per_wall_s,"
          "peak_rss_mib,max_overlap_drift,mean_overlap_drift,max_overlap_end,max_residual,"
-         "cold_restarts,mean_contacts,mean_sweeps,gas_energy_error,gas_Z_error");
+         "cold_restarts,mean_contacts,mean_sweeps,list_builds,gas_energy_error,gas_Z_error");
     if (n > 0 || dt > 0.0 || sweeps > 0) { /* one row */
         row(n ? n : 20000, dt > 0 ? dt : 0.02, sweeps ? sweeps : 10, variant,
             t_end > 0 ? t_end : 2.0, 1);

@@ -82,6 +82,8 @@ static inline gj_status scene_create(scene *sc, int kind, int configure)
         SCENE_TRY(gj_stepper_set(sc->s, "dt", 0.01));
         SCENE_TRY(gj_stepper_set(sc->s, "mu", 0.3));
         SCENE_TRY(gj_stepper_set(sc->s, "eps", 0.5));
+        /* A pair list kept across steps: a load must restore it. */
+        SCENE_TRY(gj_stepper_set(sc->s, "skin", 0.4));
         SCENE_TRY(gj_field_set(sc->f, "x_min", 0.0));
         SCENE_TRY(gj_field_set(sc->f, "x_max", GAS_BOX));
         SCENE_TRY(gj_field_set(sc->f, "y_min", 0.0));
@@ -118,6 +120,9 @@ static inline gj_status scene_create(scene *sc, int kind, int configure)
     SCENE_TRY(gj_stepper_set(sc->s, "dt", 0.02));
     SCENE_TRY(gj_stepper_set(sc->s, "mu", 0.5));
     if (kind == SCENE_SLIP) SCENE_TRY(gj_stepper_set(sc->s, "max_displacement", 0.04));
+    /* The stick jets keep a pair list across steps (removals and the jet's
+     * additions rebuild it), which a load must restore. */
+    if (kind != SCENE_SLIP) SCENE_TRY(gj_stepper_set(sc->s, "skin", 0.5));
     SCENE_TRY(gj_field_set(sc->f, "x_min", -20.0));
     SCENE_TRY(gj_field_set(sc->f, "x_max", 20.0));
     SCENE_TRY(gj_field_set(sc->f, "y_min", -20.0));

@@ -29,6 +29,7 @@ gj_unit_tests = {
     [granjet_internal_dep]],
   'test_gsl_guard': [files('test_gsl_guard.c'), ['handler'], [gsl_dep]],
   'test_cells': [files('test_cells.c'), ['pairs'], [granjet_internal_dep]],
+  'test_pairlist': [files('test_pairlist.c'), ['reuse'], [granjet_internal_dep]],
   'test_collide': [files('test_collide.c'), ['solve'], [granjet_internal_dep]],
   'test_separate': [files('test_separate.c'), ['separate'], [granjet_internal_dep]],
   'test_step': [files('test_step.c'), ['step', 'physics'], [granjet_internal_dep]],

@@ -37,6 +37,15 @@
  * | record_collisions | 1: record every new collision of the last advance call (off: no cost) | 0 | [0, 1] |
  * | warm_start | 1: lasting contacts start the solve from last step's impulses | 1 | [0, 1] |
  * | margin    | pairs closer than this gap (over the smallest radius) join the position correction | 0.1 | [0, 10] |
+ * | skin      | extra gap (over the smallest radius) of a pair list kept across steps; 0: a cell search every step | 0 | [0, 10] |
+ *
+ * With skin > 0 the stepper keeps every pair closer than margin + skin from
+ * one cell search and, while no grain has moved by half the skin since,
+ * only filters that list (a Verlet list; the same pairs a search would find,
+ * in the order of the list's search). Adding or removing grains, changing a
+ * radius, the margin, the skin or the box makes the next step search again;
+ * renumbering (gj_grains_sort_spatial()) does not. It pays where grains
+ * move little per step and are rarely added or removed (doc/performance.md).
  *
  * Ownership: the stepper keeps no pointer to the grains between calls; it
  * owns its scratch (cell lists, contacts), which grows with the largest
@@ -157,7 +166,9 @@ GJ_API gj_status gj_stepper_run(gj_stepper *stepper, gj_grains *grains, uint64_t
  * "sweeps" (solve sweeps), "dissipated" (kinetic energy, translational
  * plus rotational, lost in the step's collisions), "cold_restarts" (1 when the
  * warm-started solve would have added kinetic energy and the step was solved
- * again from cold, which cannot: doc/method.md), "dt" (the last step's length), and
+ * again from cold, which cannot: doc/method.md), "list_built" (1 when the last
+ * step searched the cells for its pairs, 0 when it filtered the kept list),
+ * "dt" (the last step's length), and
  * cumulative "time" and "steps" since creation or reset.
  */
 GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, double *value);

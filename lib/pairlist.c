@@ -1,0 +1,168 @@
+/* Reuse of the pair search across steps; see pairlist.h. */
+#include "pairlist.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+void gj_pairlist_init(gj_pairlist *L)
+{
+    memset(L, 0, sizeof *L);
+    gj_cell_pairs_init(&L->cand);
+    gj_cell_pairs_init(&L->spare);
+}
+
+void gj_pairlist_free(gj_pairlist *L)
+{
+    free(L->grain);
+    free(L->id);
+    free(L->x0);
+    free(L->y0);
+    free(L->r);
+    free(L->pos);
+    gj_cell_pairs_free(&L->cand);
+    gj_cell_pairs_free(&L->spare);
+    gj_pairlist_init(L);
+}
+
+void gj_pairlist_forget(gj_pairlist *L)
+{
+    L->valid = 0;
+    L->staged = 0;
+}
+
+/* Grows one per-slot array to cap entries, keeping its contents. */
+static int grow_array(void **p, size_t cap, size_t size)
+{
+    if (cap > SIZE_MAX / size) return -1;
+    void *q = realloc(*p, cap * size);
+    if (q == NULL) return -1;
+    *p = q;
+    return 0;
+}
+
+/* Room for n slots in every per-slot array; the contents are kept, so a
+ * failure leaves a valid list valid. */
+static int reserve_slots(gj_pairlist *L, size_t n)
+{
+    if (n <= L->cap && L->grain != NULL) return 0;
+    size_t cap = L->cap > 64 ? L->cap : 64;
+    while (cap < n) {
+        if (cap > SIZE_MAX / 2) return -1;
+        cap *= 2;
+    }
+    if (grow_array((void **)&L->grain, cap, sizeof *L->grain) ||
+        grow_array((void **)&L->id, cap, sizeof *L->id) ||
+        grow_array((void **)&L->x0, cap, sizeof *L->x0) ||
+        grow_array((void **)&L->y0, cap, sizeof *L->y0) ||
+        grow_array((void **)&L->r, cap, sizeof *L->r) ||
+        grow_array((void **)&L->pos, cap, sizeof *L->pos))
+        return -1;
+    L->cap = cap;
+    return 0;
+}
+
+static int reserve_pairs(gj_cell_pairs *p, size_t n)
+{
+    if (n <= p->capacity && p->pairs != NULL) return 0;
+    size_t cap = p->capacity > 64 ? p->capacity : 64;
+    while (cap < n) {
+        if (cap > SIZE_MAX / 2) return -1;
+        cap *= 2;
+    }
+    if (grow_array((void **)&p->pairs, cap, sizeof *p->pairs)) return -1;
+    p->capacity = cap;
+    return 0;
+}
+
+int gj_pairlist_holds(gj_pairlist *L, const gj_grains *g, double margin, double skin, double lx,
+                      double ly)
+{
+    const size_t n = g->count;
+    L->staged = 0; /* a build staged by a step that failed is void */
+    if (!L->valid || !(skin > 0.0) || L->n != n || L->margin != margin || L->skin != skin ||
+        L->lx != lx || L->ly != ly)
+        return 0;
+    /* Moved by skin / 2 or more: a pair outside the list may have closed in. */
+    const double limit2 = 0.25 * skin * skin;
+    for (size_t s = 0; s < n; s++) {
+        size_t k = L->grain[s];
+        if (k >= n || g->id[k] != L->id[s]) { /* renumbered, or gone */
+            size_t at = gj_grains_map_find(g, L->id[s]);
+            if (at == GJ_GRAINS_EMPTY) return 0;
+            k = L->grain[s] = g->map[at].index;
+        }
+        if (g->r[k] != L->r[s]) return 0;
+        double x = g->x[k], y = g->y[k];
+        double dx = gj_min_image(x - L->x0[s], lx), dy = gj_min_image(y - L->y0[s], ly);
+        if (dx * dx + dy * dy >= limit2) return 0;
+        L->pos[s] = (gj_pairlist_pos){x, y, L->r[s]};
+    }
+    return 1;
+}
+
+gj_status gj_pairlist_stage(gj_pairlist *L, gj_cells *cells, const gj_grains *g, double margin,
+                            double skin, double rmax, double lx, double ly, gj_cell_pairs *out)
+{
+    const size_t n = g->count;
+    L->staged = 0;
+    if (reserve_slots(L, n) != 0) return GJ_ERR_NOMEM;
+    gj_status st = gj_cells_build(cells, n, g->x, g->y, 2.0 * rmax + margin + skin, lx, ly);
+    if (st == GJ_OK) st = gj_cells_pairs_by_slot(cells, g->x, g->y, g->r, margin + skin, &L->spare);
+    if (st != GJ_OK) return st;
+    if (reserve_pairs(out, L->spare.count) != 0) return GJ_ERR_NOMEM;
+    for (size_t s = 0; s < n; s++) {
+        size_t k = cells->order[s];
+        L->pos[s] = (gj_pairlist_pos){g->x[k], g->y[k], g->r[k]};
+    }
+    L->staged = 1;
+    L->staged_margin = margin;
+    L->staged_skin = skin;
+    L->staged_lx = lx;
+    L->staged_ly = ly;
+    return GJ_OK;
+}
+
+void gj_pairlist_commit(gj_pairlist *L, const gj_cells *cells, const gj_grains *g)
+{
+    if (!L->staged) return;
+    gj_cell_pairs t = L->cand;
+    L->cand = L->spare;
+    L->spare = t;
+    const size_t n = g->count;
+    for (size_t s = 0; s < n; s++) {
+        size_t k = cells->order[s];
+        L->grain[s] = k;
+        L->id[s] = g->id[k];
+        L->x0[s] = g->x[k];
+        L->y0[s] = g->y[k];
+        L->r[s] = g->r[k];
+    }
+    L->n = n;
+    L->margin = L->staged_margin;
+    L->skin = L->staged_skin;
+    L->lx = L->staged_lx;
+    L->ly = L->staged_ly;
+    L->valid = 1;
+    L->staged = 0;
+}
+
+gj_status gj_pairlist_filter(const gj_pairlist *L, double margin, gj_cell_pairs *out)
+{
+    const gj_cell_pairs *cand = L->staged ? &L->spare : &L->cand;
+    const double lx = L->staged ? L->staged_lx : L->lx, ly = L->staged ? L->staged_ly : L->ly;
+    if (reserve_pairs(out, cand->count) != 0) return GJ_ERR_NOMEM;
+    const gj_cell_pair *c = cand->pairs;
+    const gj_pairlist_pos *pos = L->pos;
+    gj_cell_pair *dst = out->pairs;
+    size_t count = 0;
+    /* Written always, kept by the test: no branch to mispredict. */
+    for (size_t k = 0; k < cand->count; k++) {
+        const gj_pairlist_pos *a = &pos[c[k].i], *b = &pos[c[k].j];
+        double dx = gj_min_image(b->x - a->x, lx), dy = gj_min_image(b->y - a->y, ly);
+        double reach = a->r + b->r + margin;
+        dst[count] = (gj_cell_pair){c[k].i, c[k].j, dx, dy};
+        count += dx * dx + dy * dy < reach * reach;
+    }
+    out->count = count;
+    return GJ_OK;
+}
