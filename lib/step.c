@@ -323,6 +323,7 @@ static size_t target_contacts(gj_step *s, gj_grains *g, double rmax, size_t nc,
             g->x[i] -= g->vx[i] * tau;
             g->y[i] -= g->vy[i] * tau;
             gj_grains_freeze_at(g, i);
+            s->body[s->slot[i]] = (gj_body){0.0, 0.0, 0.0, 0.0, 0.0}; /* as frozen: at rest */
             s->diag.frozen++;
             continue;
         }
@@ -485,17 +486,25 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     /* Contacts: every overlapping pair with something movable. The pairs
      * list keeps (in place) those with something movable, for the position
      * correction. */
+    /* The solve's copy of the grains, by slot, now: the pairs below read
+     * it (and the list's radii) sequentially instead of the grains' arrays
+     * through the slot map. The stick rule's freezes patch it. */
+    gj_collide_gather(s->body, n, grain, g->vx, g->vy, g->w, g->inv_m, g->inv_I);
+    const gj_body *body = s->body;
+    const gj_pairlist_pos *at = s->list.pos;
     size_t nc = 0, np = 0;
     double overlap_sum = 0.0;
     for (size_t k = 0; k < s->pairs.count; k++) {
         const gj_cell_pair *p = &s->pairs.pairs[k];
-        size_t i = grain[p->i], j = grain[p->j];
-        if (g->inv_m[i] == 0.0 && g->inv_m[j] == 0.0) continue;
+        const gj_body *bi = &body[p->i], *bj = &body[p->j];
+        if (bi->inv_m == 0.0 && bj->inv_m == 0.0) continue;
         s->pairs.pairs[np++] = *p;
-        double d2 = p->dx * p->dx + p->dy * p->dy, sigma = g->r[i] + g->r[j];
+        const double ri = at[p->i].r, rj = at[p->j].r;
+        double d2 = p->dx * p->dx + p->dy * p->dy, sigma = ri + rj;
         if (d2 >= sigma * sigma) continue; /* watched, not touching: no sqrt */
+        size_t i = grain[p->i], j = grain[p->j];
         double d = sqrt(d2);
-        double rel = (sigma - d) / min2(g->r[i], g->r[j]);
+        double rel = (sigma - d) / min2(ri, rj);
         s->diag.max_overlap = max2(s->diag.max_overlap, rel);
         overlap_sum += rel;
         const gj_step_entry *before = previous_contact(s, i < j ? i : j, i < j ? j : i);
@@ -503,9 +512,9 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         double dx = p->dx, dy = p->dy, tau = 0.0;
         if (fresh) {
             /* Normal and lever arms at the touching instant. */
-            tau = backtrack(dx, dy, g->vx[j] - g->vx[i], g->vy[j] - g->vy[i], sigma, dt);
-            dx -= (g->vx[j] - g->vx[i]) * tau;
-            dy -= (g->vy[j] - g->vy[i]) * tau;
+            tau = backtrack(dx, dy, bj->vx - bi->vx, bj->vy - bi->vy, sigma, dt);
+            dx -= (bj->vx - bi->vx) * tau;
+            dy -= (bj->vy - bi->vy) * tau;
         }
         double dn = sqrt(dx * dx + dy * dy);
         if (dn == 0.0) { /* coincident centres: a fixed direction */
@@ -514,7 +523,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
             dn = 1.0;
         }
         s->contacts[nc] = (gj_contact){.i = p->i, .j = p->j, .nx = dx / dn, .ny = dy / dn,
-                                        .li = g->r[i] * dn / sigma, .lj = g->r[j] * dn / sigma,
+                                        .li = ri * dn / sigma, .lj = rj * dn / sigma,
                                         .eps = s->eps, .mu = s->mu, .beta0 = s->beta0,
                                         .fresh = fresh};
         if (!fresh && s->warm) {
@@ -525,8 +534,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         }
         s->tau[nc] = tau;
         if (s->record) /* only when recording: zero cost otherwise */
-            s->bcol[nc] = collision_parameter(g->vx[i] - g->vx[j], g->vy[i] - g->vy[j], dx / dn,
-                                              dy / dn);
+            s->bcol[nc] = collision_parameter(bi->vx - bj->vx, bi->vy - bj->vy, dx / dn, dy / dn);
         nc++;
     }
     if (s->target != NULL) nc = target_contacts(s, g, rmax, nc, &overlap_sum);
@@ -538,8 +546,6 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     if (st == GJ_OK)
         st = gj_active_build(&s->correct_set, n, s->pairs.pairs, sizeof *s->pairs.pairs, np, 2);
     if (st != GJ_OK) return st;
-    /* The solve works on a compact copy of the grains it touches. */
-    gj_collide_gather(s->body, n, grain, g->vx, g->vy, g->w, g->inv_m, g->inv_I);
     gj_collide_state cs = {s->body, 0.0, 0.0, 0.0, 0};
     int friction = gj_collide_prepare(s->contacts, nc, &cs);
     gj_collide_stats stats = {0, 0, 0.0, 0.0};
