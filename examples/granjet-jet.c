@@ -11,6 +11,7 @@
 #include <granjet/granjet.h>
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -364,6 +365,78 @@ static void mean_sd(const double *v, size_t n, double *mean, double *sd)
     *sd = n > 1 ? sqrt(q / (double)(n - 1)) : NAN;
 }
 
+/* ------------------------------------------------------------------------ */
+/* Output files written in one go: complete or absent, never half-written    */
+
+/* The file goes to <path>.<pid>.tmp, is flushed and synced, renamed over
+ * path, and the directory is synced: a crash at any point leaves the old
+ * file or the new one (and at worst a stray .tmp, which the next run in the
+ * directory removes, see remove_stale_temps). */
+typedef struct {
+    FILE *f;
+    const char *path;
+    char tmp[4200];
+} afile;
+
+/* fsync of the directory holding path, so that a rename in it is durable. */
+static void sync_dir_of(const char *path)
+{
+    char dir[4200];
+    const char *slash = strrchr(path, '/');
+    if (!slash)
+        snprintf(dir, sizeof dir, ".");
+    else if (slash == path)
+        snprintf(dir, sizeof dir, "/");
+    else
+        snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+    int fd = open(dir, O_RDONLY);
+    if (fd >= 0) {
+        fsync(fd); /* best effort: some file systems refuse fsync on a directory */
+        close(fd);
+    }
+}
+
+static FILE *afile_open(afile *a, const char *path)
+{
+    a->path = path;
+    a->f = NULL;
+    if ((size_t)snprintf(a->tmp, sizeof a->tmp, "%s.%ld.tmp", path, (long)getpid()) >=
+        sizeof a->tmp) {
+        errno = ENAMETOOLONG;
+        return NULL;
+    }
+    a->f = fopen(a->tmp, "w");
+    return a->f;
+}
+
+/* Commits the file; 0, or -1 with errno set and the temporary file removed. */
+static int afile_commit(afile *a)
+{
+    int err = 0;
+    if (fflush(a->f) != 0 || fsync(fileno(a->f)) != 0) err = errno ? errno : EIO;
+    if (fclose(a->f) != 0 && !err) err = errno ? errno : EIO;
+    a->f = NULL;
+    if (!err && rename(a->tmp, a->path) != 0) err = errno;
+    if (err) {
+        remove(a->tmp);
+        errno = err;
+        return -1;
+    }
+    sync_dir_of(a->path);
+    return 0;
+}
+
+/* Drops an open file (after a failure); nothing if none is open. */
+static void afile_abort(afile *a)
+{
+    if (!a->f) return;
+    int e = errno;
+    fclose(a->f);
+    a->f = NULL;
+    remove(a->tmp);
+    errno = e;
+}
+
 /* Growable double array. */
 typedef struct {
     double *v;
@@ -704,13 +777,35 @@ static void draw_target(cairo_t *cr, const view *v, const options *o, const scen
     }
 }
 
+static cairo_status_t png_write(void *closure, const unsigned char *data, unsigned int length)
+{
+    return fwrite(data, 1, length, (FILE *)closure) == length ? CAIRO_STATUS_SUCCESS
+                                                               : CAIRO_STATUS_WRITE_ERROR;
+}
+
+/* Through a stream into an afile, so that a PNG too is complete or absent. */
 static int png_finish(cairo_surface_t *surf, cairo_t *cr, const char *path)
 {
     cairo_destroy(cr);
-    cairo_status_t st = cairo_surface_write_to_png(surf, path);
+    afile a;
+    FILE *f = afile_open(&a, path);
+    cairo_status_t st = f ? cairo_surface_write_to_png_stream(surf, png_write, f)
+                          : CAIRO_STATUS_WRITE_ERROR;
     cairo_surface_destroy(surf);
+    if (!f) {
+        fprintf(stderr, PROG ": cannot write %s: %s\n", path, strerror(errno));
+        return -1;
+    }
     if (st != CAIRO_STATUS_SUCCESS) {
-        fprintf(stderr, PROG ": cannot write %s: %s\n", path, cairo_status_to_string(st));
+        int e = errno;
+        afile_abort(&a);
+        fprintf(stderr, PROG ": cannot write %s: %s%s%s\n", path, cairo_status_to_string(st),
+                st == CAIRO_STATUS_WRITE_ERROR ? ": " : "",
+                st == CAIRO_STATUS_WRITE_ERROR ? strerror(e) : "");
+        return -1;
+    }
+    if (afile_commit(&a) != 0) {
+        fprintf(stderr, PROG ": cannot write %s: %s\n", path, strerror(errno));
         return -1;
     }
     return 0;
@@ -928,6 +1023,7 @@ int main(int argc, char **argv)
     double *corr_r = NULL, *corr_C = NULL, *corr_g = NULL;
     char path[4096];
     FILE *f = NULL;
+    afile af = {0};
     const double wall0 = now();
 
     if (gj_grains_create(&g) || gj_jet_create(&jet) || gj_target_create(&tg) ||
@@ -1294,7 +1390,7 @@ int main(int argc, char **argv)
             TRY(gj_vtk_write_field(vtk, fd, path), gj_vtk_errmsg(vtk));
         }
         snprintf(path, sizeof path, "%s/fields.csv", o.out);
-        if (!(f = fopen(path, "w"))) goto io_error;
+        if (!(f = afile_open(&af, path))) goto io_error;
         fputs("x,y,vx,vy,speed_l1,grain_speed_l1,phi,samples\n", f);
         for (size_t j = 0; j < (size_t)sc.fny; j++)
             for (size_t i = 0; i < (size_t)sc.fnx; i++) {
@@ -1303,7 +1399,7 @@ int main(int argc, char **argv)
                 for (size_t k = 0; k < 6; k++) fprintf(f, ",%.17g", fbuf[k * ncell + c]);
                 fputc('\n', f);
             }
-        if (fclose(f)) { f = NULL; goto io_error; }
+        if (afile_commit(&af)) { f = NULL; goto io_error; }
         f = NULL;
         static const char *const which[] = {"transverse", "longitudinal"};
         static const char *const vname[] = {"vx", "vy"};
@@ -1311,11 +1407,11 @@ int main(int argc, char **argv)
             size_t nw;
             TRY(gj_field_profile(fd, which[w], (size_t)sc.fny, prof_c, prof_v, &nw), gj_field_errmsg(fd));
             snprintf(path, sizeof path, "%s/profile_%s.csv", o.out, which[w]);
-            if (!(f = fopen(path, "w"))) goto io_error;
+            if (!(f = afile_open(&af, path))) goto io_error;
             fprintf(f, "y,h,%s\n", vname[w]);
             for (size_t j = 0; j < nw; j++)
                 fprintf(f, "%.17g,%.17g,%.17g\n", prof_c[j], prof_c[j] - sc.top, prof_v[j]);
-            if (fclose(f)) { f = NULL; goto io_error; }
+            if (afile_commit(&af)) { f = NULL; goto io_error; }
             f = NULL;
         }
         size_t nb = (size_t)ceil(sc.r_max * 10);
@@ -1326,10 +1422,10 @@ int main(int argc, char **argv)
             gj_corr_result(corr, "C", nb, corr_C) == GJ_OK &&
             gj_corr_result(corr, "g", nb, corr_g) == GJ_OK) {
             snprintf(path, sizeof path, "%s/corr.csv", o.out);
-            if (!(f = fopen(path, "w"))) goto io_error;
+            if (!(f = afile_open(&af, path))) goto io_error;
             fputs("r,C,g\n", f);
             for (size_t k = 0; k < nb; k++) fprintf(f, "%.17g,%.17g,%.17g\n", corr_r[k], corr_C[k], corr_g[k]);
-            if (fclose(f)) { f = NULL; goto io_error; }
+            if (afile_commit(&af)) { f = NULL; goto io_error; }
             f = NULL;
         }
         if (btotal > 0) {
@@ -1343,13 +1439,16 @@ int main(int argc, char **argv)
                       gj_pb_set(pb, "lambda", lambda) == GJ_OK &&
                       gj_pb_histogram(pb, nbb, th) == GJ_OK;
             snprintf(path, sizeof path, "%s/bhist.csv", o.out);
-            FILE *fb = okb ? fopen(path, "w") : NULL;
+            afile afb;
+            FILE *fb = okb ? afile_open(&afb, path) : NULL;
             if (fb) {
                 fputs("b_lo,b_hi,count,density,density_theory\n", fb);
                 for (size_t k = 0; k < nbb; k++)
                     fprintf(fb, "%.17g,%.17g,%.17g,%.17g,%.17g\n", (double)k / bins,
                             (double)(k + 1) / bins, cnt[k], den[k], th[k]);
-                okb = fclose(fb) == 0;
+                okb = afile_commit(&afb) == 0;
+            } else {
+                okb = 0; /* the file could not be created */
             }
             free(cnt);
             free(den);
@@ -1361,14 +1460,14 @@ int main(int argc, char **argv)
         }
     }
     snprintf(path, sizeof path, "%s/cone_windows.csv", o.out);
-    if (!(f = fopen(path, "w"))) goto io_error;
+    if (!(f = afile_open(&af, path))) goto io_error;
     fputs("window,t_start,t_end,psi0_deg,a_minus_b\n", f);
     for (size_t k = 0; k < win_done; k++)
         fprintf(f, "%zu,%.17g,%.17g,%.17g,%.17g\n", k, win_t0[k], win_t1[k], win_psi[k] * DEG, win_ab[k]);
-    if (fclose(f)) { f = NULL; goto io_error; }
+    if (afile_commit(&af)) { f = NULL; goto io_error; }
     f = NULL;
     snprintf(path, sizeof path, "%s/steady.csv", o.out);
-    if (!(f = fopen(path, "w"))) goto io_error;
+    if (!(f = afile_open(&af, path))) goto io_error;
     fputs("probe,t_end,psi0_deg,psi0_se_deg,grains\n", f);
     for (size_t k = 0; k < nprobes; k++) {
         fprintf(f, "%zu,%.17g,", k, probes[k].t_end);
@@ -1378,7 +1477,7 @@ int main(int argc, char **argv)
             fputs(",", f);
         fprintf(f, ",%.17g\n", probes[k].grains);
     }
-    if (fclose(f)) { f = NULL; goto io_error; }
+    if (afile_commit(&af)) { f = NULL; goto io_error; }
     f = NULL;
 
     /* ---- pictures ---- */
@@ -1395,7 +1494,7 @@ int main(int argc, char **argv)
 
     /* ---- results.json ---- */
     snprintf(path, sizeof path, "%s/results.json", o.out);
-    if (!(f = fopen(path, "w"))) goto io_error;
+    if (!(f = afile_open(&af, path))) goto io_error;
     fprintf(f, "{\n  \"program\": \"%s\",\n  \"library_version\": ", PROG);
     json_str(f, gj_version_string());
     fprintf(f, ",\n  \"parameters\": {\n    \"dj_diameters\": ");
@@ -1518,7 +1617,7 @@ int main(int argc, char **argv)
     fprintf(f, ", \"steps_per_s\": ");
     json_num(f, steps / wall);
     fprintf(f, "}\n}\n");
-    if (fclose(f)) { f = NULL; goto io_error; }
+    if (afile_commit(&af)) { f = NULL; goto io_error; }
     f = NULL;
 
     /* ---- summary ---- */
@@ -1565,7 +1664,7 @@ int main(int argc, char **argv)
 
 io_error:
     fprintf(stderr, PROG ": cannot write %s: %s\n", path, strerror(errno));
-    if (f) fclose(f);
+    afile_abort(&af);
     rc = 1;
 done:
     (void)b_sampled;
