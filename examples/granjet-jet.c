@@ -10,9 +10,12 @@
 #define _POSIX_C_SOURCE 200809L /* isatty, mkdir, clock_gettime under c_std=c11 */
 #include <granjet/granjet.h>
 
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
+#include <signal.h>
+#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -79,7 +82,21 @@ static const char usage[] =
     "                    valid after every snapshot) and, like fields.csv once steady, the\n"
     "                    time-averaged fields (fields.vti); default 0: none (doc/output.md)\n"
     "  --quiet           no progress on stderr\n"
-    "  --help            this text\n"
+    "  --help            this text\n";
+/* in two parts: ISO C asks compilers for string literals of 4095 bytes only */
+static const char usage_more[] =
+    "Checkpoints (doc/jet.md, \"Checkpoints and --resume\"):\n"
+    "  --checkpoint-every K  save the whole run every K steps to DIR/checkpoint.gjk,\n"
+    "                    atomically (the previous one stays until the new one is complete);\n"
+    "                    default 0: none. A new run in DIR removes an older checkpoint.gjk\n"
+    "  --resume DIR      continue the run saved in DIR/checkpoint.gjk to its end, writing the\n"
+    "                    same files into DIR as the run without interruption would (the same\n"
+    "                    bytes; results.json's \"timing\" is this process's). The scene is the\n"
+    "                    checkpoint's: a scene option given with --resume must repeat its\n"
+    "                    value (else exit 2); --quiet, --checkpoint-every (default: the\n"
+    "                    checkpoint's) and --stop-after-steps are this process's\n"
+    "  --stop-after-steps N  stop after step N without writing results, exit status 3 (as\n"
+    "                    if interrupted; for tests of --resume); default 0: run to the end\n"
     "\n"
     "Steady state (from the data, no fixed step count): the run is cut into probe windows\n"
     "of the measurement length, each split into 4 quarters with a Psi0 each. The flow is\n"
@@ -92,9 +109,12 @@ static const char usage[] =
     "Writes DIR/results.json (parameters, version, seed, results), fields.csv,\n"
     "profile_transverse.csv, profile_longitudinal.csv, cone_windows.csv, steady.csv,\n"
     "corr.csv, bhist.csv and, when built with cairo, snapshot.png and l1_map.png\n"
-    "(with --vtk-every also jet.pvd, snapshot_*.vtp and fields.vti).\n"
-    "Exit status: 0 done, 2 bad arguments (nothing run), 1 failure at run time (library\n"
-    "error, or no steady state before --max-time).\n";
+    "(with --vtk-every also jet.pvd, snapshot_*.vtp and fields.vti; with --checkpoint-every\n"
+    "checkpoint.gjk). Every file written in one go is written atomically (a temporary file\n"
+    "renamed into place): a crash leaves the previous file or the complete new one.\n"
+    "Exit status: 0 done, 2 bad arguments or a checkpoint that cannot be resumed (nothing\n"
+    "run), 1 failure at run time (library error, or no steady state before --max-time),\n"
+    "3 stopped by --stop-after-steps.\n";
 
 /* ------------------------------------------------------------------------ */
 /* Options                                                                   */
@@ -102,15 +122,33 @@ static const char usage[] =
 static const char *const shape_names[] = {"square", "rectangle", "disc", NULL};
 static const char *const rule_names[] = {"slip", "stick", "frictional", NULL}; /* GJ_RULE_* */
 
+/* The scene's options decide the physics and the outputs (a resumed run
+ * takes them from its checkpoint); the session's say how this process runs
+ * (progress, checkpoints, where it writes) and may differ on --resume. */
 typedef struct {
     double dj, chi, aspect, eps_t, mu_t, mu, eps, beta0, p, phi, u0, seed, threads;
     double dt, sweeps, tolerance, passes, cut, nozzle, up, windows, window, frame_every, max_time;
     double vtk_every;
-    int shape, rule, quiet, dt_given, frame_every_given;
-    const char *out;
+    int shape, rule, dt_given, frame_every_given;
+    /* session */
+    double quiet_flag, checkpoint_every, stop_after;
+    int quiet;
+    const char *out, *resume;
+    unsigned char given[48]; /* given[k]: option k of option_table() was on the command line */
 } options;
 
+static options options_default(void)
+{
+    options o = {.dj = 40, .chi = 0.5, .aspect = 0.25, .eps_t = 0.9, .mu_t = 0.5, .mu = 0.5,
+                 .eps = 0.9, .beta0 = 0, .p = 0.4, .phi = 0.82, .u0 = 1, .seed = 1, .threads = 1,
+                 .dt = 0.04, .sweeps = 10, .tolerance = 1e-3, .passes = 20, .nozzle = 0.25, .up = 2.5, .cut = 1,
+                 .windows = 4, .window = 0.5, .frame_every = 1, .max_time = 30,
+                 .shape = GJ_TARGET_SQUARE, .rule = GJ_RULE_STICK, .out = "results"};
+    return o;
+}
+
 enum { OPT_REAL, OPT_INT, OPT_CHOICE, OPT_STRING, OPT_FLAG };
+enum { MAX_OPTIONS = 48 };
 
 typedef struct {
     const char *name;
@@ -120,13 +158,74 @@ typedef struct {
     const char *const *choices;
     int *index;
     const char **text;
+    int session; /* 1: not part of the scene (see options) */
 } option_spec;
+
+/* Every option, pointing into *o: one table for the parser, the checkpoint
+ * (which stores the scene's by name) and the checks on --resume. */
+static size_t option_table(options *o, option_spec *spec)
+{
+    const option_spec t[] = {
+        {"dj", OPT_REAL, &o->dj, 8, 1e5, 0, NULL, NULL, NULL, 0},
+        {"chi", OPT_REAL, &o->chi, 0, 10, 1, NULL, NULL, NULL, 0},
+        {"target", OPT_CHOICE, NULL, 0, 0, 0, shape_names, &o->shape, NULL, 0},
+        {"aspect", OPT_REAL, &o->aspect, 0, 100, 1, NULL, NULL, NULL, 0},
+        {"rule", OPT_CHOICE, NULL, 0, 0, 0, rule_names, &o->rule, NULL, 0},
+        {"eps-t", OPT_REAL, &o->eps_t, 0, 1, 0, NULL, NULL, NULL, 0},
+        {"mu-t", OPT_REAL, &o->mu_t, 0, INFINITY, 0, NULL, NULL, NULL, 0},
+        {"mu", OPT_REAL, &o->mu, 0, INFINITY, 0, NULL, NULL, NULL, 0},
+        {"eps", OPT_REAL, &o->eps, 0, 1, 0, NULL, NULL, NULL, 0},
+        {"beta0", OPT_REAL, &o->beta0, -1, 1, 0, NULL, NULL, NULL, 0},
+        {"p", OPT_REAL, &o->p, 0, 1.9, 0, NULL, NULL, NULL, 0},
+        {"phi", OPT_REAL, &o->phi, 0, 0.9, 1, NULL, NULL, NULL, 0},
+        {"u0", OPT_REAL, &o->u0, 0, 1e6, 1, NULL, NULL, NULL, 0},
+        {"seed", OPT_INT, &o->seed, 0, 9007199254740991.0, 0, NULL, NULL, NULL, 0},
+        {"threads", OPT_INT, &o->threads, 1, 4096, 0, NULL, NULL, NULL, 0},
+        {"dt", OPT_REAL, &o->dt, 0, 1e3, 1, NULL, NULL, NULL, 0},
+        {"sweeps", OPT_INT, &o->sweeps, 1, 1e6, 0, NULL, NULL, NULL, 0},
+        {"tolerance", OPT_REAL, &o->tolerance, 0, 1, 0, NULL, NULL, NULL, 0},
+        {"passes", OPT_INT, &o->passes, 0, 1e6, 0, NULL, NULL, NULL, 0},
+        {"nozzle", OPT_REAL, &o->nozzle, 0, 100, 1, NULL, NULL, NULL, 0},
+        {"upstream", OPT_REAL, &o->up, 0, 100, 1, NULL, NULL, NULL, 0},
+        {"cut", OPT_REAL, &o->cut, 0, 100, 1, NULL, NULL, NULL, 0},
+        {"windows", OPT_INT, &o->windows, 2, 1000, 0, NULL, NULL, NULL, 0},
+        {"window", OPT_REAL, &o->window, 0, 1e4, 1, NULL, NULL, NULL, 0},
+        {"frame-every", OPT_INT, &o->frame_every, 1, 1e9, 0, NULL, NULL, NULL, 0},
+        {"max-time", OPT_REAL, &o->max_time, 0, 1e6, 1, NULL, NULL, NULL, 0},
+        {"vtk-every", OPT_INT, &o->vtk_every, 0, 1e9, 0, NULL, NULL, NULL, 0},
+        {"out", OPT_STRING, NULL, 0, 0, 0, NULL, NULL, &o->out, 1},
+        {"quiet", OPT_FLAG, &o->quiet_flag, 0, 0, 0, NULL, NULL, NULL, 1},
+        {"checkpoint-every", OPT_INT, &o->checkpoint_every, 0, 1e15, 0, NULL, NULL, NULL, 1},
+        {"resume", OPT_STRING, NULL, 0, 0, 0, NULL, NULL, &o->resume, 1},
+        {"stop-after-steps", OPT_INT, &o->stop_after, 0, 1e15, 0, NULL, NULL, NULL, 1},
+    };
+    _Static_assert(sizeof t / sizeof t[0] <= MAX_OPTIONS, "raise MAX_OPTIONS");
+    _Static_assert(sizeof t / sizeof t[0] <= sizeof ((options *)0)->given, "raise given[]");
+    memcpy(spec, t, sizeof t);
+    return sizeof t / sizeof t[0];
+}
 
 static int bad(const char *flag, const char *what)
 {
     fprintf(stderr, PROG ": %s%s%s\n(try '" PROG " --help')\n", flag ? flag : "",
             flag ? ": " : "", what);
     return 2;
+}
+
+/* Whether v is a valid value of a numeric option; a message otherwise. */
+static int check_number(const option_spec *o, double v, const char *text, char *msg, size_t size)
+{
+    int below = o->lo_open ? !(v > o->lo) : !(v >= o->lo);
+    if (below || !(v <= o->hi)) {
+        snprintf(msg, size, "must be in %s%g, %g], got %s", o->lo_open ? "(" : "[", o->lo, o->hi,
+                 text);
+        return -1;
+    }
+    if (o->kind == OPT_INT && v != floor(v)) {
+        snprintf(msg, size, "takes a whole number, got %s", text);
+        return -1;
+    }
+    return 0;
 }
 
 static int parse_value(const option_spec *o, const char *flag, const char *text)
@@ -155,56 +254,36 @@ static int parse_value(const option_spec *o, const char *flag, const char *text)
         snprintf(msg, sizeof msg, "cannot read '%s' as a number", text);
         return bad(flag, msg);
     }
-    int below = o->lo_open ? !(v > o->lo) : !(v >= o->lo);
-    if (below || !(v <= o->hi)) {
-        snprintf(msg, sizeof msg, "must be in %s%g, %g], got %s", o->lo_open ? "(" : "[", o->lo,
-                 o->hi, text);
-        return bad(flag, msg);
-    }
-    if (o->kind == OPT_INT && v != floor(v)) {
-        snprintf(msg, sizeof msg, "takes a whole number, got %s", text);
-        return bad(flag, msg);
-    }
+    if (check_number(o, v, text, msg, sizeof msg)) return bad(flag, msg);
     *o->value = v;
     return 0;
+}
+
+/* The checks between options, on a parsed or a restored scene: the flag at
+ * fault (message in msg) or NULL. */
+static const char *check_scene(const options *o, char *msg, size_t size)
+{
+    if (o->threads > 1) {
+        snprintf(msg, size, "the library is single-threaded for now (threads come later); "
+                            "use --threads 1");
+        return "--threads";
+    }
+    if (o->rule != GJ_RULE_FRICTIONAL && (o->eps_t != 0.9 || o->mu_t != 0.5)) {
+        snprintf(msg, size, "only apply to --rule frictional");
+        return "--eps-t/--mu-t";
+    }
+    if (o->shape != 1 && o->aspect != 0.25) {
+        snprintf(msg, size, "only applies to --target rectangle");
+        return "--aspect";
+    }
+    return NULL;
 }
 
 /* Parses argv into *o; returns 0, 2 (message printed) or -1 for --help. */
 static int parse_args(int argc, char **argv, options *o)
 {
-    double quiet = 0;
-    const option_spec spec[] = {
-        {"dj", OPT_REAL, &o->dj, 8, 1e5, 0, NULL, NULL, NULL},
-        {"chi", OPT_REAL, &o->chi, 0, 10, 1, NULL, NULL, NULL},
-        {"target", OPT_CHOICE, NULL, 0, 0, 0, shape_names, &o->shape, NULL},
-        {"aspect", OPT_REAL, &o->aspect, 0, 100, 1, NULL, NULL, NULL},
-        {"rule", OPT_CHOICE, NULL, 0, 0, 0, rule_names, &o->rule, NULL},
-        {"eps-t", OPT_REAL, &o->eps_t, 0, 1, 0, NULL, NULL, NULL},
-        {"mu-t", OPT_REAL, &o->mu_t, 0, INFINITY, 0, NULL, NULL, NULL},
-        {"mu", OPT_REAL, &o->mu, 0, INFINITY, 0, NULL, NULL, NULL},
-        {"eps", OPT_REAL, &o->eps, 0, 1, 0, NULL, NULL, NULL},
-        {"beta0", OPT_REAL, &o->beta0, -1, 1, 0, NULL, NULL, NULL},
-        {"p", OPT_REAL, &o->p, 0, 1.9, 0, NULL, NULL, NULL},
-        {"phi", OPT_REAL, &o->phi, 0, 0.9, 1, NULL, NULL, NULL},
-        {"u0", OPT_REAL, &o->u0, 0, 1e6, 1, NULL, NULL, NULL},
-        {"seed", OPT_INT, &o->seed, 0, 9007199254740991.0, 0, NULL, NULL, NULL},
-        {"threads", OPT_INT, &o->threads, 1, 4096, 0, NULL, NULL, NULL},
-        {"dt", OPT_REAL, &o->dt, 0, 1e3, 1, NULL, NULL, NULL},
-        {"sweeps", OPT_INT, &o->sweeps, 1, 1e6, 0, NULL, NULL, NULL},
-        {"tolerance", OPT_REAL, &o->tolerance, 0, 1, 0, NULL, NULL, NULL},
-        {"passes", OPT_INT, &o->passes, 0, 1e6, 0, NULL, NULL, NULL},
-        {"nozzle", OPT_REAL, &o->nozzle, 0, 100, 1, NULL, NULL, NULL},
-        {"upstream", OPT_REAL, &o->up, 0, 100, 1, NULL, NULL, NULL},
-        {"cut", OPT_REAL, &o->cut, 0, 100, 1, NULL, NULL, NULL},
-        {"windows", OPT_INT, &o->windows, 2, 1000, 0, NULL, NULL, NULL},
-        {"window", OPT_REAL, &o->window, 0, 1e4, 1, NULL, NULL, NULL},
-        {"frame-every", OPT_INT, &o->frame_every, 1, 1e9, 0, NULL, NULL, NULL},
-        {"max-time", OPT_REAL, &o->max_time, 0, 1e6, 1, NULL, NULL, NULL},
-        {"out", OPT_STRING, NULL, 0, 0, 0, NULL, NULL, &o->out},
-        {"vtk-every", OPT_INT, &o->vtk_every, 0, 1e9, 0, NULL, NULL, NULL},
-        {"quiet", OPT_FLAG, &quiet, 0, 0, 0, NULL, NULL, NULL},
-    };
-    const size_t nspec = sizeof spec / sizeof spec[0];
+    option_spec spec[MAX_OPTIONS];
+    const size_t nspec = option_table(o, spec);
     for (int i = 1; i < argc; i++) {
         const char *arg = argv[i];
         if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) return -1;
@@ -223,6 +302,7 @@ static int parse_args(int argc, char **argv, options *o)
         size_t k = 0;
         while (k < nspec && strcmp(flag + 2, spec[k].name) != 0) k++;
         if (k == nspec) return bad(flag, "unknown option");
+        o->given[k] = 1;
         if (spec[k].kind == OPT_FLAG) {
             if (eq) return bad(flag, "takes no value");
             *spec[k].value = 1;
@@ -237,13 +317,20 @@ static int parse_args(int argc, char **argv, options *o)
         if (strcmp(spec[k].name, "dt") == 0) o->dt_given = 1;
         if (strcmp(spec[k].name, "frame-every") == 0) o->frame_every_given = 1;
     }
-    o->quiet = quiet != 0;
-    if (o->threads > 1)
-        return bad("--threads", "the library is single-threaded for now (threads come later); "
-                                "use --threads 1");
-    if (o->rule != GJ_RULE_FRICTIONAL && (o->eps_t != 0.9 || o->mu_t != 0.5))
-        return bad("--eps-t/--mu-t", "only apply to --rule frictional");
-    if (o->shape != 1 && o->aspect != 0.25) return bad("--aspect", "only applies to --target rectangle");
+    o->quiet = o->quiet_flag != 0;
+    char msg[256];
+    const char *flag = check_scene(o, msg, sizeof msg);
+    if (flag) return bad(flag, msg);
+    return 0;
+}
+
+/* Whether option `name` was on the command line parsed into *o. */
+static int option_given(options *o, const char *name)
+{
+    option_spec spec[MAX_OPTIONS];
+    const size_t n = option_table(o, spec);
+    for (size_t k = 0; k < n; k++)
+        if (strcmp(spec[k].name, name) == 0) return o->given[k];
     return 0;
 }
 
@@ -605,6 +692,7 @@ typedef struct {
     int tty, quiet;
     double start, last;
     size_t last_len;
+    double steps0; /* the step this process started at (a resumed run's checkpoint) */
 } progress;
 
 static void fmt_time(char *buf, size_t n, double s)
@@ -628,7 +716,7 @@ static void progress_show(progress *p, int force, double frac, const char *label
     double wall = now();
     if (!force && wall - p->last < (p->tty ? 0.25 : 5.0)) return;
     p->last = wall;
-    double rate = steps / fmax(wall - p->start, 1e-9);
+    double rate = (steps - p->steps0) / fmax(wall - p->start, 1e-9);
     char eta_s[32], el_s[32];
     fmt_time(eta_s, sizeof eta_s, eta);
     fmt_time(el_s, sizeof el_s, wall - p->start);
@@ -964,36 +1052,655 @@ typedef struct {
     int valid;
 } probe;
 
+/* ------------------------------------------------------------------------ */
+/* Checkpoint and resume (doc/jet.md, "Checkpoints and --resume")            */
+
+/* What the loop carries from step to step besides the library's handles
+ * (which the checkpoint saves itself) and the nozzle: saved as user bytes. */
+typedef struct {
+    double steps, t, collisions, max_end, max_end_measure;
+    double t_steady, next_quarter, q_psi[4], q_n, q_frames, n_sum_win, next_window,
+        frames_measured;
+    int measuring, steady, book_ok, quarter, q_valid;
+    size_t win_done, injected_max_grains;
+    uint64_t b_sampled;
+    probe *probes;
+    size_t nprobes, probe_cap;
+    double *win_psi, *win_ab, *win_t0, *win_t1; /* --windows each */
+    dvec vtk_times; /* the time of every snapshot in jet.pvd, to rebuild it on resume */
+} run_state;
+
+static void run_state_free(run_state *rs)
+{
+    free(rs->probes);
+    free(rs->win_psi);
+    free(rs->win_ab);
+    free(rs->win_t0);
+    free(rs->win_t1);
+    free(rs->vtk_times.v);
+}
+
+/* The user bytes are little-endian with explicit 64-bit sizes, like the
+ * library's own sections, so that a checkpoint moves between machines. */
+static const unsigned char ck_magic[8] = {'g', 'j', '-', 'j', 'e', 't', 0, 0};
+enum { CK_VERSION = 1 };
+
+typedef struct {
+    unsigned char *p;
+    size_t n, cap;
+    int failed; /* out of memory */
+} wbuf;
+
+static void w_bytes(wbuf *b, const void *src, size_t n)
+{
+    if (b->failed || n == 0) return;
+    if (n > b->cap - b->n) {
+        size_t cap = b->cap ? b->cap : 1024;
+        while (cap - b->n < n) cap *= 2;
+        unsigned char *p = realloc(b->p, cap);
+        if (!p) {
+            b->failed = 1;
+            return;
+        }
+        b->p = p;
+        b->cap = cap;
+    }
+    memcpy(b->p + b->n, src, n);
+    b->n += n;
+}
+
+static void w_u64(wbuf *b, uint64_t v)
+{
+    unsigned char c[8];
+    for (int k = 0; k < 8; k++) c[k] = (unsigned char)(v >> (8 * k));
+    w_bytes(b, c, 8);
+}
+
+static void w_f64(wbuf *b, double v)
+{
+    uint64_t u;
+    memcpy(&u, &v, sizeof u);
+    w_u64(b, u);
+}
+
+static void w_str(wbuf *b, const char *s)
+{
+    size_t n = strlen(s);
+    w_u64(b, n);
+    w_bytes(b, s, n);
+}
+
+/* A reader that never reads past its end and keeps the first error. */
+typedef struct {
+    const unsigned char *p;
+    size_t n, pos;
+    char *msg;
+    size_t msg_size;
+    int failed;
+} rbuf;
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 2, 3)))
+#endif
+static void r_fail(rbuf *b, const char *fmt, ...)
+{
+    if (b->failed) return;
+    b->failed = 1;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(b->msg, b->msg_size, fmt, ap);
+    va_end(ap);
+}
+
+static uint64_t r_u64(rbuf *b, const char *what)
+{
+    if (b->failed) return 0;
+    if (b->n - b->pos < 8) {
+        r_fail(b, "cut short in %s", what);
+        return 0;
+    }
+    uint64_t v = 0;
+    for (int k = 0; k < 8; k++) v |= (uint64_t)b->p[b->pos + (size_t)k] << (8 * k);
+    b->pos += 8;
+    return v;
+}
+
+static double r_f64(rbuf *b, const char *what)
+{
+    uint64_t u = r_u64(b, what);
+    double v;
+    memcpy(&v, &u, sizeof v);
+    return v;
+}
+
+/* A count of items of `size` bytes each that must fit in the bytes left:
+ * no count in a file can make the program allocate more than the file. */
+static size_t r_count(rbuf *b, size_t size, const char *what)
+{
+    uint64_t n = r_u64(b, what);
+    if (b->failed) return 0;
+    if (n > (b->n - b->pos) / size) {
+        r_fail(b, "%s: %llu entries of %zu bytes, but %zu bytes left", what, (unsigned long long)n,
+               size, b->n - b->pos);
+        return 0;
+    }
+    return (size_t)n;
+}
+
+/* A flag stored as 0 or 1. */
+static int r_bool(rbuf *b, const char *what)
+{
+    uint64_t v = r_u64(b, what);
+    if (v > 1) r_fail(b, "%s must be 0 or 1, got %llu", what, (unsigned long long)v);
+    return (int)(v & 1);
+}
+
+/* The shortest text that reads back to v ("0.04", not "0.040000000000000001"). */
+static void fmt_shortest(char *buf, size_t size, double v)
+{
+    if (v == floor(v) && fabs(v) < 1e15) { /* whole numbers as typed: 10, not 1e+01 */
+        snprintf(buf, size, "%.0f", v);
+        return;
+    }
+    for (int prec = 1; prec <= 17; prec++) {
+        snprintf(buf, size, "%.*g", prec, v);
+        if (strtod(buf, NULL) == v) return;
+    }
+}
+
+/* The value of option spec[k] as the user would type it. */
+static void option_text(const option_spec *s, char *buf, size_t size)
+{
+    if (s->kind == OPT_CHOICE)
+        snprintf(buf, size, "%s", s->choices[*s->index]);
+    else
+        fmt_shortest(buf, size, *s->value);
+}
+
+/* The scene as a command line: the scene's options that were given, in the
+ * table's order, each in its shortest exact form. Session options are left
+ * out, so that runs of one scene store the same text however they were run
+ * (interrupted, checkpointed more or less often); it names the scene in the
+ * messages of --resume. */
+static char *scene_command_line(options *o)
+{
+    option_spec spec[MAX_OPTIONS];
+    const size_t n = option_table(o, spec);
+    wbuf b = {0};
+    w_bytes(&b, PROG, strlen(PROG));
+    for (size_t k = 0; k < n; k++) {
+        if (spec[k].session || !o->given[k]) continue;
+        char text[80];
+        if (spec[k].kind == OPT_FLAG)
+            text[0] = '\0';
+        else
+            option_text(&spec[k], text, sizeof text);
+        w_bytes(&b, " --", 3);
+        w_bytes(&b, spec[k].name, strlen(spec[k].name));
+        if (text[0]) {
+            w_bytes(&b, " ", 1);
+            w_bytes(&b, text, strlen(text));
+        }
+    }
+    w_bytes(&b, "", 1);
+    if (b.failed) {
+        free(b.p);
+        return NULL;
+    }
+    return (char *)b.p;
+}
+
+/* Serialises the options of the scene, the command line, the loop state
+ * and the nozzle's record of the grains in the domain (in grain order: the
+ * nozzle's arrays are by id, but only the ids still present are ever read
+ * again, so their values are all a resume needs). */
+static int state_encode(wbuf *b, options *o, const char *cmdline, const run_state *rs,
+                        nozzle *nz, gj_grains *g)
+{
+    w_bytes(b, ck_magic, sizeof ck_magic);
+    w_u64(b, CK_VERSION);
+    option_spec spec[MAX_OPTIONS];
+    size_t nspec = option_table(o, spec), nscene = 0;
+    for (size_t k = 0; k < nspec; k++) nscene += !spec[k].session;
+    w_u64(b, nscene);
+    for (size_t k = 0; k < nspec; k++) {
+        if (spec[k].session) continue;
+        w_str(b, spec[k].name);
+        w_f64(b, spec[k].kind == OPT_CHOICE ? (double)*spec[k].index : *spec[k].value);
+    }
+    w_str(b, cmdline);
+    w_f64(b, o->checkpoint_every);
+    const double scal[] = {rs->steps,    rs->t,         rs->collisions,  rs->max_end,
+                           rs->max_end_measure, rs->t_steady, rs->next_quarter, rs->q_psi[0],
+                           rs->q_psi[1], rs->q_psi[2],  rs->q_psi[3],    rs->q_n,
+                           rs->q_frames, rs->n_sum_win, rs->next_window, rs->frames_measured};
+    for (size_t k = 0; k < sizeof scal / sizeof scal[0]; k++) w_f64(b, scal[k]);
+    const int flags[] = {rs->measuring, rs->steady, rs->book_ok, rs->q_valid};
+    for (size_t k = 0; k < 4; k++) w_u64(b, (uint64_t)flags[k]);
+    w_u64(b, (uint64_t)rs->quarter);
+    w_u64(b, rs->win_done);
+    w_u64(b, rs->injected_max_grains);
+    w_u64(b, rs->b_sampled);
+    const size_t nwin = (size_t)o->windows;
+    w_u64(b, nwin);
+    const double *wins[] = {rs->win_psi, rs->win_ab, rs->win_t0, rs->win_t1};
+    for (size_t a = 0; a < 4; a++)
+        for (size_t k = 0; k < nwin; k++) w_f64(b, wins[a][k]);
+    w_u64(b, rs->nprobes);
+    for (size_t k = 0; k < rs->nprobes; k++) {
+        const probe *pk = &rs->probes[k];
+        w_f64(b, pk->t_end);
+        w_f64(b, pk->psi0);
+        w_f64(b, pk->psi0_se);
+        w_f64(b, pk->grains);
+        w_u64(b, (uint64_t)pk->valid);
+    }
+    w_u64(b, rs->vtk_times.n);
+    for (size_t k = 0; k < rs->vtk_times.n; k++) w_f64(b, rs->vtk_times.v[k]);
+    /* the nozzle */
+    size_t n;
+    gj_grains_count(g, &n);
+    if (n > nz->scap) {
+        uint64_t *ids = realloc(nz->ids, n * sizeof *ids);
+        if (!ids) return -1;
+        nz->ids = ids; /* the other scratch arrays keep their size: scap stays */
+    }
+    if (n && gj_grains_get_ids(g, n, nz->ids) != GJ_OK) return -1;
+    w_u64(b, nz->nrec);
+    w_u64(b, n);
+    for (size_t i = 0; i < n; i++) {
+        w_f64(b, nz->x0[nz->ids[i]]);
+        w_f64(b, nz->c[nz->ids[i]]);
+    }
+    return b->failed ? -1 : 0;
+}
+
+/* The nozzle's record as read from a checkpoint, checked against the
+ * grains by nozzle_restore(). */
+typedef struct {
+    uint64_t nrec;
+    size_t n;
+    const unsigned char *at; /* n pairs (x0, c) of f64 */
+} nozzle_saved;
+
+/* Reads what state_encode() wrote into *o (the scene's options), *cmdline
+ * (malloc'ed), *rs and *nzs, validating as if the bytes were hostile (the
+ * library's CRC catches accidents, not a crafted file): every count against
+ * the bytes left, every index against its array, every option against its
+ * bounds and the checks between them. 0, or -1 with a message in msg. */
+static int state_decode(const unsigned char *p, size_t size, options *o, char **cmdline,
+                        run_state *rs, nozzle_saved *nzs, char *msg, size_t msg_size)
+{
+    rbuf b = {p, size, 0, msg, msg_size, 0};
+    if (size < sizeof ck_magic || memcmp(p, ck_magic, sizeof ck_magic) != 0) {
+        snprintf(msg, msg_size, "its user data are not granjet-jet's (a checkpoint of another "
+                                "program?)");
+        return -1;
+    }
+    b.pos = sizeof ck_magic;
+    uint64_t version = r_u64(&b, "the version");
+    if (!b.failed && version != CK_VERSION) {
+        snprintf(msg, msg_size, "granjet-jet's data are version %llu; this program reads %d",
+                 (unsigned long long)version, CK_VERSION);
+        return -1;
+    }
+    /* the scene's options, every one exactly once */
+    option_spec spec[MAX_OPTIONS];
+    const size_t nspec = option_table(o, spec);
+    unsigned char seen[MAX_OPTIONS] = {0};
+    size_t nopt = r_count(&b, 16, "the options");
+    for (size_t j = 0; j < nopt && !b.failed; j++) {
+        size_t len = r_count(&b, 1, "an option's name");
+        if (b.failed) break;
+        char name[64];
+        if (len >= sizeof name) {
+            r_fail(&b, "an option's name of %zu bytes", len);
+            break;
+        }
+        memcpy(name, p + b.pos, len);
+        name[len] = '\0';
+        b.pos += len;
+        double v = r_f64(&b, "an option's value");
+        if (b.failed) break;
+        size_t k = 0;
+        while (k < nspec && (spec[k].session || strcmp(spec[k].name, name) != 0)) k++;
+        if (k == nspec) {
+            r_fail(&b, "option '--%.63s' is unknown to this granjet-jet", name);
+            break;
+        }
+        if (seen[k]++) {
+            r_fail(&b, "option --%s twice", name);
+            break;
+        }
+        char text[64], why[256];
+        fmt_shortest(text, sizeof text, v);
+        if (spec[k].kind == OPT_CHOICE) {
+            int nch = 0;
+            while (spec[k].choices[nch]) nch++;
+            if (!(v >= 0 && v < nch && v == floor(v))) {
+                r_fail(&b, "--%s: no choice number %s", name, text);
+                break;
+            }
+            *spec[k].index = (int)v;
+            continue;
+        }
+        /* dt and frame-every are stored as derived from U0 when not given,
+         * which may lie outside the command line's bounds */
+        int is_dt = strcmp(name, "dt") == 0, is_fe = strcmp(name, "frame-every") == 0;
+        int ok = is_dt   ? isfinite(v) && v > 0
+                 : is_fe ? v >= 1 && v <= 9007199254740992.0 && v == floor(v)
+                         : check_number(&spec[k], v, text, why, sizeof why) == 0;
+        if (!ok) {
+            r_fail(&b, "--%s: %s", name, is_dt || is_fe ? "not a valid value" : why);
+            break;
+        }
+        *spec[k].value = v;
+    }
+    for (size_t k = 0; k < nspec && !b.failed; k++)
+        if (!spec[k].session && !seen[k])
+            r_fail(&b, "no value for --%s (a checkpoint of another version of granjet-jet?)",
+                   spec[k].name);
+    if (b.failed) return -1;
+    o->dt_given = o->frame_every_given = 1; /* stored as used */
+    {
+        char why[256];
+        const char *flag = check_scene(o, why, sizeof why);
+        if (flag) {
+            snprintf(msg, msg_size, "its options are inconsistent: %s: %s", flag, why);
+            return -1;
+        }
+    }
+    size_t len = r_count(&b, 1, "the command line");
+    if (b.failed) return -1;
+    *cmdline = malloc(len + 1);
+    if (!*cmdline) {
+        snprintf(msg, msg_size, "out of memory");
+        return -1;
+    }
+    memcpy(*cmdline, p + b.pos, len);
+    (*cmdline)[len] = '\0';
+    b.pos += len;
+    o->checkpoint_every = r_f64(&b, "--checkpoint-every");
+    if (!b.failed && !(o->checkpoint_every >= 0 && o->checkpoint_every <= 1e15 &&
+                       o->checkpoint_every == floor(o->checkpoint_every)))
+        r_fail(&b, "--checkpoint-every %g", o->checkpoint_every);
+    double *scal[] = {&rs->steps,    &rs->t,         &rs->collisions,  &rs->max_end,
+                      &rs->max_end_measure, &rs->t_steady, &rs->next_quarter, &rs->q_psi[0],
+                      &rs->q_psi[1], &rs->q_psi[2],  &rs->q_psi[3],    &rs->q_n,
+                      &rs->q_frames, &rs->n_sum_win, &rs->next_window, &rs->frames_measured};
+    for (size_t k = 0; k < sizeof scal / sizeof scal[0]; k++) *scal[k] = r_f64(&b, "the loop's state");
+    rs->measuring = r_bool(&b, "measuring");
+    rs->steady = r_bool(&b, "steady");
+    rs->book_ok = r_bool(&b, "bookkeeping");
+    rs->q_valid = r_bool(&b, "the quarter's validity");
+    uint64_t quarter = r_u64(&b, "the quarter");
+    uint64_t win_done = r_u64(&b, "the windows done");
+    uint64_t max_grains = r_u64(&b, "the most grains");
+    rs->b_sampled = r_u64(&b, "the b samples");
+    if (b.failed) return -1;
+    const size_t nwin = (size_t)o->windows;
+    /* the loop indexes q_psi[quarter] and the window arrays by win_done */
+    if (!(rs->steps >= 0 && rs->steps <= 9007199254740992.0 && rs->steps == floor(rs->steps)))
+        r_fail(&b, "a step count of %g", rs->steps);
+    else if (!(isfinite(rs->t) && rs->t >= 0))
+        r_fail(&b, "a time of %g", rs->t);
+    else if (quarter > 3)
+        r_fail(&b, "quarter %llu of 4", (unsigned long long)quarter);
+    else if (win_done >= nwin)
+        r_fail(&b, "%llu of %zu windows done: the run was over", (unsigned long long)win_done,
+               nwin);
+    else if (rs->measuring != rs->steady)
+        r_fail(&b, "measuring without a steady state");
+    else if (max_grains > SIZE_MAX)
+        r_fail(&b, "the most grains %llu", (unsigned long long)max_grains);
+    if (b.failed) return -1;
+    rs->quarter = (int)quarter;
+    rs->win_done = (size_t)win_done;
+    rs->injected_max_grains = (size_t)max_grains;
+    size_t nw = r_count(&b, 32, "the windows");
+    if (!b.failed && nw != nwin) r_fail(&b, "%zu windows for --windows %zu", nw, nwin);
+    if (b.failed) return -1;
+    rs->win_psi = malloc(nwin * sizeof *rs->win_psi);
+    rs->win_ab = malloc(nwin * sizeof *rs->win_ab);
+    rs->win_t0 = malloc(nwin * sizeof *rs->win_t0);
+    rs->win_t1 = malloc(nwin * sizeof *rs->win_t1);
+    if (!rs->win_psi || !rs->win_ab || !rs->win_t0 || !rs->win_t1) {
+        snprintf(msg, msg_size, "out of memory");
+        return -1;
+    }
+    double *wins[] = {rs->win_psi, rs->win_ab, rs->win_t0, rs->win_t1};
+    for (size_t a = 0; a < 4; a++)
+        for (size_t k = 0; k < nwin; k++) wins[a][k] = r_f64(&b, "the windows");
+    rs->nprobes = r_count(&b, 40, "the probe windows");
+    if (b.failed) return -1;
+    rs->probe_cap = rs->nprobes ? rs->nprobes : 16;
+    rs->probes = malloc(rs->probe_cap * sizeof *rs->probes);
+    if (!rs->probes) {
+        snprintf(msg, msg_size, "out of memory");
+        return -1;
+    }
+    for (size_t k = 0; k < rs->nprobes; k++) {
+        probe *pk = &rs->probes[k];
+        pk->t_end = r_f64(&b, "a probe window");
+        pk->psi0 = r_f64(&b, "a probe window");
+        pk->psi0_se = r_f64(&b, "a probe window");
+        pk->grains = r_f64(&b, "a probe window");
+        pk->valid = r_bool(&b, "a probe window's validity");
+    }
+    size_t nvtk = r_count(&b, 8, "the snapshot times");
+    if (b.failed) return -1;
+    /* one snapshot at step 0 and one every --vtk-every steps */
+    uint64_t vtk_every = (uint64_t)o->vtk_every;
+    size_t want = vtk_every ? (size_t)((uint64_t)rs->steps / vtk_every) + 1 : 0;
+    if (nvtk != want) {
+        r_fail(&b, "%zu snapshot times for %s snapshots", nvtk,
+               vtk_every ? "a different number of" : "no");
+        return -1;
+    }
+    for (size_t k = 0; k < nvtk && !b.failed; k++) {
+        double tv = r_f64(&b, "the snapshot times");
+        if (!isfinite(tv)) r_fail(&b, "a snapshot time of %g", tv);
+        if (!b.failed && dvec_push(&rs->vtk_times, tv)) {
+            snprintf(msg, msg_size, "out of memory");
+            return -1;
+        }
+    }
+    nzs->nrec = r_u64(&b, "the nozzle");
+    nzs->n = r_count(&b, 16, "the nozzle");
+    if (b.failed) return -1;
+    nzs->at = p + b.pos;
+    b.pos += 16 * nzs->n;
+    if (b.pos != size) {
+        snprintf(msg, msg_size, "%zu bytes after the end of granjet-jet's data", size - b.pos);
+        return -1;
+    }
+    return 0;
+}
+
+/* Rebuilds the nozzle's record by id from nozzle_saved: the saved grains
+ * must be the grains loaded (as many, every id below the record's length,
+ * which the jet's count bounds: the jet is the only source). */
+static int nozzle_restore(nozzle *nz, const nozzle_saved *s, gj_grains *g, uint64_t injected,
+                          char *msg, size_t msg_size)
+{
+    size_t n;
+    gj_grains_count(g, &n);
+    if (s->n != n) {
+        snprintf(msg, msg_size, "the nozzle records %zu grains, the grains are %zu", s->n, n);
+        return -1;
+    }
+    if (s->nrec > injected) {
+        snprintf(msg, msg_size, "the nozzle records %llu ids, the jet injected %llu",
+                 (unsigned long long)s->nrec, (unsigned long long)injected);
+        return -1;
+    }
+    uint64_t *ids = malloc((n ? n : 1) * sizeof *ids);
+    size_t cap = (size_t)s->nrec + 1;
+    nz->x0 = malloc(cap * sizeof *nz->x0);
+    nz->c = malloc(cap * sizeof *nz->c);
+    if (!ids || !nz->x0 || !nz->c || (n && gj_grains_get_ids(g, n, ids) != GJ_OK)) {
+        free(ids);
+        snprintf(msg, msg_size, "out of memory for the nozzle");
+        return -1;
+    }
+    nz->cap = cap;
+    nz->nrec = (size_t)s->nrec;
+    for (size_t k = 0; k < cap; k++) nz->x0[k] = nz->c[k] = NAN; /* ids gone: never read */
+    rbuf b = {s->at, 16 * n, 0, msg, msg_size, 0};
+    for (size_t i = 0; i < n; i++) {
+        double x0 = r_f64(&b, "the nozzle"), c = r_f64(&b, "the nozzle");
+        if (ids[i] >= s->nrec || !isfinite(x0) || !isfinite(c)) {
+            snprintf(msg, msg_size, "the nozzle's record of grain %llu is invalid",
+                     (unsigned long long)ids[i]);
+            free(ids);
+            return -1;
+        }
+        nz->x0[ids[i]] = x0;
+        nz->c[ids[i]] = c;
+    }
+    free(ids);
+    return 0;
+}
+
+/* On --resume the scene is the checkpoint's: an option of the scene given
+ * again must repeat its value, --out must name the same directory; the
+ * session's options are free. 0, or 2 with the message printed. */
+static int check_resume_args(options *cli, options *ck, const char *cmdline)
+{
+    option_spec a[MAX_OPTIONS], b[MAX_OPTIONS];
+    const size_t n = option_table(cli, a);
+    option_table(ck, b);
+    for (size_t k = 0; k < n; k++) {
+        if (!cli->given[k]) continue;
+        if (strcmp(a[k].name, "out") == 0) {
+            struct stat s1, s2;
+            if (stat(cli->out, &s1) == 0 && stat(cli->resume, &s2) == 0 &&
+                s1.st_dev == s2.st_dev && s1.st_ino == s2.st_ino)
+                continue;
+            return bad("--out", "a resumed run writes into its --resume directory; leave --out "
+                                "out");
+        }
+        if (a[k].session) continue;
+        int same = a[k].kind == OPT_CHOICE ? *a[k].index == *b[k].index
+                                           : *a[k].value == *b[k].value;
+        if (same) continue;
+        char flag[80], va[64], vb[64], msg[4600];
+        snprintf(flag, sizeof flag, "--%s", a[k].name);
+        option_text(&a[k], va, sizeof va);
+        option_text(&b[k], vb, sizeof vb);
+        snprintf(msg, sizeof msg,
+                 "%s differs from the checkpoint's %s: a resumed run keeps the scene it was "
+                 "started with (%.4000s); drop %s, or start a new run",
+                 va, vb, cmdline, flag);
+        return bad(flag, msg);
+    }
+    return 0;
+}
+
+/* The pid in the name of a temporary file left by a write (ours:
+ * <name>.<pid>.tmp; the VTK writer's: <name>.<pid>-<k>.tmp; the
+ * checkpoint's: checkpoint.gjk.tmp-<pid>-<k>), or 0 for any other name. */
+static long temp_pid(const char *name)
+{
+    const char *pre = "checkpoint.gjk.tmp-";
+    size_t len = strlen(name), lp = strlen(pre);
+    if (strncmp(name, pre, lp) == 0) {
+        char *end;
+        long pid = strtol(name + lp, &end, 10);
+        if (end == name + lp || *end != '-' || !end[1]) return 0;
+        for (const char *c = end + 1; *c; c++)
+            if (*c < '0' || *c > '9') return 0;
+        return pid;
+    }
+    if (len < 6 || strcmp(name + len - 4, ".tmp") != 0) return 0;
+    size_t e = len - 4, s = e;
+    while (s > 0 && name[s - 1] >= '0' && name[s - 1] <= '9') s--;
+    if (s == e || s == 0) return 0;
+    if (name[s - 1] == '-') { /* <pid>-<k> */
+        e = s - 1;
+        s = e;
+        while (s > 0 && name[s - 1] >= '0' && name[s - 1] <= '9') s--;
+        if (s == e || s == 0) return 0;
+    }
+    if (name[s - 1] != '.') return 0;
+    return strtol(name + s, NULL, 10);
+}
+
+/* Removes the temporary files that a killed run left in dir, if their
+ * process is gone: a resumed run's directory then holds what an
+ * uninterrupted run's does. */
+static void remove_stale_temps(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d) return;
+    struct dirent *e;
+    char path[4400];
+    while ((e = readdir(d)) != NULL) {
+        long pid = temp_pid(e->d_name);
+        if (pid <= 0 || pid == (long)getpid()) continue;
+        if (kill((pid_t)pid, 0) == 0 || errno != ESRCH) continue; /* alive, or not ours to judge */
+        if ((size_t)snprintf(path, sizeof path, "%s/%s", dir, e->d_name) < sizeof path)
+            remove(path);
+    }
+    closedir(d);
+}
+
+/* Saves the run: the user bytes, then every registered handle, atomically
+ * (gj_checkpoint_save: a temporary file renamed over the last checkpoint). */
+static int checkpoint_write(gj_checkpoint *ck, const char *path, options *o, const char *cmdline,
+                            const run_state *rs, nozzle *nz, gj_grains *g)
+{
+    wbuf b = {0};
+    if (state_encode(&b, o, cmdline, rs, nz, g) != 0) {
+        free(b.p);
+        fprintf(stderr, "\n" PROG ": out of memory for the checkpoint\n");
+        return -1;
+    }
+    gj_status st = gj_checkpoint_set_user_data(ck, b.p, b.n);
+    free(b.p);
+    if (st == GJ_OK) st = gj_checkpoint_save(ck, path);
+    if (st != GJ_OK) {
+        fprintf(stderr, "\n" PROG ": checkpoint: %s (%s)\n", gj_strerror(st),
+                gj_checkpoint_errmsg(ck));
+        return -1;
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
-    options o = {.dj = 40, .chi = 0.5, .aspect = 0.25, .eps_t = 0.9, .mu_t = 0.5, .mu = 0.5,
-                 .eps = 0.9, .beta0 = 0, .p = 0.4, .phi = 0.82, .u0 = 1, .seed = 1, .threads = 1,
-                 .dt = 0.04, .sweeps = 10, .tolerance = 1e-3, .passes = 20, .nozzle = 0.25, .up = 2.5, .cut = 1,
-                 .windows = 4, .window = 0.5, .frame_every = 1, .max_time = 30,
-                 .shape = GJ_TARGET_SQUARE, .rule = GJ_RULE_STICK, .out = "results"};
-    int pa = parse_args(argc, argv, &o);
+    options o = options_default();
+    options cli = o; /* the command line as given; o becomes the run's options */
+    int pa = parse_args(argc, argv, &cli);
     if (pa < 0) {
         fputs(usage, stdout);
+        fputs(usage_more, stdout);
         return 0;
     }
     if (pa) return pa;
-    if (!o.dt_given) o.dt = 0.04 / o.u0; /* hard grains: only U0 dt matters */
-    if (!o.frame_every_given) o.frame_every = fmax(1.0, round(0.5 / (o.u0 * o.dt)));
-    scene sc;
-    layout(&o, &sc);
-    const double transit = sc.dj / o.u0; /* D_j / U0 */
-    const double t_window = o.window * transit, t_cap = o.max_time * transit;
-    if (t_window < 4 * o.frame_every * o.dt)
-        return bad("--window", "is shorter than 4 frames; lengthen it or lower --frame-every");
-    if (mkdir(o.out, 0777) != 0 && errno != EEXIST) {
-        char msg[300];
-        snprintf(msg, sizeof msg, "cannot create directory '%.200s': %s", o.out, strerror(errno));
-        return bad("--out", msg);
+    o = cli;
+    const int resuming = cli.resume != NULL;
+    if (!resuming) {
+        if (!o.dt_given) o.dt = 0.04 / o.u0; /* hard grains: only U0 dt matters */
+        if (!o.frame_every_given) o.frame_every = fmax(1.0, round(0.5 / (o.u0 * o.dt)));
+        if (2 * o.dj / o.u0 * o.window < 4 * o.frame_every * o.dt)
+            return bad("--window", "is shorter than 4 frames; lengthen it or lower --frame-every");
+        if (mkdir(o.out, 0777) != 0 && errno != EEXIST) {
+            char msg[300];
+            snprintf(msg, sizeof msg, "cannot create directory '%.200s': %s", o.out, strerror(errno));
+            return bad("--out", msg);
+        }
     }
     {
+        const char *dir = resuming ? cli.resume : o.out, *flag = resuming ? "--resume" : "--out";
         struct stat stt;
-        if (stat(o.out, &stt) != 0 || !S_ISDIR(stt.st_mode)) return bad("--out", "is not a directory");
-        if (access(o.out, W_OK) != 0) return bad("--out", "directory is not writable");
+        if (resuming && stat(dir, &stt) != 0) {
+            char msg[300];
+            snprintf(msg, sizeof msg, "cannot use '%.200s': %s", dir, strerror(errno));
+            return bad(flag, msg);
+        }
+        if (stat(dir, &stt) != 0 || !S_ISDIR(stt.st_mode)) return bad(flag, "is not a directory");
+        if (access(dir, W_OK) != 0) return bad(flag, "directory is not writable");
     }
 
     int rc = 0;
@@ -1010,144 +1717,266 @@ int main(int argc, char **argv)
     gj_pb *pb = NULL;
     gj_vtk *vtk = NULL;
     gj_pvd *pvd = NULL;
+    gj_checkpoint *ck = NULL;
+    char *cmdline = NULL;
     frame fr = {0};
     nozzle nz = {0};
     dvec bvals = {0};
+    run_state rs = {0};
     uint64_t *cid_b = NULL;
     double *cb = NULL;
     size_t ccap = 0;
-    probe *probes = NULL;
-    size_t nprobes = 0, probe_cap = 0;
-    double *win_psi = NULL, *win_ab = NULL, *win_t0 = NULL, *win_t1 = NULL;
     double *fbuf = NULL, *prof_c = NULL, *prof_v = NULL, *cell_x = NULL, *cell_y = NULL;
     double *corr_r = NULL, *corr_C = NULL, *corr_g = NULL;
-    char path[4096];
+    char path[4096], ck_path[4096];
     FILE *f = NULL;
     afile af = {0};
     const double wall0 = now();
+    scene sc;
+    double transit = 0, t_window = 0, t_cap = 0, tj = 0;
+    /* this process's record (results.json "timing") */
+    double steps0 = 0, t0 = 0, ck_bytes = NAN, ck_secs = 0;
+    size_t ck_saved = 0;
 
     if (gj_grains_create(&g) || gj_jet_create(&jet) || gj_target_create(&tg) ||
         gj_boundary_create(&bd) || gj_stepper_create(&stp) || gj_cone_create(&cone) ||
         gj_cone_create(&probe_cone) || gj_field_create(&fd) || gj_corr_create(&corr) ||
         gj_bhist_create(&bh) || gj_euler_create(&eu) || gj_pb_create(&pb) ||
-        (o.vtk_every > 0 && (gj_vtk_create(&vtk) || gj_pvd_create(&pvd)))) {
+        ((resuming || o.checkpoint_every > 0) && gj_checkpoint_create(&ck))) {
         fprintf(stderr, PROG ": out of memory creating the handles\n");
         rc = 1;
         goto done;
     }
-    /* Jet */
-    TRY(gj_jet_set(jet, "width", sc.dj), gj_jet_errmsg(jet));
-    TRY(gj_jet_set(jet, "u0", o.u0), gj_jet_errmsg(jet));
-    TRY(gj_jet_set(jet, "phi", o.phi), gj_jet_errmsg(jet));
-    TRY(gj_jet_set(jet, "p", o.p), gj_jet_errmsg(jet));
-    TRY(gj_jet_set(jet, "seed", o.seed), gj_jet_errmsg(jet));
-    TRY(gj_jet_set(jet, "centre_x", 0.0), gj_jet_errmsg(jet));
-    TRY(gj_jet_set(jet, "y_inject", sc.y_inject), gj_jet_errmsg(jet));
-    /* Target, centred on the jet axis at the origin */
-    TRY(gj_target_set(tg, "shape", o.shape), gj_target_errmsg(tg));
-    TRY(gj_target_set(tg, "width", sc.dt_width), gj_target_errmsg(tg));
-    TRY(gj_target_set(tg, "height", 2 * sc.hy), gj_target_errmsg(tg));
-    TRY(gj_target_set(tg, "radius", sc.hx), gj_target_errmsg(tg));
-    /* Boundary: the rule and the outflow deletion at the domain's edges */
-    TRY(gj_boundary_set(bd, "rule", o.rule), gj_boundary_errmsg(bd));
-    if (o.rule == GJ_RULE_FRICTIONAL) {
-        TRY(gj_boundary_set(bd, "eps_t", o.eps_t), gj_boundary_errmsg(bd));
-        TRY(gj_boundary_set(bd, "mu_t", o.mu_t), gj_boundary_errmsg(bd));
-    }
-    TRY(gj_boundary_set(bd, "xmin", sc.xmin), gj_boundary_errmsg(bd));
-    TRY(gj_boundary_set(bd, "xmax", sc.xmax), gj_boundary_errmsg(bd));
-    TRY(gj_boundary_set(bd, "ymin", sc.ymin), gj_boundary_errmsg(bd));
-    TRY(gj_boundary_set(bd, "ymax", sc.ymax), gj_boundary_errmsg(bd));
-    /* Stepper */
-    {
-        const char *names[] = {"dt", "sweeps", "tolerance", "passes", "eps", "mu", "beta0"};
-        const double vals[] = {o.dt, o.sweeps, o.tolerance, o.passes, o.eps, o.mu, o.beta0};
-        for (size_t k = 0; k < 7; k++) TRY(gj_stepper_set(stp, names[k], vals[k]), gj_stepper_errmsg(stp));
-    }
     TRY(gj_stepper_attach(stp, tg, bd), gj_stepper_errmsg(stp));
-    /* Cone estimators: the probe one (steady-state rule) and the measurement one */
-    gj_cone *cones[2] = {probe_cone, cone};
-    for (int k = 0; k < 2; k++) {
-        TRY(gj_cone_set(cones[k], "chi", o.chi), gj_cone_errmsg(cones[k]));
-        TRY(gj_cone_set(cones[k], "centre_x", 0.0), gj_cone_errmsg(cones[k]));
-        TRY(gj_cone_set(cones[k], "cut_y", sc.cut_y), gj_cone_errmsg(cones[k]));
-        TRY(gj_cone_set(cones[k], "cut_dx", sc.cut_dx), gj_cone_errmsg(cones[k]));
-        TRY(gj_cone_set(cones[k], "mode", sc.lateral ? 2 : 1), gj_cone_errmsg(cones[k]));
+    if (ck) {
+        /* every handle the loop's future depends on; euler and pb hold no
+         * state (parameters set before each use) */
+        TRY(gj_checkpoint_add_grains(ck, g, NULL), gj_checkpoint_errmsg(ck));
+        TRY(gj_checkpoint_add_stepper(ck, stp, NULL), gj_checkpoint_errmsg(ck));
+        TRY(gj_checkpoint_add_target(ck, tg, NULL), gj_checkpoint_errmsg(ck));
+        TRY(gj_checkpoint_add_boundary(ck, bd, NULL), gj_checkpoint_errmsg(ck));
+        TRY(gj_checkpoint_add_jet(ck, jet, NULL), gj_checkpoint_errmsg(ck));
+        TRY(gj_checkpoint_add_field(ck, fd, NULL), gj_checkpoint_errmsg(ck));
+        TRY(gj_checkpoint_add_corr(ck, corr, NULL), gj_checkpoint_errmsg(ck));
+        TRY(gj_checkpoint_add_bhist(ck, bh, NULL), gj_checkpoint_errmsg(ck));
+        TRY(gj_checkpoint_add_cone(ck, probe_cone, "probe"), gj_checkpoint_errmsg(ck));
+        TRY(gj_checkpoint_add_cone(ck, cone, "measure"), gj_checkpoint_errmsg(ck));
     }
-    /* Field grid around the target */
-    {
-        const char *names[] = {"x_min", "x_max", "y_min", "y_max", "nx", "ny", "centre_x",
-                               "target_half_width", "target_top_y", "u0"};
-        const double vals[] = {sc.fx0, sc.fx1, sc.fy0, sc.fy1, sc.fnx, sc.fny, 0.0, sc.hx,
-                               sc.top, o.u0};
-        for (size_t k = 0; k < 10; k++) TRY(gj_field_set(fd, names[k], vals[k]), gj_field_errmsg(fd));
-    }
-    /* C(r) upstream: bins of 0.1 radii */
-    TRY(gj_corr_set(corr, "r_max", sc.r_max), gj_corr_errmsg(corr));
-    TRY(gj_corr_set(corr, "bins", ceil(sc.r_max * 10)), gj_corr_errmsg(corr));
-    TRY(gj_corr_set(corr, "x_min", sc.cx0), gj_corr_errmsg(corr));
-    TRY(gj_corr_set(corr, "x_max", sc.cx1), gj_corr_errmsg(corr));
-    TRY(gj_corr_set(corr, "y_min", sc.cy0), gj_corr_errmsg(corr));
-    TRY(gj_corr_set(corr, "y_max", sc.cy1), gj_corr_errmsg(corr));
 
-    /* Start with the jet's front just above the target: no long approach. */
+    if (resuming) {
+        /* The handles are fresh: the load brings their parameters and state,
+         * the user bytes the scene's options and the loop's state. Anything
+         * wrong with the file is exit 2 (nothing run, nothing written). */
+        snprintf(ck_path, sizeof ck_path, "%s/checkpoint.gjk", cli.resume);
+        char msg[4600];
+        if (access(ck_path, F_OK) != 0) {
+            snprintf(msg, sizeof msg,
+                     "no checkpoint in '%.200s' (%.200s: %s); was the run started with "
+                     "--checkpoint-every?",
+                     cli.resume, ck_path, strerror(errno));
+            rc = bad("--resume", msg);
+            goto done;
+        }
+        gj_status st = gj_checkpoint_load(ck, ck_path);
+        size_t usize = 0;
+        unsigned char *ubytes = NULL;
+        if (st == GJ_OK) gj_checkpoint_user_size(ck, &usize);
+        if (st == GJ_OK && !(ubytes = malloc(usize ? usize : 1))) st = GJ_ERR_NOMEM;
+        if (st == GJ_OK) st = gj_checkpoint_user_data(ck, ubytes, usize);
+        if (st != GJ_OK) {
+            free(ubytes);
+            snprintf(msg, sizeof msg, "cannot resume from %.200s: %.400s", ck_path,
+                     gj_checkpoint_errmsg(ck));
+            rc = bad("--resume", msg);
+            goto done;
+        }
+        nozzle_saved nzs;
+        char why[512];
+        o = options_default();
+        int dec = state_decode(ubytes, usize, &o, &cmdline, &rs, &nzs, why, sizeof why);
+        if (dec == 0) {
+            double stepper_steps = -1;
+            uint64_t injected = 0;
+            gj_stepper_diagnostic(stp, "steps", &stepper_steps);
+            gj_jet_injected(jet, &injected);
+            if (stepper_steps != rs.steps) {
+                snprintf(why, sizeof why, "its loop is at step %.0f, its stepper at %.0f",
+                         rs.steps, stepper_steps);
+                dec = -1;
+            } else {
+                dec = nozzle_restore(&nz, &nzs, g, injected, why, sizeof why);
+            }
+        }
+        free(ubytes);
+        if (dec == 0 && 2 * o.dj / o.u0 * o.window < 4 * o.frame_every * o.dt) {
+            snprintf(why, sizeof why, "its --window is shorter than 4 frames");
+            dec = -1;
+        }
+        if (dec != 0) {
+            snprintf(msg, sizeof msg, "cannot resume from %.200s: %s", ck_path, why);
+            rc = bad("--resume", msg);
+            goto done;
+        }
+        if ((rc = check_resume_args(&cli, &o, cmdline)) != 0) goto done;
+        /* the session's options are this command line's; --checkpoint-every
+         * goes on as before unless given again */
+        o.out = cli.resume;
+        o.quiet = cli.quiet;
+        o.stop_after = cli.stop_after;
+        if (option_given(&cli, "checkpoint-every")) o.checkpoint_every = cli.checkpoint_every;
+        steps0 = rs.steps;
+        t0 = rs.t;
+    } else {
+        cmdline = scene_command_line(&cli);
+        if (!cmdline) {
+            fprintf(stderr, PROG ": out of memory\n");
+            rc = 1;
+            goto done;
+        }
+    }
+    snprintf(ck_path, sizeof ck_path, "%s/checkpoint.gjk", o.out);
+    /* A new run in a directory drops an earlier run's checkpoint: --resume
+     * there would continue that run and overwrite this one's outputs. */
+    if (!resuming && remove(ck_path) != 0 && errno != ENOENT) {
+        fprintf(stderr, PROG ": cannot remove the earlier run's %s: %s\n", ck_path,
+                strerror(errno));
+        rc = 1;
+        goto done;
+    }
+    layout(&o, &sc);
+    transit = sc.dj / o.u0; /* D_j / U0 */
+    t_window = o.window * transit;
+    t_cap = o.max_time * transit;
+    remove_stale_temps(o.out);
+    if (o.vtk_every > 0 && (gj_vtk_create(&vtk) || gj_pvd_create(&pvd))) {
+        fprintf(stderr, PROG ": out of memory creating the handles\n");
+        rc = 1;
+        goto done;
+    }
     {
         double area = o.phi * sc.dj * (sc.ymax - sc.ymin) / (PI * (1 + o.p * o.p / 12));
         TRY(gj_grains_reserve(g, (size_t)(2 * area) + 1024), gj_grains_errmsg(g));
     }
-    TRY(gj_jet_fill(jet, g, sc.top + 2 * sc.rmax_grain), gj_jet_errmsg(jet));
-    double tj;
-    gj_jet_diagnostic(jet, "time", &tj);
-    if (nozzle_apply(&nz, g, tj, sc.y_exit, o.u0, 0)) {
-        fprintf(stderr, PROG ": nozzle: %s\n", gj_grains_errmsg(g));
-        rc = 1;
-        goto done;
+
+    if (!resuming) {
+        /* Jet */
+        TRY(gj_jet_set(jet, "width", sc.dj), gj_jet_errmsg(jet));
+        TRY(gj_jet_set(jet, "u0", o.u0), gj_jet_errmsg(jet));
+        TRY(gj_jet_set(jet, "phi", o.phi), gj_jet_errmsg(jet));
+        TRY(gj_jet_set(jet, "p", o.p), gj_jet_errmsg(jet));
+        TRY(gj_jet_set(jet, "seed", o.seed), gj_jet_errmsg(jet));
+        TRY(gj_jet_set(jet, "centre_x", 0.0), gj_jet_errmsg(jet));
+        TRY(gj_jet_set(jet, "y_inject", sc.y_inject), gj_jet_errmsg(jet));
+        /* Target, centred on the jet axis at the origin */
+        TRY(gj_target_set(tg, "shape", o.shape), gj_target_errmsg(tg));
+        TRY(gj_target_set(tg, "width", sc.dt_width), gj_target_errmsg(tg));
+        TRY(gj_target_set(tg, "height", 2 * sc.hy), gj_target_errmsg(tg));
+        TRY(gj_target_set(tg, "radius", sc.hx), gj_target_errmsg(tg));
+        /* Boundary: the rule and the outflow deletion at the domain's edges */
+        TRY(gj_boundary_set(bd, "rule", o.rule), gj_boundary_errmsg(bd));
+        if (o.rule == GJ_RULE_FRICTIONAL) {
+            TRY(gj_boundary_set(bd, "eps_t", o.eps_t), gj_boundary_errmsg(bd));
+            TRY(gj_boundary_set(bd, "mu_t", o.mu_t), gj_boundary_errmsg(bd));
+        }
+        TRY(gj_boundary_set(bd, "xmin", sc.xmin), gj_boundary_errmsg(bd));
+        TRY(gj_boundary_set(bd, "xmax", sc.xmax), gj_boundary_errmsg(bd));
+        TRY(gj_boundary_set(bd, "ymin", sc.ymin), gj_boundary_errmsg(bd));
+        TRY(gj_boundary_set(bd, "ymax", sc.ymax), gj_boundary_errmsg(bd));
+        /* Stepper */
+        {
+            const char *names[] = {"dt", "sweeps", "tolerance", "passes", "eps", "mu", "beta0"};
+            const double vals[] = {o.dt, o.sweeps, o.tolerance, o.passes, o.eps, o.mu, o.beta0};
+            for (size_t k = 0; k < 7; k++) TRY(gj_stepper_set(stp, names[k], vals[k]), gj_stepper_errmsg(stp));
+        }
+        /* Cone estimators: the probe one (steady-state rule) and the measurement one */
+        gj_cone *cones[2] = {probe_cone, cone};
+        for (int k = 0; k < 2; k++) {
+            TRY(gj_cone_set(cones[k], "chi", o.chi), gj_cone_errmsg(cones[k]));
+            TRY(gj_cone_set(cones[k], "centre_x", 0.0), gj_cone_errmsg(cones[k]));
+            TRY(gj_cone_set(cones[k], "cut_y", sc.cut_y), gj_cone_errmsg(cones[k]));
+            TRY(gj_cone_set(cones[k], "cut_dx", sc.cut_dx), gj_cone_errmsg(cones[k]));
+            TRY(gj_cone_set(cones[k], "mode", sc.lateral ? 2 : 1), gj_cone_errmsg(cones[k]));
+        }
+        /* Field grid around the target */
+        {
+            const char *names[] = {"x_min", "x_max", "y_min", "y_max", "nx", "ny", "centre_x",
+                                   "target_half_width", "target_top_y", "u0"};
+            const double vals[] = {sc.fx0, sc.fx1, sc.fy0, sc.fy1, sc.fnx, sc.fny, 0.0, sc.hx,
+                                   sc.top, o.u0};
+            for (size_t k = 0; k < 10; k++) TRY(gj_field_set(fd, names[k], vals[k]), gj_field_errmsg(fd));
+        }
+        /* C(r) upstream: bins of 0.1 radii */
+        TRY(gj_corr_set(corr, "r_max", sc.r_max), gj_corr_errmsg(corr));
+        TRY(gj_corr_set(corr, "bins", ceil(sc.r_max * 10)), gj_corr_errmsg(corr));
+        TRY(gj_corr_set(corr, "x_min", sc.cx0), gj_corr_errmsg(corr));
+        TRY(gj_corr_set(corr, "x_max", sc.cx1), gj_corr_errmsg(corr));
+        TRY(gj_corr_set(corr, "y_min", sc.cy0), gj_corr_errmsg(corr));
+        TRY(gj_corr_set(corr, "y_max", sc.cy1), gj_corr_errmsg(corr));
+        /* Start with the jet's front just above the target: no long approach. */
+        TRY(gj_jet_fill(jet, g, sc.top + 2 * sc.rmax_grain), gj_jet_errmsg(jet));
+        gj_jet_diagnostic(jet, "time", &tj);
+        if (nozzle_apply(&nz, g, tj, sc.y_exit, o.u0, 0)) {
+            fprintf(stderr, PROG ": nozzle: %s\n", gj_grains_errmsg(g));
+            rc = 1;
+            goto done;
+        }
+    } else {
+        gj_jet_diagnostic(jet, "time", &tj);
     }
 
     /* VTK snapshots (--vtk-every): the collection is valid on disc after
-     * every snapshot, so an interrupted run still opens in ParaView. */
+     * every snapshot, so an interrupted run still opens in ParaView; a
+     * resumed run lists again the snapshots up to its checkpoint (it writes
+     * those after it again as it passes them). */
     const uint64_t vtk_every = (uint64_t)o.vtk_every;
-    size_t vtk_snapshots = 0;
     char vtk_name[64];
     if (vtk_every) {
         snprintf(path, sizeof path, "%s/jet.pvd", o.out);
         TRY(gj_pvd_open(pvd, path), gj_pvd_errmsg(pvd));
-        snprintf(vtk_name, sizeof vtk_name, "snapshot_%06d.vtp", 0);
-        snprintf(path, sizeof path, "%s/%s", o.out, vtk_name);
-        TRY(gj_vtk_write_grains(vtk, g, path), gj_vtk_errmsg(vtk));
-        TRY(gj_pvd_add(pvd, 0.0, vtk_name), gj_pvd_errmsg(pvd)); /* relative to jet.pvd */
-        vtk_snapshots++;
+        if (!resuming) {
+            snprintf(path, sizeof path, "%s/snapshot_%06d.vtp", o.out, 0);
+            TRY(gj_vtk_write_grains(vtk, g, path), gj_vtk_errmsg(vtk));
+            if (dvec_push(&rs.vtk_times, 0.0)) {
+                fprintf(stderr, PROG ": out of memory\n");
+                rc = 1;
+                goto done;
+            }
+        }
+        for (size_t k = 0; k < rs.vtk_times.n; k++) {
+            snprintf(vtk_name, sizeof vtk_name, "snapshot_%06llu.vtp",
+                     (unsigned long long)(k * vtk_every));
+            /* relative to jet.pvd */
+            TRY(gj_pvd_add(pvd, rs.vtk_times.v[k], vtk_name), gj_pvd_errmsg(pvd));
+        }
     }
 
-    progress pr = {isatty(2), o.quiet, now(), 0, 0};
+    progress pr = {isatty(2), o.quiet, now(), 0, 0, steps0};
     pr.last = pr.start - 10;
     const double sort_cell = 2 * sc.rmax_grain;
     const uint64_t K = (uint64_t)o.frame_every;
     const size_t nwin = (size_t)o.windows;
-    win_psi = calloc(nwin, sizeof *win_psi);
-    win_ab = calloc(nwin, sizeof *win_ab);
-    win_t0 = calloc(nwin, sizeof *win_t0);
-    win_t1 = calloc(nwin, sizeof *win_t1);
-    if (!win_psi || !win_ab || !win_t0 || !win_t1) {
-        fprintf(stderr, PROG ": out of memory\n");
-        rc = 1;
-        goto done;
+    const double quarter_len = t_window / 4;
+    const uint64_t ck_every = (uint64_t)o.checkpoint_every;
+    if (!resuming) {
+        /* the state of a new run */
+        rs.win_psi = calloc(nwin, sizeof *rs.win_psi);
+        rs.win_ab = calloc(nwin, sizeof *rs.win_ab);
+        rs.win_t0 = calloc(nwin, sizeof *rs.win_t0);
+        rs.win_t1 = calloc(nwin, sizeof *rs.win_t1);
+        if (!rs.win_psi || !rs.win_ab || !rs.win_t0 || !rs.win_t1) {
+            fprintf(stderr, PROG ": out of memory\n");
+            rc = 1;
+            goto done;
+        }
+        rs.book_ok = 1;
+        rs.t_steady = NAN;
+        rs.next_quarter = quarter_len;
+        rs.q_valid = 1;
     }
 
-    /* State of the run */
-    int measuring = 0, steady = 0, book_ok = 1;
-    double t = 0, collisions = 0, max_end = 0, max_end_measure = 0, steps = 0;
-    double t_steady = NAN, quarter_len = t_window / 4, next_quarter = quarter_len;
-    double q_psi[4] = {0}, q_n = 0, q_frames = 0, n_sum_win = 0;
-    int quarter = 0, q_valid = 1;
-    size_t win_done = 0;
-    double next_window = 0, frames_measured = 0;
-    uint64_t b_sampled = 0;
-    size_t injected_max_grains = 0;
-
     for (;;) {
-        int frame_step = ((uint64_t)steps + 1) % K == 0;
-        if (measuring && frame_step) TRY(gj_stepper_set(stp, "record_collisions", 1), gj_stepper_errmsg(stp));
+        int frame_step = ((uint64_t)rs.steps + 1) % K == 0;
+        if (rs.measuring && frame_step) TRY(gj_stepper_set(stp, "record_collisions", 1), gj_stepper_errmsg(stp));
         TRY(gj_stepper_advance(stp, g, 1), gj_stepper_errmsg(stp));
         double h, v;
         gj_stepper_diagnostic(stp, "dt", &h);
@@ -1165,20 +1994,24 @@ int main(int argc, char **argv)
             rc = 1;
             goto done;
         }
-        t += h;
-        steps += 1;
+        rs.t += h;
+        rs.steps += 1;
         gj_stepper_diagnostic(stp, "collisions", &v);
-        collisions += v;
+        rs.collisions += v;
         gj_stepper_diagnostic(stp, "max_overlap_end", &v);
-        max_end = fmax(max_end, v);
-        if (measuring) max_end_measure = fmax(max_end_measure, v);
-        if ((uint64_t)steps % 20 == 0) TRY(gj_grains_sort_spatial(g, sort_cell), gj_grains_errmsg(g));
-        if (vtk_every && (uint64_t)steps % vtk_every == 0) {
-            snprintf(vtk_name, sizeof vtk_name, "snapshot_%06llu.vtp", (unsigned long long)steps);
+        rs.max_end = fmax(rs.max_end, v);
+        if (rs.measuring) rs.max_end_measure = fmax(rs.max_end_measure, v);
+        if ((uint64_t)rs.steps % 20 == 0) TRY(gj_grains_sort_spatial(g, sort_cell), gj_grains_errmsg(g));
+        if (vtk_every && (uint64_t)rs.steps % vtk_every == 0) {
+            snprintf(vtk_name, sizeof vtk_name, "snapshot_%06llu.vtp", (unsigned long long)rs.steps);
             snprintf(path, sizeof path, "%s/%s", o.out, vtk_name);
             TRY(gj_vtk_write_grains(vtk, g, path), gj_vtk_errmsg(vtk));
-            TRY(gj_pvd_add(pvd, t, vtk_name), gj_pvd_errmsg(pvd));
-            vtk_snapshots++;
+            TRY(gj_pvd_add(pvd, rs.t, vtk_name), gj_pvd_errmsg(pvd));
+            if (dvec_push(&rs.vtk_times, rs.t)) {
+                fprintf(stderr, "\n" PROG ": out of memory\n");
+                rc = 1;
+                goto done;
+            }
         }
 
         if (frame_step) {
@@ -1187,24 +2020,24 @@ int main(int argc, char **argv)
                 rc = 1;
                 goto done;
             }
-            if (fr.n > injected_max_grains) injected_max_grains = fr.n;
+            if (fr.n > rs.injected_max_grains) rs.injected_max_grains = fr.n;
             /* bookkeeping: the jet is the only source, the exits the only sink */
             uint64_t inj;
             double del;
             gj_jet_injected(jet, &inj);
             gj_stepper_diagnostic(stp, "deleted_total", &del);
-            if (inj != (uint64_t)fr.n + (uint64_t)del) book_ok = 0;
-            if (!measuring) {
+            if (inj != (uint64_t)fr.n + (uint64_t)del) rs.book_ok = 0;
+            if (!rs.measuring) {
                 TRY(gj_cone_accumulate(probe_cone, fr.n, fr.x, fr.y, fr.vx, fr.vy, fr.m),
                     gj_cone_errmsg(probe_cone));
-                q_n += (double)fr.n;
-                q_frames += 1;
+                rs.q_n += (double)fr.n;
+                rs.q_frames += 1;
             } else {
                 TRY(gj_cone_accumulate(cone, fr.n, fr.x, fr.y, fr.vx, fr.vy, fr.m), gj_cone_errmsg(cone));
                 TRY(gj_field_accumulate(fd, g), gj_field_errmsg(fd));
                 TRY(gj_corr_accumulate(corr, g), gj_corr_errmsg(corr));
-                frames_measured += 1;
-                n_sum_win += (double)fr.n;
+                rs.frames_measured += 1;
+                rs.n_sum_win += (double)fr.n;
                 /* b of the grain-grain collisions resolved in this step */
                 size_t nc;
                 TRY(gj_stepper_set(stp, "record_collisions", 0), gj_stepper_errmsg(stp));
@@ -1232,101 +2065,124 @@ int main(int argc, char **argv)
                     }
                 }
                 if (bvals.n) TRY(gj_bhist_add(bh, bvals.n, bvals.v), gj_bhist_errmsg(bh));
-                b_sampled += bvals.n;
+                rs.b_sampled += bvals.n;
                 bvals.n = 0;
             }
         }
 
-        if (!measuring && t >= next_quarter - 1e-9 * quarter_len) {
+        if (!rs.measuring && rs.t >= rs.next_quarter - 1e-9 * quarter_len) {
             /* close a quarter of the probe window */
             if (gj_cone_close_window(probe_cone) == GJ_OK) {
                 double ab;
-                gj_cone_window(probe_cone, 0, &q_psi[quarter], &ab);
+                gj_cone_window(probe_cone, 0, &rs.q_psi[rs.quarter], &ab);
                 gj_cone_reset(probe_cone);
             } else {
-                q_valid = 0; /* no grain past the cut yet */
+                rs.q_valid = 0; /* no grain past the cut yet */
                 gj_cone_reset(probe_cone);
             }
-            quarter++;
-            next_quarter += quarter_len;
-            if (quarter == 4) {
-                if (nprobes == probe_cap) {
-                    probe_cap = probe_cap ? 2 * probe_cap : 16;
-                    probe *np = realloc(probes, probe_cap * sizeof *np);
+            rs.quarter++;
+            rs.next_quarter += quarter_len;
+            if (rs.quarter == 4) {
+                if (rs.nprobes == rs.probe_cap) {
+                    rs.probe_cap = rs.probe_cap ? 2 * rs.probe_cap : 16;
+                    probe *np = realloc(rs.probes, rs.probe_cap * sizeof *np);
                     if (!np) {
                         fprintf(stderr, "\n" PROG ": out of memory\n");
                         rc = 1;
                         goto done;
                     }
-                    probes = np;
+                    rs.probes = np;
                 }
-                probe *pk = &probes[nprobes++];
-                pk->t_end = t;
-                pk->valid = q_valid;
-                pk->grains = q_frames > 0 ? q_n / q_frames : 0;
-                if (q_valid) {
+                probe *pk = &rs.probes[rs.nprobes++];
+                pk->t_end = rs.t;
+                pk->valid = rs.q_valid;
+                pk->grains = rs.q_frames > 0 ? rs.q_n / rs.q_frames : 0;
+                if (rs.q_valid) {
                     double m, sd;
-                    mean_sd(q_psi, 4, &m, &sd);
+                    mean_sd(rs.q_psi, 4, &m, &sd);
                     pk->psi0 = m;
                     pk->psi0_se = sd / 2;
                 } else {
                     pk->psi0 = pk->psi0_se = NAN;
                 }
-                quarter = 0;
-                q_valid = 1;
-                q_n = q_frames = 0;
+                rs.quarter = 0;
+                rs.q_valid = 1;
+                rs.q_n = rs.q_frames = 0;
                 /* the steady-state rule (usage text, doc/jet.md) */
-                if (nprobes >= 2) {
-                    probe *a = &probes[nprobes - 2], *b2 = &probes[nprobes - 1];
+                if (rs.nprobes >= 2) {
+                    probe *a = &rs.probes[rs.nprobes - 2], *b2 = &rs.probes[rs.nprobes - 1];
                     if (a->valid && b2->valid &&
                         fabs(b2->psi0 - a->psi0) <=
                             2 * sqrt(a->psi0_se * a->psi0_se + b2->psi0_se * b2->psi0_se) &&
                         fabs(b2->grains - a->grains) <= 0.02 * b2->grains) {
-                        steady = 1;
-                        measuring = 1;
-                        t_steady = t;
-                        next_window = t + t_window;
-                        win_t0[0] = t;
+                        rs.steady = 1;
+                        rs.measuring = 1;
+                        rs.t_steady = rs.t;
+                        rs.next_window = rs.t + t_window;
+                        rs.win_t0[0] = rs.t;
                         gj_cone_reset(cone);
                     }
                 }
-                if (!steady && t >= t_cap) break;
+                if (!rs.steady && rs.t >= t_cap) break;
             }
         }
-        if (measuring && t >= next_window - 1e-9 * t_window) {
+        if (rs.measuring && rs.t >= rs.next_window - 1e-9 * t_window) {
             TRY(gj_cone_close_window(cone), gj_cone_errmsg(cone));
-            gj_cone_window(cone, win_done, &win_psi[win_done], &win_ab[win_done]);
-            win_t1[win_done] = t;
-            win_done++;
-            if (win_done == nwin) break;
-            win_t0[win_done] = t;
-            next_window += t_window;
+            gj_cone_window(cone, rs.win_done, &rs.win_psi[rs.win_done], &rs.win_ab[rs.win_done]);
+            rs.win_t1[rs.win_done] = rs.t;
+            rs.win_done++;
+            if (rs.win_done == nwin) break;
+            rs.win_t0[rs.win_done] = rs.t;
+            rs.next_window += t_window;
         }
 
         /* progress: settling is estimated as two probe windows past the
          * flow's transit through the domain */
         {
-            double settle_est = measuring ? t_steady
-                                          : fmax(t + t_window,
-                                                 (sc.ymax - sc.ymin) / o.u0 * 1.5 + 2 * t_window);
+            double settle_est = rs.measuring ? rs.t_steady
+                                             : fmax(rs.t + t_window,
+                                                    (sc.ymax - sc.ymin) / o.u0 * 1.5 + 2 * t_window);
             double total = settle_est + (double)nwin * t_window;
-            double wall = now() - pr.start, frac = t / total;
-            double eta = frac > 0.01 ? wall * (total - t) / t : NAN;
+            double wall = now() - pr.start, frac = rs.t / total;
+            double eta = rs.t - t0 > 0.01 * total ? wall * (total - rs.t) / (rs.t - t0) : NAN;
             char label[64];
-            if (measuring)
-                snprintf(label, sizeof label, "window %zu/%zu", win_done + 1, nwin);
+            if (rs.measuring)
+                snprintf(label, sizeof label, "window %zu/%zu", rs.win_done + 1, nwin);
             else
                 snprintf(label, sizeof label, "settling");
-            progress_show(&pr, 0, frac, label, t, steps, fr.n, eta);
+            size_t ng;
+            gj_grains_count(g, &ng);
+            progress_show(&pr, 0, frac, label, rs.t, rs.steps, ng, eta);
+        }
+
+        /* Between two steps, all state settled: a checkpoint here resumes
+         * into the next iteration exactly as this process would go on. */
+        if (ck_every && (uint64_t)rs.steps % ck_every == 0) {
+            double w0 = now();
+            if (checkpoint_write(ck, ck_path, &o, cmdline, &rs, &nz, g) != 0) {
+                rc = 1;
+                goto done;
+            }
+            ck_secs += now() - w0;
+            ck_saved++;
+            struct stat cst;
+            if (stat(ck_path, &cst) == 0) ck_bytes = (double)cst.st_size;
+        }
+        if (o.stop_after > 0 && rs.steps >= o.stop_after) {
+            progress_end(&pr);
+            fprintf(stderr, PROG ": stopped after step %.0f (--stop-after-steps)%s%s\n", rs.steps,
+                    ck_saved ? "; continue with --resume " : "", ck_saved ? o.out : "");
+            rc = 3;
+            goto done;
         }
     }
-    progress_show(&pr, 1, steady ? 1.0 : t / t_cap, steady ? "done" : "not steady", t, steps, fr.n, 0);
+    progress_show(&pr, 1, rs.steady ? 1.0 : rs.t / t_cap, rs.steady ? "done" : "not steady", rs.t, rs.steps, fr.n, 0);
     progress_end(&pr);
     const double wall = now() - wall0;
 
     /* ---- results ---- */
     double psi_m = NAN, psi_sd = NAN, ab_m = NAN, ab_sd = NAN;
-    if (steady) TRY(gj_cone_summary(cone, &psi_m, &psi_sd, &ab_m, &ab_sd), gj_cone_errmsg(cone));
+    if (rs.steady) TRY(gj_cone_summary(cone, &psi_m, &psi_sd, &ab_m, &ab_sd), gj_cone_errmsg(cone));
     double theta_euler = NAN, a_euler = NAN, psi_paper = NAN;
     TRY(gj_euler_theta(eu, o.chi, &theta_euler), gj_euler_errmsg(eu));
     TRY(gj_euler_a(eu, o.chi, &a_euler), gj_euler_errmsg(eu));
@@ -1351,11 +2207,11 @@ int main(int argc, char **argv)
     double dz[NDZ];
     for (size_t k = 0; k < NDZ; k++) {
         dz[k] = NAN;
-        if (steady) gj_field_deadzone(fd, dz_names[k], &dz[k]);
+        if (rs.steady) gj_field_deadzone(fd, dz_names[k], &dz[k]);
     }
     double ell = NAN, ell_err = NAN, ell_amp = NAN;
     size_t ell_used = 0;
-    int corr_ok = steady && gj_corr_decay(corr, &ell, &ell_err, &ell_amp, &ell_used) == GJ_OK;
+    int corr_ok = rs.steady && gj_corr_decay(corr, &ell, &ell_err, &ell_amp, &ell_used) == GJ_OK;
     double lambda = NAN, chi2 = NAN, dof = NAN, pval = NAN;
     uint64_t btotal = 0;
     gj_bhist_total(bh, &btotal);
@@ -1380,7 +2236,7 @@ int main(int argc, char **argv)
         rc = 1;
         goto done;
     }
-    if (steady) {
+    if (rs.steady) {
         for (size_t k = 0; k < 6; k++)
             TRY(gj_field_data(fd, fnames[k], ncell, fbuf + k * ncell), gj_field_errmsg(fd));
         TRY(gj_field_cell_x(fd, (size_t)sc.fnx, cell_x), gj_field_errmsg(fd));
@@ -1462,20 +2318,20 @@ int main(int argc, char **argv)
     snprintf(path, sizeof path, "%s/cone_windows.csv", o.out);
     if (!(f = afile_open(&af, path))) goto io_error;
     fputs("window,t_start,t_end,psi0_deg,a_minus_b\n", f);
-    for (size_t k = 0; k < win_done; k++)
-        fprintf(f, "%zu,%.17g,%.17g,%.17g,%.17g\n", k, win_t0[k], win_t1[k], win_psi[k] * DEG, win_ab[k]);
+    for (size_t k = 0; k < rs.win_done; k++)
+        fprintf(f, "%zu,%.17g,%.17g,%.17g,%.17g\n", k, rs.win_t0[k], rs.win_t1[k], rs.win_psi[k] * DEG, rs.win_ab[k]);
     if (afile_commit(&af)) { f = NULL; goto io_error; }
     f = NULL;
     snprintf(path, sizeof path, "%s/steady.csv", o.out);
     if (!(f = afile_open(&af, path))) goto io_error;
     fputs("probe,t_end,psi0_deg,psi0_se_deg,grains\n", f);
-    for (size_t k = 0; k < nprobes; k++) {
-        fprintf(f, "%zu,%.17g,", k, probes[k].t_end);
-        if (probes[k].valid)
-            fprintf(f, "%.17g,%.17g", probes[k].psi0 * DEG, probes[k].psi0_se * DEG);
+    for (size_t k = 0; k < rs.nprobes; k++) {
+        fprintf(f, "%zu,%.17g,", k, rs.probes[k].t_end);
+        if (rs.probes[k].valid)
+            fprintf(f, "%.17g,%.17g", rs.probes[k].psi0 * DEG, rs.probes[k].psi0_se * DEG);
         else
             fputs(",", f);
-        fprintf(f, ",%.17g\n", probes[k].grains);
+        fprintf(f, ",%.17g\n", rs.probes[k].grains);
     }
     if (afile_commit(&af)) { f = NULL; goto io_error; }
     f = NULL;
@@ -1484,8 +2340,8 @@ int main(int argc, char **argv)
     int pictures = 0;
 #ifdef GJ_HAVE_CAIRO
     snprintf(path, sizeof path, "%s/snapshot.png", o.out);
-    if (picture_snapshot(path, &fr, &o, &sc, title, t) != 0) rc = 1;
-    if (steady) {
+    if (picture_snapshot(path, &fr, &o, &sc, title, rs.t) != 0) rc = 1;
+    if (rs.steady) {
         snprintf(path, sizeof path, "%s/l1_map.png", o.out);
         if (picture_l1(path, fd, fbuf + 2 * ncell, &o, &sc, title, dz[0]) != 0) rc = 1;
     }
@@ -1539,32 +2395,32 @@ int main(int argc, char **argv)
         fprintf(f, k % 5 == 4 ? ",\n    \"%s\": " : ", \"%s\": ", sn[k]);
         json_num(f, sv[k]);
     }
-    fprintf(f, "\n  },\n  \"steady_state\": {\n    \"reached\": %s, \"time\": ", steady ? "true" : "false");
-    json_num(f, t_steady);
+    fprintf(f, "\n  },\n  \"steady_state\": {\n    \"reached\": %s, \"time\": ", rs.steady ? "true" : "false");
+    json_num(f, rs.t_steady);
     fprintf(f, ", \"time_in_transits\": ");
-    json_num(f, t_steady / transit);
+    json_num(f, rs.t_steady / transit);
     fprintf(f, ",\n    \"probes\": [");
-    for (size_t k = 0; k < nprobes; k++) {
+    for (size_t k = 0; k < rs.nprobes; k++) {
         fprintf(f, "%s\n      {\"t_end\": ", k ? "," : "");
-        json_num(f, probes[k].t_end);
+        json_num(f, rs.probes[k].t_end);
         fprintf(f, ", \"psi0_deg\": ");
-        json_num(f, probes[k].psi0 * DEG);
+        json_num(f, rs.probes[k].psi0 * DEG);
         fprintf(f, ", \"psi0_se_deg\": ");
-        json_num(f, probes[k].psi0_se * DEG);
+        json_num(f, rs.probes[k].psi0_se * DEG);
         fprintf(f, ", \"grains\": ");
-        json_num(f, probes[k].grains);
+        json_num(f, rs.probes[k].grains);
         fprintf(f, "}");
     }
     fprintf(f, "\n    ]\n  },\n  \"cone\": {\n    \"windows\": [");
-    for (size_t k = 0; k < win_done; k++) {
+    for (size_t k = 0; k < rs.win_done; k++) {
         fprintf(f, "%s\n      {\"t_start\": ", k ? "," : "");
-        json_num(f, win_t0[k]);
+        json_num(f, rs.win_t0[k]);
         fprintf(f, ", \"t_end\": ");
-        json_num(f, win_t1[k]);
+        json_num(f, rs.win_t1[k]);
         fprintf(f, ", \"psi0_deg\": ");
-        json_num(f, win_psi[k] * DEG);
+        json_num(f, rs.win_psi[k] * DEG);
         fprintf(f, ", \"a_minus_b\": ");
-        json_num(f, win_ab[k]);
+        json_num(f, rs.win_ab[k]);
         fprintf(f, "}");
     }
     fprintf(f, "\n    ],\n    \"psi0_deg_mean\": ");
@@ -1587,7 +2443,7 @@ int main(int argc, char **argv)
         json_num(f, dz[k]);
     }
     fprintf(f, "},\n  \"corr\": {\"frames\": ");
-    json_num(f, frames_measured);
+    json_num(f, rs.frames_measured);
     fprintf(f, ", \"decay_length\": ");
     json_num(f, corr_ok ? ell : NAN);
     fprintf(f, ", \"decay_length_err\": ");
@@ -1604,18 +2460,25 @@ int main(int argc, char **argv)
     fprintf(f, "},\n  \"grains\": {\"injected\": %llu, \"in_domain\": %zu, \"deleted\": %.0f, "
                "\"frozen\": %zu, \"bookkeeping_exact\": %s, \"max_in_domain\": %zu},\n",
             (unsigned long long)injected, fr.n, deleted, frozen,
-            book_ok && book_end ? "true" : "false", injected_max_grains);
+            rs.book_ok && book_end ? "true" : "false", rs.injected_max_grains);
     fprintf(f, "  \"run\": {\"time\": ");
-    json_num(f, t);
-    fprintf(f, ", \"steps\": %.0f, \"collisions\": %.0f, \"max_overlap_end\": ", steps, collisions);
-    json_num(f, max_end);
+    json_num(f, rs.t);
+    fprintf(f, ", \"steps\": %.0f, \"collisions\": %.0f, \"max_overlap_end\": ", rs.steps, rs.collisions);
+    json_num(f, rs.max_end);
     fprintf(f, ", \"max_overlap_end_measured\": ");
-    json_num(f, max_end_measure);
+    json_num(f, rs.max_end_measure);
     fprintf(f, ", \"pictures\": %s},\n", pictures ? "true" : "false");
     fprintf(f, "  \"timing\": {\"wall_time_s\": ");
     json_num(f, wall);
     fprintf(f, ", \"steps_per_s\": ");
-    json_num(f, steps / wall);
+    json_num(f, (rs.steps - steps0) / wall);
+    fprintf(f, ", \"resumed_from_step\": ");
+    json_num(f, resuming ? steps0 : NAN);
+    fprintf(f, ", \"checkpoint_every\": %.0f, \"checkpoints_saved\": %zu, \"checkpoint_bytes\": ",
+            o.checkpoint_every, ck_saved);
+    json_num(f, ck_bytes);
+    fprintf(f, ", \"checkpoint_save_s\": ");
+    json_num(f, ck_saved ? ck_secs / (double)ck_saved : NAN);
     fprintf(f, "}\n}\n");
     if (afile_commit(&af)) { f = NULL; goto io_error; }
     f = NULL;
@@ -1626,40 +2489,49 @@ int main(int argc, char **argv)
            "  cone: grains %s\n",
            sc.xmin, sc.xmax, sc.ymin, sc.ymax, sc.y_inject, sc.top,
            sc.lateral ? "beyond |x| >= cut_dx (lateral mode)" : "below the cut y <= cut_y");
-    if (steady) {
+    if (rs.steady) {
         printf("  steady state at t = %.1f (%.2f D_j/U0), from the data; %zu windows of %.1f\n",
-               t_steady, t_steady / transit, nwin, t_window);
+               rs.t_steady, rs.t_steady / transit, nwin, t_window);
         printf("  Psi0        = %.2f +- %.2f deg   (windows:", psi_m * DEG, psi_sd * DEG);
-        for (size_t k = 0; k < win_done; k++) printf(" %.2f", win_psi[k] * DEG);
+        for (size_t k = 0; k < rs.win_done; k++) printf(" %.2f", rs.win_psi[k] * DEG);
         printf(")\n  A - B       = %.4f +- %.4f\n", ab_m, ab_sd);
     } else {
         printf("  NOT STEADY: no steady state within --max-time %g D_j/U0 (t = %.1f);\n"
-               "  see steady.csv; lengthen --max-time or --window\n", o.max_time, t);
+               "  see steady.csv; lengthen --max-time or --window\n", o.max_time, rs.t);
     }
     printf("  paper       A - B = 0.35 (Psi0 = %.2f deg at chi = %g)\n", psi_paper * DEG, o.chi);
     printf("  ideal fluid Psi0 = %.2f deg, A = %.4f, B = 0 (2D Euler at chi = %g)\n",
            theta_euler * DEG, a_euler, o.chi);
-    if (steady)
+    if (rs.steady)
         printf("  deadzone    height %.2f radii above the face (%.3f D_j)\n", dz[0], dz[0] / sc.dj);
     printf("  grains      %zu in domain, %llu injected, %.0f deleted, %zu frozen; "
            "injected = in domain + deleted: %s\n",
            fr.n, (unsigned long long)injected, deleted, frozen,
-           book_ok && book_end ? "exact" : "VIOLATED");
-    printf("  collisions  %.0f; largest overlap left at a step's end %.2g radii\n", collisions, max_end);
+           rs.book_ok && book_end ? "exact" : "VIOLATED");
+    printf("  collisions  %.0f; largest overlap left at a step's end %.2g radii\n", rs.collisions, rs.max_end);
     if (corr_ok) printf("  C(r) decay  %.2f +- %.2f radii (incoming jet)\n", ell, ell_err);
     if (bh_ok)
         printf("  b histogram %llu collisions vs P(b) at lambda = %.3f: chi2 = %.4g, dof %.0f, "
                "p = %.3g\n", (unsigned long long)btotal, lambda, chi2, dof, pval);
-    printf("  wall time   %.1f s (%.0f steps, %.0f steps/s)\n", wall, steps, steps / wall);
+    if (resuming)
+        printf("  wall time   %.1f s (resumed at step %.0f of %.0f, %.0f steps/s)\n", wall, steps0,
+               rs.steps, (rs.steps - steps0) / wall);
+    else
+        printf("  wall time   %.1f s (%.0f steps, %.0f steps/s)\n", wall, rs.steps, rs.steps / wall);
+    if (ck_saved)
+        printf("  checkpoint  %zu saved every %llu steps, the last of %.0f bytes in %s; %.1f ms "
+               "per save\n",
+               ck_saved, (unsigned long long)ck_every, ck_bytes, ck_path,
+               1e3 * ck_secs / (double)ck_saved);
 #ifdef GJ_HAVE_CAIRO
     printf("  output      %s/ (results.json, CSV, PNG)\n", o.out);
 #else
     printf("  output      %s/ (results.json, CSV; no PNG: built without cairo)\n", o.out);
 #endif
     if (vtk_every)
-        printf("  VTK         %zu snapshots every %llu steps in %s/jet.pvd%s\n", vtk_snapshots,
-               (unsigned long long)vtk_every, o.out, steady ? ", fields.vti" : "");
-    if (!steady) rc = 1;
+        printf("  VTK         %zu snapshots every %llu steps in %s/jet.pvd%s\n", rs.vtk_times.n,
+               (unsigned long long)vtk_every, o.out, rs.steady ? ", fields.vti" : "");
+    if (!rs.steady) rc = 1;
     goto done;
 
 io_error:
@@ -1667,7 +2539,8 @@ io_error:
     afile_abort(&af);
     rc = 1;
 done:
-    (void)b_sampled;
+    gj_checkpoint_destroy(ck);
+    free(cmdline);
     gj_pvd_destroy(pvd);
     gj_vtk_destroy(vtk);
     gj_pb_destroy(pb);
@@ -1687,11 +2560,7 @@ done:
     free(bvals.v);
     free(cid_b);
     free(cb);
-    free(probes);
-    free(win_psi);
-    free(win_ab);
-    free(win_t0);
-    free(win_t1);
+    run_state_free(&rs);
     free(fbuf);
     free(cell_x);
     free(cell_y);
