@@ -111,6 +111,16 @@ foreach group : ['errors', 'stick', 'slip', 'determinism']
     suite : 'examples', timeout : 600)
 endforeach
 
+# granjet-jet --checkpoint-every and --resume: runs stopped (--stop-after-steps)
+# or killed (SIGKILL) and resumed against the same run straight through, byte
+# for byte; missing, cut, flipped and crafted checkpoints and conflicting
+# options refused with exit 2 (doc/jet.md, "Checkpoints and --resume").
+foreach group : ['stick', 'slip', 'kill', 'errors', 'hostile']
+  test('jet-resume-' + group, python3,
+    args : [files('test_jet_resume.py'), granjet_jet, group],
+    suite : 'examples', timeout : 300)
+endforeach
+
 # D(mu) against an independent 30-digit mpmath quadrature (through ctypes,
 # so not in the sanitized run: a sanitized library cannot be dlopen'ed by a
 # plain interpreter).

@@ -1,0 +1,429 @@
+#!/usr/bin/env python3
+"""granjet-jet --checkpoint-every / --resume: an interrupted and resumed run
+writes the same bytes as the uninterrupted one; a bad checkpoint or a
+conflicting option is a clear exit 2, never a crash.
+
+usage: test_jet_resume.py PATH/TO/granjet-jet GROUP
+GROUP: stick | slip | kill | errors | hostile
+
+stick, slip: the run stopped by --stop-after-steps (deterministically, once
+settling and once measuring) and resumed twice, against the same run straight
+through: every file byte for byte (results.json apart from its "timing" line,
+this process's record). kill: the same with SIGKILL, twice (the second time
+the resumed process), at whatever step the kill lands. errors: missing
+directory or checkpoint, truncated and flipped files, conflicting options.
+hostile: checkpoints whose library part is valid (the CRC fixed up) but whose
+user bytes, granjet-jet's own, are cut short or hold out-of-range counts and
+indices."""
+import os
+import shutil
+import json
+import signal
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from gj_pycheck import check, done  # noqa: E402
+
+PROG, GROUP = sys.argv[1], sys.argv[2]
+CK = "checkpoint.gjk"
+
+
+def run(*args, timeout=300):
+    return subprocess.run([PROG, "--quiet", *args], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def files(d):
+    return sorted(n for n in os.listdir(d))
+
+
+def read(path):
+    with open(path, "rb") as f:
+        return f.read()
+
+
+def without_timing(data):
+    """results.json without its "timing" line (wall time: differs between any two runs)."""
+    lines = data.split(b"\n")
+    kept = [l for l in lines if not l.startswith(b'  "timing": ')]
+    check(len(kept) == len(lines) - 1, "results.json has one timing line")
+    return b"\n".join(kept)
+
+
+def same_outputs(ref, got, what):
+    """Every file of ref is in got with the same bytes, and nothing else is."""
+    check(files(ref) == files(got), f"{what}: files {files(got)} vs {files(ref)}")
+    for name in files(ref):
+        if not os.path.exists(os.path.join(got, name)):
+            continue
+        a, b = read(os.path.join(ref, name)), read(os.path.join(got, name))
+        if name == "results.json":
+            a, b = without_timing(a), without_timing(b)
+        check(a == b, f"{what}: {name} differs")
+
+
+def timing(d):
+    with open(os.path.join(d, "results.json")) as f:
+        return json.load(f)["timing"]
+
+
+def reference(tmp, args):
+    """The run straight through, written at tmp/run (the path that the
+    interrupted runs use too: results.json records --out) and moved to tmp/ref."""
+    out = os.path.join(tmp, "run")
+    p = run(*args, "--out", out)
+    check(p.returncode == 0, f"reference run: {p.returncode} {p.stderr}")
+    ref = os.path.join(tmp, "ref")
+    os.rename(out, ref)
+    return out, ref
+
+
+# ---- the checkpoint file (doc/reliability.md, "The file format") ----------
+
+CRC_TABLE = []
+for i in range(256):
+    c = i
+    for _ in range(8):
+        c = (c >> 1) ^ 0xC96C5795D7870F42 if c & 1 else c >> 1
+    CRC_TABLE.append(c)
+
+
+def crc64(data):
+    c = 0xFFFFFFFFFFFFFFFF
+    for b in data:
+        c = CRC_TABLE[(c ^ b) & 0xFF] ^ (c >> 8)
+    return c ^ 0xFFFFFFFFFFFFFFFF
+
+
+def split_file(data):
+    """(header, [(tag, version, name, body)]) of a checkpoint file."""
+    n_sec = struct.unpack_from("<Q", data, 24)[0]
+    pos, secs = 40, []
+    for _ in range(n_sec):
+        tag, ver, nl, _res, blen = struct.unpack_from("<IIIIQ", data, pos)
+        name = data[pos + 24:pos + 24 + nl]
+        secs.append((tag, ver, name, data[pos + 24 + nl:pos + 24 + nl + blen]))
+        pos += 24 + nl + blen
+    check(pos + 8 == len(data) and crc64(data[:pos]) == struct.unpack_from("<Q", data, pos)[0],
+          "checkpoint framing and CRC as documented")
+    return data[:40], secs
+
+
+def join_file(header, secs):
+    payload = b"".join(struct.pack("<IIIIQ", t, v, len(n), 0, len(b)) + n + b
+                       for t, v, n, b in secs)
+    head = header[:16] + struct.pack("<QQ", len(payload), len(secs)) + header[32:40]
+    body = head + payload
+    return body + struct.pack("<Q", crc64(body))
+
+
+def with_user_bytes(data, user):
+    """The checkpoint with granjet-jet's user bytes replaced and the CRC fixed."""
+    header, secs = split_file(data)
+    secs = [(t, v, n, struct.pack("<Q", len(user)) + user if t == 10 else b)
+            for t, v, n, b in secs]
+    return join_file(header, secs)
+
+
+def user_bytes(data):
+    body = [b for t, _, _, b in split_file(data)[1] if t == 10][0]
+    return body[8:8 + struct.unpack_from("<Q", body, 0)[0]]
+
+
+class User:
+    """granjet-jet's user bytes (doc/jet.md, "Checkpoints and --resume"),
+    decoded into named fields and offsets, so that a test can alter one."""
+
+    def __init__(self, raw):
+        self.raw, self.pos, self.at, self.value = raw, 0, {}, {}
+        self.magic = self.take(8)
+        self.u64("version")
+        nopt = self.u64("nopt")
+        self.options = {}
+        for k in range(nopt):
+            n = self.u64(f"optlen{k}")
+            name = self.take(n).decode()
+            self.at["opt:" + name] = self.pos
+            self.options[name] = self.f64(None)
+        self.u64("cmdline_len")
+        self.cmdline = self.take(self.value["cmdline_len"]).decode()
+        self.f64("checkpoint_every")
+        for name in ("steps", "t", "collisions", "max_end", "max_end_measure", "t_steady",
+                     "next_quarter", "q0", "q1", "q2", "q3", "q_n", "q_frames", "n_sum_win",
+                     "next_window", "frames_measured"):
+            self.f64(name)
+        for name in ("measuring", "steady", "book_ok", "q_valid", "quarter", "win_done",
+                     "max_grains", "b_sampled", "nwin"):
+            self.u64(name)
+        self.take(32 * self.value["nwin"])
+        self.u64("nprobes")
+        self.take(40 * self.value["nprobes"])
+        self.u64("nvtk")
+        self.take(8 * self.value["nvtk"])
+        self.u64("nrec")
+        self.u64("nnozzle")
+        self.at["nozzle"] = self.pos
+        self.take(16 * self.value["nnozzle"])
+        check(self.pos == len(raw), f"user bytes used up exactly ({self.pos} of {len(raw)})")
+
+    def take(self, n):
+        b = self.raw[self.pos:self.pos + n]
+        self.pos += n
+        return b
+
+    def _num(self, name, fmt):
+        if name:
+            self.at[name] = self.pos
+        v = struct.unpack_from(fmt, self.raw, self.pos)[0]
+        self.pos += 8
+        if name:
+            self.value[name] = v
+        return v
+
+    def u64(self, name):
+        return self._num(name, "<Q")
+
+    def f64(self, name):
+        return self._num(name, "<d")
+
+    def patch(self, name, value, fmt="<Q"):
+        """The raw bytes with field `name` (an offset key) set to value."""
+        b = bytearray(self.raw)
+        struct.pack_into(fmt, b, self.at[name], value)
+        return bytes(b)
+
+
+# ---- the groups -------------------------------------------------------------
+
+tmp = tempfile.mkdtemp(prefix="gj-jet-resume-")
+try:
+    if GROUP in ("stick", "slip"):
+        # D_j = 10 diameters (about 4 700 steps, under a second); slip with
+        # VTK snapshots too, so that jet.pvd is rebuilt on resume
+        if GROUP == "stick":
+            # 470 steps: checkpoints inside probe quarters and windows, not at their ends
+            args = ["--dj", "10", "--checkpoint-every", "470"]
+            stops = [1300, 4300]   # settling; measuring (steady near step 3 750)
+        else:
+            args = ["--dj", "10", "--rule", "slip", "--vtk-every", "400",
+                    "--checkpoint-every", "300"]
+            stops = [1000, 4100]   # steady near step 3 500, first window ends at 3 750
+        out, ref = reference(tmp, args)
+        with open(os.path.join(ref, "results.json")) as f:
+            steps = int(json.load(f)["run"]["steps"])
+        check(timing(ref)["resumed_from_step"] is None, "a new run is not resumed")
+        # checkpointing changes no result: the same run without it
+        plain = os.path.join(tmp, "plain")
+        plain_args = [a for i, a in enumerate(args)
+                      if "--checkpoint-every" not in (a, args[i - 1] if i else "")]
+        os.rename(ref, ref + "-k")
+        p = run(*plain_args, "--out", out)
+        check(p.returncode == 0, f"run without checkpoints: {p.stderr}")
+        os.rename(out, plain)
+        os.rename(ref + "-k", ref)
+        check(CK not in files(plain), "no checkpoint without --checkpoint-every")
+        check(files(ref) == sorted(files(plain) + [CK]), "the checkpoint is the only extra file")
+        for name in files(plain):
+            a, b = read(os.path.join(plain, name)), read(os.path.join(ref, name))
+            if name == "results.json":
+                a, b = without_timing(a), without_timing(b)
+            check(a == b, f"checkpointing changed {name}")
+        # stopped, resumed and stopped, resumed to the end
+        p = run(*args, "--out", out, "--stop-after-steps", str(stops[0]))
+        check(p.returncode == 3 and "stopped after step" in p.stderr and
+              "--resume" in p.stderr, f"first part: {p.returncode} {p.stderr!r}")
+        check("results.json" not in files(out), "a stopped run writes no results")
+        size = os.path.getsize(os.path.join(out, CK))
+        u = User(user_bytes(read(os.path.join(out, CK))))
+        every = int(args[args.index("--checkpoint-every") + 1])
+        check(u.value["steps"] == stops[0] // every * every,
+              f"the checkpoint is at step {u.value['steps']}")
+        check(u.cmdline == "granjet-jet " + " ".join(a for a in args if a not in
+                                                     ("--checkpoint-every", str(every))),
+              f"the scene's command line recorded: {u.cmdline!r}")
+        p = run("--resume", out, "--stop-after-steps", str(stops[1]))
+        check(p.returncode == 3, f"second part: {p.returncode} {p.stderr!r}")
+        u2 = User(user_bytes(read(os.path.join(out, CK))))
+        check(u2.value["measuring"] == 1 and u2.value["win_done"] >= 1,
+              f"the second stop is in the measurement: {u2.value['measuring']} "
+              f"{u2.value['win_done']}")
+        t0 = time.monotonic()
+        p = run("--resume", out)
+        wall = time.monotonic() - t0
+        check(p.returncode == 0, f"last part: {p.returncode} {p.stderr!r}")
+        check("resumed at step" in p.stdout, "the summary says the run was resumed")
+        same_outputs(ref, out, f"{GROUP}: stopped twice and resumed")
+        tm = timing(out)
+        check(tm["resumed_from_step"] == stops[1] // every * every,
+              f"resumed_from_step {tm['resumed_from_step']}")
+        print(f"{GROUP}: {steps} steps, checkpoint of {size} bytes at step {u.value['steps']:.0f}, "
+              f"{1e3 * timing(ref)['checkpoint_save_s']:.2f} ms per save, last part {wall:.2f} s")
+
+    elif GROUP == "kill":
+        # SIGKILL at an unplanned step, twice: in the first process, and in
+        # the resumed one after it saved a checkpoint of its own. D_j = 14
+        # diameters (about 6 300 steps, some 2.5 s) leaves time for both.
+        args = ["--dj", "14", "--checkpoint-every", "250"]
+        out, ref = reference(tmp, args)
+        ckp = os.path.join(out, CK)
+
+        def start_and_kill(cmd, after_new_checkpoint_of=None, delay=0.3):
+            """Starts cmd, waits for a checkpoint (a new file if the inode of
+            one is given), waits delay, kills; whether it was killed running."""
+            p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            deadline = time.monotonic() + 120
+            while time.monotonic() < deadline and p.poll() is None:
+                try:
+                    if os.stat(ckp).st_ino != after_new_checkpoint_of:
+                        break
+                except FileNotFoundError:
+                    pass
+                time.sleep(0.002)
+            time.sleep(delay)
+            p.send_signal(signal.SIGKILL)
+            return p.wait() == -signal.SIGKILL
+
+        killed = start_and_kill([PROG, "--quiet", *args, "--out", out])
+        check(killed, "the first run was killed while running (the scene ran out first?)")
+        at1 = User(user_bytes(read(ckp))).value["steps"]
+        # leftovers of a process killed mid-write: removed on resume (a pid
+        # that has just exited stands for the dead writer)
+        dead = subprocess.Popen(["true"])
+        dead.wait()
+        stale = [f"{CK}.tmp-{dead.pid}-0", f"results.json.{dead.pid}.tmp",
+                 f"snapshot_000000.vtp.{dead.pid}-0.tmp"]
+        for name in stale:
+            open(os.path.join(out, name), "w").close()
+        killed = start_and_kill([PROG, "--quiet", "--resume", out],
+                                after_new_checkpoint_of=os.stat(ckp).st_ino, delay=0.1)
+        check(killed, "the resumed run was killed while running")
+        at2 = User(user_bytes(read(ckp))).value["steps"]
+        check(at2 > at1, f"the resumed run saved checkpoints of its own ({at1} then {at2})")
+        check(not [n for n in files(out) if n in stale], "stale temporary files removed")
+        p = run("--resume", out)
+        check(p.returncode == 0, f"resume after the kills: {p.returncode} {p.stderr!r}")
+        same_outputs(ref, out, f"killed at steps > {at1:.0f} and > {at2:.0f}, resumed")
+        print(f"kill: checkpoints at steps {at1:.0f} and {at2:.0f} when killed")
+
+    elif GROUP == "errors":
+        out = os.path.join(tmp, "run")
+        p = run("--dj", "10", "--checkpoint-every", "500", "--stop-after-steps", "1000",
+                "--out", out)
+        check(p.returncode == 3, f"setup run: {p.returncode} {p.stderr}")
+        good = read(os.path.join(out, CK))
+        before = files(out)
+
+        def refused(args, needle, what):
+            p = run(*args)
+            check(p.returncode == 2 and needle in p.stderr and p.stdout == "",
+                  f"{what}: rc {p.returncode}, stderr {p.stderr!r}")
+            return p
+
+        refused(["--resume", os.path.join(tmp, "nowhere")], "cannot use", "missing directory")
+        empty = os.path.join(tmp, "empty")
+        os.mkdir(empty)
+        refused(["--resume", empty], "no checkpoint in", "directory without a checkpoint")
+        check(files(empty) == [], "nothing written into it")
+        # cut short and flipped: the library refuses, nothing is written
+        bad_dir = os.path.join(tmp, "bad")
+        os.mkdir(bad_dir)
+        variants = [("empty file", b""), ("header only", good[:40]),
+                    ("half", good[:len(good) // 2]), ("one byte short", good[:-1]),
+                    ("a byte flipped", good[:5000] + bytes([good[5000] ^ 0xFF]) + good[5001:]),
+                    ("format version 2", good[:8] + b"\x02" + good[9:])]
+        for what, data in variants:
+            with open(os.path.join(bad_dir, CK), "wb") as f:
+                f.write(data)
+            refused(["--resume", bad_dir], "cannot resume from", what)
+            check(files(bad_dir) == [CK], f"{what}: nothing written")
+        # options with --resume: the scene's must repeat the checkpoint's
+        for args, flag in [(["--mu", "0.3"], "--mu"), (["--rule", "slip"], "--rule"),
+                           (["--dt", "0.02"], "--dt"), (["--seed", "2"], "--seed"),
+                           (["--vtk-every", "100"], "--vtk-every"), (["--dj", "12"], "--dj")]:
+            p = refused(["--resume", out, *args], "differs from the checkpoint's", args)
+            check(p.stderr.startswith(f"granjet-jet: {flag}:") and
+                  "granjet-jet --dj 10" in p.stderr, f"{args}: names the flag and the scene")
+        refused(["--resume", out, "--out", empty], "--out", "--out elsewhere")
+        check(files(out) == before, "refused resumes wrote nothing")
+        # repeating the scene's values, the same --out, and session options are fine
+        p = run("--resume", out, "--dj", "10", "--rule", "stick", "--dt", "0.04",
+                "--out", out + "/", "--checkpoint-every", "0", "--stop-after-steps", "1200")
+        check(p.returncode == 3, f"same values accepted: {p.returncode} {p.stderr!r}")
+        check(read(os.path.join(out, CK)) == good, "--checkpoint-every 0: no new checkpoint")
+        # a new run in the directory drops the old checkpoint
+        p = run("--dj", "10", "--stop-after-steps", "10", "--out", out)
+        check(p.returncode == 3 and CK not in files(out), "a new run removes an old checkpoint")
+        h = run("--help")
+        for word in ("--checkpoint-every K", "--resume DIR", "--stop-after-steps N"):
+            check(word in h.stdout, f"--help documents {word}")
+
+    elif GROUP == "hostile":
+        out = os.path.join(tmp, "run")
+        p = run("--dj", "10", "--checkpoint-every", "400", "--stop-after-steps", "4000",
+                "--out", out)
+        check(p.returncode == 3, f"setup run: {p.returncode} {p.stderr}")
+        good = read(os.path.join(out, CK))
+        u = User(user_bytes(good))
+        check(u.value["measuring"] == 1, "the checkpoint is in the measurement")
+        d = os.path.join(tmp, "hostile")
+        os.mkdir(d)
+        ck = os.path.join(d, CK)
+        with open(ck, "wb") as f:
+            f.write(with_user_bytes(good, u.raw))
+        p = run("--resume", d, "--stop-after-steps", "4001")
+        check(p.returncode == 3, f"the rewritten file itself resumes: {p.returncode} {p.stderr!r}")
+
+        def refused(user, needle, what):
+            with open(ck, "wb") as f:
+                f.write(with_user_bytes(good, user))
+            p = run("--resume", d, "--stop-after-steps", "4001")
+            check(p.returncode == 2 and "cannot resume from" in p.stderr and needle in p.stderr,
+                  f"{what}: rc {p.returncode}, stderr {p.stderr!r}")
+
+        raw = u.raw
+        cases = [
+            (b"", "not granjet-jet's", "no user bytes"),
+            (b"x" + raw[1:], "not granjet-jet's", "another magic"),
+            (u.patch("version", 2), "version 2", "user data version 2"),
+            (u.patch("nopt", 1 << 60), "entries", "2^60 options"),
+            (u.patch("cmdline_len", 1 << 62), "entries", "a command line of 2^62 bytes"),
+            (u.patch("opt:dj", -1.0, "<d"), "--dj", "dj = -1"),
+            (u.patch("opt:rule", 7.0, "<d"), "--rule", "rule number 7"),
+            (u.patch("opt:windows", 1e9, "<d"), "--windows", "10^9 windows"),
+            (u.patch("opt:dt", float("nan"), "<d"), "--dt", "dt NaN"),
+            (u.patch("checkpoint_every", 0.5, "<d"), "--checkpoint-every", "K = 0.5"),
+            (u.patch("steps", float("inf"), "<d"), "step count", "steps inf"),
+            (u.patch("steps", 123.0, "<d"), "stepper at", "steps disagree with the stepper"),
+            (u.patch("measuring", 2), "0 or 1", "measuring = 2"),
+            (u.patch("quarter", 4), "quarter 4", "quarter 4 of 4"),
+            (u.patch("win_done", u.value["nwin"]), "windows done", "every window done"),
+            (u.patch("win_done", 1 << 63), "windows done", "win_done 2^63"),
+            (u.patch("nwin", 3), "windows for", "3 windows for 4"),
+            (u.patch("nwin", 1 << 61), "entries", "2^61 windows"),
+            (u.patch("nprobes", 1 << 59), "entries", "2^59 probe windows"),
+            (u.patch("nvtk", 5), "snapshot times", "snapshot times without --vtk-every"),
+            (u.patch("nrec", 1 << 40), "the jet injected", "a nozzle record of 2^40 ids"),
+            (u.patch("nrec", 3), "invalid", "grain ids past the nozzle record"),
+            (u.patch("nnozzle", u.value["nnozzle"] - 1), "after the end", "one grain less"),
+            (u.patch("nnozzle", 1 << 60), "entries", "2^60 nozzle grains"),
+            (u.patch("nozzle", float("nan"), "<d"), "invalid", "a NaN in the nozzle"),
+            (raw + b"\0", "after the end", "a byte too many"),
+        ]
+        for user, needle, what in cases:
+            refused(user, needle, what)
+        # every prefix (in steps of 7 bytes, which lands at every offset within
+        # the 8-byte fields) up to the nozzle's array, and a few within it
+        cuts = list(range(0, u.at["nozzle"], 7)) + [u.at["nozzle"] + 5, len(raw) - 1]
+        for n in cuts:
+            refused(raw[:n], "", f"user bytes cut at {n} of {len(raw)}")
+        check(files(d) == [CK], f"nothing written by the refused resumes: {files(d)}")
+        print(f"hostile: {len(cases)} crafted user sections and {len(cuts)} prefixes refused")
+    else:
+        sys.exit(f"unknown group {GROUP}")
+finally:
+    shutil.rmtree(tmp, ignore_errors=True)
+done()
