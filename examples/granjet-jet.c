@@ -1683,6 +1683,11 @@ int main(int argc, char **argv)
     if (!resuming) {
         if (!o.dt_given) o.dt = 0.04 / o.u0; /* hard grains: only U0 dt matters */
         if (!o.frame_every_given) o.frame_every = fmax(1.0, round(0.5 / (o.u0 * o.dt)));
+        /* Derived from accepted but extreme --u0 and --dt it can exceed
+         * what --frame-every accepts (and what a step counter holds). */
+        if (o.frame_every > 1e9)
+            return bad("--dt", "with --u0 gives more than 1e9 steps per 0.5 radii of jet travel; "
+                               "raise --dt or give --frame-every");
         if (2 * o.dj / o.u0 * o.window < 4 * o.frame_every * o.dt)
             return bad("--window", "is shorter than 4 frames; lengthen it or lower --frame-every");
         if (mkdir(o.out, 0777) != 0 && errno != EEXIST) {

@@ -4,6 +4,7 @@ steady cone, slip, determinism, the not-steady exit.
 
 usage: test_jet_cli.py PATH/TO/granjet-jet GROUP CAIRO
 GROUP: errors | stick | slip | determinism; CAIRO: 1 if built with cairo."""
+import atexit
 import json
 import os
 import shutil
@@ -39,6 +40,7 @@ def csv_header(path):
 
 
 tmp = tempfile.mkdtemp(prefix="gj-jet-cli-")
+atexit.register(shutil.rmtree, tmp, True)  # the runs' outputs, whatever happens
 
 if GROUP == "errors":
     cases = [
@@ -48,6 +50,7 @@ if GROUP == "errors":
         (["--rule", "sideways"], "--rule"),
         (["--target", "triangle"], "choose one of square rectangle disc"),
         (["--threads", "2"], "single-threaded"),
+        (["--u0", "1e-6", "--dt", "5e-20"], "more than 1e9 steps"),
         (["--windows", "1"], "--windows"),
         (["--seed", "1.5"], "whole number"),
         (["--mu"], "needs a value"),
