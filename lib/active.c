@@ -14,6 +14,7 @@ void gj_active_free(gj_active *a)
     free(a->start);
     free(a->items);
     free(a->stamp);
+    free(a->block);
     gj_active_init(a);
 }
 
@@ -44,7 +45,8 @@ gj_status gj_active_reserve(gj_active *a, size_t ngrains, size_t nitems)
     if (nitems > SIZE_MAX / 2 || ngrains == SIZE_MAX) return GJ_ERR_SIZE;
     if (grow((void **)&a->start, &a->cap_grains, ngrains + 1, sizeof *a->start) ||
         grow((void **)&a->items, &a->cap_entries, 2 * nitems, sizeof *a->items) ||
-        grow((void **)&a->stamp, &a->cap_items, nitems, sizeof *a->stamp))
+        grow((void **)&a->stamp, &a->cap_items, nitems, sizeof *a->stamp) ||
+        grow((void **)&a->block, &a->cap_blocks, nitems / GJ_ACTIVE_BLOCK + 1, sizeof *a->block))
         return GJ_ERR_NOMEM;
     return GJ_OK;
 }
@@ -81,4 +83,5 @@ gj_status gj_active_build(gj_active *a, size_t ngrains, const void *base, size_t
 void gj_active_reset(gj_active *a, uint32_t first)
 {
     for (size_t k = 0; k < a->nitems; k++) a->stamp[k] = first;
+    for (size_t b = 0; b * GJ_ACTIVE_BLOCK < a->nitems; b++) a->block[b] = first;
 }

@@ -21,12 +21,17 @@
 
 #include "granjet/common.h"
 
+/* Items per block: a block's stamp is the latest of its items', so a pass
+ * skips a quiet block of items with one test. */
+#define GJ_ACTIVE_BLOCK 64
+
 typedef struct {
     size_t *start;     /* ngrains + 1: each grain's first entry in `items` */
     size_t *items;     /* item indices grouped by grain */
     uint32_t *stamp;   /* per item */
+    uint32_t *block;   /* per block of GJ_ACTIVE_BLOCK items: the latest stamp in it */
     size_t ngrains, nitems;
-    size_t cap_grains, cap_entries, cap_items;
+    size_t cap_grains, cap_entries, cap_items, cap_blocks;
 } gj_active;
 
 void gj_active_init(gj_active *a);
@@ -50,7 +55,17 @@ void gj_active_reset(gj_active *a, uint32_t first);
 /* Grain g moved in pass `stamp`: its items are due in this pass and the next. */
 static inline void gj_active_touch(gj_active *a, size_t g, uint32_t stamp)
 {
-    for (size_t e = a->start[g], end = a->start[g + 1]; e < end; e++) a->stamp[a->items[e]] = stamp;
+    for (size_t e = a->start[g], end = a->start[g + 1]; e < end; e++) {
+        a->stamp[a->items[e]] = stamp;
+        a->block[a->items[e] / GJ_ACTIVE_BLOCK] = stamp; /* stamps only grow within a phase */
+    }
+}
+
+/* Whether any item of block b (items b * GJ_ACTIVE_BLOCK ...) may be due in
+ * pass `stamp`: when not, a pass skips them all. */
+static inline int gj_active_block_due(const gj_active *a, size_t b, uint32_t stamp)
+{
+    return a->block[b] + 1 >= stamp;
 }
 
 /* Whether item k is due in pass `stamp`. */

@@ -216,17 +216,26 @@ static double sweep(gj_contact *c, size_t n, gj_collide_state *s, int restitutio
     /* The largest impulse of the phase so far: with an active set, skipped
      * contacts keep the impulses they had when last counted. */
     double change = 0.0, big = active != NULL ? *biggest : 0.0;
-    for (size_t q = 0; q < n; q++) {
-        size_t k = backward ? n - 1 - q : q;
-        if (active != NULL && !gj_active_due(active, k, stamp)) continue;
-        gj_contact *ct = &c[k];
-        double d = visit(ct, s, restitution, friction);
-        if (active != NULL && d > quiet) {
-            gj_active_touch(active, ct->i, stamp);
-            if (ct->j != GJ_CONTACT_WALL) gj_active_touch(active, ct->j, stamp);
+    /* By blocks of contacts: a quiet block costs one test (the visits and
+     * their order are those of a sweep over all). */
+    const size_t nblocks = (n + GJ_ACTIVE_BLOCK - 1) / GJ_ACTIVE_BLOCK;
+    for (size_t qb = 0; qb < nblocks; qb++) {
+        const size_t blk = backward ? nblocks - 1 - qb : qb;
+        if (active != NULL && !gj_active_block_due(active, blk, stamp)) continue;
+        const size_t lo = blk * GJ_ACTIVE_BLOCK;
+        const size_t hi = n - lo < GJ_ACTIVE_BLOCK ? n : lo + GJ_ACTIVE_BLOCK;
+        for (size_t q = 0; q < hi - lo; q++) {
+            size_t k = backward ? hi - 1 - q : lo + q;
+            if (active != NULL && !gj_active_due(active, k, stamp)) continue;
+            gj_contact *ct = &c[k];
+            double d = visit(ct, s, restitution, friction);
+            if (active != NULL && d > quiet) {
+                gj_active_touch(active, ct->i, stamp);
+                if (ct->j != GJ_CONTACT_WALL) gj_active_touch(active, ct->j, stamp);
+            }
+            change = max2(change, d);
+            big = max2(big, max2(ct->pn, ct->pt < 0.0 ? -ct->pt : ct->pt));
         }
-        change = max2(change, d);
-        big = max2(big, max2(ct->pn, ct->pt < 0.0 ? -ct->pt : ct->pt));
     }
     *biggest = big;
     return change;

@@ -56,6 +56,40 @@ static double wall_pass(const gj_separate_wall *wall, gj_sep_body *b, double slo
     return worst;
 }
 
+/* One pair of a pass: pushed apart to within the slop, each grain by its
+ * share of the inverse mass. Returns its overlap over the smaller radius
+ * before the push (0 when within the slop, which needs no sqrt: most
+ * watched pairs). */
+static inline double push_pair(const gj_cell_pair *p, gj_sep_body *b, double lx, double ly,
+                               double slop, gj_active *active, uint32_t stamp)
+{
+    gj_sep_body *bi = &b[p->i], *bj = &b[p->j];
+    double dx = gj_min_image(bj->x - bi->x, lx), dy = gj_min_image(bj->y - bi->y, ly);
+    const double rmin = bi->r < bj->r ? bi->r : bj->r, sum = bi->r + bj->r;
+    const double reach = sum - slop * rmin;
+    if (dx * dx + dy * dy >= reach * reach) return 0.0;
+    double wi = bi->w, wj = bj->w, wsum = wi + wj;
+    double d = sqrt(dx * dx + dy * dy), ux = 1.0, uy = 0.0;
+    if (d > 0.0) { /* else coincident centres: a fixed, documented direction */
+        ux = dx / d;
+        uy = dy / d;
+    }
+    double excess = (sum - d) - slop * rmin;
+    /* Pushes far below the slop only chase rounding between neighbours;
+     * they would keep the whole pack active. */
+    if (excess <= GJ_SEPARATE_NEGLIGIBLE * slop * rmin || wsum == 0.0) return (sum - d) / rmin;
+    double si = excess * wi / wsum, sj = excess * wj / wsum;
+    bi->x -= si * ux;
+    bi->y -= si * uy;
+    bj->x += sj * ux;
+    bj->y += sj * uy;
+    if (active != NULL) {
+        gj_active_touch(active, p->i, stamp);
+        gj_active_touch(active, p->j, stamp);
+    }
+    return (sum - d) / rmin;
+}
+
 gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n, double *x,
                              double *y, const double *r, const double *inv_m, const size_t *map,
                              double lx, double ly, size_t max_passes, double slop,
@@ -84,35 +118,18 @@ gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n,
         const int backward = (int)(pass & 1);
         if (wall != NULL && backward) /* the wall ends a backward pass's chain */
             worst = fmax(worst, wall_pass(wall, b, slop, active, stamp));
-        for (size_t q = 0; q < npairs; q++) {
-            const size_t k = backward ? npairs - 1 - q : q;
-            if (active != NULL && !gj_active_due(active, k, stamp)) continue;
-            const gj_cell_pair *p = &pairs[k];
-            gj_sep_body *bi = &b[p->i], *bj = &b[p->j];
-            double dx = gj_min_image(bj->x - bi->x, lx), dy = gj_min_image(bj->y - bi->y, ly);
-            const double rmin = bi->r < bj->r ? bi->r : bj->r, sum = bi->r + bj->r;
-            /* Most watched pairs are apart or within the slop: no sqrt. */
-            const double reach = sum - slop * rmin;
-            if (dx * dx + dy * dy >= reach * reach) continue;
-            double wi = bi->w, wj = bj->w, wsum = wi + wj;
-            double d = sqrt(dx * dx + dy * dy), ux = 1.0, uy = 0.0;
-            if (d > 0.0) { /* else coincident centres: a fixed, documented direction */
-                ux = dx / d;
-                uy = dy / d;
-            }
-            worst = fmax(worst, (sum - d) / rmin);
-            double excess = (sum - d) - slop * rmin;
-            /* Pushes far below the slop only chase rounding between
-             * neighbours; they would keep the whole pack active. */
-            if (excess <= GJ_SEPARATE_NEGLIGIBLE * slop * rmin || wsum == 0.0) continue;
-            double si = excess * wi / wsum, sj = excess * wj / wsum;
-            bi->x -= si * ux;
-            bi->y -= si * uy;
-            bj->x += sj * ux;
-            bj->y += sj * uy;
-            if (active != NULL) {
-                gj_active_touch(active, p->i, stamp);
-                gj_active_touch(active, p->j, stamp);
+        /* By blocks of items, so that the quiet ones cost one test each
+         * (the visits and their order are those of a pass over all). */
+        const size_t nblocks = (npairs + GJ_ACTIVE_BLOCK - 1) / GJ_ACTIVE_BLOCK;
+        for (size_t qb = 0; qb < nblocks; qb++) {
+            const size_t blk = backward ? nblocks - 1 - qb : qb;
+            if (active != NULL && !gj_active_block_due(active, blk, stamp)) continue;
+            const size_t lo = blk * GJ_ACTIVE_BLOCK;
+            const size_t hi = npairs - lo < GJ_ACTIVE_BLOCK ? npairs : lo + GJ_ACTIVE_BLOCK;
+            for (size_t q = 0; q < hi - lo; q++) {
+                const size_t k = backward ? hi - 1 - q : lo + q;
+                if (active != NULL && !gj_active_due(active, k, stamp)) continue;
+                worst = fmax(worst, push_pair(&pairs[k], b, lx, ly, slop, active, stamp));
             }
         }
         if (wall != NULL && !backward) worst = fmax(worst, wall_pass(wall, b, slop, active, stamp));
