@@ -129,7 +129,9 @@ gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n,
             for (size_t q = 0; q < hi - lo; q++) {
                 const size_t k = backward ? hi - 1 - q : lo + q;
                 if (active != NULL && !gj_active_due(active, k, stamp)) continue;
-                worst = fmax(worst, push_pair(&pairs[k], b, lx, ly, slop, active, stamp));
+                /* ?: rather than fmax, which gcc calls out of line */
+                const double o = push_pair(&pairs[k], b, lx, ly, slop, active, stamp);
+                worst = o > worst ? o : worst;
             }
         }
         if (wall != NULL && !backward) worst = fmax(worst, wall_pass(wall, b, slop, active, stamp));
