@@ -19,8 +19,8 @@
  * tangential work) and without the target.
  *
  * usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] [--passes P]
- *                  [--slop S] [--variant V]
- * (default: the full table, about 4 minutes on the machine of
+ *                  [--slop S] [--skin S] [--variant V]
+ * (default: the full table, about 8 minutes on the machine of
  * doc/performance.md). The 20,000-grain packing (about 15 s to make) is
  * cached in bench_jet_pack_20000.bin in the working directory. Prints CSV. */
 #include <granjet/granjet.h>
@@ -259,6 +259,10 @@ static void run_gas(double dt, int sweeps, double *energy_error, double *z_error
     CHECK(gj_stepper_set(s, "mu", 0.0));
     CHECK(gj_stepper_set(s, "sweeps", sweeps));
     CHECK(gj_stepper_set(s, "tolerance", 1e-3));
+    /* The row's correction and pair list too: the errors are the row's. */
+    CHECK(gj_stepper_set(s, "passes", passes));
+    CHECK(gj_stepper_set(s, "slop", slop));
+    if (skin >= 0.0) CHECK(gj_stepper_set(s, "skin", skin));
     CHECK(gj_stepper_advance(s, g, (uint64_t)lround(10.0 / dt)));
     double e0, rot;
     CHECK(gj_grains_kinetic_energy(g, &e0, &rot));
@@ -297,8 +301,8 @@ static void row(size_t n, double dt, int sweeps, const char *variant, double t_e
     run_jet(n, dt, sweeps, variant, t_end, &j);
     double e_err = NAN, z_err = NAN;
     if (gas) run_gas(dt, sweeps, &e_err, &z_err);
-    printf("%zu,%s,%g,%d,%g,%.0f,%.3f,%.3g,%.3f,%.0f,%.4f,%.5f,%.4f,%.3g,%.0f,%.0f,%.1f,%.0f,%.2e,%.4f\n", n,
-           variant, dt, sweeps, t_end, j.steps, j.ms_per_step, j.grain_steps_per_s,
+    printf("%zu,%s,%g,%d,%d,%g,%g,%.0f,%.3f,%.3g,%.3f,%.0f,%.4f,%.5f,%.4f,%.3g,%.0f,%.0f,%.1f,%.0f,%.2e,%.4f\n", n,
+           variant, dt, sweeps, passes, skin < 0.0 ? 0.0 : skin, t_end, j.steps, j.ms_per_step, j.grain_steps_per_s,
            j.time_per_wall_s, peak_rss_mib(), j.max_overlap, j.mean_overlap, j.max_overlap_end,
            j.residual, j.cold_restarts, j.mean_contacts, j.mean_sweeps, j.list_builds, e_err, z_err);
     fflush(stdout);
@@ -322,11 +326,11 @@ int main(int argc, char **argv)
         else if (k + 1 < argc && strcmp(argv[k], "--skin") == 0) skin = atof(argv[++k]);
         else {
             fprintf(stderr, "usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] "
-                            "[--passes P] [--slop S] [--variant full|frictionless|no_target]\n");
+                            "[--passes P] [--slop S] [--skin S] [--variant full|frictionless|no_target]\n");
             return 2;
         }
     }
-    puts("N,variant,dt,sweeps,time,steps,ms_per_step,grain_steps_per_s,sim_time_per_wall_s,"
+    puts("N,variant,dt,sweeps,passes,skin,time,steps,ms_per_step,grain_steps_per_s,sim_time_per_wall_s,"
          "peak_rss_mib,max_overlap_drift,mean_overlap_drift,max_overlap_end,max_residual,"
          "cold_restarts,mean_contacts,mean_sweeps,list_builds,gas_energy_error,gas_Z_error");
     if (n > 0 || dt > 0.0 || sweeps > 0) { /* one row */
@@ -338,15 +342,39 @@ int main(int argc, char **argv)
         row(20000, 0.02, 10, "full", 1.0, 0);
         return 0;
     }
+    /* The solve's sweeps against dt, with the stepper's correction (20
+     * passes, no pair list). */
     const double dts[] = {0.04, 0.02, 0.01};
     const int sw[] = {5, 10, 20};
+    passes = 20;
+    skin = 0.0;
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++) row(20000, dts[i], sw[j], "full", 5.0, 1);
-    row(20000, 0.02, 10, "frictionless", 5.0, 0);
-    row(20000, 0.02, 10, "no_target", 5.0, 0);
-    row(140000, 0.02, 10, "full", 2.0, 0);
+    /* Longer dt needs a longer correction to keep the end-of-step overlap
+     * under 1 %; the pair list (skin 0.3) pays in this scene. */
+    const struct {
+        double dt;
+        int passes;
+    } longer[] = {{0.02, 100}, {0.03, 150}, {0.04, 600}};
+    skin = 0.3;
+    for (int i = 0; i < 3; i++) {
+        passes = longer[i].passes;
+        row(20000, longer[i].dt, 10, "full", 5.0, 1);
+    }
+    passes = 150;
+    row(20000, 0.03, 10, "frictionless", 5.0, 0);
+    row(20000, 0.03, 10, "no_target", 5.0, 0);
+    passes = 20;
+    skin = 0.0;
     row(140000, 0.01, 10, "full", 2.0, 0);
-    row(140000, 0.02, 10, "frictionless", 2.0, 0);
-    row(140000, 0.02, 10, "no_target", 2.0, 0);
+    row(140000, 0.02, 10, "full", 2.0, 0);
+    skin = 0.3;
+    for (int i = 0; i < 3; i++) {
+        passes = longer[i].passes;
+        row(140000, longer[i].dt, 10, "full", 2.0, 0);
+    }
+    passes = 150;
+    row(140000, 0.03, 10, "frictionless", 2.0, 0);
+    row(140000, 0.03, 10, "no_target", 2.0, 0);
     return 0;
 }
