@@ -167,14 +167,16 @@ static inline double visit(gj_contact *ct, gj_collide_state *s, int restitution,
     double gn = friction ? 0.0 : normal_speed(ct, s), gt = 0.0;
     if (friction) contact_speeds(ct, s, &gn, &gt);
     double pn = max2(floor_pn, ct->pn + gn * ct->mn);
-    double d = pn - ct->pn;
-    if (d != 0.0) { /* a line minimisation from a feasible point: work <= 0 */
+    double dn = pn - ct->pn;
+    if (dn != 0.0) { /* a line minimisation from a feasible point: work <= 0 */
         ct->pn = pn;
-        add_work(s, work_of(d, gn, ct->inv_mn));
-        apply(ct, s, d, 0.0);
-        change = d < 0.0 ? -d : d;
+        add_work(s, work_of(dn, gn, ct->inv_mn));
+        change = dn < 0.0 ? -dn : dn;
     }
-    if (!friction || ct->mu == 0.0 || ct->inv_mt == 0.0) return change;
+    if (!friction || ct->mu == 0.0 || ct->inv_mt == 0.0) {
+        if (dn != 0.0) apply(ct, s, dn, 0.0);
+        return change;
+    }
     /* The normal update changed the slip speed only through the normal
      * impulse, which has no tangential component: gt is still current. */
     double target = restitution ? ct->slip_target : 0.0;
@@ -182,7 +184,7 @@ static inline double visit(gj_contact *ct, gj_collide_state *s, int restitution,
     double bound = ct->pn == 0.0 ? 0.0 : (isinf(ct->mu) ? INFINITY : ct->mu * ct->pn);
     double pt = ct->pt + (gt - target) * ct->mt;
     pt = pt > bound ? bound : (pt < -bound ? -bound : pt);
-    d = pt - ct->pt;
+    double d = pt - ct->pt;
     /* A tangential move can add energy: towards a restitution target
      * (beta0 != 0) that neighbours keep undoing, or onto a friction bound
      * that shrank with P_n. Such a move is cut to what the sweeps have
@@ -196,9 +198,10 @@ static inline double visit(gj_contact *ct, gj_collide_state *s, int restitution,
     if (d != 0.0) {
         ct->pt = pt;
         add_work(s, w);
-        apply(ct, s, 0.0, d);
         change = max2(change, d < 0.0 ? -d : d);
     }
+    /* Both changes at once: one pass over the two grains' velocities. */
+    if (dn != 0.0 || d != 0.0) apply(ct, s, dn, d);
     return change;
 }
 
