@@ -68,6 +68,23 @@ static inline int gj_active_block_due(const gj_active *a, size_t b, uint32_t sta
     return a->block[b] + 1 >= stamp;
 }
 
+/* Blocks in a pass over n items. */
+static inline size_t gj_active_blocks(size_t n)
+{
+    return (n + GJ_ACTIVE_BLOCK - 1) / GJ_ACTIVE_BLOCK;
+}
+
+/* The qb-th block that a pass over n items meets, forward or backward
+ * (nblocks = gj_active_blocks(n)): its index, and its items lo .. hi - 1. */
+static inline size_t gj_active_block_at(size_t n, size_t nblocks, size_t qb, int backward,
+                                        size_t *lo, size_t *hi)
+{
+    size_t blk = backward ? nblocks - 1 - qb : qb;
+    *lo = blk * GJ_ACTIVE_BLOCK;
+    *hi = n - *lo < GJ_ACTIVE_BLOCK ? n : *lo + GJ_ACTIVE_BLOCK;
+    return blk;
+}
+
 /* Whether item k is due in pass `stamp`. */
 static inline int gj_active_due(const gj_active *a, size_t k, uint32_t stamp)
 {

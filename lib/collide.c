@@ -221,12 +221,11 @@ static double sweep(gj_contact *c, size_t n, gj_collide_state *s, int restitutio
     double change = 0.0, big = active != NULL ? *biggest : 0.0;
     /* By blocks of contacts: a quiet block costs one test (the visits and
      * their order are those of a sweep over all). */
-    const size_t nblocks = (n + GJ_ACTIVE_BLOCK - 1) / GJ_ACTIVE_BLOCK;
+    const size_t nblocks = gj_active_blocks(n);
     for (size_t qb = 0; qb < nblocks; qb++) {
-        const size_t blk = backward ? nblocks - 1 - qb : qb;
+        size_t lo, hi;
+        const size_t blk = gj_active_block_at(n, nblocks, qb, backward, &lo, &hi);
         if (active != NULL && !gj_active_block_due(active, blk, stamp)) continue;
-        const size_t lo = blk * GJ_ACTIVE_BLOCK;
-        const size_t hi = n - lo < GJ_ACTIVE_BLOCK ? n : lo + GJ_ACTIVE_BLOCK;
         for (size_t q = 0; q < hi - lo; q++) {
             size_t k = backward ? hi - 1 - q : lo + q;
             if (active != NULL && !gj_active_due(active, k, stamp)) continue;

@@ -120,12 +120,11 @@ gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n,
             worst = fmax(worst, wall_pass(wall, b, slop, active, stamp));
         /* By blocks of items, so that the quiet ones cost one test each
          * (the visits and their order are those of a pass over all). */
-        const size_t nblocks = (npairs + GJ_ACTIVE_BLOCK - 1) / GJ_ACTIVE_BLOCK;
+        const size_t nblocks = gj_active_blocks(npairs);
         for (size_t qb = 0; qb < nblocks; qb++) {
-            const size_t blk = backward ? nblocks - 1 - qb : qb;
+            size_t lo, hi;
+            const size_t blk = gj_active_block_at(npairs, nblocks, qb, backward, &lo, &hi);
             if (active != NULL && !gj_active_block_due(active, blk, stamp)) continue;
-            const size_t lo = blk * GJ_ACTIVE_BLOCK;
-            const size_t hi = npairs - lo < GJ_ACTIVE_BLOCK ? npairs : lo + GJ_ACTIVE_BLOCK;
             for (size_t q = 0; q < hi - lo; q++) {
                 const size_t k = backward ? hi - 1 - q : lo + q;
                 if (active != NULL && !gj_active_due(active, k, stamp)) continue;

@@ -109,6 +109,20 @@ static void jiggle(rng *q, gj_pairlist *L, gj_grains *g, double reach, double lx
     }
 }
 
+static void scratch_init(gj_pairlist *L, gj_cells *cells, gj_cell_pairs *pairs)
+{
+    gj_pairlist_init(L);
+    gj_cells_init(cells);
+    gj_cell_pairs_init(pairs);
+}
+
+static void scratch_free(gj_pairlist *L, gj_cells *cells, gj_cell_pairs *pairs)
+{
+    gj_cell_pairs_free(pairs);
+    gj_cells_free(cells);
+    gj_pairlist_free(L);
+}
+
 static void reuse_in(double lx, double ly)
 {
     rng q = {lx > 0.0 ? 17 : 3};
@@ -116,9 +130,7 @@ static void reuse_in(double lx, double ly)
     gj_pairlist L;
     gj_cells cells;
     gj_cell_pairs scratch;
-    gj_pairlist_init(&L);
-    gj_cells_init(&cells);
-    gj_cell_pairs_init(&scratch);
+    scratch_init(&L, &cells, &scratch);
     assert_false(gj_pairlist_holds(&L, g, MARGIN, SKIN, lx, ly)); /* nothing built */
     assert_int_equal(gj_pairlist_stage(&L, &cells, g, MARGIN, SKIN, RMAX, lx, ly, &scratch), GJ_OK);
     assert_false(L.valid); /* staged only */
@@ -171,9 +183,7 @@ static void reuse_in(double lx, double ly)
     gj_pairlist_forget(&L);
     assert_false(gj_pairlist_holds(&L, g, MARGIN, SKIN, lx, ly));
 
-    gj_cell_pairs_free(&scratch);
-    gj_cells_free(&cells);
-    gj_pairlist_free(&L);
+    scratch_free(&L, &cells, &scratch);
     gj_grains_destroy(g);
 }
 
@@ -199,9 +209,7 @@ static void staged_build_is_void_until_commit(void **state)
     gj_pairlist L;
     gj_cells cells;
     gj_cell_pairs scratch;
-    gj_pairlist_init(&L);
-    gj_cells_init(&cells);
-    gj_cell_pairs_init(&scratch);
+    scratch_init(&L, &cells, &scratch);
     assert_int_equal(gj_pairlist_stage(&L, &cells, g, MARGIN, SKIN, RMAX, 0.0, 0.0, &scratch), GJ_OK);
     gj_pairlist_commit(&L, &cells, g);
     size_t count = L.cand.count;
@@ -213,9 +221,7 @@ static void staged_build_is_void_until_commit(void **state)
     assert_true(gj_pairlist_holds(&L, g, MARGIN, SKIN, 0.0, 0.0));
     assert_false(L.staged);
     assert_same_as_search(&L, g, 0.0, 0.0);
-    gj_cell_pairs_free(&scratch);
-    gj_cells_free(&cells);
-    gj_pairlist_free(&L);
+    scratch_free(&L, &cells, &scratch);
     gj_grains_destroy(g);
 }
 
