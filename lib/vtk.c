@@ -225,6 +225,8 @@ static gj_status ofile_commit(ofile *o, int sync)
 
 /* Tuples staged per write in the handle's buffer: 3 doubles each. */
 enum { CHUNK = 2048 };
+/* Base64 text staged before each write: a multiple of 4 (whole quads). */
+enum { B64_TEXT = 16384 };
 
 struct gj_vtk {
     gj_object base;
@@ -234,13 +236,17 @@ struct gj_vtk {
         int64_t i64[3 * CHUNK];
         char text[3 * CHUNK * sizeof(double)];
     } buf;
+    char b64[B64_TEXT]; /* base64: the encoded text, apart from buf (which
+                           stages the bytes being encoded) */
 };
 
-static const char *const vtk_encodings[] = {"binary", "ascii", NULL};
+static const char *const vtk_encodings[] = {"binary", "ascii", "base64", NULL};
 
 static const gj_param_desc vtk_params[] = {
-    {"encoding", "binary: appended raw, bit-exact; ascii: numbers as decimal text",
-     GJ_PARAM_CHOICE, 0.0, 1.0, 0, 0, GJ_VTK_BINARY, offsetof(gj_vtk, encoding), vtk_encodings},
+    {"encoding",
+     "binary: appended raw, bit-exact; ascii: numbers as decimal text; base64: appended "
+     "base64, bit-exact, plain XML text",
+     GJ_PARAM_CHOICE, 0.0, 2.0, 0, 0, GJ_VTK_BINARY, offsetof(gj_vtk, encoding), vtk_encodings},
     {"fsync", "1: force each file to the disc (fsync) before renaming it into place",
      GJ_PARAM_INT, 0.0, 1.0, 0, 0, 0.0, offsetof(gj_vtk, fsync), NULL},
 };
@@ -303,10 +309,27 @@ static size_t array_bytes(const array_spec *s)
 typedef struct {
     gj_vtk *w;
     ofile *o;
-    int ascii;
+    int ascii, base64;
     gj_field *field; /* for SRC_FIELD* */
     double *fbuf;    /* 2 ncells doubles for SRC_FIELD* */
+    /* base64: the 0-2 bytes not yet encoded (a quad needs 3) and the text
+     * staged in w->b64 */
+    unsigned char pend[3];
+    size_t npend, used;
 } writer;
+
+static writer writer_make(gj_vtk *w, ofile *o, gj_field *field, double *fbuf)
+{
+    writer wr;
+    memset(&wr, 0, sizeof wr);
+    wr.w = w;
+    wr.o = o;
+    wr.ascii = w->encoding == GJ_VTK_ASCII;
+    wr.base64 = w->encoding == GJ_VTK_BASE64;
+    wr.field = field;
+    wr.fbuf = fbuf;
+    return wr;
+}
 
 /* The data of SRC_FIELD* arrays, fetched into fbuf (the count was checked
  * by the caller, so gj_field_data cannot fail). */
@@ -362,16 +385,99 @@ static void write_ascii_values(writer *wr, const array_spec *s)
     ofile_write(wr->o, text, used);
 }
 
-/* The values in binary: the UInt64 byte count, then the native bytes. */
+/* ---- Base64 (RFC 4648, with padding, no line breaks) ------------------------ */
+
+static const char b64_digits[] =
+    "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+/* Characters of n bytes in base64. */
+static uint64_t b64_length(uint64_t n)
+{
+    return 4 * ((n + 2) / 3);
+}
+
+static void b64_flush(writer *wr)
+{
+    ofile_write(wr->o, wr->w->b64, wr->used);
+    wr->used = 0;
+}
+
+/* Whole triplets of s (n a multiple of 3) as quads, through w->b64. */
+static void b64_triplets(writer *wr, const unsigned char *s, size_t n)
+{
+    while (n > 0) {
+        if (wr->used == B64_TEXT) b64_flush(wr);
+        size_t k = (B64_TEXT - wr->used) / 4;
+        if (k > n / 3) k = n / 3;
+        char *q = wr->w->b64 + wr->used;
+        for (size_t i = 0; i < k; i++, s += 3, q += 4) {
+            const uint32_t v = (uint32_t)s[0] << 16 | (uint32_t)s[1] << 8 | s[2];
+            q[0] = b64_digits[v >> 18];
+            q[1] = b64_digits[(v >> 12) & 63];
+            q[2] = b64_digits[(v >> 6) & 63];
+            q[3] = b64_digits[v & 63];
+        }
+        wr->used += 4 * k;
+        n -= 3 * k;
+    }
+}
+
+/* Appends n bytes to the array's base64 stream: one stream per array, so
+ * that bytes split between two calls still meet in one quad. */
+static void b64_put(writer *wr, const void *p, size_t n)
+{
+    const unsigned char *s = p;
+    if (n == 0) return; /* p may be NULL then (no grains) */
+    if (wr->npend > 0) {
+        while (wr->npend < 3 && n > 0) {
+            wr->pend[wr->npend++] = *s++;
+            n--;
+        }
+        if (wr->npend < 3) return;
+        b64_triplets(wr, wr->pend, 3);
+        wr->npend = 0;
+    }
+    const size_t whole = n - n % 3;
+    b64_triplets(wr, s, whole);
+    memcpy(wr->pend, s + whole, n - whole);
+    wr->npend = n - whole;
+}
+
+/* Ends the array's stream: the last 1 or 2 bytes padded with '='. */
+static void b64_end(writer *wr)
+{
+    if (wr->npend > 0) {
+        unsigned char last[3] = {0, 0, 0};
+        memcpy(last, wr->pend, wr->npend);
+        b64_triplets(wr, last, 3);
+        wr->w->b64[wr->used - 1] = '=';
+        if (wr->npend == 1) wr->w->b64[wr->used - 2] = '=';
+        wr->npend = 0;
+    }
+    b64_flush(wr);
+}
+
+/* Bytes of an appended block: raw, or into the base64 stream. */
+static void put_bytes(writer *wr, const void *p, size_t n)
+{
+    if (wr->base64)
+        b64_put(wr, p, n);
+    else
+        ofile_write(wr->o, p, n);
+}
+
+/* The values in binary: the UInt64 byte count, then the native bytes. In
+ * base64 the count and the values are one stream, as VTK writes and reads
+ * uncompressed data (the count is encoded apart only with a compressor). */
 static void write_binary_values(writer *wr, const array_spec *s)
 {
     const uint64_t bytes = (uint64_t)array_bytes(s);
-    ofile_write(wr->o, &bytes, sizeof bytes);
+    put_bytes(wr, &bytes, sizeof bytes);
     switch (s->kind) {
     case SRC_F64:
-    case SRC_FIELD: ofile_write(wr->o, s->a, s->n * sizeof *s->a); break;
-    case SRC_U32: ofile_write(wr->o, s->u32, s->n * sizeof *s->u32); break;
-    case SRC_U64: ofile_write(wr->o, s->u64, s->n * sizeof *s->u64); break;
+    case SRC_FIELD: put_bytes(wr, s->a, s->n * sizeof *s->a); break;
+    case SRC_U32: put_bytes(wr, s->u32, s->n * sizeof *s->u32); break;
+    case SRC_U64: put_bytes(wr, s->u64, s->n * sizeof *s->u64); break;
     case SRC_VEC2:
     case SRC_FIELD_VELOCITY:
         for (size_t i0 = 0; i0 < s->n; i0 += CHUNK) {
@@ -382,7 +488,7 @@ static void write_binary_values(writer *wr, const array_spec *s)
                 d[3 * k + 1] = s->b[i0 + k];
                 d[3 * k + 2] = 0.0;
             }
-            ofile_write(wr->o, d, 3 * m * sizeof *d);
+            put_bytes(wr, d, 3 * m * sizeof *d);
         }
         break;
     case SRC_SEQ:
@@ -390,14 +496,17 @@ static void write_binary_values(writer *wr, const array_spec *s)
             size_t m = s->n - i0 < 3 * CHUNK ? s->n - i0 : 3 * CHUNK;
             int64_t *v = wr->w->buf.i64;
             for (size_t k = 0; k < m; k++) v[k] = s->seq0 + (int64_t)(i0 + k);
-            ofile_write(wr->o, v, m * sizeof *v);
+            put_bytes(wr, v, m * sizeof *v);
         }
         break;
     }
+    if (wr->base64) b64_end(wr);
 }
 
 /* One <DataArray> element: inline text (ascii) or a reference into the
- * appended block at *offset (binary), which it advances. */
+ * appended block at *offset (binary, base64), which it advances. The offset
+ * counts the bytes after the '_' as they are in the file: in base64 the
+ * encoded characters. */
 static void write_array_element(writer *wr, array_spec *s, const char *indent, uint64_t *offset)
 {
     ofile *o = wr->o;
@@ -406,7 +515,8 @@ static void write_array_element(writer *wr, array_spec *s, const char *indent, u
     if (s->field_data) ofile_printf(o, " NumberOfTuples=\"%zu\"", s->n);
     if (!wr->ascii) {
         ofile_printf(o, " format=\"appended\" offset=\"%llu\"/>\n", (unsigned long long)*offset);
-        *offset += sizeof(uint64_t) + (uint64_t)array_bytes(s);
+        const uint64_t block = sizeof(uint64_t) + (uint64_t)array_bytes(s);
+        *offset += wr->base64 ? b64_length(block) : block;
         return;
     }
     ofile_puts(o, " format=\"ascii\">\n");
@@ -415,12 +525,13 @@ static void write_array_element(writer *wr, array_spec *s, const char *indent, u
     ofile_printf(o, "%s</DataArray>\n", indent);
 }
 
-/* The <AppendedData> block of the binary encoding: every array, in the
- * order of their elements. */
+/* The <AppendedData> block of the binary and base64 encodings: every
+ * array, in the order of their elements, with nothing between them (the
+ * offsets count on that). */
 static void write_appended(writer *wr, array_spec *specs, size_t n)
 {
     if (wr->ascii) return;
-    ofile_puts(wr->o, "  <AppendedData encoding=\"raw\">\n   _");
+    ofile_printf(wr->o, "  <AppendedData encoding=\"%s\">\n   _", wr->base64 ? "base64" : "raw");
     for (size_t k = 0; k < n; k++) {
         fetch_field(wr, &specs[k]);
         write_binary_values(wr, &specs[k]);
@@ -444,10 +555,11 @@ static gj_status begin(gj_vtk *w, const void *what, const char *what_name, const
     if (st != GJ_OK) return st;
     const char *order = host_byte_order();
     if (order == NULL) {
-        if (w->encoding == GJ_VTK_BINARY)
+        if (w->encoding != GJ_VTK_ASCII)
             return gj_fail(&w->base, GJ_ERR_STATE,
-                           "binary VTK output needs IEEE 754 doubles in the byte order of the "
-                           "host's integers, which this host does not have: set encoding ascii");
+                           "%s VTK output needs IEEE 754 doubles in the byte order of the "
+                           "host's integers, which this host does not have: set encoding ascii",
+                           w->encoding == GJ_VTK_BASE64 ? "base64" : "binary");
         order = "LittleEndian"; /* ascii has no binary data: the attribute is moot */
     }
     *byte_order = order;
@@ -483,7 +595,7 @@ GJ_API gj_status gj_vtk_write_grains(gj_vtk *vtk, const gj_grains *grains, const
         {"offsets", "Int64", 1, n, SRC_SEQ, NULL, NULL, NULL, NULL, 1, 0},
     };
     const size_t nspecs = sizeof specs / sizeof specs[0];
-    writer wr = {vtk, &o, vtk->encoding == GJ_VTK_ASCII, NULL, NULL};
+    writer wr = writer_make(vtk, &o, NULL, NULL);
     uint64_t offset = 0;
     write_header(&wr, "PolyData", order);
     ofile_puts(&o, "  <PolyData>\n");
@@ -554,7 +666,7 @@ GJ_API gj_status gj_vtk_write_field(gj_vtk *vtk, gj_field *field, const char *pa
         {"samples", "Float64", 1, ncells, SRC_FIELD, NULL, NULL, NULL, NULL, 0, 0},
     };
     const size_t nspecs = sizeof specs / sizeof specs[0];
-    writer wr = {vtk, &o, vtk->encoding == GJ_VTK_ASCII, field, fbuf};
+    writer wr = writer_make(vtk, &o, field, fbuf);
     uint64_t offset = 0;
     char ox[32], oy[32], dx[32], dy[32];
     fmt_double(ox, x0);

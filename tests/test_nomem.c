@@ -643,7 +643,7 @@ static long read_small(const char *path, char *buf, size_t size)
 /* Creation fails cleanly; every write that cannot allocate fails with
  * NOMEM and a message, writes no file and changes nothing (the collection
  * keeps its path and entries); a snapshot allocates exactly one block (the
- * temporary name) and a field write two. */
+ * temporary name) and a field write two, in every encoding. */
 static void vtk_allocations_fail(void **state)
 {
     (void)state;
@@ -674,24 +674,35 @@ static void vtk_allocations_fail(void **state)
     for (int i = 0; i < 6; i++) assert_int_equal(gj_field_set(f, geometry[i], values[i]), GJ_OK);
     assert_int_equal(gj_field_accumulate(f, g), GJ_OK);
 
-    malloc_budget = realloc_budget = 0;
-    gj_assert_fails(gj_vtk_write_grains(w, g, vtp), GJ_ERR_NOMEM, gj_vtk_errmsg(w),
-                    "out of memory for the temporary name");
-    for (int budget = 0; budget < 2; budget++) {
-        malloc_budget = budget;
-        gj_assert_fails(gj_vtk_write_field(w, f, vti), GJ_ERR_NOMEM, gj_vtk_errmsg(w),
-                        "out of memory");
+    /* every encoding: base64 encodes through the handle's own buffer, so it
+     * allocates no more than binary */
+    const char *encodings[] = {"binary", "ascii", "base64"};
+    for (int e = 0; e < 3; e++) {
+        assert_int_equal(gj_vtk_set_text(w, "encoding", encodings[e]), GJ_OK);
+        malloc_budget = realloc_budget = 0;
+        gj_assert_fails(gj_vtk_write_grains(w, g, vtp), GJ_ERR_NOMEM, gj_vtk_errmsg(w),
+                        "out of memory for the temporary name");
+        for (int budget = 0; budget < 2; budget++) {
+            malloc_budget = budget;
+            gj_assert_fails(gj_vtk_write_field(w, f, vti), GJ_ERR_NOMEM, gj_vtk_errmsg(w),
+                            "out of memory");
+        }
+        malloc_budget = realloc_budget = -1;
+        if (e == 0) {
+            assert_int_equal(read_small(vtp, text, sizeof text), -1);
+            assert_int_equal(read_small(vti, text, sizeof text), -1);
+        }
+        malloc_budget = 1;
+        realloc_budget = 0;
+        assert_int_equal(gj_vtk_write_grains(w, g, vtp), GJ_OK);
+        malloc_budget = 2;
+        assert_int_equal(gj_vtk_write_field(w, f, vti), GJ_OK);
+        malloc_budget = realloc_budget = -1;
+        assert_true(read_small(vtp, text, sizeof text) > 0);
+        const char *tags[] = {"encoding=\"raw\"", "format=\"ascii\"", "encoding=\"base64\""};
+        assert_true(read_small(vti, text, sizeof text) > 0);
+        assert_non_null(strstr(text, tags[e])); /* the field of this encoding was written */
     }
-    malloc_budget = realloc_budget = -1;
-    assert_int_equal(read_small(vtp, text, sizeof text), -1);
-    assert_int_equal(read_small(vti, text, sizeof text), -1);
-    malloc_budget = 1;
-    realloc_budget = 0;
-    assert_int_equal(gj_vtk_write_grains(w, g, vtp), GJ_OK);
-    malloc_budget = 2;
-    assert_int_equal(gj_vtk_write_field(w, f, vti), GJ_OK);
-    malloc_budget = realloc_budget = -1;
-    assert_true(read_small(vtp, text, sizeof text) > 0);
 
     size_t n = 9;
     for (int budget = 0; budget < 2; budget++) { /* the path's copy, the temporary name */

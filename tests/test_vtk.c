@@ -1,5 +1,7 @@
 /* VTK output: the exact text of small ascii files, the exact bytes of the
- * appended binary blocks (offsets, byte counts, values), the .pvd after
+ * appended binary blocks (offsets, byte counts, values), the same blocks
+ * base64-encoded (decoded here strictly, each found by its element's
+ * offset in encoded characters), the .pvd after
  * every call, files replaced atomically (no temporary file left, the old
  * file kept on failure), and every error path: NULL and empty arguments,
  * missing directories, a directory in the way, a full disc (a file size
@@ -146,12 +148,34 @@ static gj_vtk *new_vtk(const char *encoding)
     return w;
 }
 
-/* ---- Appended binary blocks ------------------------------------------------ */
+/* ---- Appended blocks ------------------------------------------------------- */
+
+enum { MAX_BLOCKS = 16 };
 
 typedef struct {
     const char *data; /* the byte after '_' */
     const char *end;  /* the byte after the last block */
+    /* base64: every block decoded, back to back (the raw layout), and where
+     * each starts in the file's text (after '_') and in dec */
+    int base64;
+    unsigned char *dec;
+    size_t nblocks;
+    uint64_t text_at[MAX_BLOCKS], dec_at[MAX_BLOCKS];
 } appended;
+
+static void free_appended(appended *a)
+{
+    free(a->dec);
+    a->dec = NULL;
+}
+
+/* Checks what follows the last block. */
+static void check_tail(const char *buf, size_t len, const char *q)
+{
+    const char *tail = "\n  </AppendedData>\n</VTKFile>\n";
+    assert_int_equal((size_t)(buf + len - q), strlen(tail));
+    assert_memory_equal(q, tail, strlen(tail));
+}
 
 /* Finds the appended block of a binary file and checks what follows it. */
 static appended find_appended(const char *buf, size_t len, size_t nblocks)
@@ -159,7 +183,7 @@ static appended find_appended(const char *buf, size_t len, size_t nblocks)
     const char *mark = "  <AppendedData encoding=\"raw\">\n   _";
     const char *p = strstr(buf, mark);
     assert_non_null(p);
-    appended a = {p + strlen(mark), NULL};
+    appended a = {p + strlen(mark), NULL, 0, NULL, nblocks, {0}, {0}};
     const char *q = a.data;
     for (size_t k = 0; k < nblocks; k++) {
         uint64_t bytes;
@@ -168,14 +192,93 @@ static appended find_appended(const char *buf, size_t len, size_t nblocks)
         assert_true(q <= buf + len);
     }
     a.end = q;
-    const char *tail = "\n  </AppendedData>\n</VTKFile>\n";
-    assert_int_equal((size_t)(buf + len - q), strlen(tail));
-    assert_memory_equal(q, tail, strlen(tail));
+    check_tail(buf, len, q);
+    return a;
+}
+
+static int b64_value(char c)
+{
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+') return 62;
+    if (c == '/') return 63;
+    return -1;
+}
+
+/* Decodes the `chars` characters at s (a multiple of 4) into out, strictly:
+ * the alphabet only, '=' only as the padding of the last quad, no stray
+ * bits; the number of bytes, or (size_t)-1. */
+static size_t b64_decode(const char *s, size_t chars, unsigned char *out)
+{
+    if (chars % 4 != 0) return (size_t)-1;
+    size_t n = 0;
+    for (size_t i = 0; i < chars; i += 4) {
+        int v[4], pad = 0;
+        for (int k = 0; k < 4; k++) {
+            v[k] = b64_value(s[i + k]);
+            if (s[i + k] == '=' && i + 4 == chars && k >= 2) {
+                v[k] = 0;
+                pad++;
+            } else if (v[k] < 0 || pad) {
+                return (size_t)-1;
+            }
+        }
+        const uint32_t t = (uint32_t)v[0] << 18 | (uint32_t)v[1] << 12 | (uint32_t)v[2] << 6 |
+                           (uint32_t)v[3];
+        if ((pad == 1 && (t & 0xFF)) || (pad == 2 && (t & 0xFFFF))) return (size_t)-1;
+        unsigned char b[3] = {(unsigned char)(t >> 16), (unsigned char)(t >> 8),
+                              (unsigned char)t};
+        memcpy(out + n, b, (size_t)(3 - pad));
+        n += (size_t)(3 - pad);
+    }
+    return n;
+}
+
+/* Finds the appended block of a base64 file, decodes each array's block
+ * (the UInt64 byte count and the values, one base64 stream with its own
+ * padding, as VTK writes uncompressed data) and checks that the blocks
+ * follow each other with nothing between them and what follows the last. */
+static appended find_appended64(const char *buf, size_t len, size_t nblocks)
+{
+    const char *mark = "  <AppendedData encoding=\"base64\">\n   _";
+    const char *p = strstr(buf, mark);
+    assert_non_null(p);
+    assert_true(nblocks <= MAX_BLOCKS);
+    appended a = {p + strlen(mark), NULL, 1, NULL, nblocks, {0}, {0}};
+    a.dec = malloc(len); /* decoded is shorter than the text */
+    assert_non_null(a.dec);
+    const char *q = a.data;
+    size_t used = 0;
+    for (size_t k = 0; k < nblocks; k++) {
+        unsigned char head[9];
+        assert_true(q + 12 <= buf + len);
+        const size_t hn = b64_decode(q, 12, head); /* the count, and a byte if any */
+        assert_true(hn == 8 || hn == 9);
+        uint64_t bytes;
+        memcpy(&bytes, head, sizeof bytes);
+        const uint64_t chars = 4 * ((8 + bytes + 2) / 3);
+        assert_true(chars <= (uint64_t)(buf + len - q));
+        a.text_at[k] = (uint64_t)(q - a.data);
+        a.dec_at[k] = used;
+        size_t got = b64_decode(q, (size_t)chars, a.dec + used);
+        if (got != 8 + bytes) {
+            print_error("block %zu at %llu: %zu bytes decoded, expected %llu\n", k,
+                        (unsigned long long)a.text_at[k], got,
+                        (unsigned long long)(8 + bytes));
+            fail();
+        }
+        used += got;
+        q += chars;
+    }
+    a.end = q;
+    check_tail(buf, len, q);
     return a;
 }
 
 /* The array called `name` (its element's offset attribute) holds exactly
- * `bytes` bytes equal to `expect`. */
+ * `bytes` bytes equal to `expect`. In base64 the offset must be where a
+ * block starts in the text. */
 static void check_block(const char *buf, const appended *a, const char *name, const void *expect,
                         size_t bytes)
 {
@@ -188,7 +291,17 @@ static void check_block(const char *buf, const appended *a, const char *name, co
     assert_non_null(off);
     unsigned long long offset = strtoull(off + 8, NULL, 10);
     const char *block = a->data + offset;
-    assert_true(block + 8 <= a->end);
+    if (a->base64) {
+        size_t k = 0;
+        while (k < a->nblocks && a->text_at[k] != offset) k++;
+        if (k == a->nblocks) {
+            print_error("%s: offset %llu is not where a block starts\n", name, offset);
+            fail();
+        }
+        block = (const char *)a->dec + a->dec_at[k];
+    } else {
+        assert_true(block + 8 <= a->end);
+    }
     uint64_t got;
     memcpy(&got, block, sizeof got);
     if (got != bytes) {
@@ -271,6 +384,34 @@ static const char vtp_binary_head[] =
     "  <AppendedData encoding=\"raw\">\n"
     "   _";
 
+/* The same in base64: offsets in characters, 4 per 3 bytes of each block
+ * (8 + 16 bytes: 32; 8 + 48: 76; 8 + 8: 24). */
+static const char vtp_base64_head[] =
+    "<?xml version=\"1.0\"?>\n"
+    "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"%s\" header_type=\"UInt64\">\n"
+    "  <PolyData>\n"
+    "    <Piece NumberOfPoints=\"2\" NumberOfVerts=\"2\" NumberOfLines=\"0\" "
+    "NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n"
+    "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n"
+    "        <DataArray type=\"Float64\" Name=\"radius\" NumberOfComponents=\"1\" format=\"appended\" offset=\"0\"/>\n"
+    "        <DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"appended\" offset=\"32\"/>\n"
+    "        <DataArray type=\"Float64\" Name=\"spin\" NumberOfComponents=\"1\" format=\"appended\" offset=\"108\"/>\n"
+    "        <DataArray type=\"Float64\" Name=\"mass\" NumberOfComponents=\"1\" format=\"appended\" offset=\"140\"/>\n"
+    "        <DataArray type=\"UInt32\" Name=\"flags\" NumberOfComponents=\"1\" format=\"appended\" offset=\"172\"/>\n"
+    "        <DataArray type=\"UInt64\" Name=\"id\" NumberOfComponents=\"1\" format=\"appended\" offset=\"196\"/>\n"
+    "      </PointData>\n"
+    "      <Points>\n"
+    "        <DataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\" format=\"appended\" offset=\"228\"/>\n"
+    "      </Points>\n"
+    "      <Verts>\n"
+    "        <DataArray type=\"Int64\" Name=\"connectivity\" NumberOfComponents=\"1\" format=\"appended\" offset=\"304\"/>\n"
+    "        <DataArray type=\"Int64\" Name=\"offsets\" NumberOfComponents=\"1\" format=\"appended\" offset=\"336\"/>\n"
+    "      </Verts>\n"
+    "    </Piece>\n"
+    "  </PolyData>\n"
+    "  <AppendedData encoding=\"base64\">\n"
+    "   _";
+
 static void grains_ascii_exact(void **state)
 {
     (void)state;
@@ -326,14 +467,96 @@ static void grains_binary_exact(void **state)
     rm_dir(dir);
 }
 
-/* Thousands of grains (several staging chunks): every block equals the
- * handle's arrays byte for byte; the file is replaced when written again. */
-static void grains_binary_large(void **state)
+/* Only printable ASCII, tabs and line feeds: plain XML text. */
+static void check_text_only(const char *buf, size_t len)
+{
+    for (size_t i = 0; i < len; i++) {
+        unsigned char c = (unsigned char)buf[i];
+        if (!((c >= 0x20 && c < 0x7F) || c == '\n' || c == '\t')) {
+            print_error("byte %zu of %zu is 0x%02x, not text\n", i, len, c);
+            fail();
+        }
+    }
+}
+
+/* The two grains in base64: the XML exactly (offsets in characters), each
+ * block decoded to the same bytes as binary's, one block's text against an
+ * encoding made independently (Python's base64 module), text only. */
+static void grains_base64_exact(void **state)
 {
     (void)state;
+    char *dir = make_dir(), *path = join(dir, "two.vtp");
+    gj_grains *g = two_grains();
+    gj_vtk *w = new_vtk("base64");
+    assert_int_equal(gj_vtk_write_grains(w, g, path), GJ_OK);
+    size_t len;
+    char *buf = slurp(path, &len), head[8192];
+    assert_non_null(buf);
+    int hn = snprintf(head, sizeof head, vtp_base64_head, host_order());
+    assert_memory_equal(buf, head, (size_t)hn);
+    check_text_only(buf, len);
+    appended a = find_appended64(buf, len, 9);
+    assert_true(a.data == buf + hn);
+    assert_int_equal(a.end - a.data, 368); /* 336 + 32: the last block ends the data */
+    if (strcmp(host_order(), "LittleEndian") == 0) {
+        /* 08 00 .. 00 | 00 00 00 00 | 01 00 00 00: the count and flags {0, 1} */
+        assert_memory_equal(a.data + 172, "CAAAAAAAAAAAAAAAAQAAAA==", 24);
+        /* 10 00 .. 00 | 1.25 | 0.75 */
+        assert_memory_equal(a.data, "EAAAAAAAAAAAAAAAAAD0PwAAAAAAAOg/", 32);
+        /* offsets {1, 2}, the last block */
+        assert_memory_equal(a.data + 336, "EAAAAAAAAAABAAAAAAAAAAIAAAAAAAAA", 32);
+    }
+    const double radius[] = {1.25, 0.75}, velocity[] = {-1.0, 0.5, 0.0, 0.0, 0.0, 0.0};
+    const double spin[] = {-4.0, 0.0}, mass[] = {1.5625, 0.5625};
+    const double points[] = {3.0, -0.125, 0.0, -1.5, 0.1 + 0.2, 0.0};
+    const uint32_t flags[] = {0, GJ_GRAIN_FROZEN};
+    const uint64_t ids[] = {2, 1};
+    const int64_t conn[] = {0, 1}, offs[] = {1, 2};
+    check_block(buf, &a, "radius", radius, sizeof radius);
+    check_block(buf, &a, "velocity", velocity, sizeof velocity);
+    check_block(buf, &a, "spin", spin, sizeof spin);
+    check_block(buf, &a, "mass", mass, sizeof mass);
+    check_block(buf, &a, "flags", flags, sizeof flags);
+    check_block(buf, &a, "id", ids, sizeof ids);
+    check_block(buf, &a, "Points", points, sizeof points);
+    check_block(buf, &a, "connectivity", conn, sizeof conn);
+    check_block(buf, &a, "offsets", offs, sizeof offs);
+    free_appended(&a);
+    free(buf);
+    /* Zero grains: every block is the count 0 alone, 12 characters. */
+    gj_grains *none = NULL;
+    assert_int_equal(gj_grains_create(&none), GJ_OK);
+    assert_int_equal(gj_vtk_write_grains(w, none, path), GJ_OK);
+    buf = slurp(path, &len);
+    a = find_appended64(buf, len, 9);
+    assert_int_equal(a.end - a.data, 9 * 12);
+    assert_non_null(strstr(buf, "Name=\"offsets\" NumberOfComponents=\"1\" format=\"appended\" "
+                                "offset=\"96\"/>"));
+    check_block(buf, &a, "offsets", NULL, 0);
+    free_appended(&a);
+    free(buf);
+    assert_int_equal(count_files(dir), 1);
+    gj_grains_destroy(none);
+    gj_vtk_destroy(w);
+    gj_grains_destroy(g);
+    free(path);
+    rm_dir(dir);
+}
+
+static appended find_blocks(const char *encoding, const char *buf, size_t len, size_t nblocks)
+{
+    return strcmp(encoding, "base64") == 0 ? find_appended64(buf, len, nblocks)
+                                           : find_appended(buf, len, nblocks);
+}
+
+/* Thousands of grains (several staging chunks; in base64, streams that
+ * cross them and the text buffer): every block equals the handle's arrays
+ * byte for byte; the file is replaced when written again. */
+static void grains_appended_large(const char *encoding)
+{
     char *dir = make_dir(), *path = join(dir, "many.vtp");
     gj_grains *g = many_grains(5000, 7);
-    gj_vtk *w = new_vtk("binary");
+    gj_vtk *w = new_vtk(encoding);
     assert_int_equal(gj_vtk_write_grains(w, g, path), GJ_OK);
     size_t n, len;
     assert_int_equal(gj_grains_count(g, &n), GJ_OK);
@@ -349,7 +572,7 @@ static void grains_binary_large(void **state)
     assert_int_equal(gj_grains_get_ids(g, n, ids), GJ_OK);
     assert_int_equal(gj_grains_get_flags(g, n, flags), GJ_OK);
     char *buf = slurp(path, &len);
-    appended a = find_appended(buf, len, 9);
+    appended a = find_blocks(encoding, buf, len, 9);
     char piece[128];
     snprintf(piece, sizeof piece, "<Piece NumberOfPoints=\"%zu\" NumberOfVerts=\"%zu\"", n, n);
     assert_non_null(strstr(buf, piece));
@@ -373,15 +596,18 @@ static void grains_binary_large(void **state)
     check_block(buf, &a, "connectivity", seq, n * sizeof *seq);
     for (size_t i = 0; i < n; i++) seq[i] = (int64_t)i + 1;
     check_block(buf, &a, "offsets", seq, n * sizeof *seq);
+    if (a.base64) check_text_only(buf, len);
+    free_appended(&a);
     free(buf);
     /* Written again after a change: the new content replaces the old. */
     assert_int_equal(gj_grains_clear(g), GJ_OK);
     assert_int_equal(gj_vtk_write_grains(w, g, path), GJ_OK);
     buf = slurp(path, &len);
-    a = find_appended(buf, len, 9);
+    a = find_blocks(encoding, buf, len, 9);
     assert_non_null(strstr(buf, "<Piece NumberOfPoints=\"0\" NumberOfVerts=\"0\""));
     check_block(buf, &a, "Points", NULL, 0);
     assert_int_equal(count_files(dir), 1);
+    free_appended(&a);
     free(buf);
     for (int k = 0; k < 8; k++) free(f[k]);
     free(vec);
@@ -392,6 +618,18 @@ static void grains_binary_large(void **state)
     gj_grains_destroy(g);
     free(path);
     rm_dir(dir);
+}
+
+static void grains_binary_large(void **state)
+{
+    (void)state;
+    grains_appended_large("binary");
+}
+
+static void grains_base64_large(void **state)
+{
+    (void)state;
+    grains_appended_large("base64");
 }
 
 /* ---- Fields -------------------------------------------------------------------- */
@@ -465,9 +703,8 @@ static void field_ascii_exact(void **state)
 
 /* A 7 x 5 grid with many grains: the blocks are gj_field_data's values bit
  * for bit (NaN in the empty cells included); origin and spacing exact. */
-static void field_binary_exact(void **state)
+static void field_appended_exact(const char *encoding)
 {
-    (void)state;
     char *dir = make_dir(), *path = join(dir, "f.vti");
     gj_grains *g = many_grains(3000, 11);
     gj_field *f = NULL;
@@ -477,7 +714,7 @@ static void field_binary_exact(void **state)
     for (int k = 0; k < 6; k++) assert_int_equal(gj_field_set(f, names[k], vals[k]), GJ_OK);
     assert_int_equal(gj_field_accumulate(f, g), GJ_OK);
     assert_int_equal(gj_field_accumulate(f, g), GJ_OK);
-    gj_vtk *w = new_vtk("binary");
+    gj_vtk *w = new_vtk(encoding);
     assert_int_equal(gj_vtk_write_field(w, f, path), GJ_OK);
     size_t len;
     char *buf = slurp(path, &len), expect[256];
@@ -487,7 +724,8 @@ static void field_binary_exact(void **state)
     assert_non_null(strstr(buf, expect));
     assert_true(230.0 / 7.0 == 32.857142857142854 && (100.0 / 3.0 + 0.1) / 5.0 == 6.686666666666667);
     assert_non_null(strstr(buf, "<Piece Extent=\"0 7 0 5 0 0\">"));
-    appended a = find_appended(buf, len, 6);
+    appended a = find_blocks(encoding, buf, len, 6);
+    if (a.base64) check_text_only(buf, len);
     const uint64_t frames = 2;
     check_block(buf, &a, "frames", &frames, sizeof frames);
     double vx[35], vy[35], vec[105], v[35];
@@ -507,6 +745,63 @@ static void field_binary_exact(void **state)
         assert_int_equal(gj_field_data(f, scalars[s], 35, v), GJ_OK);
         check_block(buf, &a, scalars[s], v, sizeof v);
     }
+    free_appended(&a);
+    free(buf);
+    gj_vtk_destroy(w);
+    gj_field_destroy(f);
+    gj_grains_destroy(g);
+    free(path);
+    rm_dir(dir);
+}
+
+static void field_binary_exact(void **state)
+{
+    (void)state;
+    field_appended_exact("binary");
+}
+
+static void field_base64_exact(void **state)
+{
+    (void)state;
+    field_appended_exact("base64");
+}
+
+/* The small field in base64: the offsets of its six blocks in characters
+ * (the field data's frames first: 8 + 8 bytes, 24; velocity 8 + 48, 76;
+ * each scalar 8 + 16, 32), the last block (samples {1, 0}) ending the data. */
+static void field_base64_small(void **state)
+{
+    (void)state;
+    char *dir = make_dir(), *path = join(dir, "f.vti");
+    gj_grains *g;
+    gj_field *f = small_field(&g);
+    gj_vtk *w = new_vtk("base64");
+    assert_int_equal(gj_vtk_write_field(w, f, path), GJ_OK);
+    size_t len;
+    char *buf = slurp(path, &len);
+    char head[] = "<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"%s\" header_type=\"UInt64\">";
+    char expect[256];
+    snprintf(expect, sizeof expect, head, host_order());
+    assert_non_null(strstr(buf, expect));
+    const char *names[] = {"frames", "velocity", "speed_l1", "grain_speed_l1", "phi", "samples"};
+    const unsigned offsets[] = {0, 24, 100, 132, 164, 196};
+    for (int k = 0; k < 6; k++) {
+        snprintf(expect, sizeof expect, "Name=\"%s\" NumberOfComponents=\"%d\"%s format=\"appended\" offset=\"%u\"/>",
+                 names[k], k == 1 ? 3 : 1, k == 0 ? " NumberOfTuples=\"1\"" : "", offsets[k]);
+        if (strstr(buf, expect) == NULL) {
+            print_error("no '%s' in\n%s\n", expect, buf);
+            fail();
+        }
+    }
+    appended a = find_appended64(buf, len, 6);
+    assert_int_equal(a.end - a.data, 196 + 32);
+    const double samples[] = {1.0, 0.0}, phi[] = {0.7853981633974483, 0.0};
+    const uint64_t frames = 1;
+    check_block(buf, &a, "samples", samples, sizeof samples);
+    check_block(buf, &a, "phi", phi, sizeof phi);
+    check_block(buf, &a, "frames", &frames, sizeof frames);
+    check_text_only(buf, len);
+    free_appended(&a);
     free(buf);
     gj_vtk_destroy(w);
     gj_field_destroy(f);
@@ -623,7 +918,31 @@ static void errors_arguments(void **state)
     W_FAILS(gj_vtk_write_field(w, f, NULL), GJ_ERR_NULL, "path must not be NULL");
     W_FAILS(gj_vtk_write_field(w, f, ""), GJ_ERR_INVALID, "path must not be empty");
     W_FAILS(gj_vtk_write_field(w, f, path), GJ_ERR_STATE, "no frame");
-    W_FAILS(gj_vtk_set_text(w, "encoding", "base64"), GJ_ERR_PARSE, "binary, ascii");
+    W_FAILS(gj_vtk_set_text(w, "encoding", "base32"), GJ_ERR_PARSE, "binary, ascii, base64");
+    W_FAILS(gj_vtk_set(w, "encoding", 3.0), GJ_ERR_INVALID, "choice index in [0, 2]");
+    {
+        /* the choices, by index and by name, in the ABI's order */
+        double lo, hi, v;
+        const char *choice;
+        char text[16];
+        assert_int_equal(gj_vtk_param_bounds(w, "encoding", &lo, &hi), GJ_OK);
+        assert_true(lo == 0.0 && hi == 2.0);
+        const char *names[] = {"binary", "ascii", "base64"};
+        const int index[] = {GJ_VTK_BINARY, GJ_VTK_ASCII, GJ_VTK_BASE64};
+        for (int k = 0; k < 3; k++) {
+            assert_int_equal(gj_vtk_param_choice(w, "encoding", (size_t)k, &choice), GJ_OK);
+            assert_string_equal(choice, names[k]);
+            assert_int_equal(index[k], k);
+            assert_int_equal(gj_vtk_set_text(w, "encoding", names[k]), GJ_OK);
+            assert_int_equal(gj_vtk_get(w, "encoding", &v), GJ_OK);
+            assert_true(v == (double)k);
+            assert_int_equal(gj_vtk_set(w, "encoding", (double)k), GJ_OK);
+            assert_int_equal(gj_vtk_get_text(w, "encoding", text, sizeof text), GJ_OK);
+            assert_string_equal(text, names[k]);
+        }
+        assert_int_equal(gj_vtk_param_choice(w, "encoding", 3, &choice), GJ_ERR_RANGE);
+        assert_int_equal(gj_vtk_set_text(w, "encoding", "binary"), GJ_OK);
+    }
     W_FAILS(gj_vtk_set(w, "fsync", 2.0), GJ_ERR_INVALID, "fsync");
     P_FAILS(gj_pvd_count(p, NULL), GJ_ERR_NULL, "count");
     P_FAILS(gj_pvd_open(p, NULL), GJ_ERR_NULL, "path must not be NULL");
@@ -669,10 +988,18 @@ static void errors_paths(void **state)
     assert_int_equal(gj_pvd_create(&p), GJ_OK);
     W_FAILS(gj_vtk_write_grains(w, g, missing), GJ_ERR_IO, missing);
     assert_non_null(strstr(gj_vtk_errmsg(w), "No such file or directory"));
+    gj_vtk *w64 = new_vtk("base64");
+    gj_assert_fails(gj_vtk_write_grains(w64, g, missing), GJ_ERR_IO, gj_vtk_errmsg(w64), missing);
+    gj_assert_fails(gj_vtk_write_grains(w64, g, ""), GJ_ERR_INVALID, gj_vtk_errmsg(w64),
+                    "path must not be empty");
+    gj_assert_fails(gj_vtk_write_grains(w64, NULL, missing), GJ_ERR_NULL, gj_vtk_errmsg(w64),
+                    "grains must not be NULL");
     P_FAILS(gj_pvd_open(p, missing), GJ_ERR_IO, missing);
     assert_int_equal(mkdir(sub, 0777), 0);
     W_FAILS(gj_vtk_write_grains(w, g, sub), GJ_ERR_IO, "renaming");
     assert_non_null(strstr(gj_vtk_errmsg(w), sub));
+    gj_assert_fails(gj_vtk_write_grains(w64, g, sub), GJ_ERR_IO, gj_vtk_errmsg(w64), "renaming");
+    gj_vtk_destroy(w64);
     P_FAILS(gj_pvd_open(p, sub), GJ_ERR_IO, sub);
     assert_int_equal(count_files(dir), 1); /* sub only: every temporary file removed */
     assert_int_equal(count_files(sub), 0);
@@ -756,6 +1083,17 @@ static void errors_disc_full(void **state)
     W_FAILS(gj_vtk_write_grains(w, big, path), GJ_ERR_IO, path);
     unlimit_file_size();
     assert_non_null(strstr(gj_vtk_errmsg(w), "File too large"));
+    /* The same in base64, through its own text buffer; and a field. */
+    assert_int_equal(gj_vtk_set_text(w, "encoding", "base64"), GJ_OK);
+    limit_file_size(4096);
+    W_FAILS(gj_vtk_write_grains(w, big, path), GJ_ERR_IO, path);
+    unlimit_file_size(); /* before the next limit, which saves the current one */
+    assert_non_null(strstr(gj_vtk_errmsg(w), "File too large"));
+    limit_file_size(100);
+    W_FAILS(gj_vtk_write_field(w, f, vti), GJ_ERR_IO, vti);
+    W_FAILS(gj_vtk_write_grains(w, small, path), GJ_ERR_IO, path);
+    unlimit_file_size();
+    assert_int_equal(count_files(dir), 3);
     /* Small ascii: everything fits in stdio's buffer and the failure comes
      * when it is flushed. */
     assert_int_equal(gj_vtk_set_text(w, "encoding", "ascii"), GJ_OK);
@@ -825,6 +1163,12 @@ static void numbers_ignore_host_locale(void **state)
     snprintf(expect, sizeof expect, vti_ascii, host_order());
     assert_string_equal(text, expect);
     free(text);
+    /* base64 has numbers in its attributes only: still with '.' */
+    assert_int_equal(gj_vtk_set_text(w, "encoding", "base64"), GJ_OK);
+    assert_int_equal(gj_vtk_write_field(w, f, vti), GJ_OK);
+    text = slurp(vti, NULL);
+    assert_non_null(strstr(text, "Origin=\"-2 1 0\" Spacing=\"2 2 1\""));
+    free(text);
     gj_pvd *p = NULL;
     assert_int_equal(gj_pvd_create(&p), GJ_OK);
     assert_int_equal(gj_pvd_open(p, pvd), GJ_OK);
@@ -848,10 +1192,14 @@ static const struct CMUnitTest grains_tests[] = {
     cmocka_unit_test(grains_ascii_exact),
     cmocka_unit_test(grains_binary_exact),
     cmocka_unit_test(grains_binary_large),
+    cmocka_unit_test(grains_base64_exact),
+    cmocka_unit_test(grains_base64_large),
 };
 static const struct CMUnitTest field_tests[] = {
     cmocka_unit_test(field_ascii_exact),
     cmocka_unit_test(field_binary_exact),
+    cmocka_unit_test(field_base64_exact),
+    cmocka_unit_test(field_base64_small),
 };
 static const struct CMUnitTest pvd_tests[] = {
     cmocka_unit_test(pvd_after_every_call),

@@ -39,17 +39,31 @@
  * gj_field_data() says; field data "frames" (UInt64, one tuple): the number
  * of frames averaged.
  *
- * **Encodings** (parameter "encoding"): "binary" (the default) writes every
- * array as appended raw binary (`<AppendedData encoding="raw">`, header_type
- * UInt64, the host's byte order, which the file declares): compact, fast,
- * and every number reads back bit for bit. "ascii" writes the numbers as
- * text (the shortest decimal form that reads back to the same double, in the
- * C locale whatever the process's locale): for small files meant to be read
- * by eye; for full-precision values about 1.6 times larger and some 60
- * times slower to write (140,000 grains: 14 MB in 0.012 s binary, 22 MB in
- * 0.8 s ascii; tests/bench_vtk.c, doc/output.md). Its numbers read back
- * exactly in VTK too, NaN included (but VTK 9.1 reads "-inf" as +inf; no
- * quantity written here is infinite).
+ * **Encodings** (parameter "encoding"):
+ * - "binary" (the default) writes every array as appended raw binary
+ *   (`<AppendedData encoding="raw">`, header_type UInt64, the host's byte
+ *   order, which the file declares): the most compact and the fastest, and
+ *   every number reads back bit for bit. For VTK and for ParaView builds
+ *   whose XML parser copes with raw bytes after the markup.
+ * - "base64" writes the same blocks (the UInt64 byte count and the host's
+ *   bytes of each array) appended but base64-encoded
+ *   (`<AppendedData encoding="base64">`): every number still reads back bit
+ *   for bit, about 4/3 the size of binary, and the file is plain XML text.
+ *   For ParaView where it cannot read appended raw data: **Debian 12's
+ *   ParaView 5.11 as installed opens no appended-raw file (ours or VTK's
+ *   own), only base64 or ascii ones, or raw ones with the preload shim
+ *   tools/expat_nodefer.c** (expat's reparse deferral, from its
+ *   CVE-2023-52425 fix, against the VTK inside that ParaView; doc/output.md,
+ *   "Checked in ParaView").
+ * - "ascii" writes the numbers as text (the shortest decimal form that
+ *   reads back to the same double, in the C locale whatever the process's
+ *   locale): for small files meant to be read by eye; for full-precision
+ *   values about 1.6 times larger than binary and some 60 times slower to
+ *   write. Its numbers read back exactly in VTK too, NaN included (but VTK
+ *   9.1 reads "-inf" as +inf; no quantity written here is infinite).
+ *
+ * Sizes and times of the three for 140,000 grains: doc/output.md ("Size and
+ * speed", tests/bench_vtk.c).
  *
  * **Files are replaced atomically.** Every write goes to a temporary file
  * beside the target, `<path>.<pid>-<k>.tmp`, which is renamed to `path`
@@ -67,7 +81,7 @@
  * gj_vtk:
  * | name     | meaning                                                      | default | bounds        |
  * |----------|--------------------------------------------------------------|---------|---------------|
- * | encoding | "binary" (appended raw) or "ascii" (choice, by index 0, 1)   | binary  | 0..1          |
+ * | encoding | "binary" (appended raw), "ascii" or "base64" (appended base64); a choice, by index 0, 1, 2 | binary | 0..2 |
  * | fsync    | 1: fsync() each file before renaming it into place           | 0       | integer [0, 1]|
  * gj_pvd:
  * | name     | meaning                                                      | default | bounds        |
@@ -77,14 +91,15 @@
  * **Errors.** Every function returns a ::gj_status and records a message on
  * its handle (gj_vtk_errmsg(), gj_pvd_errmsg()). NULL pointers give
  * #GJ_ERR_NULL, an empty path #GJ_ERR_INVALID, a host whose doubles are not
- * IEEE 754 binary64 in its integer byte order #GJ_ERR_STATE (binary encoding
+ * IEEE 754 binary64 in its integer byte order #GJ_ERR_STATE (binary and base64
  * only; ascii works everywhere), input/output failures #GJ_ERR_IO, and a
  * failed allocation #GJ_ERR_NOMEM. A failed call changes nothing: no file
  * is replaced, no entry is added.
  *
- * **Memory.** A gj_vtk writes the grains through a fixed buffer inside the
- * handle: writing a snapshot allocates only the temporary file's name (and
- * what the C library's stdio allocates for the stream). Writing a field
+ * **Memory.** A gj_vtk writes the grains through fixed buffers inside the
+ * handle (the base64 text included): writing a snapshot allocates only the
+ * temporary file's name (and what the C library's stdio allocates for the
+ * stream). Writing a field
  * allocates 2 nx ny doubles for the duration of the call. A gj_pvd keeps a
  * copy of its path and the text of its entries (about 75 bytes each), and
  * rewrites the whole file on each gj_pvd_add(): O(entries) bytes per call,
@@ -120,7 +135,10 @@ typedef struct gj_pvd gj_pvd;
  */
 typedef enum gj_vtk_encoding {
     GJ_VTK_BINARY = 0, /**< appended raw binary, bit-exact (the default) */
-    GJ_VTK_ASCII = 1   /**< numbers as decimal text, for small debug files */
+    GJ_VTK_ASCII = 1,  /**< numbers as decimal text, for small debug files */
+    GJ_VTK_BASE64 = 2  /**< appended base64, bit-exact, plain XML text: for
+                            ParaView builds that cannot read raw appended data
+                            (Debian 12's 5.11) */
 } gj_vtk_encoding;
 
 /**
@@ -141,7 +159,7 @@ GJ_API const char *gj_vtk_errmsg(const gj_vtk *vtk);
 GJ_API gj_status gj_vtk_set(gj_vtk *vtk, const char *name, double value);
 /** Reads a parameter by name ("encoding" as its index). */
 GJ_API gj_status gj_vtk_get(gj_vtk *vtk, const char *name, double *value);
-/** Sets a parameter from text ("encoding" by name: "binary", "ascii"). */
+/** Sets a parameter from text ("encoding" by name: "binary", "ascii", "base64"). */
 GJ_API gj_status gj_vtk_set_text(gj_vtk *vtk, const char *name, const char *text);
 /** Writes a parameter as text into buf (size bytes, NUL included). */
 GJ_API gj_status gj_vtk_get_text(gj_vtk *vtk, const char *name, char *buf, size_t size);
@@ -174,7 +192,7 @@ GJ_API gj_status gj_vtk_param_choice(gj_vtk *vtk, const char *name, size_t index
  * @param path   the file to write, conventionally ending in ".vtp" (not
  *               checked); its directory must exist
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_INVALID for an empty path;
- *         #GJ_ERR_STATE if binary output is impossible on this host;
+ *         #GJ_ERR_STATE if binary or base64 output is impossible on this host;
  *         #GJ_ERR_IO if the file cannot be created, written, flushed or
  *         renamed (the message names `path` and the reason);
  *         #GJ_ERR_NOMEM.
@@ -189,8 +207,8 @@ GJ_API gj_status gj_vtk_write_grains(gj_vtk *vtk, const gj_grains *grains, const
  * @param field the fields (borrowed for the call); at least one frame
  * @param path  the file to write, conventionally ending in ".vti"
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_INVALID for an empty path;
- *         #GJ_ERR_STATE if the field holds no frame (or binary output is
- *         impossible on this host); #GJ_ERR_IO (the message names `path`);
+ *         #GJ_ERR_STATE if the field holds no frame (or binary or base64
+ *         output is impossible on this host); #GJ_ERR_IO (the message names `path`);
  *         #GJ_ERR_NOMEM if the 2 nx ny doubles cannot be allocated.
  */
 GJ_API gj_status gj_vtk_write_field(gj_vtk *vtk, gj_field *field, const char *path);
