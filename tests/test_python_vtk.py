@@ -6,11 +6,14 @@ The library comes from GRANJET_LIBRARY, the module from PYTHONPATH (meson
 sets both); VTK from Debian's python3-vtk9 (or python3-paraview), visible to
 /usr/bin/python3. Groups:
   vtp  snapshots of grains (frozen, removed and reordered ones among them), in
-       both encodings, read by vtkXMLPolyDataReader: counts, one vertex cell
-       per grain, every array bit for bit against the Grains handle; a copy
-       with one value changed is caught
+       the three encodings, read by vtkXMLPolyDataReader: counts, one vertex
+       cell per grain, every array bit for bit against the Grains handle; a
+       copy with one value changed is caught (raw and base64); the base64
+       blocks are those of VTK's own writer (vtkXMLPolyDataWriter, appended,
+       EncodeAppendedData, UInt64 headers), character for character
   vti  a Field's averages read by vtkXMLImageDataReader: extent, origin,
-       spacing, every cell array bit for bit (NaN in empty cells), frames
+       spacing, every cell array bit for bit (NaN in empty cells), frames, in
+       the three encodings
   pvd  a time series written with Pvd: after every add, VTK's XML parser reads
        a complete collection whose entries open with the PolyData reader; a
        writer killed at a random moment leaves a collection that still opens,
@@ -20,6 +23,7 @@ import atexit
 import os
 import shutil
 import signal
+import struct
 import subprocess
 import sys
 import tempfile
@@ -40,7 +44,8 @@ except ImportError:
     print("SKIP: numpy is not installed (Debian: python3-numpy); VTK's arrays are read through it")
     sys.exit(SKIP)
 try:
-    from vtkmodules.vtkIOXML import vtkXMLImageDataReader, vtkXMLPolyDataReader
+    from vtkmodules.vtkIOXML import (vtkXMLImageDataReader, vtkXMLImageDataWriter,
+                                     vtkXMLPolyDataReader, vtkXMLPolyDataWriter)
     from vtkmodules.vtkIOXMLParser import vtkXMLUtilities
     from vtkmodules.util.numpy_support import vtk_to_numpy
 except ImportError as e:
@@ -121,15 +126,80 @@ def check_polydata(path, g, what):
     return bool(ok)
 
 
+ENCODINGS = ("binary", "ascii", "base64")
+
+
+def appended_blocks(path):
+    """{array name: the text of its base64 block} of a file with appended
+    base64 data, each block found by its element's offset and as long as its
+    decoded byte count says (xml.etree and base64 here, no VTK)."""
+    import base64
+    import re
+    with open(path, "rb") as f:
+        data = f.read()
+    mark = b'<AppendedData encoding="base64">'
+    head, rest = data.split(mark, 1)
+    text = rest[rest.index(b"_") + 1:]
+    blocks = {}
+    for m in re.finditer(rb'<DataArray [^>]*>', head):
+        el = m.group(0)
+        name = re.search(rb'Name="([^"]*)"', el).group(1).decode()
+        off = re.search(rb'offset="(\d+)"', el)
+        if off is None:
+            continue
+        at = int(off.group(1))
+        n = struct.unpack("<Q" if b'byte_order="LittleEndian"' in head else ">Q",
+                          base64.b64decode(text[at:at + 12])[:8])[0]
+        blocks.setdefault(name, text[at:at + 4 * ((8 + n + 2) // 3)])
+    return blocks
+
+
+def check_like_vtk_writer(path, reader, writer, what):
+    """Our base64 blocks are VTK's own: the file read by VTK and written
+    again by VTK's XML writer, appended and base64-encoded with UInt64
+    headers and no compression, holds the same block for every array."""
+    r = reader()
+    r.SetFileName(path)
+    r.Update()
+    w = writer()
+    w.SetInputData(r.GetOutput())
+    again = path + ".vtk-own"
+    w.SetFileName(again)
+    w.SetDataModeToAppended()
+    w.EncodeAppendedDataOn()
+    w.SetHeaderTypeToUInt64()
+    w.SetCompressorTypeToNone()
+    check(w.Write() == 1, "%s: VTK's writer wrote %s" % (what, again))
+    ours, theirs = appended_blocks(path), appended_blocks(again)
+    common = sorted(set(ours) & set(theirs))
+    check(len(common) >= len(ours) - 2, "%s: arrays in both files: %r of %r" % (what, common, sorted(ours)))
+    same = [k for k in common if ours[k] == theirs[k]]
+    check(same == common, "%s: the same base64 block as VTK's writer for %r, not %r"
+          % (what, same, sorted(set(common) - set(same))))
+    os.remove(again)
+    return len(common)
+
+
 if GROUP == "vtp":
     g = scene()
     frozen = int(np.count_nonzero(g.flags() & granjet.GRAIN_FROZEN))
     check(frozen > 50, "the scene has frozen grains (%d)" % frozen)
     check(int(g.ids().max()) >= len(g), "ids are not 0..n-1")
-    for enc in ("binary", "ascii"):
+    for enc in ENCODINGS:
         path = os.path.join(TMP, "g_%s.vtp" % enc)
         g.write_vtp(path, encoding=enc)
         check_polydata(path, g, enc)
+    sizes = {enc: os.path.getsize(os.path.join(TMP, "g_%s.vtp" % enc)) for enc in ENCODINGS}
+    check(1.3 < sizes["base64"] / sizes["binary"] < 1.34,
+          "base64 is about 4/3 of binary: %r" % sizes)
+    with open(os.path.join(TMP, "g_base64.vtp"), "rb") as f:
+        raw = f.read()
+    check(all(b in b"\n" or 32 <= b < 127 for b in raw), "the base64 file is plain text")
+    check(ET.fromstring(raw).find("AppendedData").get("encoding") == "base64",
+          "the base64 file is well-formed XML (xml.etree reads it whole)")
+    n = check_like_vtk_writer(os.path.join(TMP, "g_base64.vtp"), vtkXMLPolyDataReader,
+                              vtkXMLPolyDataWriter, "vtp")
+    print("base64 .vtp: %d arrays equal to VTK's writer's; sizes %r" % (n, sizes))
     # the writer handle, written twice (the second replaces the first)
     with granjet.Vtk() as w:
         check(w.get_text("encoding") == "binary", "binary is the default")
@@ -147,7 +217,7 @@ if GROUP == "vtp":
     h = granjet.Grains()
     h.add([5e-324, -0.0, 1.7976931348623157e308], [-1e-310, 0.1 + 0.2, -1e300],
           [1.0, 1e-3, 1e3], vx=[-0.0, 1e-300, -5e-324])
-    for enc in ("binary", "ascii"):
+    for enc in ENCODINGS:
         path = os.path.join(TMP, "extreme_%s.vtp" % enc)
         h.write_vtp(path, encoding=enc)
         check_polydata(path, h, "extreme values, " + enc)
@@ -166,6 +236,23 @@ if GROUP == "vtp":
     caught = not check_polydata(bad, g2, "corrupted copy")
     failures[:] = saved  # that failure was the point
     check(caught, "a copy with one bit of one radius flipped compares unequal")
+    # the same in base64: one character of the last array's block (offsets,
+    # the last block in the file) changed in a copy is caught, so that a
+    # wrong offset of any array cannot pass unseen
+    src = os.path.join(TMP, "g_b64.vtp")
+    g2.write_vtp(src, encoding="base64")
+    check_polydata(src, g2, "base64, rewritten")
+    with open(src, "rb") as f:
+        data = bytearray(f.read())
+    end = data.index(b"\n  </AppendedData>")
+    k = end - 20  # inside the last offsets value
+    data[k] = ord("B") if data[k] != ord("B") else ord("C")
+    with open(bad, "wb") as f:
+        f.write(data)
+    saved = failures[:]
+    caught = not check_polydata(bad, g2, "corrupted base64 copy")
+    failures[:] = saved
+    check(caught, "a copy with one base64 character of the last array changed compares unequal")
     done()
 
 elif GROUP == "vti":
@@ -177,7 +264,7 @@ elif GROUP == "vti":
         st.advance(g, 1)
     check(f.frames() == 3, "3 frames")
     ny, nx = f.shape()
-    for enc in ("binary", "ascii"):
+    for enc in ("binary", "ascii", "base64"):
         path = os.path.join(TMP, "f_%s.vti" % enc)
         f.write_vti(path, encoding=enc)
         r = vtkXMLImageDataReader()
@@ -212,6 +299,9 @@ elif GROUP == "vti":
                   "%s: %s bit for bit" % (enc, name))
         fr = im.GetFieldData().GetArray("frames")
         check(fr is not None and int(fr.GetTuple1(0)) == 3, "%s: frames field data" % enc)
+        if enc == "base64":
+            n = check_like_vtk_writer(path, vtkXMLImageDataReader, vtkXMLImageDataWriter, "vti")
+            print("base64 .vti: %d arrays equal to VTK's writer's" % n)
     try:
         granjet.Field().write_vti(os.path.join(TMP, "none.vti"))
         check(False, "a field without frames was written")
