@@ -81,6 +81,10 @@ static const char usage[] =
     "                    step 0 (snapshot_<step>.vtp, listed with their times in jet.pvd,\n"
     "                    valid after every snapshot) and, like fields.csv once steady, the\n"
     "                    time-averaged fields (fields.vti); default 0: none (doc/output.md)\n"
+    "  --vtk-encoding E  binary | ascii | base64, of those files (default binary: appended\n"
+    "                    raw, the smallest and fastest); base64: the same bits as plain XML\n"
+    "                    text, 4/3 the size, for ParaView builds that open no raw file\n"
+    "                    (Debian 12's 5.11); ascii: decimal text, 1.6 times the size, slow\n"
     "  --quiet           no progress on stderr\n"
     "  --help            this text\n";
 /* in two parts: ISO C asks compilers for string literals of 4095 bytes only */
@@ -121,6 +125,10 @@ static const char usage_more[] =
 
 static const char *const shape_names[] = {"square", "rectangle", "disc", NULL};
 static const char *const rule_names[] = {"slip", "stick", "frictional", NULL}; /* GJ_RULE_* */
+/* by the library's index (GJ_VTK_*), which the writer is given */
+static const char *const vtk_encoding_names[] = {"binary", "ascii", "base64", NULL};
+_Static_assert(GJ_VTK_BINARY == 0 && GJ_VTK_ASCII == 1 && GJ_VTK_BASE64 == 2,
+               "vtk_encoding_names follows gj_vtk_encoding");
 
 /* The scene's options decide the physics and the outputs (a resumed run
  * takes them from its checkpoint); the session's say how this process runs
@@ -129,7 +137,7 @@ typedef struct {
     double dj, chi, aspect, eps_t, mu_t, mu, eps, beta0, p, phi, u0, seed, threads;
     double dt, sweeps, tolerance, passes, cut, nozzle, up, windows, window, frame_every, max_time;
     double vtk_every;
-    int shape, rule, dt_given, frame_every_given;
+    int shape, rule, vtk_encoding, dt_given, frame_every_given;
     /* session */
     double quiet_flag, checkpoint_every, stop_after;
     int quiet;
@@ -193,6 +201,8 @@ static size_t option_table(options *o, option_spec *spec)
         {"frame-every", OPT_INT, &o->frame_every, 1, 1e9, 0, NULL, NULL, NULL, 0},
         {"max-time", OPT_REAL, &o->max_time, 0, 1e6, 1, NULL, NULL, NULL, 0},
         {"vtk-every", OPT_INT, &o->vtk_every, 0, 1e9, 0, NULL, NULL, NULL, 0},
+        /* the scene's: a resumed run writes its snapshots as the first part did */
+        {"vtk-encoding", OPT_CHOICE, NULL, 0, 0, 0, vtk_encoding_names, &o->vtk_encoding, NULL, 0},
         {"out", OPT_STRING, NULL, 0, 0, 0, NULL, NULL, &o->out, 1},
         {"quiet", OPT_FLAG, &o->quiet_flag, 0, 0, 0, NULL, NULL, NULL, 1},
         {"checkpoint-every", OPT_INT, &o->checkpoint_every, 0, 1e15, 0, NULL, NULL, NULL, 1},
@@ -1083,7 +1093,9 @@ static void run_state_free(run_state *rs)
 /* The user bytes are little-endian with explicit 64-bit sizes, like the
  * library's own sections, so that a checkpoint moves between machines. */
 static const unsigned char ck_magic[8] = {'g', 'j', '-', 'j', 'e', 't', 0, 0};
-enum { CK_VERSION = 1 };
+/* 2: the scene's options include vtk-encoding; version 1 (without it,
+ * binary snapshots) is still read */
+enum { CK_VERSION = 2 };
 
 typedef struct {
     unsigned char *p;
@@ -1339,8 +1351,8 @@ static int state_decode(const unsigned char *p, size_t size, options *o, char **
     }
     b.pos = sizeof ck_magic;
     uint64_t version = r_u64(&b, "the version");
-    if (!b.failed && version != CK_VERSION) {
-        snprintf(msg, msg_size, "granjet-jet's data are version %llu; this program reads %d",
+    if (!b.failed && version != CK_VERSION && version != 1) {
+        snprintf(msg, msg_size, "granjet-jet's data are version %llu; this program reads 1 to %d",
                  (unsigned long long)version, CK_VERSION);
         return -1;
     }
@@ -1396,10 +1408,13 @@ static int state_decode(const unsigned char *p, size_t size, options *o, char **
         }
         *spec[k].value = v;
     }
-    for (size_t k = 0; k < nspec && !b.failed; k++)
+    for (size_t k = 0; k < nspec && !b.failed; k++) {
+        /* version 1 had no vtk-encoding: its snapshots were binary, the default */
+        if (version == 1 && strcmp(spec[k].name, "vtk-encoding") == 0) continue;
         if (!spec[k].session && !seen[k])
             r_fail(&b, "no value for --%s (a checkpoint of another version of granjet-jet?)",
                    spec[k].name);
+    }
     if (b.failed) return -1;
     o->dt_given = o->frame_every_given = 1; /* stored as used */
     {
@@ -1858,6 +1873,7 @@ int main(int argc, char **argv)
         rc = 1;
         goto done;
     }
+    if (vtk) TRY(gj_vtk_set(vtk, "encoding", o.vtk_encoding), gj_vtk_errmsg(vtk));
     {
         double area = o.phi * sc.dj * (sc.ymax - sc.ymin) / (PI * (1 + o.p * o.p / 12));
         TRY(gj_grains_reserve(g, (size_t)(2 * area) + 1024), gj_grains_errmsg(g));
@@ -2384,6 +2400,7 @@ int main(int argc, char **argv)
         fprintf(f, k % 6 == 0 ? ",\n    \"%s\": " : ", \"%s\": ", kn[k]);
         json_num(f, kv[k]);
     }
+    fprintf(f, ", \"vtk_encoding\": \"%s\"", vtk_encoding_names[o.vtk_encoding]);
     fprintf(f, ",\n    \"out\": ");
     json_str(f, o.out);
     fprintf(f, "\n  },\n  \"scene\": {\n    \"y_inject\": ");
@@ -2534,8 +2551,9 @@ int main(int argc, char **argv)
     printf("  output      %s/ (results.json, CSV; no PNG: built without cairo)\n", o.out);
 #endif
     if (vtk_every)
-        printf("  VTK         %zu snapshots every %llu steps in %s/jet.pvd%s\n", rs.vtk_times.n,
-               (unsigned long long)vtk_every, o.out, rs.steady ? ", fields.vti" : "");
+        printf("  VTK         %zu snapshots every %llu steps in %s/jet.pvd%s (%s)\n",
+               rs.vtk_times.n, (unsigned long long)vtk_every, o.out,
+               rs.steady ? ", fields.vti" : "", vtk_encoding_names[o.vtk_encoding]);
     if (!rs.steady) rc = 1;
     goto done;
 

@@ -34,6 +34,11 @@ def load(out):
         return json.load(f)
 
 
+def read_bytes(path):
+    with open(path, "rb") as f:
+        return f.read()
+
+
 def csv_header(path):
     with open(path) as f:
         return f.readline().strip()
@@ -60,6 +65,8 @@ if GROUP == "errors":
         (["stray"], "unexpected argument"),
         (["--vtk-every", "2.5"], "whole number"),
         (["--vtk-every", "-1"], "--vtk-every"),
+        (["--vtk-encoding", "raw"], "choose one of binary ascii base64"),
+        (["--vtk-encoding"], "needs a value"),
     ]
     for args, needle in cases:
         out = os.path.join(tmp, "never")
@@ -71,6 +78,8 @@ if GROUP == "errors":
     check(h.returncode == 0 and "--max-time" in h.stdout and "Steady state" in h.stdout,
           "--help documents the flags and the steady-state rule")
     check("--vtk-every K" in h.stdout and "jet.pvd" in h.stdout, "--help documents --vtk-every")
+    check("--vtk-encoding E" in h.stdout and "binary | ascii | base64" in h.stdout,
+          "--help documents --vtk-encoding")
     # a file where the directory should go: refused before any work
     blocker = os.path.join(tmp, "file")
     open(blocker, "w").close()
@@ -152,6 +161,7 @@ elif GROUP == "slip":
           f"slip run with --vtk-every failed: {p.returncode} {p.stderr}")
     dv = load(vtk_out)
     check(dv["parameters"]["vtk_every"] == K, "vtk_every recorded")
+    check(dv["parameters"]["vtk_encoding"] == "binary", "binary is the default encoding")
     check(dv["cone"] == d["cone"] and dv["grains"] == d["grains"],
           "writing snapshots changes no result")
     steps = int(dv["run"]["steps"])
@@ -173,7 +183,51 @@ elif GROUP == "slip":
         head = f.read(400)
     check(b'<VTKFile type="ImageData"' in head, "fields.vti is VTK ImageData")
     check(not [n for n in os.listdir(vtk_out) if n.endswith(".tmp")], "no temporary file left")
+    # --vtk-encoding base64: the same run, every file base64 with the same
+    # bytes in its blocks (decoded here) as the binary run's
+    b64_out = os.path.join(tmp, "slip_b64")
+    p = run("--dj", "10", "--rule", "slip", "--vtk-every", str(K), "--vtk-encoding", "base64",
+            "--out", b64_out)
+    check(p.returncode == 0 and "(base64)" in p.stdout, f"base64 run: {p.returncode} {p.stderr}")
+    db = load(b64_out)
+    check(db["parameters"]["vtk_encoding"] == "base64", "vtk_encoding recorded")
+    check(db["cone"] == d["cone"] and db["grains"] == d["grains"], "base64 changes no result")
+    vtk_files = sorted(n for n in os.listdir(vtk_out) if n.endswith((".vtp", ".vti", ".pvd")))
+    check(vtk_files == sorted(n for n in os.listdir(b64_out) if n.endswith((".vtp", ".vti", ".pvd"))),
+          "the same VTK files")
+
+    def blocks(path):
+        """The appended data as raw bytes: raw as they are, base64 each
+        array's block decoded (4/3 of 8 + its byte count characters)."""
+        import base64
+        import struct
+        data = read_bytes(path)
+        rest = data[data.index(b"<AppendedData"):]
+        payload = rest[rest.index(b"_") + 1:rest.rindex(b"\n  </AppendedData>")]
+        if rest.startswith(b'<AppendedData encoding="raw">'):
+            return payload
+        # plain XML: the whole file parses
+        check(ET.fromstring(data).find("AppendedData").get("encoding") == "base64",
+              f"{path}: base64, well-formed XML")
+        out, at = b"", 0
+        while at < len(payload):
+            n = struct.unpack("<Q" if b'byte_order="LittleEndian"' in data[:200] else ">Q",
+                              base64.b64decode(payload[at:at + 12])[:8])[0]
+            chars = 4 * ((8 + n + 2) // 3)
+            out += base64.b64decode(payload[at:at + chars], validate=True)
+            at += chars
+        return out
+
+    same = 0
+    for name in vtk_files:
+        if name.endswith(".pvd"):
+            check(read_bytes(os.path.join(vtk_out, name)) == read_bytes(os.path.join(b64_out, name)),
+                  "jet.pvd the same")
+            continue
+        same += blocks(os.path.join(vtk_out, name)) == blocks(os.path.join(b64_out, name))
+    check(same == len(vtk_files) - 1, f"{same} of {len(vtk_files) - 1} VTK files hold the same bytes")
     shutil.rmtree(vtk_out)  # some 2 MB of snapshots
+    shutil.rmtree(b64_out)
 
 elif GROUP == "determinism":
     res = []

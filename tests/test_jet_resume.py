@@ -9,12 +9,14 @@ GROUP: stick | slip | kill | errors | hostile
 stick, slip: the run stopped by --stop-after-steps (deterministically, once
 settling and once measuring) and resumed twice, against the same run straight
 through: every file byte for byte (results.json apart from its "timing" line,
-this process's record). kill: the same with SIGKILL, twice (the second time
+this process's record); stick writes base64 VTK snapshots, so that the
+encoding, a scene option, must come back from the checkpoint. kill: the same
+with SIGKILL, twice (the second time
 the resumed process), at whatever step the kill lands. errors: missing
 directory or checkpoint, truncated and flipped files, conflicting options.
 hostile: checkpoints whose library part is valid (the CRC fixed up) but whose
 user bytes, granjet-jet's own, are cut short or hold out-of-range counts and
-indices."""
+indices; and user bytes of version 1 (before --vtk-encoding) still resume."""
 import os
 import shutil
 import json
@@ -205,8 +207,10 @@ try:
         # D_j = 10 diameters (about 4 700 steps, under a second); slip with
         # VTK snapshots too, so that jet.pvd is rebuilt on resume
         if GROUP == "stick":
-            # 470 steps: checkpoints inside probe quarters and windows, not at their ends
-            args = ["--dj", "10", "--checkpoint-every", "470"]
+            # 470 steps: checkpoints inside probe quarters and windows, not at their ends;
+            # base64 snapshots, which the resumed parts write without being told
+            args = ["--dj", "10", "--vtk-every", "500", "--vtk-encoding", "base64",
+                    "--checkpoint-every", "470"]
             stops = [1300, 4300]   # settling; measuring (steady near step 3 750)
         else:
             args = ["--dj", "10", "--rule", "slip", "--vtk-every", "400",
@@ -257,6 +261,12 @@ try:
         check(p.returncode == 0, f"last part: {p.returncode} {p.stderr!r}")
         check("resumed at step" in p.stdout, "the summary says the run was resumed")
         same_outputs(ref, out, f"{GROUP}: stopped twice and resumed")
+        if "--vtk-encoding" in args:
+            snaps = [n for n in files(out) if n.endswith(".vtp")]
+            b64 = [n for n in snaps
+                   if b'<AppendedData encoding="base64">' in read(os.path.join(out, n))]
+            check(len(snaps) > 5 and b64 == snaps,
+                  f"every snapshot base64, after the resumes too: {len(b64)} of {len(snaps)}")
         tm = timing(out)
         check(tm["resumed_from_step"] == stops[1] // every * every,
               f"resumed_from_step {tm['resumed_from_step']}")
@@ -343,7 +353,8 @@ try:
         # options with --resume: the scene's must repeat the checkpoint's
         for args, flag in [(["--mu", "0.3"], "--mu"), (["--rule", "slip"], "--rule"),
                            (["--dt", "0.02"], "--dt"), (["--seed", "2"], "--seed"),
-                           (["--vtk-every", "100"], "--vtk-every"), (["--dj", "12"], "--dj")]:
+                           (["--vtk-every", "100"], "--vtk-every"), (["--dj", "12"], "--dj"),
+                           (["--vtk-encoding", "base64"], "--vtk-encoding")]:
             p = refused(["--resume", out, *args], "differs from the checkpoint's", args)
             check(p.stderr.startswith(f"granjet-jet: {flag}:") and
                   "granjet-jet --dj 10" in p.stderr, f"{args}: names the flag and the scene")
@@ -351,6 +362,7 @@ try:
         check(files(out) == before, "refused resumes wrote nothing")
         # repeating the scene's values, the same --out, and session options are fine
         p = run("--resume", out, "--dj", "10", "--rule", "stick", "--dt", "0.04",
+                "--vtk-encoding", "binary",
                 "--out", out + "/", "--checkpoint-every", "0", "--stop-after-steps", "1200")
         check(p.returncode == 3, f"same values accepted: {p.returncode} {p.stderr!r}")
         check(read(os.path.join(out, CK)) == good, "--checkpoint-every 0: no new checkpoint")
@@ -358,7 +370,8 @@ try:
         p = run("--dj", "10", "--stop-after-steps", "10", "--out", out)
         check(p.returncode == 3 and CK not in files(out), "a new run removes an old checkpoint")
         h = run("--help")
-        for word in ("--checkpoint-every K", "--resume DIR", "--stop-after-steps N"):
+        for word in ("--checkpoint-every K", "--resume DIR", "--stop-after-steps N",
+                     "--vtk-encoding E"):
             check(word in h.stdout, f"--help documents {word}")
 
     elif GROUP == "hostile":
@@ -388,7 +401,10 @@ try:
         cases = [
             (b"", "not granjet-jet's", "no user bytes"),
             (b"x" + raw[1:], "not granjet-jet's", "another magic"),
-            (u.patch("version", 2), "version 2", "user data version 2"),
+            (u.patch("version", 3), "version 3", "user data version 3"),
+            (u.patch("version", 0), "version 0", "user data version 0"),
+            (u.patch("opt:vtk-encoding", 3.0, "<d"), "--vtk-encoding", "encoding number 3"),
+            (u.patch("opt:vtk-encoding", 0.5, "<d"), "--vtk-encoding", "encoding number 0.5"),
             (u.patch("nopt", 1 << 60), "entries", "2^60 options"),
             (u.patch("cmdline_len", 1 << 62), "entries", "a command line of 2^62 bytes"),
             (u.patch("opt:dj", -1.0, "<d"), "--dj", "dj = -1"),
@@ -415,13 +431,36 @@ try:
         ]
         for user, needle, what in cases:
             refused(user, needle, what)
+        # version 1, written before --vtk-encoding existed: the same bytes
+        # without that option resume (binary snapshots, the default); version
+        # 2 without it is refused
+        at = u.at["opt:vtk-encoding"]
+        name = b"vtk-encoding"
+        start = at - len(name) - 8
+        check(raw[start:start + 8] == struct.pack("<Q", len(name)) and
+              raw[start + 8:at] == name, "the option's entry found")
+        v2_without = (raw[:start] + raw[at + 8:])
+        nopt_at = u.at["nopt"]
+        v2_without = (v2_without[:nopt_at] + struct.pack("<Q", u.value["nopt"] - 1) +
+                      v2_without[nopt_at + 8:])
+        refused(v2_without, "no value for --vtk-encoding", "version 2 without --vtk-encoding")
+        v1 = (v2_without[:u.at["version"]] + struct.pack("<Q", 1) +
+              v2_without[u.at["version"] + 8:])
+        with open(ck, "wb") as f:
+            f.write(with_user_bytes(good, v1))
+        p = run("--resume", d, "--stop-after-steps", "4001")
+        check(p.returncode == 3, f"user bytes of version 1 resume: {p.returncode} {p.stderr!r}")
+        p = run("--resume", d, "--vtk-encoding", "base64", "--stop-after-steps", "4001")
+        check(p.returncode == 2 and "--vtk-encoding" in p.stderr and "binary" in p.stderr,
+              f"version 1 is binary: --vtk-encoding base64 refused: {p.returncode} {p.stderr!r}")
         # every prefix (in steps of 7 bytes, which lands at every offset within
         # the 8-byte fields) up to the nozzle's array, and a few within it
         cuts = list(range(0, u.at["nozzle"], 7)) + [u.at["nozzle"] + 5, len(raw) - 1]
         for n in cuts:
             refused(raw[:n], "", f"user bytes cut at {n} of {len(raw)}")
         check(files(d) == [CK], f"nothing written by the refused resumes: {files(d)}")
-        print(f"hostile: {len(cases)} crafted user sections and {len(cuts)} prefixes refused")
+        print(f"hostile: {len(cases) + 1} crafted user sections and {len(cuts)} prefixes refused, "
+              "version 1 resumed")
     else:
         sys.exit(f"unknown group {GROUP}")
 finally:
