@@ -1,7 +1,8 @@
 /* Benchmark of the VTK output (meson test --benchmark, or run directly:
  * bench_vtk [DIR] [GRAINS]): a snapshot of 140,000 grains (the paper's
- * developed jet) in both encodings, with and without fsync, the fields of a
- * 200 x 200 grid, and a collection of 1000 entries; sizes and the median
+ * developed jet) in the three encodings, binary also with fsync, the fields
+ * of a 200 x 200 grid (binary and base64), and a collection of 1000 entries;
+ * sizes and the median
  * wall time of several writes. Files go to DIR (default $TMPDIR or /tmp)
  * and are removed. Prints a table for doc/output.md. */
 #include <granjet/granjet.h>
@@ -92,6 +93,15 @@ int main(int argc, char **argv)
     printf("vtp_ascii_%zu_grains_bytes,%lld,B\n", n, sa);
     printf("vtp_ascii_%zu_grains_seconds,%.4f,s\n", n, ta);
     printf("vtp_ascii_over_binary_size,%.2f,\n", (double)sa / (double)sb);
+    gj_vtk_set(w, "encoding", GJ_VTK_BASE64);
+    double t64 = time_grains(w, g, path, 7);
+    if (t64 < 0) return 1;
+    long long s64 = file_size(path);
+    printf("vtp_base64_%zu_grains_bytes,%lld,B\n", n, s64);
+    printf("vtp_base64_%zu_grains_seconds,%.4f,s\n", n, t64);
+    printf("vtp_base64_rate,%.0f,MB/s\n", (double)s64 / t64 / 1e6);
+    printf("vtp_base64_over_binary_size,%.3f,\n", (double)s64 / (double)sb);
+    printf("vtp_base64_over_binary_time,%.1f,\n", t64 / tb);
     remove(path);
 
     /* Fields: a 200 x 200 grid (the default jet's is 100 x 70 or so). */
@@ -102,18 +112,22 @@ int main(int argc, char **argv)
         if (gj_field_set(f, names[k], vals[k])) return 1;
     if (gj_field_accumulate(f, g)) return 1;
     snprintf(path, sizeof path, "%s/bench_vtk_%ld.vti", dir, (long)getpid());
-    double tv[7];
-    for (int k = 0; k < 7; k++) {
-        double t0 = bench_now();
-        if (gj_vtk_write_field(w, f, path)) {
-            fprintf(stderr, "bench_vtk: %s\n", gj_vtk_errmsg(w));
-            return 1;
+    for (int e = 0; e < 2; e++) {
+        const char *enc = e ? "base64" : "binary";
+        gj_vtk_set_text(w, "encoding", enc);
+        double tv[7];
+        for (int k = 0; k < 7; k++) {
+            double t0 = bench_now();
+            if (gj_vtk_write_field(w, f, path)) {
+                fprintf(stderr, "bench_vtk: %s\n", gj_vtk_errmsg(w));
+                return 1;
+            }
+            tv[k] = bench_now() - t0;
         }
-        tv[k] = bench_now() - t0;
+        qsort(tv, 7, sizeof tv[0], cmp);
+        printf("vti_%s_200x200_bytes,%lld,B\n", enc, file_size(path));
+        printf("vti_%s_200x200_seconds,%.4f,s\n", enc, tv[3]);
     }
-    qsort(tv, 7, sizeof tv[0], cmp);
-    printf("vti_binary_200x200_bytes,%lld,B\n", file_size(path));
-    printf("vti_binary_200x200_seconds,%.4f,s\n", tv[3]);
     remove(path);
 
     /* A collection of 1000 snapshots: each add rewrites the whole file. */
