@@ -244,7 +244,7 @@ static const char *const vtk_encodings[] = {"binary", "ascii", "base64", NULL};
 
 static const gj_param_desc vtk_params[] = {
     {"encoding",
-     "binary: appended raw, bit-exact; ascii: numbers as decimal text; base64: appended "
+     "binary: appended raw, bit-exact; ascii: numbers as decimal text; base64: inline "
      "base64, bit-exact, plain XML text",
      GJ_PARAM_CHOICE, 0.0, 2.0, 0, 0, GJ_VTK_BINARY, offsetof(gj_vtk, encoding), vtk_encodings},
     {"fsync", "1: force each file to the disc (fsync) before renaming it into place",
@@ -390,12 +390,6 @@ static void write_ascii_values(writer *wr, const array_spec *s)
 static const char b64_digits[] =
     "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
 
-/* Characters of n bytes in base64. */
-static uint64_t b64_length(uint64_t n)
-{
-    return 4 * ((n + 2) / 3);
-}
-
 static void b64_flush(writer *wr)
 {
     ofile_write(wr->o, wr->w->b64, wr->used);
@@ -457,7 +451,7 @@ static void b64_end(writer *wr)
     b64_flush(wr);
 }
 
-/* Bytes of an appended block: raw, or into the base64 stream. */
+/* Bytes of an array's block: raw, or into the base64 stream. */
 static void put_bytes(writer *wr, const void *p, size_t n)
 {
     if (wr->base64)
@@ -503,35 +497,44 @@ static void write_binary_values(writer *wr, const array_spec *s)
     if (wr->base64) b64_end(wr);
 }
 
-/* One <DataArray> element: inline text (ascii) or a reference into the
- * appended block at *offset (binary, base64), which it advances. The offset
- * counts the bytes after the '_' as they are in the file: in base64 the
- * encoded characters. */
+/* One <DataArray> element: a reference into the appended block at *offset
+ * (binary), which it advances, or the values inline: as text (ascii) or as
+ * one line of base64 (VTK's format="binary").
+ *
+ * base64 is inline, not appended: VTK's XML parser stops at <AppendedData
+ * by ending the document itself, which fails under expat's reparse deferral
+ * (ParaView 5.11 on Debian 12) whatever the appended data are, raw or
+ * base64; a file without <AppendedData> is plain XML parsed to its end. */
 static void write_array_element(writer *wr, array_spec *s, const char *indent, uint64_t *offset)
 {
     ofile *o = wr->o;
     ofile_printf(o, "%s<DataArray type=\"%s\" Name=\"%s\" NumberOfComponents=\"%d\"", indent,
                  s->type, s->name, s->ncomp);
     if (s->field_data) ofile_printf(o, " NumberOfTuples=\"%zu\"", s->n);
-    if (!wr->ascii) {
+    if (!wr->ascii && !wr->base64) {
         ofile_printf(o, " format=\"appended\" offset=\"%llu\"/>\n", (unsigned long long)*offset);
-        const uint64_t block = sizeof(uint64_t) + (uint64_t)array_bytes(s);
-        *offset += wr->base64 ? b64_length(block) : block;
+        *offset += sizeof(uint64_t) + (uint64_t)array_bytes(s);
+        return;
+    }
+    fetch_field(wr, s);
+    if (wr->base64) {
+        ofile_printf(o, " format=\"binary\">\n%s  ", indent);
+        write_binary_values(wr, s);
+        ofile_printf(o, "\n%s</DataArray>\n", indent);
         return;
     }
     ofile_puts(o, " format=\"ascii\">\n");
-    fetch_field(wr, s);
     write_ascii_values(wr, s);
     ofile_printf(o, "%s</DataArray>\n", indent);
 }
 
-/* The <AppendedData> block of the binary and base64 encodings: every
- * array, in the order of their elements, with nothing between them (the
- * offsets count on that). */
+/* The <AppendedData> block of the binary encoding: every array, in the
+ * order of their elements, with nothing between them (the offsets count on
+ * that). */
 static void write_appended(writer *wr, array_spec *specs, size_t n)
 {
-    if (wr->ascii) return;
-    ofile_printf(wr->o, "  <AppendedData encoding=\"%s\">\n   _", wr->base64 ? "base64" : "raw");
+    if (wr->ascii || wr->base64) return;
+    ofile_puts(wr->o, "  <AppendedData encoding=\"raw\">\n   _");
     for (size_t k = 0; k < n; k++) {
         fetch_field(wr, &specs[k]);
         write_binary_values(wr, &specs[k]);

@@ -197,26 +197,21 @@ elif GROUP == "slip":
           "the same VTK files")
 
     def blocks(path):
-        """The appended data as raw bytes: raw as they are, base64 each
-        array's block decoded (4/3 of 8 + its byte count characters)."""
+        """Every array's block as raw bytes, in file order: binary, the
+        appended data as they are; base64, each inline block decoded."""
         import base64
-        import struct
+        import re
         data = read_bytes(path)
-        rest = data[data.index(b"<AppendedData"):]
-        payload = rest[rest.index(b"_") + 1:rest.rindex(b"\n  </AppendedData>")]
-        if rest.startswith(b'<AppendedData encoding="raw">'):
-            return payload
-        # plain XML: the whole file parses
-        check(ET.fromstring(data).find("AppendedData").get("encoding") == "base64",
-              f"{path}: base64, well-formed XML")
-        out, at = b"", 0
-        while at < len(payload):
-            n = struct.unpack("<Q" if b'byte_order="LittleEndian"' in data[:200] else ">Q",
-                              base64.b64decode(payload[at:at + 12])[:8])[0]
-            chars = 4 * ((8 + n + 2) // 3)
-            out += base64.b64decode(payload[at:at + chars], validate=True)
-            at += chars
-        return out
+        if b'<AppendedData encoding="raw">' in data:
+            rest = data[data.index(b"<AppendedData"):]
+            return rest[rest.index(b"_") + 1:rest.rindex(b"\n  </AppendedData>")]
+        root = ET.fromstring(data)  # plain XML: the whole file parses
+        arrays = list(root.iter("DataArray"))
+        check(root.find("AppendedData") is None and arrays and
+              all(d.get("format") == "binary" for d in arrays),
+              f"{path}: every array inline base64")
+        return b"".join(base64.b64decode(re.sub(r"\s", "", d.text), validate=True)
+                        for d in arrays)
 
     same = 0
     for name in vtk_files:

@@ -263,8 +263,8 @@ try:
         same_outputs(ref, out, f"{GROUP}: stopped twice and resumed")
         if "--vtk-encoding" in args:
             snaps = [n for n in files(out) if n.endswith(".vtp")]
-            b64 = [n for n in snaps
-                   if b'<AppendedData encoding="base64">' in read(os.path.join(out, n))]
+            b64 = [n for n in snaps if b'format="binary"' in read(os.path.join(out, n)) and
+                   b"AppendedData" not in read(os.path.join(out, n))]
             check(len(snaps) > 5 and b64 == snaps,
                   f"every snapshot base64, after the resumes too: {len(b64)} of {len(snaps)}")
         tm = timing(out)

@@ -699,7 +699,7 @@ static void vtk_allocations_fail(void **state)
         assert_int_equal(gj_vtk_write_field(w, f, vti), GJ_OK);
         malloc_budget = realloc_budget = -1;
         assert_true(read_small(vtp, text, sizeof text) > 0);
-        const char *tags[] = {"encoding=\"raw\"", "format=\"ascii\"", "encoding=\"base64\""};
+        const char *tags[] = {"encoding=\"raw\"", "format=\"ascii\"", "format=\"binary\""};
         assert_true(read_small(vti, text, sizeof text) > 0);
         assert_non_null(strstr(text, tags[e])); /* the field of this encoding was written */
     }

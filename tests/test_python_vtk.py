@@ -9,8 +9,9 @@ sets both); VTK from Debian's python3-vtk9 (or python3-paraview), visible to
        the three encodings, read by vtkXMLPolyDataReader: counts, one vertex
        cell per grain, every array bit for bit against the Grains handle; a
        copy with one value changed is caught (raw and base64); the base64
-       blocks are those of VTK's own writer (vtkXMLPolyDataWriter, appended,
-       EncodeAppendedData, UInt64 headers), character for character
+       blocks (inline, format="binary") are those of VTK's own writer
+       (vtkXMLPolyDataWriter in binary mode, UInt64 headers, no compressor),
+       character for character
   vti  a Field's averages read by vtkXMLImageDataReader: extent, origin,
        spacing, every cell array bit for bit (NaN in empty cells), frames, in
        the three encodings
@@ -129,35 +130,32 @@ def check_polydata(path, g, what):
 ENCODINGS = ("binary", "ascii", "base64")
 
 
-def appended_blocks(path):
-    """{array name: the text of its base64 block} of a file with appended
-    base64 data, each block found by its element's offset and as long as its
-    decoded byte count says (xml.etree and base64 here, no VTK)."""
+def inline_blocks(path):
+    """{array name: the text of its base64 block} of a file with inline
+    base64 data (format="binary"): the first line of each element's text
+    (VTK's writer adds InformationKey elements after it), the first array of
+    each name (VTK's writer repeats connectivity and offsets for every cell
+    kind). Checks that each decodes to its byte count and the values."""
     import base64
     import re
     with open(path, "rb") as f:
         data = f.read()
-    mark = b'<AppendedData encoding="base64">'
-    head, rest = data.split(mark, 1)
-    text = rest[rest.index(b"_") + 1:]
     blocks = {}
-    for m in re.finditer(rb'<DataArray [^>]*>', head):
-        el = m.group(0)
-        name = re.search(rb'Name="([^"]*)"', el).group(1).decode()
-        off = re.search(rb'offset="(\d+)"', el)
-        if off is None:
-            continue
-        at = int(off.group(1))
-        n = struct.unpack("<Q" if b'byte_order="LittleEndian"' in head else ">Q",
-                          base64.b64decode(text[at:at + 12])[:8])[0]
-        blocks.setdefault(name, text[at:at + 4 * ((8 + n + 2) // 3)])
+    for m in re.finditer(rb'<DataArray ([^>]*)format="binary"[^>]*>\s*([A-Za-z0-9+/=]*)', data):
+        name = re.search(rb'Name="([^"]*)"', m.group(1)).group(1).decode()
+        text = m.group(2)
+        raw = base64.b64decode(text, validate=True)
+        order = "<" if b'byte_order="LittleEndian"' in data[:300] else ">"
+        check(len(raw) >= 8 and struct.unpack(order + "Q", raw[:8])[0] == len(raw) - 8,
+              "%s: %s: one stream of the byte count and the values" % (path, name))
+        blocks.setdefault(name, text)
     return blocks
 
 
 def check_like_vtk_writer(path, reader, writer, what):
     """Our base64 blocks are VTK's own: the file read by VTK and written
-    again by VTK's XML writer, appended and base64-encoded with UInt64
-    headers and no compression, holds the same block for every array."""
+    again by VTK's XML writer, inline binary (base64) with UInt64 headers
+    and no compression, holds the same block for every array."""
     r = reader()
     r.SetFileName(path)
     r.Update()
@@ -165,12 +163,11 @@ def check_like_vtk_writer(path, reader, writer, what):
     w.SetInputData(r.GetOutput())
     again = path + ".vtk-own"
     w.SetFileName(again)
-    w.SetDataModeToAppended()
-    w.EncodeAppendedDataOn()
+    w.SetDataModeToBinary()
     w.SetHeaderTypeToUInt64()
     w.SetCompressorTypeToNone()
     check(w.Write() == 1, "%s: VTK's writer wrote %s" % (what, again))
-    ours, theirs = appended_blocks(path), appended_blocks(again)
+    ours, theirs = inline_blocks(path), inline_blocks(again)
     common = sorted(set(ours) & set(theirs))
     check(len(common) >= len(ours) - 2, "%s: arrays in both files: %r of %r" % (what, common, sorted(ours)))
     same = [k for k in common if ours[k] == theirs[k]]
@@ -195,8 +192,10 @@ if GROUP == "vtp":
     with open(os.path.join(TMP, "g_base64.vtp"), "rb") as f:
         raw = f.read()
     check(all(b in b"\n" or 32 <= b < 127 for b in raw), "the base64 file is plain text")
-    check(ET.fromstring(raw).find("AppendedData").get("encoding") == "base64",
-          "the base64 file is well-formed XML (xml.etree reads it whole)")
+    root = ET.fromstring(raw)  # plain XML: xml.etree reads it whole
+    check(root.find("AppendedData") is None and
+          {d.get("format") for d in root.iter("DataArray")} == {"binary"},
+          "the base64 file is well-formed XML, every array inline (format binary)")
     n = check_like_vtk_writer(os.path.join(TMP, "g_base64.vtp"), vtkXMLPolyDataReader,
                               vtkXMLPolyDataWriter, "vtp")
     print("base64 .vtp: %d arrays equal to VTK's writer's; sizes %r" % (n, sizes))
@@ -237,14 +236,14 @@ if GROUP == "vtp":
     failures[:] = saved  # that failure was the point
     check(caught, "a copy with one bit of one radius flipped compares unequal")
     # the same in base64: one character of the last array's block (offsets,
-    # the last block in the file) changed in a copy is caught, so that a
-    # wrong offset of any array cannot pass unseen
+    # the last in the file) changed in a copy is caught
     src = os.path.join(TMP, "g_b64.vtp")
     g2.write_vtp(src, encoding="base64")
     check_polydata(src, g2, "base64, rewritten")
     with open(src, "rb") as f:
         data = bytearray(f.read())
-    end = data.index(b"\n  </AppendedData>")
+    end = data.rindex(b"\n        </DataArray>")
+    check(data.rindex(b'Name="offsets"') > data.rindex(b'Name="connectivity"'), "offsets last")
     k = end - 20  # inside the last offsets value
     data[k] = ord("B") if data[k] != ord("B") else ord("C")
     with open(bad, "wb") as f:

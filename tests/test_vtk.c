@@ -1,7 +1,7 @@
-/* VTK output: the exact text of small ascii files, the exact bytes of the
- * appended binary blocks (offsets, byte counts, values), the same blocks
- * base64-encoded (decoded here strictly, each found by its element's
- * offset in encoded characters), the .pvd after
+/* VTK output: the exact text of small ascii and base64 files, the exact
+ * bytes of the appended binary blocks (offsets, byte counts, values), the
+ * same blocks base64-encoded inline (decoded here strictly, each in its own
+ * element), the .pvd after
  * every call, files replaced atomically (no temporary file left, the old
  * file kept on failure), and every error path: NULL and empty arguments,
  * missing directories, a directory in the way, a full disc (a file size
@@ -150,24 +150,11 @@ static gj_vtk *new_vtk(const char *encoding)
 
 /* ---- Appended blocks ------------------------------------------------------- */
 
-enum { MAX_BLOCKS = 16 };
-
 typedef struct {
     const char *data; /* the byte after '_' */
     const char *end;  /* the byte after the last block */
-    /* base64: every block decoded, back to back (the raw layout), and where
-     * each starts in the file's text (after '_') and in dec */
-    int base64;
-    unsigned char *dec;
-    size_t nblocks;
-    uint64_t text_at[MAX_BLOCKS], dec_at[MAX_BLOCKS];
+    int base64;       /* base64: no appended data, every block inline */
 } appended;
-
-static void free_appended(appended *a)
-{
-    free(a->dec);
-    a->dec = NULL;
-}
 
 /* Checks what follows the last block. */
 static void check_tail(const char *buf, size_t len, const char *q)
@@ -183,7 +170,7 @@ static appended find_appended(const char *buf, size_t len, size_t nblocks)
     const char *mark = "  <AppendedData encoding=\"raw\">\n   _";
     const char *p = strstr(buf, mark);
     assert_non_null(p);
-    appended a = {p + strlen(mark), NULL, 0, NULL, nblocks, {0}, {0}};
+    appended a = {p + strlen(mark), NULL, 0};
     const char *q = a.data;
     for (size_t k = 0; k < nblocks; k++) {
         uint64_t bytes;
@@ -193,6 +180,36 @@ static appended find_appended(const char *buf, size_t len, size_t nblocks)
     }
     a.end = q;
     check_tail(buf, len, q);
+    return a;
+}
+
+/* Only printable ASCII and line feeds: plain XML text. */
+static void check_text_only(const char *buf, size_t len)
+{
+    for (size_t i = 0; i < len; i++) {
+        unsigned char c = (unsigned char)buf[i];
+        if (!((c >= 0x20 && c < 0x7F) || c == '\n')) {
+            print_error("byte %zu of %zu is 0x%02x, not text\n", i, len, c);
+            fail();
+        }
+    }
+}
+
+/* A base64 file: plain text, no appended data, nblocks arrays inline, the
+ * document's end last. */
+static appended find_inline64(const char *buf, size_t len, size_t nblocks)
+{
+    check_text_only(buf, len);
+    assert_int_equal(strlen(buf), len);
+    assert_null(strstr(buf, "AppendedData"));
+    assert_null(strstr(buf, "appended"));
+    size_t n = 0;
+    for (const char *p = buf; (p = strstr(p, "format=\"binary\">\n")) != NULL; p++) n++;
+    assert_int_equal(n, nblocks);
+    const char *tail = "</VTKFile>\n";
+    assert_true(len > strlen(tail));
+    assert_memory_equal(buf + len - strlen(tail), tail, strlen(tail));
+    appended a = {NULL, NULL, 1};
     return a;
 }
 
@@ -235,50 +252,10 @@ static size_t b64_decode(const char *s, size_t chars, unsigned char *out)
     return n;
 }
 
-/* Finds the appended block of a base64 file, decodes each array's block
- * (the UInt64 byte count and the values, one base64 stream with its own
- * padding, as VTK writes uncompressed data) and checks that the blocks
- * follow each other with nothing between them and what follows the last. */
-static appended find_appended64(const char *buf, size_t len, size_t nblocks)
-{
-    const char *mark = "  <AppendedData encoding=\"base64\">\n   _";
-    const char *p = strstr(buf, mark);
-    assert_non_null(p);
-    assert_true(nblocks <= MAX_BLOCKS);
-    appended a = {p + strlen(mark), NULL, 1, NULL, nblocks, {0}, {0}};
-    a.dec = malloc(len); /* decoded is shorter than the text */
-    assert_non_null(a.dec);
-    const char *q = a.data;
-    size_t used = 0;
-    for (size_t k = 0; k < nblocks; k++) {
-        unsigned char head[9];
-        assert_true(q + 12 <= buf + len);
-        const size_t hn = b64_decode(q, 12, head); /* the count, and a byte if any */
-        assert_true(hn == 8 || hn == 9);
-        uint64_t bytes;
-        memcpy(&bytes, head, sizeof bytes);
-        const uint64_t chars = 4 * ((8 + bytes + 2) / 3);
-        assert_true(chars <= (uint64_t)(buf + len - q));
-        a.text_at[k] = (uint64_t)(q - a.data);
-        a.dec_at[k] = used;
-        size_t got = b64_decode(q, (size_t)chars, a.dec + used);
-        if (got != 8 + bytes) {
-            print_error("block %zu at %llu: %zu bytes decoded, expected %llu\n", k,
-                        (unsigned long long)a.text_at[k], got,
-                        (unsigned long long)(8 + bytes));
-            fail();
-        }
-        used += got;
-        q += chars;
-    }
-    a.end = q;
-    check_tail(buf, len, q);
-    return a;
-}
-
-/* The array called `name` (its element's offset attribute) holds exactly
- * `bytes` bytes equal to `expect`. In base64 the offset must be where a
- * block starts in the text. */
+/* The array called `name` holds exactly `bytes` bytes equal to `expect`:
+ * binary, its appended block at its element's offset; base64, its element's
+ * one line of text, decoded as one stream: the UInt64 byte count and the
+ * values (as VTK writes and reads uncompressed data), nothing after. */
 static void check_block(const char *buf, const appended *a, const char *name, const void *expect,
                         size_t bytes)
 {
@@ -286,20 +263,38 @@ static void check_block(const char *buf, const appended *a, const char *name, co
     snprintf(key, sizeof key, "Name=\"%s\"", name);
     const char *el = strstr(buf, key);
     assert_non_null(el);
-    assert_true(el < a->data);
-    const char *off = strstr(el, "offset=\"");
-    assert_non_null(off);
-    unsigned long long offset = strtoull(off + 8, NULL, 10);
-    const char *block = a->data + offset;
+    const char *block;
+    unsigned char *dec = NULL;
     if (a->base64) {
-        size_t k = 0;
-        while (k < a->nblocks && a->text_at[k] != offset) k++;
-        if (k == a->nblocks) {
-            print_error("%s: offset %llu is not where a block starts\n", name, offset);
+        const char *open = strstr(el, "format=\"binary\">\n");
+        const char *gt = strchr(el, '>');
+        assert_true(open != NULL && open + 15 == gt); /* this element's own */
+        const char *line = gt + 2;                    /* after the line feed */
+        size_t indent = 0;
+        while (line[indent] == ' ') indent++;
+        const char *text = line + indent, *eol = strchr(text, '\n');
+        assert_non_null(eol);
+        /* the closing tag two spaces less indented than the text */
+        assert_true(indent >= 2);
+        assert_memory_equal(eol + 1 + indent - 2, "</DataArray>\n", 13);
+        for (size_t k = 0; k < indent - 2; k++) assert_true(eol[1 + k] == ' ');
+        const size_t chars = (size_t)(eol - text);
+        assert_int_equal(chars, 4 * ((8 + bytes + 2) / 3));
+        dec = malloc(chars);
+        assert_non_null(dec);
+        size_t got = b64_decode(text, chars, dec);
+        if (got != 8 + bytes) {
+            print_error("%s: %zu bytes decoded from %zu characters, expected %zu\n", name, got,
+                        chars, 8 + bytes);
             fail();
         }
-        block = (const char *)a->dec + a->dec_at[k];
+        block = (const char *)dec;
     } else {
+        assert_true(el < a->data);
+        const char *off = strstr(el, "offset=\"");
+        assert_non_null(off);
+        unsigned long long offset = strtoull(off + 8, NULL, 10);
+        block = a->data + offset;
         assert_true(block + 8 <= a->end);
     }
     uint64_t got;
@@ -310,6 +305,7 @@ static void check_block(const char *buf, const appended *a, const char *name, co
         fail();
     }
     if (bytes) assert_memory_equal(block + 8, expect, bytes);
+    free(dec);
 }
 
 /* ---- Grains ------------------------------------------------------------------ */
@@ -384,33 +380,51 @@ static const char vtp_binary_head[] =
     "  <AppendedData encoding=\"raw\">\n"
     "   _";
 
-/* The same in base64: offsets in characters, 4 per 3 bytes of each block
- * (8 + 16 bytes: 32; 8 + 48: 76; 8 + 8: 24). */
-static const char vtp_base64_head[] =
+/* The same in base64, whole: every array inline, its UInt64 byte count and
+ * its little-endian values as one base64 line, encoded independently here
+ * (Python's base64 and struct modules); for a little-endian host. */
+static const char vtp_base64_le[] =
     "<?xml version=\"1.0\"?>\n"
-    "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"%s\" header_type=\"UInt64\">\n"
+    "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
     "  <PolyData>\n"
     "    <Piece NumberOfPoints=\"2\" NumberOfVerts=\"2\" NumberOfLines=\"0\" "
     "NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n"
     "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n"
-    "        <DataArray type=\"Float64\" Name=\"radius\" NumberOfComponents=\"1\" format=\"appended\" offset=\"0\"/>\n"
-    "        <DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"appended\" offset=\"32\"/>\n"
-    "        <DataArray type=\"Float64\" Name=\"spin\" NumberOfComponents=\"1\" format=\"appended\" offset=\"108\"/>\n"
-    "        <DataArray type=\"Float64\" Name=\"mass\" NumberOfComponents=\"1\" format=\"appended\" offset=\"140\"/>\n"
-    "        <DataArray type=\"UInt32\" Name=\"flags\" NumberOfComponents=\"1\" format=\"appended\" offset=\"172\"/>\n"
-    "        <DataArray type=\"UInt64\" Name=\"id\" NumberOfComponents=\"1\" format=\"appended\" offset=\"196\"/>\n"
+    "        <DataArray type=\"Float64\" Name=\"radius\" NumberOfComponents=\"1\" format=\"binary\">\n"
+    "          EAAAAAAAAAAAAAAAAAD0PwAAAAAAAOg/\n"
+    "        </DataArray>\n"
+    "        <DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"binary\">\n"
+    "          MAAAAAAAAAAAAAAAAADwvwAAAAAAAOA/AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA=\n"
+    "        </DataArray>\n"
+    "        <DataArray type=\"Float64\" Name=\"spin\" NumberOfComponents=\"1\" format=\"binary\">\n"
+    "          EAAAAAAAAAAAAAAAAAAQwAAAAAAAAAAA\n"
+    "        </DataArray>\n"
+    "        <DataArray type=\"Float64\" Name=\"mass\" NumberOfComponents=\"1\" format=\"binary\">\n"
+    "          EAAAAAAAAAAAAAAAAAD5PwAAAAAAAOI/\n"
+    "        </DataArray>\n"
+    "        <DataArray type=\"UInt32\" Name=\"flags\" NumberOfComponents=\"1\" format=\"binary\">\n"
+    "          CAAAAAAAAAAAAAAAAQAAAA==\n"
+    "        </DataArray>\n"
+    "        <DataArray type=\"UInt64\" Name=\"id\" NumberOfComponents=\"1\" format=\"binary\">\n"
+    "          EAAAAAAAAAACAAAAAAAAAAEAAAAAAAAA\n"
+    "        </DataArray>\n"
     "      </PointData>\n"
     "      <Points>\n"
-    "        <DataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\" format=\"appended\" offset=\"228\"/>\n"
+    "        <DataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\" format=\"binary\">\n"
+    "          MAAAAAAAAAAAAAAAAAAIQAAAAAAAAMC/AAAAAAAAAAAAAAAAAAD4vzQzMzMzM9M/AAAAAAAAAAA=\n"
+    "        </DataArray>\n"
     "      </Points>\n"
     "      <Verts>\n"
-    "        <DataArray type=\"Int64\" Name=\"connectivity\" NumberOfComponents=\"1\" format=\"appended\" offset=\"304\"/>\n"
-    "        <DataArray type=\"Int64\" Name=\"offsets\" NumberOfComponents=\"1\" format=\"appended\" offset=\"336\"/>\n"
+    "        <DataArray type=\"Int64\" Name=\"connectivity\" NumberOfComponents=\"1\" format=\"binary\">\n"
+    "          EAAAAAAAAAAAAAAAAAAAAAEAAAAAAAAA\n"
+    "        </DataArray>\n"
+    "        <DataArray type=\"Int64\" Name=\"offsets\" NumberOfComponents=\"1\" format=\"binary\">\n"
+    "          EAAAAAAAAAABAAAAAAAAAAIAAAAAAAAA\n"
+    "        </DataArray>\n"
     "      </Verts>\n"
     "    </Piece>\n"
     "  </PolyData>\n"
-    "  <AppendedData encoding=\"base64\">\n"
-    "   _";
+    "</VTKFile>\n";
 
 static void grains_ascii_exact(void **state)
 {
@@ -467,21 +481,9 @@ static void grains_binary_exact(void **state)
     rm_dir(dir);
 }
 
-/* Only printable ASCII, tabs and line feeds: plain XML text. */
-static void check_text_only(const char *buf, size_t len)
-{
-    for (size_t i = 0; i < len; i++) {
-        unsigned char c = (unsigned char)buf[i];
-        if (!((c >= 0x20 && c < 0x7F) || c == '\n' || c == '\t')) {
-            print_error("byte %zu of %zu is 0x%02x, not text\n", i, len, c);
-            fail();
-        }
-    }
-}
-
-/* The two grains in base64: the XML exactly (offsets in characters), each
- * block decoded to the same bytes as binary's, one block's text against an
- * encoding made independently (Python's base64 module), text only. */
+/* The two grains in base64: the whole file exactly on a little-endian host;
+ * on any host each inline block decodes to the bytes binary writes; zero
+ * grains give blocks of the count 0 alone. */
 static void grains_base64_exact(void **state)
 {
     (void)state;
@@ -490,22 +492,10 @@ static void grains_base64_exact(void **state)
     gj_vtk *w = new_vtk("base64");
     assert_int_equal(gj_vtk_write_grains(w, g, path), GJ_OK);
     size_t len;
-    char *buf = slurp(path, &len), head[8192];
+    char *buf = slurp(path, &len);
     assert_non_null(buf);
-    int hn = snprintf(head, sizeof head, vtp_base64_head, host_order());
-    assert_memory_equal(buf, head, (size_t)hn);
-    check_text_only(buf, len);
-    appended a = find_appended64(buf, len, 9);
-    assert_true(a.data == buf + hn);
-    assert_int_equal(a.end - a.data, 368); /* 336 + 32: the last block ends the data */
-    if (strcmp(host_order(), "LittleEndian") == 0) {
-        /* 08 00 .. 00 | 00 00 00 00 | 01 00 00 00: the count and flags {0, 1} */
-        assert_memory_equal(a.data + 172, "CAAAAAAAAAAAAAAAAQAAAA==", 24);
-        /* 10 00 .. 00 | 1.25 | 0.75 */
-        assert_memory_equal(a.data, "EAAAAAAAAAAAAAAAAAD0PwAAAAAAAOg/", 32);
-        /* offsets {1, 2}, the last block */
-        assert_memory_equal(a.data + 336, "EAAAAAAAAAABAAAAAAAAAAIAAAAAAAAA", 32);
-    }
+    if (strcmp(host_order(), "LittleEndian") == 0) assert_string_equal(buf, vtp_base64_le);
+    appended a = find_inline64(buf, len, 9);
     const double radius[] = {1.25, 0.75}, velocity[] = {-1.0, 0.5, 0.0, 0.0, 0.0, 0.0};
     const double spin[] = {-4.0, 0.0}, mass[] = {1.5625, 0.5625};
     const double points[] = {3.0, -0.125, 0.0, -1.5, 0.1 + 0.2, 0.0};
@@ -521,19 +511,19 @@ static void grains_base64_exact(void **state)
     check_block(buf, &a, "Points", points, sizeof points);
     check_block(buf, &a, "connectivity", conn, sizeof conn);
     check_block(buf, &a, "offsets", offs, sizeof offs);
-    free_appended(&a);
     free(buf);
     /* Zero grains: every block is the count 0 alone, 12 characters. */
     gj_grains *none = NULL;
     assert_int_equal(gj_grains_create(&none), GJ_OK);
     assert_int_equal(gj_vtk_write_grains(w, none, path), GJ_OK);
     buf = slurp(path, &len);
-    a = find_appended64(buf, len, 9);
-    assert_int_equal(a.end - a.data, 9 * 12);
-    assert_non_null(strstr(buf, "Name=\"offsets\" NumberOfComponents=\"1\" format=\"appended\" "
-                                "offset=\"96\"/>"));
+    a = find_inline64(buf, len, 9);
+    assert_non_null(strstr(buf, "<Piece NumberOfPoints=\"0\" NumberOfVerts=\"0\""));
+    check_block(buf, &a, "Points", NULL, 0);
     check_block(buf, &a, "offsets", NULL, 0);
-    free_appended(&a);
+    if (strcmp(host_order(), "LittleEndian") == 0)
+        assert_non_null(strstr(buf, "Name=\"offsets\" NumberOfComponents=\"1\" format=\"binary\">\n"
+                                    "          AAAAAAAAAAA=\n        </DataArray>\n"));
     free(buf);
     assert_int_equal(count_files(dir), 1);
     gj_grains_destroy(none);
@@ -545,7 +535,7 @@ static void grains_base64_exact(void **state)
 
 static appended find_blocks(const char *encoding, const char *buf, size_t len, size_t nblocks)
 {
-    return strcmp(encoding, "base64") == 0 ? find_appended64(buf, len, nblocks)
+    return strcmp(encoding, "base64") == 0 ? find_inline64(buf, len, nblocks)
                                            : find_appended(buf, len, nblocks);
 }
 
@@ -596,8 +586,6 @@ static void grains_appended_large(const char *encoding)
     check_block(buf, &a, "connectivity", seq, n * sizeof *seq);
     for (size_t i = 0; i < n; i++) seq[i] = (int64_t)i + 1;
     check_block(buf, &a, "offsets", seq, n * sizeof *seq);
-    if (a.base64) check_text_only(buf, len);
-    free_appended(&a);
     free(buf);
     /* Written again after a change: the new content replaces the old. */
     assert_int_equal(gj_grains_clear(g), GJ_OK);
@@ -607,7 +595,6 @@ static void grains_appended_large(const char *encoding)
     assert_non_null(strstr(buf, "<Piece NumberOfPoints=\"0\" NumberOfVerts=\"0\""));
     check_block(buf, &a, "Points", NULL, 0);
     assert_int_equal(count_files(dir), 1);
-    free_appended(&a);
     free(buf);
     for (int k = 0; k < 8; k++) free(f[k]);
     free(vec);
@@ -725,7 +712,6 @@ static void field_appended_exact(const char *encoding)
     assert_true(230.0 / 7.0 == 32.857142857142854 && (100.0 / 3.0 + 0.1) / 5.0 == 6.686666666666667);
     assert_non_null(strstr(buf, "<Piece Extent=\"0 7 0 5 0 0\">"));
     appended a = find_blocks(encoding, buf, len, 6);
-    if (a.base64) check_text_only(buf, len);
     const uint64_t frames = 2;
     check_block(buf, &a, "frames", &frames, sizeof frames);
     double vx[35], vy[35], vec[105], v[35];
@@ -745,7 +731,6 @@ static void field_appended_exact(const char *encoding)
         assert_int_equal(gj_field_data(f, scalars[s], 35, v), GJ_OK);
         check_block(buf, &a, scalars[s], v, sizeof v);
     }
-    free_appended(&a);
     free(buf);
     gj_vtk_destroy(w);
     gj_field_destroy(f);
@@ -766,9 +751,8 @@ static void field_base64_exact(void **state)
     field_appended_exact("base64");
 }
 
-/* The small field in base64: the offsets of its six blocks in characters
- * (the field data's frames first: 8 + 8 bytes, 24; velocity 8 + 48, 76;
- * each scalar 8 + 16, 32), the last block (samples {1, 0}) ending the data. */
+/* The small field in base64: its six arrays inline, field data first, each
+ * decoded to gj_field_data's values (samples {1, 0}, the last, included). */
 static void field_base64_small(void **state)
 {
     (void)state;
@@ -779,29 +763,42 @@ static void field_base64_small(void **state)
     assert_int_equal(gj_vtk_write_field(w, f, path), GJ_OK);
     size_t len;
     char *buf = slurp(path, &len);
-    char head[] = "<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"%s\" header_type=\"UInt64\">";
-    char expect[256];
-    snprintf(expect, sizeof expect, head, host_order());
+    char expect[512];
+    snprintf(expect, sizeof expect,
+             "<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"%s\" header_type=\"UInt64\">\n"
+             "  <ImageData WholeExtent=\"0 2 0 1 0 0\" Origin=\"-2 1 0\" Spacing=\"2 2 1\">\n"
+             "    <FieldData>\n"
+             "      <DataArray type=\"UInt64\" Name=\"frames\" NumberOfComponents=\"1\" "
+             "NumberOfTuples=\"1\" format=\"binary\">\n",
+             host_order());
     assert_non_null(strstr(buf, expect));
-    const char *names[] = {"frames", "velocity", "speed_l1", "grain_speed_l1", "phi", "samples"};
-    const unsigned offsets[] = {0, 24, 100, 132, 164, 196};
-    for (int k = 0; k < 6; k++) {
-        snprintf(expect, sizeof expect, "Name=\"%s\" NumberOfComponents=\"%d\"%s format=\"appended\" offset=\"%u\"/>",
-                 names[k], k == 1 ? 3 : 1, k == 0 ? " NumberOfTuples=\"1\"" : "", offsets[k]);
-        if (strstr(buf, expect) == NULL) {
-            print_error("no '%s' in\n%s\n", expect, buf);
-            fail();
-        }
+    if (strcmp(host_order(), "LittleEndian") == 0) /* 8 | 1 */
+        assert_non_null(strstr(buf, "\n        CAAAAAAAAAABAAAAAAAAAA==\n      </DataArray>\n    </FieldData>\n"));
+    const char *names[] = {"velocity", "speed_l1", "grain_speed_l1", "phi", "samples"};
+    const char *prev = strstr(buf, "</FieldData>");
+    for (int k = 0; k < 5; k++) { /* in this order, in the cell data */
+        snprintf(expect, sizeof expect, "Name=\"%s\" NumberOfComponents=\"%d\" format=\"binary\">\n",
+                 names[k], k == 0 ? 3 : 1);
+        const char *at = strstr(buf, expect);
+        assert_true(at != NULL && at > prev);
+        prev = at;
     }
-    appended a = find_appended64(buf, len, 6);
-    assert_int_equal(a.end - a.data, 196 + 32);
+    appended a = find_inline64(buf, len, 6);
     const double samples[] = {1.0, 0.0}, phi[] = {0.7853981633974483, 0.0};
+    const double velocity[] = {0.5, -0.25, 0.0, NAN, NAN, 0.0};
     const uint64_t frames = 1;
     check_block(buf, &a, "samples", samples, sizeof samples);
     check_block(buf, &a, "phi", phi, sizeof phi);
     check_block(buf, &a, "frames", &frames, sizeof frames);
-    check_text_only(buf, len);
-    free_appended(&a);
+    double v[6];
+    assert_int_equal(gj_field_data(f, "vx", 2, v), GJ_OK); /* the field's own NaN bits */
+    assert_true(isnan(v[1]));
+    double vel[6];
+    memcpy(vel, velocity, sizeof vel);
+    vel[3] = v[1];
+    assert_int_equal(gj_field_data(f, "vy", 2, v), GJ_OK);
+    vel[4] = v[1];
+    check_block(buf, &a, "velocity", vel, sizeof vel);
     free(buf);
     gj_vtk_destroy(w);
     gj_field_destroy(f);

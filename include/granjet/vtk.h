@@ -46,15 +46,18 @@
  *   every number reads back bit for bit. For VTK and for ParaView builds
  *   whose XML parser copes with raw bytes after the markup.
  * - "base64" writes the same blocks (the UInt64 byte count and the host's
- *   bytes of each array) appended but base64-encoded
- *   (`<AppendedData encoding="base64">`): every number still reads back bit
- *   for bit, about 4/3 the size of binary, and the file is plain XML text.
- *   For ParaView where it cannot read appended raw data: **Debian 12's
- *   ParaView 5.11 as installed opens no appended-raw file (ours or VTK's
- *   own), only base64 or ascii ones, or raw ones with the preload shim
- *   tools/expat_nodefer.c** (expat's reparse deferral, from its
- *   CVE-2023-52425 fix, against the VTK inside that ParaView; doc/output.md,
- *   "Checked in ParaView").
+ *   bytes of each array, as one base64 stream) inline, each in its own
+ *   `<DataArray format="binary">` as VTK's writer does in its binary mode,
+ *   and no `<AppendedData>`: every number still reads back bit for bit, the
+ *   file is about 4/3 the size of binary and plain XML text, parsed by any
+ *   XML parser to its end. For ParaView builds that cannot read appended
+ *   data: **Debian 12's ParaView 5.11 as installed opens no binary file
+ *   (ours or VTK's own), and opens base64 and ascii ones; binary ones open
+ *   only with the preload shim tools/expat_nodefer.c** (expat's reparse
+ *   deferral, from its CVE-2023-52425 fix, breaks the way the VTK inside
+ *   that ParaView stops parsing at `<AppendedData>`, whatever follows it:
+ *   appended base64 fails as raw does; doc/output.md, "Checked in
+ *   ParaView").
  * - "ascii" writes the numbers as text (the shortest decimal form that
  *   reads back to the same double, in the C locale whatever the process's
  *   locale): for small files meant to be read by eye; for full-precision
@@ -81,7 +84,7 @@
  * gj_vtk:
  * | name     | meaning                                                      | default | bounds        |
  * |----------|--------------------------------------------------------------|---------|---------------|
- * | encoding | "binary" (appended raw), "ascii" or "base64" (appended base64); a choice, by index 0, 1, 2 | binary | 0..2 |
+ * | encoding | "binary" (appended raw), "ascii" or "base64" (inline base64); a choice, by index 0, 1, 2 | binary | 0..2 |
  * | fsync    | 1: fsync() each file before renaming it into place           | 0       | integer [0, 1]|
  * gj_pvd:
  * | name     | meaning                                                      | default | bounds        |
@@ -136,8 +139,8 @@ typedef struct gj_pvd gj_pvd;
 typedef enum gj_vtk_encoding {
     GJ_VTK_BINARY = 0, /**< appended raw binary, bit-exact (the default) */
     GJ_VTK_ASCII = 1,  /**< numbers as decimal text, for small debug files */
-    GJ_VTK_BASE64 = 2  /**< appended base64, bit-exact, plain XML text: for
-                            ParaView builds that cannot read raw appended data
+    GJ_VTK_BASE64 = 2  /**< inline base64, bit-exact, plain XML text: for
+                            ParaView builds that cannot read appended data
                             (Debian 12's 5.11) */
 } gj_vtk_encoding;
 
