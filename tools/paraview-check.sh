@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Checks our VTK files (.pvd, .vtp, .vti) in real ParaView: Debian 12's ParaView 5.11
 # (python3-paraview), installed in a chroot because it conflicts with python3-vtk9, which
-# the test suite needs on the host. Slow and large (the first run installs ~3 GB), so it is
-# not part of CI; doc/output.md, "Checked in ParaView", has the results.
+# the test suite needs on the host. As installed, every base64 and ascii file must open and
+# read back bit for bit (binary ones cannot there, expat's reparse deferral); with the
+# tools/expat_nodefer.c shim every file must. Slow and large (the first run installs ~3 GB),
+# so it is not part of CI; doc/output.md, "Checked in ParaView", has the results.
 #
 # usage: tools/paraview-check.sh [BUILD_DIR]        (as root: debootstrap, chroot, mounts)
 #   BUILD_DIR  a built tree (default: build); runs its examples/granjet-jet and its library
@@ -62,9 +64,13 @@ rm -rf "$work" && mkdir -p "$work/twin"
 cc -O2 -shared -fPIC -o "$work/expat_nodefer.so" "$src/tools/expat_nodefer.c" -ldl
 cp "$src/tools/paraview_check.py" "$work/"
 # A small jet (D_j = 20 grain diameters, ~2700 grains, ~5 s) that reaches a steady state,
-# so that fields.vti is written too.
+# so that fields.vti is written too; and the same run with base64 VTK files, the encoding
+# meant for this ParaView as installed.
 "$build/examples/granjet-jet" --dj 20 --vtk-every 200 --quiet --out "$work/jet" >"$work/jet.txt"
-# The same grains and field in both encodings (the ascii ones open in ParaView as installed).
+"$build/examples/granjet-jet" --dj 20 --vtk-every 200 --vtk-encoding base64 --quiet \
+    --out "$work/jet64" >"$work/jet64.txt"
+# The same grains and field in the three encodings (ascii and base64 open in ParaView as
+# installed).
 GRANJET_LIBRARY=$build/lib/libgranjet.so PYTHONPATH=$src/examples/python \
     /usr/bin/python3 - "$work/twin" <<'EOF'
 import json, random, sys, granjet
@@ -77,7 +83,7 @@ for i in range(0, n, 9):
     g.freeze(i)
 f = granjet.Field(x_min=-24, x_max=24, nx=12, y_min=-4, y_max=44, ny=12)
 f.accumulate(g)
-for enc in ("binary", "ascii"):
+for enc in ("binary", "ascii", "base64"):
     g.write_vtp("%s/grains_%s.vtp" % (sys.argv[1], enc), encoding=enc)
     f.write_vti("%s/field_%s.vti" % (sys.argv[1], enc), encoding=enc)
 # What the library holds, for ParaView's numbers to be compared with (JSON floats are exact).
@@ -89,43 +95,53 @@ json.dump(ref, open(sys.argv[1] + "/reference.json", "w"), default=float)
 EOF
 
 # ---- ParaView ---------------------------------------------------------------------------
-# 1. As installed: Debian's current expat breaks every appended-raw file in ParaView 5.11;
-#    --stock reports those as not opened and still checks the ascii files in full.
+# 1. As installed (no preload): Debian's current expat breaks every appended-raw file in
+#    ParaView 5.11; --stock reports those as not opened and checks the base64 and ascii
+#    files in full (and renders the base64 run).
 # 2. With expat's reparse deferral turned off (tools/expat_nodefer.c): everything, bit for bit.
 status=0
-t0=$(date +%s.%N)
-chroot "$root" pvpython /tmp/granjet-pv/paraview_check.py /tmp/granjet-pv --stock \
-    >"$work/stock.txt" 2>"$work/stock.err" || status=1
-t1=$(date +%s.%N)
 render=; [ "${RENDER:-1}" = 0 ] || render=--render
 # xvfb-run -a takes the first display without a lock file in the chroot's /tmp, from -n on
 # (not 99: X's abstract sockets are shared with the host); the preload only for pvpython.
-nodefer() {
+pv() { # NAME PRELOAD ARGS...: one pvpython run, its output in $work/NAME.txt, .err
+    local name=$1 preload=$2
+    shift 2
     chroot "$root" xvfb-run -a -n $((100 + RANDOM % 500)) -e /tmp/granjet-pv/xvfb.err \
-        -s "-screen 0 1600x1200x24" env LD_PRELOAD=/tmp/granjet-pv/expat_nodefer.so \
-        pvpython /tmp/granjet-pv/paraview_check.py /tmp/granjet-pv $render \
-        >"$work/nodefer.txt" 2>"$work/nodefer.err"
+        -s "-screen 0 1600x1200x24" env ${preload:+LD_PRELOAD=$preload} \
+        pvpython /tmp/granjet-pv/paraview_check.py /tmp/granjet-pv "$@" $render \
+        >"$work/$name.txt" 2>"$work/$name.err"
 }
 # In 2 of 18 runs here ParaView found no X server at its first render ("bad X server
 # connection"): not a fault of the files, so that one case is retried once.
-rc=0; nodefer || rc=$?
-if [ "$rc" != 0 ] && grep -q 'bad X server connection' "$work/nodefer.err"; then
-    echo "ParaView found no X server (Xvfb flake): once more"
-    rc=0; nodefer || rc=$?
-fi
-[ "$rc" = 0 ] || status=1
-t2=$(date +%s.%N)
+pv_retry() {
+    local rc=0
+    pv "$@" || rc=$?
+    if [ "$rc" != 0 ] && grep -q 'bad X server connection' "$work/$1.err"; then
+        echo "ParaView found no X server (Xvfb flake): once more"
+        rc=0; pv "$@" || rc=$?
+    fi
+    return "$rc"
+}
 # xvfb-run signals its Xvfb but does not wait: wait for its lock file to go.
-for _ in 1 2 3 4 5 6 7 8 9 10; do
-    compgen -G "$root/tmp/.X*-lock" >/dev/null || break
-    sleep 0.5
-done
+wait_xvfb() {
+    for _ in 1 2 3 4 5 6 7 8 9 10; do
+        compgen -G "$root/tmp/.X*-lock" >/dev/null || break
+        sleep 0.5
+    done
+}
+t0=$(date +%s.%N)
+pv_retry stock "" --stock || status=1
+wait_xvfb
+t1=$(date +%s.%N)
+pv_retry nodefer /tmp/granjet-pv/expat_nodefer.so || status=1
+t2=$(date +%s.%N)
+wait_xvfb
 for run in stock nodefer; do
     n_ok=$(grep -c '^ok' "$work/$run.txt" || true)
     n_err=$(grep -c 'ERR|' "$work/$run.err" || true)
     n_warn=$(grep -c 'WARN|' "$work/$run.err" || true)
     echo "== ParaView, $run: $n_ok checks ok; stderr: $n_err ERR, $n_warn WARN lines"
-    grep -E '^(FAIL|PASS)' "$work/$run.txt" | sed 's/^/  /' || true
+    grep -E '^(FAIL|PASS|OPENED)' "$work/$run.txt" | sed 's/^/  /' || true
     { grep '^NOT OPENED by' "$work/$run.txt"; grep '^NOT OPENED:' "$work/$run.txt" | head -2; } |
         sed 's/^/  /' || true
     grep -m1 'ERR|' "$work/$run.err" | sed 's/^/  first ERR: /' || true
@@ -135,9 +151,18 @@ if grep -q -E 'ERR\||WARN\|' "$work/nodefer.err"; then
     echo "unexpected ParaView messages, see $work/nodefer.err"
     status=1
 fi
-awk -v a="$t0" -v b="$t1" -v c="$t2" -v r="${render:+ (and rendering)}" \
+# As installed, the only complaints allowed are the raw files' parse errors.
+if grep -E 'ERR\||WARN\|' "$work/stock.err" |
+   grep -v -E 'Error parsing XML in stream|Error parsing input file|ReadXMLInformation|returned failure for request' |
+   grep -q .; then
+    echo "unexpected ParaView messages as installed (not the raw files' parse errors), see $work/stock.err"
+    status=1
+fi
+awk -v a="$t0" -v b="$t1" -v c="$t2" -v r="${render:+ (both rendering)}" \
     'BEGIN { printf "pvpython: %.1f s as installed, %.1f s with the shim%s\n", b - a, c - b, r }'
-if [ -n "$render" ] && [ -n "${FIGURES:-}" ]; then cp "$work"/paraview_*.png "$FIGURES"/; fi
+if [ -n "$render" ] && [ -n "${FIGURES:-}" ]; then
+    cp "$work"/paraview_snapshot.png "$work"/paraview_fields.png "$FIGURES"/
+fi
 echo "logs and files in $work"
 [ "$status" = 0 ] && echo "paraview-check: PASS" || echo "paraview-check: FAIL"
 exit "$status"

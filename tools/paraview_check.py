@@ -3,21 +3,24 @@ what ParaView gets with what the files hold.
 
 usage: pvpython paraview_check.py DIR [--stock] [--render]
 DIR as tools/paraview-check.sh makes it: jet/ (granjet-jet --vtk-every: jet.pvd,
-snapshot_*.vtp, fields.vti, fields.csv, results.json) and twin/ (one set of
-grains and its field written by the library in both encodings).
+snapshot_*.vtp, fields.vti, fields.csv, results.json), jet64/ (the same run
+with --vtk-encoding base64) and twin/ (one set of grains and its field written
+by the library in the three encodings).
 
 The reference is this script's own reading of the files (xml.etree for the
-header, numpy for the appended raw block: nothing of VTK), plus fields.csv,
-results.json and facts of the scene. Every array ParaView's readers produce
-is compared bit for bit.
+header, numpy and Python's base64 for the blocks: nothing of VTK),
+plus fields.csv, results.json and facts of the scene. Every array ParaView's
+readers produce is compared bit for bit; jet64's files hold jet's numbers.
 
 --stock: ParaView as installed. Debian 12's ParaView 5.11 with its current
   expat cannot parse any appended-raw file (tools/expat_nodefer.c says why),
-  so binary files that come out empty are counted as "not opened", not as
-  failures; the ascii twin must pass. Without --stock (run under the
-  expat_nodefer shim) every file must pass.
---render: also saves paraview_snapshot.png and paraview_fields.png in DIR.
+  so raw (binary) files that come out empty are counted as "not opened", not
+  as failures; every base64 and ascii file must pass. Without --stock (run
+  under the expat_nodefer shim) every file must pass.
+--render: also saves paraview_snapshot.png and paraview_fields.png in DIR
+  (from jet/; with --stock from jet64/, as paraview_*_base64.png).
 Exit status 0 when every check passed, 1 otherwise."""
+import base64
 import json
 import os
 import sys
@@ -33,6 +36,7 @@ DIR = sys.argv[1]
 STOCK = "--stock" in sys.argv
 failures = 0
 unopened = []
+opened = {"raw": 0, "base64": 0, "ascii": 0}  # files ParaView read (counts and all)
 
 
 def check(ok, what):
@@ -55,28 +59,36 @@ TYPES = {"Float64": "f8", "Int64": "i8", "UInt64": "u8", "UInt32": "u4"}
 
 def parse(path):
     """{(section, name): array (tuples, components)}, the root element, and
-    whether the file is binary (appended raw)."""
+    the encoding: "raw" (binary: appended raw), "base64" (inline base64,
+    format="binary") or "ascii"."""
     raw = open(path, "rb").read()
     cut = raw.find(b"<AppendedData")
-    if cut < 0:  # ascii: plain XML
+    if cut < 0:  # ascii or base64: plain XML
         root, base = ET.fromstring(raw), None
+        enc = "base64" if any(d.get("format") == "binary" for d in root.iter("DataArray")) \
+            else "ascii"
     else:  # the header is XML up to <AppendedData>; the block follows its "_"
         root = ET.fromstring(raw[:cut] + b"</VTKFile>")
-        base = raw.index(b"_", cut) + 1
+        base, enc = raw.index(b"_", cut) + 1, "raw"
     order = "<" if root.get("byte_order") == "LittleEndian" else ">"
     out = {}
     for parent in root.iter():
         for da in parent.findall("DataArray"):
             dt = np.dtype(order + TYPES[da.get("type")])
-            if base is None:
-                words = da.text.split()
-                v = np.array(words if dt.kind == "f" else [int(s) for s in words], dt)
-            else:
+            if base is not None:
                 at = base + int(da.get("offset"))
                 nbytes = int(np.frombuffer(raw, order + "u8", 1, at)[0])
                 v = np.frombuffer(raw, dt, nbytes // dt.itemsize, at + 8)
+            elif da.get("format") == "binary":  # the count and the values, one base64 stream
+                block = base64.b64decode("".join(da.text.split()), validate=True)
+                nbytes = int(np.frombuffer(block, order + "u8", 1)[0])
+                assert nbytes == len(block) - 8, path
+                v = np.frombuffer(block, dt, nbytes // dt.itemsize, 8)
+            else:
+                words = da.text.split()
+                v = np.array(words if dt.kind == "f" else [int(s) for s in words], dt)
             out[(parent.tag, da.get("Name"))] = v.reshape(-1, int(da.get("NumberOfComponents")))
-    return out, root, base is not None
+    return out, root, enc
 
 
 def vtk_array(arrays, name):
@@ -93,11 +105,11 @@ POINT_ARRAYS = {"radius": (1, "double"), "velocity": (3, "double"), "spin": (1, 
 
 def check_grains(proxy, path, what, t=None):
     """ParaView's output of `proxy` (at time t) equals the file at path."""
-    ref, _, binary = parse(path)
+    ref, _, enc = parse(path)
     n = len(ref[("PointData", "radius")])
     proxy.UpdatePipeline(t) if t is not None else proxy.UpdatePipeline()
     out = proxy.GetClientSideObject().GetOutputDataObject(0)
-    if STOCK and binary and n > 0 and out.GetNumberOfPoints() == 0:
+    if STOCK and enc == "raw" and n > 0 and out.GetNumberOfPoints() == 0:
         unopened.append(what)
         print("NOT OPENED: %s (%d grains in the file, ParaView read none)" % (what, n))
         return None
@@ -107,6 +119,7 @@ def check_grains(proxy, path, what, t=None):
                % (what, out.GetClassName(), out.GetNumberOfPoints(), out.GetNumberOfVerts(), n))
     if not ok:
         return out
+    opened[enc] += 1
     # what the GUI's Information panel shows: counts, arrays, components, types
     info = proxy.GetDataInformation()
     names = sorted(a.GetName() for a in proxy.PointData)
@@ -158,7 +171,7 @@ CELL_ARRAYS = {"velocity": 3, "speed_l1": 1, "grain_speed_l1": 1, "phi": 1, "sam
 
 
 def check_field(path, what, csv=None, scene=None):
-    ref, root, binary = parse(path)
+    ref, root, enc = parse(path)
     img = root.find("ImageData")
     ext = [int(s) for s in img.get("WholeExtent").split()]
     nx, ny = ext[1], ext[3]
@@ -167,7 +180,7 @@ def check_field(path, what, csv=None, scene=None):
           "%s: opened by %s" % (what, proxy.GetXMLName()))
     proxy.UpdatePipeline()
     out = proxy.GetClientSideObject().GetOutputDataObject(0)
-    if STOCK and binary and out.GetNumberOfCells() == 0:
+    if STOCK and enc == "raw" and out.GetNumberOfCells() == 0:
         unopened.append(what)
         print("NOT OPENED: %s (%d x %d cells in the file, ParaView read none)" % (what, nx, ny))
         return
@@ -178,6 +191,7 @@ def check_field(path, what, csv=None, scene=None):
                                                           out.GetNumberOfPoints()))
     if not ok:
         return
+    opened[enc] += 1
     origin = [float(s) for s in img.get("Origin").split()]
     spacing = [float(s) for s in img.get("Spacing").split()]
     check(list(out.GetOrigin()) == origin and list(out.GetSpacing()) == spacing,
@@ -224,47 +238,67 @@ def check_field(path, what, csv=None, scene=None):
     return out
 
 
-# ---- The run ------------------------------------------------------------------------
+# ---- The runs -----------------------------------------------------------------------
 
-jet = os.path.join(DIR, "jet")
-results = json.load(open(os.path.join(jet, "results.json")))
-pvd = os.path.join(jet, "jet.pvd")
-entries = [(float(d.get("timestep")), d.get("file"))
-           for d in ET.parse(pvd).getroot().iter("DataSet")]
-times = [t for t, _ in entries]
+def check_run(jet, label):
+    """The run in `jet`: jet.pvd at every time, one snapshot opened directly,
+    fields.vti against fields.csv; returns the reader and the last output."""
+    results = json.load(open(os.path.join(jet, "results.json")))
+    pvd = os.path.join(jet, "jet.pvd")
+    entries = [(float(d.get("timestep")), d.get("file"))
+               for d in ET.parse(pvd).getroot().iter("DataSet")]
+    times = [t for t, _ in entries]
+    reader = OpenDataFile(pvd)
+    check(reader.GetXMLName() == "PVDReader", "%s/jet.pvd: opened by %s"
+          % (label, reader.GetXMLName()))
+    check(list(reader.TimestepValues) == times and len(times) > 2,
+          "%s/jet.pvd: %d TimestepValues, equal to the timestep attributes (%r .. %r)"
+          % (label, len(reader.TimestepValues), reader.TimestepValues[0], reader.TimestepValues[-1]))
+    scene = GetAnimationScene()
+    scene.UpdateAnimationUsingDataTimeSteps()
+    check(list(GetTimeKeeper().TimestepValues) == times,
+          "%s: time toolbar (TimeKeeper) has the same %d times" % (label, len(times)))
+    dt, every = results["parameters"]["dt"], results["parameters"]["vtk_every"]
+    steps = [int(f[len("snapshot_"):-len(".vtp")]) for _, f in entries]
+    check(steps == list(range(0, every * len(steps), every)) and
+          all(abs(t - s * dt) <= 1e-9 * max(1.0, t) for t, s in zip(times, steps)),
+          "%s: snapshot k at step %d k, time = step dt to 1e-9 (times accumulate dt)"
+          % (label, every))
+    # every time step of the collection: ParaView's output is the file listed for it
+    last = None
+    for k, (t, f) in enumerate(entries):
+        out = check_grains(reader, os.path.join(jet, f), "%s/jet.pvd at t = %r (%s)"
+                           % (label, t, f), t)
+        if out is not None and out.GetNumberOfPoints():
+            check_grain_facts(out, "%s/jet.pvd at t = %r" % (label, t), k == 0)
+            last = out
+    # one snapshot opened directly
+    f = entries[-1][1]
+    snap = OpenDataFile(os.path.join(jet, f))
+    check(snap.GetXMLName() == "XMLPolyDataReader", "%s/%s: opened by %s"
+          % (label, f, snap.GetXMLName()))
+    check_grains(snap, os.path.join(jet, f), "%s/%s" % (label, f))
+    check_field(os.path.join(jet, "fields.vti"), "%s/fields.vti" % label,
+                os.path.join(jet, "fields.csv"), results["scene"])
+    return reader, times, last, entries
 
-reader = OpenDataFile(pvd)
-check(reader.GetXMLName() == "PVDReader", "jet.pvd: opened by %s" % reader.GetXMLName())
-check(list(reader.TimestepValues) == times and len(times) > 2,
-      "jet.pvd: %d TimestepValues, equal to the timestep attributes (%r .. %r)"
-      % (len(reader.TimestepValues), reader.TimestepValues[0], reader.TimestepValues[-1]))
-scene = GetAnimationScene()
-scene.UpdateAnimationUsingDataTimeSteps()
-check(list(GetTimeKeeper().TimestepValues) == times,
-      "time toolbar (TimeKeeper) has the same %d times" % len(times))
-dt, every = results["parameters"]["dt"], results["parameters"]["vtk_every"]
-steps = [int(f[len("snapshot_"):-len(".vtp")]) for _, f in entries]
-check(steps == list(range(0, every * len(steps), every)) and
-      all(abs(t - s * dt) <= 1e-9 * max(1.0, t) for t, s in zip(times, steps)),
-      "snapshot k at step %d k, time = step dt to 1e-9 (times accumulate dt)" % every)
-# every time step of the collection: ParaView's output is the file listed for it
-last = None
-for k, (t, f) in enumerate(entries):
-    out = check_grains(reader, os.path.join(jet, f), "jet.pvd at t = %r (%s)" % (t, f), t)
-    if out is not None and out.GetNumberOfPoints():
-        check_grain_facts(out, "jet.pvd at t = %r" % t, k == 0)
-        last = out
-# one snapshot opened directly
-f = entries[-1][1]
-snap = OpenDataFile(os.path.join(jet, f))
-check(snap.GetXMLName() == "XMLPolyDataReader", "%s: opened by %s" % (f, snap.GetXMLName()))
-check_grains(snap, os.path.join(jet, f), f)
-check_field(os.path.join(jet, "fields.vti"), "fields.vti", os.path.join(jet, "fields.csv"),
-            results["scene"])
-# the twin: the same grains and field in both encodings, and the library's own values
+
+jet, jet64 = os.path.join(DIR, "jet"), os.path.join(DIR, "jet64")
+reader, times, last, entries = check_run(jet, "jet")
+reader64, times64, last64, entries64 = check_run(jet64, "jet64")
+# the same run in base64: the same times, files and numbers (our reading of
+# both, so that this holds whatever ParaView opened)
+same = entries64 == entries
+for name in [f for _, f in entries] + ["fields.vti"]:
+    a, b = parse(os.path.join(jet, name))[0], parse(os.path.join(jet64, name))[0]
+    same = same and a.keys() == b.keys() and all(same_bits(a[k], b[k]) for k in a)
+check(same, "jet64 (--vtk-encoding base64): the same %d snapshots and fields.vti as jet, "
+      "every number bit for bit" % len(entries))
+# the twin: the same grains and field in the three encodings, and the library's own values
 twin = os.path.join(DIR, "twin")
 lib = json.load(open(os.path.join(twin, "reference.json")))
-for enc in ("binary", "ascii"):
+ENCODINGS = ("binary", "ascii", "base64")
+for enc in ENCODINGS:
     p = os.path.join(twin, "grains_%s.vtp" % enc)
     out = check_grains(OpenDataFile(p), p, "twin grains_%s.vtp" % enc)
     if out is not None and out.GetNumberOfPoints():
@@ -289,9 +323,11 @@ for enc in ("binary", "ascii"):
         check(all(same), "twin field_%s.vti: 6 fields equal the library's gj_field_data() "
               "bit for bit (%s)" % (enc, "".join("=" if s else "X" for s in same)))
 for kind in ("grains_%s.vtp", "field_%s.vti"):
-    a, b = (parse(os.path.join(twin, kind % e))[0] for e in ("binary", "ascii"))
-    check(a.keys() == b.keys() and all(same_bits(a[k], b[k]) for k in a),
-          "twin %s: ascii and binary files hold the same numbers bit for bit" % (kind % "*"))
+    a, b, c = (parse(os.path.join(twin, kind % e))[0] for e in ENCODINGS)
+    check(a.keys() == b.keys() == c.keys() and
+          all(same_bits(a[k], b[k]) and same_bits(a[k], c[k]) for k in a),
+          "twin %s: binary, ascii and base64 files hold the same numbers bit for bit"
+          % (kind % "*"))
 
 
 # ---- Pictures -----------------------------------------------------------------------
@@ -308,7 +344,12 @@ def png_ok(path):
         os.path.basename(path), *r.GetOutput().GetDimensions()[:2], colours, os.path.getsize(path)))
 
 
+if STOCK:  # as installed, the pictures come from the base64 run
+    reader, times, last, jet, suffix = reader64, times64, last64, jet64, "_base64"
+else:
+    suffix = ""
 if "--render" in sys.argv and last is not None:
+    scene = GetAnimationScene()
     view = GetActiveViewOrCreate("RenderView")
     view.ViewSize = [1200, 700]
     view.OrientationAxesVisibility = 0
@@ -328,7 +369,7 @@ if "--render" in sys.argv and last is not None:
     ResetCamera(view)
     view.CameraParallelScale *= 0.7  # the jet and the cone, less of the empty domain
     Render(view)
-    png = os.path.join(DIR, "paraview_snapshot.png")
+    png = os.path.join(DIR, "paraview_snapshot%s.png" % suffix)
     SaveScreenshot(png, view, ImageResolution=[1200, 700])
     png_ok(png)
     # the time-averaged fields, cells flat, empty (NaN) cells in the NaN colour
@@ -342,10 +383,12 @@ if "--render" in sys.argv and last is not None:
     e.SetScalarBarVisibility(view, True)
     ResetCamera(view)
     Render(view)
-    png = os.path.join(DIR, "paraview_fields.png")
+    png = os.path.join(DIR, "paraview_fields%s.png" % suffix)
     SaveScreenshot(png, view, ImageResolution=[1000, 800])
     png_ok(png)
 
+print("OPENED and checked: %d raw (binary), %d base64, %d ascii files"
+      % (opened["raw"], opened["base64"], opened["ascii"]))
 if unopened:
     print("NOT OPENED by this ParaView (expat reparse deferral, tools/expat_nodefer.c): "
           "%d binary files" % len(unopened))
