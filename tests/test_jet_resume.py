@@ -211,14 +211,22 @@ try:
             # base64 snapshots, which the resumed parts write without being told
             args = ["--dj", "10", "--vtk-every", "500", "--vtk-encoding", "base64",
                     "--checkpoint-every", "470"]
-            stops = [1300, 4300]   # settling; measuring (steady near step 3 750)
         else:
             args = ["--dj", "10", "--rule", "slip", "--vtk-every", "400",
                     "--checkpoint-every", "300"]
-            stops = [1000, 4100]   # steady near step 3 500, first window ends at 3 750
         out, ref = reference(tmp, args)
         with open(os.path.join(ref, "results.json")) as f:
-            steps = int(json.load(f)["run"]["steps"])
+            summary = json.load(f)
+        steps = int(summary["run"]["steps"])
+        # Stop once while settling and once while measuring, wherever the
+        # engine's bits put the steady state (steps counted from the run).
+        # The second stop is half a checkpoint interval before the end, so
+        # that its checkpoint falls after the first window of the measurement.
+        steady = round(summary["steady_state"]["time"] / summary["parameters"]["dt"])
+        every = int(args[args.index("--checkpoint-every") + 1])
+        stops = [min(1300, steady // 3), steps - every // 2]
+        check(0 < stops[0] < steady < stops[1] < steps,
+              f"stops {stops} inside the run (steady at step {steady} of {steps})")
         check(timing(ref)["resumed_from_step"] is None, "a new run is not resumed")
         # checkpointing changes no result: the same run without it
         plain = os.path.join(tmp, "plain")
