@@ -81,10 +81,11 @@ static const char usage[] =
     "                    step 0 (snapshot_<step>.vtp, listed with their times in jet.pvd,\n"
     "                    valid after every snapshot) and, like fields.csv once steady, the\n"
     "                    time-averaged fields (fields.vti); default 0: none (doc/output.md)\n"
-    "  --vtk-encoding E  binary | ascii | base64, of those files (default binary: appended\n"
-    "                    raw, the smallest and fastest); base64: the same bits as plain XML\n"
-    "                    text, 4/3 the size, for ParaView builds that open no raw file\n"
-    "                    (Debian 12's 5.11); ascii: decimal text, 1.6 times the size, slow\n"
+    "  --vtk-encoding E  base64 | binary | ascii, of those files (default base64: every\n"
+    "                    number bit for bit as plain XML text, which Debian 12's ParaView\n"
+    "                    5.11 opens as installed); binary: appended raw, 3/4 the size and\n"
+    "                    faster, for VTK and ParaView builds that read raw appended data;\n"
+    "                    ascii: decimal text, 1.6 times binary's size, slow\n"
     "  --quiet           no progress on stderr\n"
     "  --help            this text\n";
 /* in two parts: ISO C asks compilers for string literals of 4095 bytes only */
@@ -151,7 +152,9 @@ static options options_default(void)
                  .eps = 0.9, .beta0 = 0, .p = 0.4, .phi = 0.82, .u0 = 1, .seed = 1, .threads = 1,
                  .dt = 0.04, .sweeps = 10, .tolerance = 1e-3, .passes = 20, .nozzle = 0.25, .up = 2.5, .cut = 1,
                  .windows = 4, .window = 0.5, .frame_every = 1, .max_time = 30,
-                 .shape = GJ_TARGET_SQUARE, .rule = GJ_RULE_STICK, .out = "results"};
+                 .shape = GJ_TARGET_SQUARE, .rule = GJ_RULE_STICK, .out = "results",
+                 /* what Debian 12's ParaView opens as installed (doc/output.md) */
+                 .vtk_encoding = GJ_VTK_BASE64};
     return o;
 }
 
@@ -1409,8 +1412,12 @@ static int state_decode(const unsigned char *p, size_t size, options *o, char **
         *spec[k].value = v;
     }
     for (size_t k = 0; k < nspec && !b.failed; k++) {
-        /* version 1 had no vtk-encoding: its snapshots were binary, the default */
-        if (version == 1 && strcmp(spec[k].name, "vtk-encoding") == 0) continue;
+        /* version 1 had no vtk-encoding: its snapshots were binary (then the
+         * default), and a resumed run goes on writing them so */
+        if (version == 1 && strcmp(spec[k].name, "vtk-encoding") == 0) {
+            o->vtk_encoding = GJ_VTK_BINARY;
+            continue;
+        }
         if (!spec[k].session && !seen[k])
             r_fail(&b, "no value for --%s (a checkpoint of another version of granjet-jet?)",
                    spec[k].name);

@@ -246,7 +246,7 @@ static const gj_param_desc vtk_params[] = {
     {"encoding",
      "binary: appended raw, bit-exact; ascii: numbers as decimal text; base64: inline "
      "base64, bit-exact, plain XML text",
-     GJ_PARAM_CHOICE, 0.0, 2.0, 0, 0, GJ_VTK_BINARY, offsetof(gj_vtk, encoding), vtk_encodings},
+     GJ_PARAM_CHOICE, 0.0, 2.0, 0, 0, GJ_VTK_BASE64, offsetof(gj_vtk, encoding), vtk_encodings},
     {"fsync", "1: force each file to the disc (fsync) before renaming it into place",
      GJ_PARAM_INT, 0.0, 1.0, 0, 0, 0.0, offsetof(gj_vtk, fsync), NULL},
 };

@@ -78,7 +78,7 @@ if GROUP == "errors":
     check(h.returncode == 0 and "--max-time" in h.stdout and "Steady state" in h.stdout,
           "--help documents the flags and the steady-state rule")
     check("--vtk-every K" in h.stdout and "jet.pvd" in h.stdout, "--help documents --vtk-every")
-    check("--vtk-encoding E" in h.stdout and "binary | ascii | base64" in h.stdout,
+    check("--vtk-encoding E" in h.stdout and "base64 | binary | ascii" in h.stdout,
           "--help documents --vtk-encoding")
     # a file where the directory should go: refused before any work
     blocker = os.path.join(tmp, "file")
@@ -156,12 +156,13 @@ elif GROUP == "slip":
     # snapshot every K steps from step 0 listed in jet.pvd, fields.vti
     vtk_out = os.path.join(tmp, "slip_vtk")
     K = 250
-    p = run("--dj", "10", "--rule", "slip", "--vtk-every", str(K), "--out", vtk_out + "/")
+    p = run("--dj", "10", "--rule", "slip", "--vtk-every", str(K), "--vtk-encoding", "binary",
+            "--out", vtk_out + "/")
     check(p.returncode == 0 and "snapshots every 250 steps" in p.stdout,
           f"slip run with --vtk-every failed: {p.returncode} {p.stderr}")
     dv = load(vtk_out)
     check(dv["parameters"]["vtk_every"] == K, "vtk_every recorded")
-    check(dv["parameters"]["vtk_encoding"] == "binary", "binary is the default encoding")
+    check(dv["parameters"]["vtk_encoding"] == "binary", "vtk_encoding binary recorded")
     check(dv["cone"] == d["cone"] and dv["grains"] == d["grains"],
           "writing snapshots changes no result")
     steps = int(dv["run"]["steps"])
@@ -183,14 +184,13 @@ elif GROUP == "slip":
         head = f.read(400)
     check(b'<VTKFile type="ImageData"' in head, "fields.vti is VTK ImageData")
     check(not [n for n in os.listdir(vtk_out) if n.endswith(".tmp")], "no temporary file left")
-    # --vtk-encoding base64: the same run, every file base64 with the same
-    # bytes in its blocks (decoded here) as the binary run's
+    # The default encoding, base64: the same run, every file base64 with the
+    # same bytes in its blocks (decoded here) as the binary run's
     b64_out = os.path.join(tmp, "slip_b64")
-    p = run("--dj", "10", "--rule", "slip", "--vtk-every", str(K), "--vtk-encoding", "base64",
-            "--out", b64_out)
+    p = run("--dj", "10", "--rule", "slip", "--vtk-every", str(K), "--out", b64_out)
     check(p.returncode == 0 and "(base64)" in p.stdout, f"base64 run: {p.returncode} {p.stderr}")
     db = load(b64_out)
-    check(db["parameters"]["vtk_encoding"] == "base64", "vtk_encoding recorded")
+    check(db["parameters"]["vtk_encoding"] == "base64", "base64 is the default encoding")
     check(db["cone"] == d["cone"] and db["grains"] == d["grains"], "base64 changes no result")
     vtk_files = sorted(n for n in os.listdir(vtk_out) if n.endswith((".vtp", ".vti", ".pvd")))
     check(vtk_files == sorted(n for n in os.listdir(b64_out) if n.endswith((".vtp", ".vti", ".pvd"))),

@@ -208,8 +208,9 @@ try:
         # VTK snapshots too, so that jet.pvd is rebuilt on resume
         if GROUP == "stick":
             # 470 steps: checkpoints inside probe quarters and windows, not at their ends;
-            # base64 snapshots, which the resumed parts write without being told
-            args = ["--dj", "10", "--vtk-every", "500", "--vtk-encoding", "base64",
+            # binary snapshots (not the default), which the resumed parts write without
+            # being told
+            args = ["--dj", "10", "--vtk-every", "500", "--vtk-encoding", "binary",
                     "--checkpoint-every", "470"]
         else:
             args = ["--dj", "10", "--rule", "slip", "--vtk-every", "400",
@@ -271,10 +272,9 @@ try:
         same_outputs(ref, out, f"{GROUP}: stopped twice and resumed")
         if "--vtk-encoding" in args:
             snaps = [n for n in files(out) if n.endswith(".vtp")]
-            b64 = [n for n in snaps if b'format="binary"' in read(os.path.join(out, n)) and
-                   b"AppendedData" not in read(os.path.join(out, n))]
-            check(len(snaps) > 5 and b64 == snaps,
-                  f"every snapshot base64, after the resumes too: {len(b64)} of {len(snaps)}")
+            raw = [n for n in snaps if b'<AppendedData encoding="raw">' in read(os.path.join(out, n))]
+            check(len(snaps) > 5 and raw == snaps,
+                  f"every snapshot binary, after the resumes too: {len(raw)} of {len(snaps)}")
         tm = timing(out)
         check(tm["resumed_from_step"] == stops[1] // every * every,
               f"resumed_from_step {tm['resumed_from_step']}")
@@ -362,7 +362,7 @@ try:
         for args, flag in [(["--mu", "0.3"], "--mu"), (["--rule", "slip"], "--rule"),
                            (["--dt", "0.02"], "--dt"), (["--seed", "2"], "--seed"),
                            (["--vtk-every", "100"], "--vtk-every"), (["--dj", "12"], "--dj"),
-                           (["--vtk-encoding", "base64"], "--vtk-encoding")]:
+                           (["--vtk-encoding", "binary"], "--vtk-encoding")]:
             p = refused(["--resume", out, *args], "differs from the checkpoint's", args)
             check(p.stderr.startswith(f"granjet-jet: {flag}:") and
                   "granjet-jet --dj 10" in p.stderr, f"{args}: names the flag and the scene")
@@ -370,7 +370,7 @@ try:
         check(files(out) == before, "refused resumes wrote nothing")
         # repeating the scene's values, the same --out, and session options are fine
         p = run("--resume", out, "--dj", "10", "--rule", "stick", "--dt", "0.04",
-                "--vtk-encoding", "binary",
+                "--vtk-encoding", "base64",
                 "--out", out + "/", "--checkpoint-every", "0", "--stop-after-steps", "1200")
         check(p.returncode == 3, f"same values accepted: {p.returncode} {p.stderr!r}")
         check(read(os.path.join(out, CK)) == good, "--checkpoint-every 0: no new checkpoint")
@@ -440,7 +440,7 @@ try:
         for user, needle, what in cases:
             refused(user, needle, what)
         # version 1, written before --vtk-encoding existed: the same bytes
-        # without that option resume (binary snapshots, the default); version
+        # without that option resume (binary snapshots, the default then); version
         # 2 without it is refused
         at = u.at["opt:vtk-encoding"]
         name = b"vtk-encoding"

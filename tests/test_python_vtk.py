@@ -201,7 +201,7 @@ if GROUP == "vtp":
     print("base64 .vtp: %d arrays equal to VTK's writer's; sizes %r" % (n, sizes))
     # the writer handle, written twice (the second replaces the first)
     with granjet.Vtk() as w:
-        check(w.get_text("encoding") == "binary", "binary is the default")
+        check(w.get_text("encoding") == "base64", "base64 is the default")
         path = os.path.join(TMP, "again.vtp")
         w.write_grains(g, path)
         g.remove_many(g.ids()[:100])
@@ -223,7 +223,7 @@ if GROUP == "vtp":
     # the comparison can fail: one value changed in a copy is caught
     src = os.path.join(TMP, "g_binary.vtp")
     g2 = scene()
-    g2.write_vtp(src)
+    g2.write_vtp(src, encoding="binary")
     with open(src, "rb") as f:
         data = bytearray(f.read())
     start = data.index(b"<AppendedData encoding=\"raw\">") + len(b"<AppendedData encoding=\"raw\">\n   _")

@@ -40,7 +40,7 @@
  * of frames averaged.
  *
  * **Encodings** (parameter "encoding"):
- * - "binary" (the default) writes every array as appended raw binary
+ * - "binary" writes every array as appended raw binary
  *   (`<AppendedData encoding="raw">`, header_type UInt64, the host's byte
  *   order, which the file declares): the most compact and the fastest, and
  *   every number reads back bit for bit. For VTK and for ParaView builds
@@ -50,8 +50,8 @@
  *   `<DataArray format="binary">` as VTK's writer does in its binary mode,
  *   and no `<AppendedData>`: every number still reads back bit for bit, the
  *   file is about 4/3 the size of binary and plain XML text, parsed by any
- *   XML parser to its end. For ParaView builds that cannot read appended
- *   data: **Debian 12's ParaView 5.11 as installed opens no binary file
+ *   XML parser to its end. The default, because it opens everywhere:
+ *   **Debian 12's ParaView 5.11 as installed opens no binary file
  *   (ours or VTK's own), and opens base64 and ascii ones; binary ones open
  *   only with the preload shim tools/expat_nodefer.c** (expat's reparse
  *   deferral, from its CVE-2023-52425 fix, breaks the way the VTK inside
@@ -84,7 +84,7 @@
  * gj_vtk:
  * | name     | meaning                                                      | default | bounds        |
  * |----------|--------------------------------------------------------------|---------|---------------|
- * | encoding | "binary" (appended raw), "ascii" or "base64" (inline base64); a choice, by index 0, 1, 2 | binary | 0..2 |
+ * | encoding | "binary" (appended raw), "ascii" or "base64" (inline base64); a choice, by index 0, 1, 2 | base64 | 0..2 |
  * | fsync    | 1: fsync() each file before renaming it into place           | 0       | integer [0, 1]|
  * gj_pvd:
  * | name     | meaning                                                      | default | bounds        |
@@ -137,15 +137,15 @@ typedef struct gj_pvd gj_pvd;
  * renumbered, only appended.
  */
 typedef enum gj_vtk_encoding {
-    GJ_VTK_BINARY = 0, /**< appended raw binary, bit-exact (the default) */
+    GJ_VTK_BINARY = 0, /**< appended raw binary, bit-exact, the smallest */
     GJ_VTK_ASCII = 1,  /**< numbers as decimal text, for small debug files */
-    GJ_VTK_BASE64 = 2  /**< inline base64, bit-exact, plain XML text: for
-                            ParaView builds that cannot read appended data
-                            (Debian 12's 5.11) */
+    GJ_VTK_BASE64 = 2  /**< inline base64, bit-exact, plain XML text, which
+                            every reader parses, Debian 12's ParaView 5.11
+                            too (the default) */
 } gj_vtk_encoding;
 
 /**
- * Creates a writer with the default parameters (binary, no fsync).
+ * Creates a writer with the default parameters (base64, no fsync).
  * @param[out] out receives the handle (owned by the caller, freed with
  *                 gj_vtk_destroy()); NULL on failure.
  * @return #GJ_OK, #GJ_ERR_NULL if out is NULL, #GJ_ERR_NOMEM.

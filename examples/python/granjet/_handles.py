@@ -125,9 +125,9 @@ class Grains(Handle):
 
     def write_vtp(self, path, **params):
         """Writes a VTK PolyData snapshot (.vtp) through a Vtk writer with
-        these parameters (encoding="binary", "ascii" or "base64", fsync=0 or
-        1; base64 for ParaView builds that cannot read appended data, such
-        as Debian 12's 5.11, vtk.h)."""
+        these parameters (encoding="base64" (the default: plain XML text,
+        bit-exact, which every reader opens, Debian 12's ParaView 5.11 too),
+        "binary" (appended raw, smaller) or "ascii"; fsync=0 or 1; vtk.h)."""
         with Vtk(**params) as w:
             w.write_grains(self, path)
 
@@ -631,8 +631,9 @@ class Fit(Handle):
 
 class Vtk(Handle):
     """gj_vtk: writes grains as .vtp and fields as .vti (vtk.h). Parameters:
-    encoding ("binary": appended raw, bit-exact; "ascii"; "base64": inline
-    base64, bit-exact, plain XML text), fsync (0, 1)."""
+    encoding ("base64", the default: inline base64, bit-exact, plain XML
+    text; "binary": appended raw, bit-exact, smaller; "ascii"), fsync (0,
+    1)."""
     _module = "vtk"
 
     def write_grains(self, grains, path):
