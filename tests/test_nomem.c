@@ -1011,7 +1011,27 @@ static void step_allocations_fail(void **state)
     print_message("step: %d allocation failures injected into steps of 4 scenes\n", faults);
 }
 
-static const struct CMUnitTest step_tests[] = {cmocka_unit_test(step_allocations_fail)};
+/* The engine's handles themselves: a failed create returns GJ_ERR_NOMEM
+ * and leaves *out NULL. */
+static void engine_create_fails(void **state)
+{
+    (void)state;
+    gj_stepper *s = (gj_stepper *)&s;
+    gj_boundary *b = (gj_boundary *)&b;
+    gj_target *t = (gj_target *)&t;
+    malloc_budget = 0;
+    gj_status ss = gj_stepper_create(&s), sb = gj_boundary_create(&b), st = gj_target_create(&t);
+    malloc_budget = -1;
+    assert_int_equal(ss, GJ_ERR_NOMEM);
+    assert_int_equal(sb, GJ_ERR_NOMEM);
+    assert_int_equal(st, GJ_ERR_NOMEM);
+    assert_null(s);
+    assert_null(b);
+    assert_null(t);
+}
+
+static const struct CMUnitTest step_tests[] = {cmocka_unit_test(engine_create_fails),
+                                               cmocka_unit_test(step_allocations_fail)};
 
 
 GJ_TEST_MAIN(GJ_GROUP("cone", cone_tests), GJ_GROUP("theory", theory_tests),
