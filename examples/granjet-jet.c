@@ -1712,6 +1712,9 @@ int main(int argc, char **argv)
                                "raise --dt or give --frame-every");
         if (2 * o.dj / o.u0 * o.window < 4 * o.frame_every * o.dt)
             return bad("--window", "is shorter than 4 frames; lengthen it or lower --frame-every");
+        /* An option that would do nothing is a mistake worth saying. */
+        if (option_given(&cli, "vtk-encoding") && o.vtk_every == 0)
+            return bad("--vtk-encoding", "has no effect without --vtk-every K (no VTK files)");
         if (mkdir(o.out, 0777) != 0 && errno != EEXIST) {
             char msg[300];
             snprintf(msg, sizeof msg, "cannot create directory '%.200s': %s", o.out, strerror(errno));

@@ -56,6 +56,7 @@ if GROUP == "errors":
         (["--target", "triangle"], "choose one of square rectangle disc"),
         (["--threads", "2"], "single-threaded"),
         (["--u0", "1e-6", "--dt", "5e-20"], "more than 1e9 steps"),
+        (["--vtk-encoding", "binary"], "no effect without --vtk-every"),
         (["--windows", "1"], "--windows"),
         (["--seed", "1.5"], "whole number"),
         (["--mu"], "needs a value"),
