@@ -107,14 +107,18 @@ gj_status gj_pairlist_stage(gj_pairlist *L, gj_cells *cells, const gj_grains *g,
     L->staged = 0;
     if (reserve_slots(L, n) != 0) return GJ_ERR_NOMEM;
     gj_status st = gj_cells_build(cells, n, g->x, g->y, 2.0 * rmax + margin + skin, lx, ly);
-    if (st == GJ_OK) st = gj_cells_pairs_by_slot(cells, g->x, g->y, g->r, margin + skin, &L->spare);
+    /* Without a skin nothing is kept: the search writes the step's pairs
+     * straight into out, and the filter has nothing to do. */
+    const int direct = !(skin > 0.0);
+    if (st == GJ_OK)
+        st = gj_cells_pairs_by_slot(cells, g->x, g->y, g->r, margin + skin, direct ? out : &L->spare);
     if (st != GJ_OK) return st;
-    if (reserve_pairs(out, L->spare.count) != 0) return GJ_ERR_NOMEM;
+    if (!direct && reserve_pairs(out, L->spare.count) != 0) return GJ_ERR_NOMEM;
     for (size_t s = 0; s < n; s++) {
         size_t k = cells->order[s];
         L->pos[s] = (gj_pairlist_pos){g->x[k], g->y[k], g->r[k]};
     }
-    L->staged = 1;
+    L->staged = direct ? 2 : 1;
     L->staged_margin = margin;
     L->staged_skin = skin;
     L->staged_lx = lx;
@@ -125,9 +129,11 @@ gj_status gj_pairlist_stage(gj_pairlist *L, gj_cells *cells, const gj_grains *g,
 void gj_pairlist_commit(gj_pairlist *L, const gj_cells *cells, const gj_grains *g)
 {
     if (!L->staged) return;
-    gj_cell_pairs t = L->cand;
-    L->cand = L->spare;
-    L->spare = t;
+    if (L->staged == 1) { /* a kept list: its candidates become the list's */
+        gj_cell_pairs t = L->cand;
+        L->cand = L->spare;
+        L->spare = t;
+    }
     const size_t n = g->count;
     for (size_t s = 0; s < n; s++) {
         size_t k = cells->order[s];
@@ -148,6 +154,7 @@ void gj_pairlist_commit(gj_pairlist *L, const gj_cells *cells, const gj_grains *
 
 gj_status gj_pairlist_filter(const gj_pairlist *L, double margin, gj_cell_pairs *out)
 {
+    if (L->staged == 2) return GJ_OK; /* staged without a skin: out holds the pairs */
     const gj_cell_pairs *cand = L->staged ? &L->spare : &L->cand;
     const double lx = L->staged ? L->staged_lx : L->lx, ly = L->staged ? L->staged_ly : L->ly;
     if (reserve_pairs(out, cand->count) != 0) return GJ_ERR_NOMEM;

@@ -43,7 +43,8 @@ typedef struct {
     double lx, ly;        /* the periods it was built for (0: open) */
     gj_cell_pairs cand;   /* the candidates, by slot (a < b); dx, dy of the build */
     gj_cell_pairs spare;  /* the next build's, swapped in when it succeeds */
-    int staged;           /* a build is staged: spare and pos hold it */
+    int staged;           /* a build is staged: 1, spare and pos hold it; 2 (no skin), the
+                             caller's pairs and pos do, and nothing is kept */
     double staged_margin, staged_skin, staged_lx, staged_ly;
 } gj_pairlist;
 
@@ -67,7 +68,8 @@ gj_status gj_pairlist_stage(gj_pairlist *L, gj_cells *cells, const gj_grains *g,
                             double skin, double rmax, double lx, double ly, gj_cell_pairs *out);
 void gj_pairlist_commit(gj_pairlist *L, const gj_cells *cells, const gj_grains *g);
 
-/* The candidates (the staged ones, if a build is staged) now closer than
+/* The candidates (the staged ones, if a build is staged; nothing to do after
+ * a build without a skin, which wrote `out` itself) now closer than
  * r_a + r_b + margin, by slot, with their
  * separations from pos (minimum image in periodic directions), in the
  * list's order. GJ_ERR_NOMEM (growing out) changes nothing else. */
