@@ -513,7 +513,9 @@ static FILE *afile_open(afile *a, const char *path)
 static int afile_commit(afile *a)
 {
     int err = 0;
-    if (fflush(a->f) != 0 || fsync(fileno(a->f)) != 0) err = errno ? errno : EIO;
+    /* A failed write may have dropped bytes that no later call reports. */
+    if (ferror(a->f)) err = EIO;
+    if (!err && (fflush(a->f) != 0 || fsync(fileno(a->f)) != 0)) err = errno ? errno : EIO;
     if (fclose(a->f) != 0 && !err) err = errno ? errno : EIO;
     a->f = NULL;
     if (!err && rename(a->tmp, a->path) != 0) err = errno;
@@ -619,6 +621,11 @@ typedef struct {
     size_t scap;
 } nozzle;
 
+/* The nozzle's record costs 16 bytes per id: a bound that no run reaches
+ * (a paper-scale jet injects about 1.2e5 grains) keeps a hostile
+ * checkpoint from asking for more than 1 GiB. */
+#define NOZZLE_MAX_IDS ((uint64_t)1 << 26)
+
 static int nozzle_apply(nozzle *nz, gj_grains *g, double tj, double y_exit, double u0, int force)
 {
     size_t n;
@@ -640,11 +647,15 @@ static int nozzle_apply(nozzle *nz, gj_grains *g, double tj, double y_exit, doub
     if (gj_grains_get_ids(g, nz->scap, nz->ids) || gj_grains_get_field(g, GJ_FIELD_X, nz->scap, nz->x) ||
         gj_grains_get_field(g, GJ_FIELD_Y, nz->scap, nz->y))
         return -1;
-    uint64_t top = nz->nrec;
+    /* The arrays cover the ids present (only those are read); ids from
+     * nrec on entered since the last call. */
+    uint64_t need = 0;
     for (size_t i = 0; i < n; i++)
-        if (nz->ids[i] + 1 > top) top = nz->ids[i] + 1;
-    if (top > nz->cap) {
-        size_t cap = (size_t)top + (size_t)top / 2 + 1024;
+        if (nz->ids[i] + 1 > need) need = nz->ids[i] + 1;
+    uint64_t top = need > nz->nrec ? need : nz->nrec;
+    if (need > nz->cap) {
+        if (need > NOZZLE_MAX_IDS) return -1;
+        size_t cap = (size_t)need + (size_t)need / 2 + 1024;
         double *x0 = realloc(nz->x0, cap * sizeof *x0);
         if (!x0) return -1;
         nz->x0 = x0;
@@ -1557,10 +1568,26 @@ static int nozzle_restore(nozzle *nz, const nozzle_saved *s, gj_grains *g, uint6
         return -1;
     }
     uint64_t *ids = malloc((n ? n : 1) * sizeof *ids);
-    size_t cap = (size_t)s->nrec + 1;
+    if (!ids || (n && gj_grains_get_ids(g, n, ids) != GJ_OK)) {
+        free(ids);
+        snprintf(msg, msg_size, "out of memory for the nozzle");
+        return -1;
+    }
+    /* Room for the ids present only (nozzle_apply): the record's length
+     * itself allocates nothing. */
+    uint64_t need = 0;
+    for (size_t i = 0; i < n; i++)
+        if (ids[i] + 1 > need) need = ids[i] + 1;
+    if (need > s->nrec || need > NOZZLE_MAX_IDS) {
+        snprintf(msg, msg_size, "the nozzle's record is invalid: %llu ids, but a grain has id %llu",
+                 (unsigned long long)s->nrec, (unsigned long long)(need - 1));
+        free(ids);
+        return -1;
+    }
+    size_t cap = (size_t)need + 1;
     nz->x0 = malloc(cap * sizeof *nz->x0);
     nz->c = malloc(cap * sizeof *nz->c);
-    if (!ids || !nz->x0 || !nz->c || (n && gj_grains_get_ids(g, n, ids) != GJ_OK)) {
+    if (!nz->x0 || !nz->c) {
         free(ids);
         snprintf(msg, msg_size, "out of memory for the nozzle");
         return -1;
@@ -1700,6 +1727,11 @@ int main(int argc, char **argv)
         return 0;
     }
     if (pa) return pa;
+    /* Output paths are built in 4096-byte buffers: a directory name that
+     * would not leave room for the longest file name is refused, never cut. */
+    if (strlen(cli.out) > 3900) return bad("--out", "is longer than 3900 bytes");
+    if (cli.resume != NULL && strlen(cli.resume) > 3900)
+        return bad("--resume", "is longer than 3900 bytes");
     o = cli;
     const int resuming = cli.resume != NULL;
     if (!resuming) {
@@ -1841,6 +1873,30 @@ int main(int argc, char **argv)
         if (dec == 0 && 2 * o.dj / o.u0 * o.window < 4 * o.frame_every * o.dt) {
             snprintf(why, sizeof why, "its --window is shorter than 4 frames");
             dec = -1;
+        }
+        if (dec == 0) {
+            /* The loop's clocks and sums must be where a run puts them: a
+             * NaN or far-off time would never close a quarter or a window
+             * (the run would not end), a negative count is no count. */
+            const double t_win = 2 * o.dj / o.u0 * o.window, quarter = t_win / 4;
+            const double tiny = 1e-6 * quarter;
+            const double counts[] = {rs.collisions, rs.q_n,           rs.q_frames, rs.n_sum_win,
+                                     rs.frames_measured, rs.max_end, rs.max_end_measure};
+            const char *wrong = NULL;
+            for (size_t k = 0; k < sizeof counts / sizeof counts[0]; k++)
+                if (!(isfinite(counts[k]) && counts[k] >= 0)) wrong = "a count or sum of the loop";
+            if (!wrong && !rs.measuring &&
+                !(rs.next_quarter > rs.t - tiny && rs.next_quarter <= rs.t + quarter + tiny))
+                wrong = "the time the probe quarter ends";
+            if (!wrong && rs.measuring &&
+                !(rs.next_window > rs.t - tiny && rs.next_window <= rs.t + t_win + tiny))
+                wrong = "the time the window ends";
+            if (!wrong && rs.steady && !(isfinite(rs.t_steady) && rs.t_steady <= rs.t + tiny))
+                wrong = "the steady state's time";
+            if (wrong) {
+                snprintf(why, sizeof why, "%s is out of range", wrong);
+                dec = -1;
+            }
         }
         if (dec != 0) {
             snprintf(msg, sizeof msg, "cannot resume from %.200s: %s", ck_path, why);

@@ -57,6 +57,7 @@ if GROUP == "errors":
         (["--threads", "2"], "single-threaded"),
         (["--u0", "1e-6", "--dt", "5e-20"], "more than 1e9 steps"),
         (["--vtk-encoding", "binary"], "no effect without --vtk-every"),
+        (["--out", "d" * 4000], "longer than 3900 bytes"),
         (["--windows", "1"], "--windows"),
         (["--seed", "1.5"], "whole number"),
         (["--mu"], "needs a value"),

@@ -406,6 +406,9 @@ try:
                   f"{what}: rc {p.returncode}, stderr {p.stderr!r}")
 
         raw = u.raw
+        # the clock the loop waits for at this checkpoint
+        clock, clock_says = (("next_window", "window ends") if u.value["measuring"] else
+                             ("next_quarter", "probe quarter"))
         cases = [
             (b"", "not granjet-jet's", "no user bytes"),
             (b"x" + raw[1:], "not granjet-jet's", "another magic"),
@@ -436,9 +439,41 @@ try:
             (u.patch("nnozzle", 1 << 60), "entries", "2^60 nozzle grains"),
             (u.patch("nozzle", float("nan"), "<d"), "invalid", "a NaN in the nozzle"),
             (raw + b"\0", "after the end", "a byte too many"),
+            # the loop's clocks and sums: a run could not have saved these, and
+            # a NaN or far-off quarter end would never close (the run would
+            # never end)
+            (u.patch(clock, float("nan"), "<d"), clock_says, f"{clock} NaN"),
+            (u.patch(clock, 1e300, "<d"), clock_says, f"{clock} 1e300"),
+            (u.patch(clock, -1.0, "<d"), clock_says, f"{clock} in the past"),
+            (u.patch("q_n", -1.0, "<d"), "count or sum", "a negative count"),
+            (u.patch("n_sum_win", float("inf"), "<d"), "count or sum", "an infinite sum"),
         ]
         for user, needle, what in cases:
             refused(user, needle, what)
+        # A record as long as a hostile jet section's injected count (2^61,
+        # with made moved along so that the jet's own check holds) asks for
+        # no memory: only the grains present are recorded (an overflow of
+        # the record's size before).
+        header, secs = split_file(good)
+        patched = []
+        for t, v, n, b in secs:
+            if t == 5:  # jet: parameters, then f64 time, u64 injected, u64 blocks, u64 made
+                pos = 4
+                for _ in range(struct.unpack_from("<I", b, 0)[0]):
+                    pos += 4 + struct.unpack_from("<I", b, pos)[0] + 8
+                _, inj, _, made = struct.unpack_from("<dQQQ", b, pos)
+                b = bytearray(b)
+                struct.pack_into("<Q", b, pos + 8, 1 << 61)
+                struct.pack_into("<Q", b, pos + 24, (1 << 61) + made - inj)
+                b = bytes(b)
+            if t == 10:
+                b = struct.pack("<Q", len(raw)) + u.patch("nrec", 1 << 61)
+            patched.append((t, v, n, b))
+        with open(ck, "wb") as f:
+            f.write(join_file(header, patched))
+        p = run("--resume", d, "--stop-after-steps", "4001")
+        check(p.returncode in (2, 3) and "AddressSanitizer" not in p.stderr,
+              f"a record of 2^61 ids with a jet of 2^61 injected: {p.returncode} {p.stderr!r}")
         # version 1, written before --vtk-encoding existed: the same bytes
         # without that option resume (binary snapshots, the default then); version
         # 2 without it is refused
