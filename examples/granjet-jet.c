@@ -1672,6 +1672,23 @@ static long temp_pid(const char *name)
         if (s == e || s == 0) return 0;
     }
     if (name[s - 1] != '.') return 0;
+    /* Only the temporary files of this program's own outputs: a user's
+     * file that happens to end the same way is not ours to remove. */
+    static const char *const ours[] = {"results.json", "fields.csv", "profile_transverse.csv",
+                                       "profile_longitudinal.csv", "cone_windows.csv",
+                                       "steady.csv", "corr.csv", "bhist.csv", "snapshot.png",
+                                       "l1_map.png", "jet.pvd", "fields.vti", NULL};
+    const size_t base = s - 1; /* the output's name: name[0 .. base) */
+    int known = 0;
+    for (int k = 0; ours[k] && !known; k++)
+        known = strlen(ours[k]) == base && strncmp(name, ours[k], base) == 0;
+    const size_t lead = strlen("snapshot_"), ext = strlen(".vtp");
+    if (!known && base > lead + ext && strncmp(name, "snapshot_", lead) == 0 &&
+        strncmp(name + base - ext, ".vtp", ext) == 0) { /* snapshot_<step>.vtp */
+        known = 1;
+        for (size_t c = lead; c < base - ext; c++) known &= name[c] >= '0' && name[c] <= '9';
+    }
+    if (!known) return 0;
     return strtol(name + s, NULL, 10);
 }
 

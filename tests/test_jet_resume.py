@@ -314,7 +314,8 @@ try:
         dead.wait()
         stale = [f"{CK}.tmp-{dead.pid}-0", f"results.json.{dead.pid}.tmp",
                  f"snapshot_000000.vtp.{dead.pid}-0.tmp"]
-        for name in stale:
+        keep = f"notes.{dead.pid}.tmp"  # a user's file that only looks like ours
+        for name in stale + [keep]:
             open(os.path.join(out, name), "w").close()
         killed = start_and_kill([PROG, "--quiet", "--resume", out],
                                 after_new_checkpoint_of=os.stat(ckp).st_ino, delay=0.1)
@@ -322,6 +323,8 @@ try:
         at2 = User(user_bytes(read(ckp))).value["steps"]
         check(at2 > at1, f"the resumed run saved checkpoints of its own ({at1} then {at2})")
         check(not [n for n in files(out) if n in stale], "stale temporary files removed")
+        check(keep in files(out), "a file not of this program's outputs is left alone")
+        os.remove(os.path.join(out, keep))
         p = run("--resume", out)
         check(p.returncode == 0, f"resume after the kills: {p.returncode} {p.stderr!r}")
         same_outputs(ref, out, f"killed at steps > {at1:.0f} and > {at2:.0f}, resumed")
