@@ -1962,6 +1962,36 @@ int main(int argc, char **argv)
         TRY(gj_grains_reserve(g, (size_t)(2 * area) + 1024), gj_grains_errmsg(g));
     }
 
+    if (resuming) {
+        /* The loaded handles must hold the physics the checkpoint's options
+         * describe: a file whose two disagree would run one scene and report
+         * another. */
+        struct {
+            const char *flag;
+            double want;
+            gj_status st;
+            double got;
+        } same[] = {{"--dt", o.dt, 0, 0},        {"--sweeps", o.sweeps, 0, 0},
+                    {"--tolerance", o.tolerance, 0, 0}, {"--passes", o.passes, 0, 0},
+                    {"--eps", o.eps, 0, 0},      {"--mu", o.mu, 0, 0},
+                    {"--beta0", o.beta0, 0, 0},  {"--u0", o.u0, 0, 0},
+                    {"--phi", o.phi, 0, 0},      {"--p", o.p, 0, 0},
+                    {"--seed", o.seed, 0, 0},    {"--dj (the jet's width in radii)", sc.dj, 0, 0}};
+        const char *stepper_names[] = {"dt", "sweeps", "tolerance", "passes", "eps", "mu", "beta0"};
+        const char *jet_names[] = {"u0", "phi", "p", "seed", "width"};
+        for (size_t k = 0; k < 7; k++) same[k].st = gj_stepper_get(stp, stepper_names[k], &same[k].got);
+        for (size_t k = 0; k < 5; k++) same[7 + k].st = gj_jet_get(jet, jet_names[k], &same[7 + k].got);
+        for (size_t k = 0; k < sizeof same / sizeof same[0]; k++)
+            if (same[k].st != GJ_OK || same[k].got != same[k].want) {
+                char msg[600];
+                snprintf(msg, sizeof msg,
+                         "cannot resume from %.200s: its %s is %.17g in the options but %.17g in the "
+                         "loaded handles",
+                         ck_path, same[k].flag, same[k].want, same[k].got);
+                rc = bad("--resume", msg);
+                goto done;
+            }
+    }
     if (!resuming) {
         /* Jet */
         TRY(gj_jet_set(jet, "width", sc.dj), gj_jet_errmsg(jet));

@@ -449,6 +449,7 @@ try:
             (u.patch(clock, 1e300, "<d"), clock_says, f"{clock} 1e300"),
             (u.patch(clock, -1.0, "<d"), clock_says, f"{clock} in the past"),
             (u.patch("q_n", -1.0, "<d"), "count or sum", "a negative count"),
+            (u.patch("opt:mu", 0.25, "<d"), "loaded handles", "options that the handles contradict"),
             (u.patch("n_sum_win", float("inf"), "<d"), "count or sum", "an infinite sum"),
         ]
         for user, needle, what in cases:
