@@ -20,6 +20,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -1808,6 +1809,7 @@ int main(int argc, char **argv)
     double *fbuf = NULL, *prof_c = NULL, *prof_v = NULL, *cell_x = NULL, *cell_y = NULL;
     double *corr_r = NULL, *corr_C = NULL, *corr_g = NULL;
     char path[4096], ck_path[4096];
+    int dir_lock = -1; /* held on the output directory for the whole run */
     FILE *f = NULL;
     afile af = {0};
     const double wall0 = now();
@@ -1938,6 +1940,17 @@ int main(int argc, char **argv)
         }
     }
     snprintf(ck_path, sizeof ck_path, "%s/checkpoint.gjk", o.out);
+    /* One process per directory: two runs (or resumes) writing the same
+     * outputs and checkpoint would interleave them. flock() goes with the
+     * process, so a killed run leaves no lock behind. */
+    dir_lock = open(o.out, O_RDONLY | O_DIRECTORY);
+    if (dir_lock < 0 || flock(dir_lock, LOCK_EX | LOCK_NB) != 0) {
+        int busy = dir_lock >= 0 && errno == EWOULDBLOCK;
+        fprintf(stderr, PROG ": %s: %s\n", o.out,
+                busy ? "another granjet-jet is writing this directory" : strerror(errno));
+        rc = busy ? 2 : 1;
+        goto done;
+    }
     /* A new run in a directory drops an earlier run's checkpoint: --resume
      * there would continue that run and overwrite this one's outputs. */
     if (!resuming && remove(ck_path) != 0 && errno != ENOENT) {
@@ -2675,6 +2688,7 @@ io_error:
     afile_abort(&af);
     rc = 1;
 done:
+    if (dir_lock >= 0) close(dir_lock); /* the lock goes with it */
     gj_checkpoint_destroy(ck);
     free(cmdline);
     gj_pvd_destroy(pvd);

@@ -325,6 +325,24 @@ try:
         check(not [n for n in files(out) if n in stale], "stale temporary files removed")
         check(keep in files(out), "a file not of this program's outputs is left alone")
         os.remove(os.path.join(out, keep))
+        # one process per directory: while a resumed run writes it (it has
+        # saved a checkpoint of its own), a second resume and a new run there
+        # are refused, and the running one is not disturbed
+        ino = os.stat(ckp).st_ino
+        first = subprocess.Popen([PROG, "--quiet", "--resume", out],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and first.poll() is None and os.stat(ckp).st_ino == ino:
+            time.sleep(0.002)
+        second = run("--resume", out)
+        third = run("--dj", "14", "--out", out)
+        running = first.poll() is None
+        first.send_signal(signal.SIGKILL)
+        first.wait()
+        check(running, "the first resume was still running while the others tried")
+        for what, q in (("a second resume", second), ("a new run", third)):
+            check(q.returncode == 2 and "another granjet-jet is writing this directory" in q.stderr,
+                  f"{what} into a directory being written: {q.returncode} {q.stderr!r}")
         p = run("--resume", out)
         check(p.returncode == 0, f"resume after the kills: {p.returncode} {p.stderr!r}")
         same_outputs(ref, out, f"killed at steps > {at1:.0f} and > {at2:.0f}, resumed")
