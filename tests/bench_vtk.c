@@ -43,6 +43,20 @@ static double time_grains(gj_vtk *w, gj_grains *g, const char *path, int reps)
     return t[reps / 2];
 }
 
+/* The grains in one encoding: prints its bytes and median seconds (the
+ * rows vtp_<encoding>_<n>_grains_...); returns the seconds, -1 on failure. */
+static double grains_row(gj_vtk *w, gj_grains *g, const char *path, const char *encoding,
+                         int reps, size_t n, long long *bytes)
+{
+    if (gj_vtk_set_text(w, "encoding", encoding) != GJ_OK) return -1;
+    double t = time_grains(w, g, path, reps);
+    if (t < 0) return -1;
+    *bytes = file_size(path);
+    printf("vtp_%s_%zu_grains_bytes,%lld,B\n", encoding, n, *bytes);
+    printf("vtp_%s_%zu_grains_seconds,%.4f,s\n", encoding, n, t);
+    return t;
+}
+
 int main(int argc, char **argv)
 {
     const char *env = getenv("TMPDIR");
@@ -74,38 +88,28 @@ int main(int argc, char **argv)
 
     printf("benchmark,value,unit\n");
     snprintf(path, sizeof path, "%s/bench_vtk_%ld.vtp", dir, (long)getpid());
-    double tb = time_grains(w, g, path, 7);
+    /* Each encoding set explicitly: the default (base64) is not the
+     * reference the ratios are taken against. */
+    long long sb, sa, s64;
+    double tb = grains_row(w, g, path, "binary", 7, n, &sb);
     if (tb < 0) return 1;
-    long long sb = file_size(path);
-    printf("vtp_binary_%zu_grains_bytes,%lld,B\n", n, sb);
     printf("vtp_binary_%zu_grains_bytes_per_grain,%.1f,B\n", n, (double)sb / (double)n);
-    printf("vtp_binary_%zu_grains_seconds,%.4f,s\n", n, tb);
     printf("vtp_binary_rate,%.0f,MB/s\n", (double)sb / tb / 1e6);
     gj_vtk_set(w, "fsync", 1);
     double tf = time_grains(w, g, path, 3);
     if (tf < 0) return 1;
     printf("vtp_binary_fsync_%zu_grains_seconds,%.4f,s\n", n, tf);
     gj_vtk_set(w, "fsync", 0);
-    gj_vtk_set(w, "encoding", GJ_VTK_ASCII);
-    double ta = time_grains(w, g, path, 3);
-    if (ta < 0) return 1;
-    long long sa = file_size(path);
-    printf("vtp_ascii_%zu_grains_bytes,%lld,B\n", n, sa);
-    printf("vtp_ascii_%zu_grains_seconds,%.4f,s\n", n, ta);
+    if (grains_row(w, g, path, "ascii", 3, n, &sa) < 0) return 1;
     printf("vtp_ascii_over_binary_size,%.2f,\n", (double)sa / (double)sb);
-    gj_vtk_set(w, "encoding", GJ_VTK_BASE64);
-    double t64 = time_grains(w, g, path, 7);
+    double t64 = grains_row(w, g, path, "base64", 7, n, &s64);
     if (t64 < 0) return 1;
-    long long s64 = file_size(path);
-    printf("vtp_base64_%zu_grains_bytes,%lld,B\n", n, s64);
-    printf("vtp_base64_%zu_grains_seconds,%.4f,s\n", n, t64);
     printf("vtp_base64_rate,%.0f,MB/s\n", (double)s64 / t64 / 1e6);
     printf("vtp_base64_over_binary_size,%.3f,\n", (double)s64 / (double)sb);
     printf("vtp_base64_over_binary_time,%.1f,\n", t64 / tb);
     remove(path);
 
     /* Fields: a 200 x 200 grid (the default jet's is 100 x 70 or so). */
-    gj_vtk_set(w, "encoding", GJ_VTK_BINARY);
     const char *names[] = {"x_min", "x_max", "nx", "y_min", "y_max", "ny"};
     const double vals[] = {-300.0, 300.0, 200.0, 0.0, 600.0, 200.0};
     for (int k = 0; k < 6; k++)

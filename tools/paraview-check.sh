@@ -64,9 +64,10 @@ rm -rf "$work" && mkdir -p "$work/twin"
 cc -O2 -shared -fPIC -o "$work/expat_nodefer.so" "$src/tools/expat_nodefer.c" -ldl
 cp "$src/tools/paraview_check.py" "$work/"
 # A small jet (D_j = 20 grain diameters, ~2700 grains, ~5 s) that reaches a steady state,
-# so that fields.vti is written too; and the same run with base64 VTK files, the encoding
-# meant for this ParaView as installed.
-"$build/examples/granjet-jet" --dj 20 --vtk-every 200 --quiet --out "$work/jet" >"$work/jet.txt"
+# so that fields.vti is written too, in binary (appended raw); and the same run with base64
+# VTK files (the default since 2026-12-20), the encoding this ParaView opens as installed.
+"$build/examples/granjet-jet" --dj 20 --vtk-every 200 --vtk-encoding binary --quiet \
+    --out "$work/jet" >"$work/jet.txt"
 "$build/examples/granjet-jet" --dj 20 --vtk-every 200 --vtk-encoding base64 --quiet \
     --out "$work/jet64" >"$work/jet64.txt"
 # The same grains and field in the three encodings (ascii and base64 open in ParaView as
