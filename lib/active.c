@@ -1,6 +1,8 @@
 /* Active sets of the Gauss-Seidel loops; see active.h. */
 #include "active.h"
 
+#include "grow.h"
+
 #include <stdlib.h>
 #include <string.h>
 
@@ -18,21 +20,6 @@ void gj_active_free(gj_active *a)
     gj_active_init(a);
 }
 
-static int grow(void **p, size_t *cap, size_t need, size_t size)
-{
-    if (need <= *cap && *p != NULL) return 0;
-    size_t c = *cap > 64 ? *cap : 64;
-    while (c < need) {
-        if (c > SIZE_MAX / 2 / size) return -1;
-        c *= 2;
-    }
-    void *q = realloc(*p, c * size);
-    if (q == NULL) return -1;
-    *p = q;
-    *cap = c;
-    return 0;
-}
-
 static inline void ends(const void *base, size_t stride, size_t k, size_t *i, size_t *j)
 {
     const size_t *e = (const size_t *)(const void *)((const char *)base + k * stride);
@@ -43,10 +30,10 @@ static inline void ends(const void *base, size_t stride, size_t k, size_t *i, si
 gj_status gj_active_reserve(gj_active *a, size_t ngrains, size_t nitems)
 {
     if (nitems > SIZE_MAX / 2 || ngrains == SIZE_MAX) return GJ_ERR_SIZE;
-    if (grow((void **)&a->start, &a->cap_grains, ngrains + 1, sizeof *a->start) ||
-        grow((void **)&a->items, &a->cap_entries, 2 * nitems, sizeof *a->items) ||
-        grow((void **)&a->stamp, &a->cap_items, nitems, sizeof *a->stamp) ||
-        grow((void **)&a->block, &a->cap_blocks, nitems / GJ_ACTIVE_BLOCK + 1, sizeof *a->block))
+    if (gj_grow((void **)&a->start, &a->cap_grains, ngrains + 1, sizeof *a->start) ||
+        gj_grow((void **)&a->items, &a->cap_entries, 2 * nitems, sizeof *a->items) ||
+        gj_grow((void **)&a->stamp, &a->cap_items, nitems, sizeof *a->stamp) ||
+        gj_grow((void **)&a->block, &a->cap_blocks, nitems / GJ_ACTIVE_BLOCK + 1, sizeof *a->block))
         return GJ_ERR_NOMEM;
     return GJ_OK;
 }

@@ -1,6 +1,8 @@
 /* Uniform cell grid and neighbour-pair search; see cells.h. */
 #include "cells.h"
 
+#include "grow.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -32,22 +34,6 @@ void gj_cell_pairs_free(gj_cell_pairs *p)
 
 /* Grows *buf to hold `need` elements of `size` bytes (doubling); 0 on
  * success, -1 (nothing changed) when out of memory or on overflow. */
-static int grow(void **buf, size_t *cap, size_t need, size_t size)
-{
-    if (need <= *cap) return 0;
-    size_t n = *cap ? *cap : 64;
-    while (n < need) {
-        if (n > SIZE_MAX / 2) return -1;
-        n *= 2;
-    }
-    if (n > SIZE_MAX / size) return -1;
-    void *p = realloc(*buf, n * size);
-    if (p == NULL) return -1;
-    *buf = p;
-    *cap = n;
-    return 0;
-}
-
 /* A cell count from a double: converting a double of 2^64 or more to
  * size_t is undefined (x86 gives 0, which made a grid of no cells), so
  * anything beyond 2^62, which no budget allows, comes back as 2^62 and the
@@ -124,14 +110,14 @@ gj_status gj_cells_build(gj_cells *c, size_t n, const double *x, const double *y
     size_t ncells = nx * ny;
     size_t cap_cells = c->cap_cells, cap_grains = c->cap_grains;
     void *start = c->start, *order = c->order, *cell_of = c->cell_of;
-    if (grow(&start, &cap_cells, ncells + 1, sizeof(size_t)) != 0) return GJ_ERR_NOMEM;
+    if (gj_grow(&start, &cap_cells, ncells + 1, sizeof(size_t)) != 0) return GJ_ERR_NOMEM;
     c->start = start;
     c->cap_cells = cap_cells;
     size_t cap2 = cap_grains;
-    if (grow(&order, &cap2, n, sizeof(size_t)) != 0) return GJ_ERR_NOMEM;
+    if (gj_grow(&order, &cap2, n, sizeof(size_t)) != 0) return GJ_ERR_NOMEM;
     c->order = order;
     size_t cap3 = cap_grains;
-    if (grow(&cell_of, &cap3, n, sizeof(size_t)) != 0) {
+    if (gj_grow(&cell_of, &cap3, n, sizeof(size_t)) != 0) {
         c->cap_grains = cap2 < cap3 ? cap2 : cap3;
         return GJ_ERR_NOMEM;
     }
@@ -167,13 +153,8 @@ gj_status gj_cells_build(gj_cells *c, size_t n, const double *x, const double *y
 /* Appends one pair; -1 when out of memory. */
 static int push(gj_cell_pairs *out, size_t i, size_t j, double dx, double dy)
 {
-    if (out->count == out->capacity) {
-        void *buf = out->pairs;
-        size_t cap = out->capacity;
-        if (grow(&buf, &cap, out->count + 1, sizeof(gj_cell_pair)) != 0) return -1;
-        out->pairs = buf;
-        out->capacity = cap;
-    }
+    if (gj_grow((void **)&out->pairs, &out->capacity, out->count + 1, sizeof(gj_cell_pair)) != 0)
+        return -1;
     gj_cell_pair *p = &out->pairs[out->count++];
     if (i < j) {
         p->i = i;
@@ -198,13 +179,9 @@ static int scan_range(const gj_cell_grain *packed, size_t a, size_t b0, size_t b
                       int by_slot, gj_cell_pairs *out)
 {
     if (b1 <= b0) return 0;
-    if (out->count + (b1 - b0) > out->capacity) {
-        void *buf = out->pairs;
-        size_t cap = out->capacity;
-        if (grow(&buf, &cap, out->count + (b1 - b0), sizeof(gj_cell_pair)) != 0) return -1;
-        out->pairs = buf;
-        out->capacity = cap;
-    }
+    if (gj_grow((void **)&out->pairs, &out->capacity, out->count + (b1 - b0),
+                sizeof(gj_cell_pair)) != 0)
+        return -1;
     const gj_cell_grain *gi = &packed[a];
     gj_cell_pair *dst = out->pairs;
     size_t count = out->count;
@@ -227,7 +204,7 @@ static gj_status open_pairs(gj_cells *c, const double *x, const double *y, const
                             double margin, int by_slot, gj_cell_pairs *out)
 {
     void *buf = c->packed;
-    if (grow(&buf, &c->cap_packed, c->n, sizeof(gj_cell_grain)) != 0) return GJ_ERR_NOMEM;
+    if (gj_grow(&buf, &c->cap_packed, c->n, sizeof(gj_cell_grain)) != 0) return GJ_ERR_NOMEM;
     c->packed = buf;
     gj_cell_grain *packed = c->packed;
     for (size_t a = 0; a < c->n; a++) {

@@ -1,6 +1,8 @@
 /* Reuse of the pair search across steps; see pairlist.h. */
 #include "pairlist.h"
 
+#include "grow.h"
+
 #include <stdlib.h>
 #include <string.h>
 
@@ -30,48 +32,28 @@ void gj_pairlist_forget(gj_pairlist *L)
     L->staged = 0;
 }
 
-/* Grows one per-slot array to cap entries, keeping its contents. */
-static int grow_array(void **p, size_t cap, size_t size)
-{
-    if (cap > SIZE_MAX / size) return -1;
-    void *q = realloc(*p, cap * size);
-    if (q == NULL) return -1;
-    *p = q;
-    return 0;
-}
-
-/* Room for n slots in every per-slot array; the contents are kept, so a
- * failure leaves a valid list valid. */
+/* Room for n slots in every per-slot array (they share one capacity); the
+ * contents are kept, so a failure leaves a valid list valid. */
 static int reserve_slots(gj_pairlist *L, size_t n)
 {
-    if (n <= L->cap && L->grain != NULL) return 0;
-    size_t cap = L->cap > 64 ? L->cap : 64;
-    while (cap < n) {
-        if (cap > SIZE_MAX / 2) return -1;
-        cap *= 2;
+    struct {
+        void **p;
+        size_t size;
+    } arrays[] = {{(void **)&L->grain, sizeof *L->grain}, {(void **)&L->id, sizeof *L->id},
+                  {(void **)&L->x0, sizeof *L->x0},       {(void **)&L->y0, sizeof *L->y0},
+                  {(void **)&L->r, sizeof *L->r},         {(void **)&L->pos, sizeof *L->pos}};
+    size_t cap = L->cap;
+    for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; k++) {
+        cap = L->cap; /* each grows from the shared capacity to the same one */
+        if (gj_grow(arrays[k].p, &cap, n, arrays[k].size) != 0) return -1;
     }
-    if (grow_array((void **)&L->grain, cap, sizeof *L->grain) ||
-        grow_array((void **)&L->id, cap, sizeof *L->id) ||
-        grow_array((void **)&L->x0, cap, sizeof *L->x0) ||
-        grow_array((void **)&L->y0, cap, sizeof *L->y0) ||
-        grow_array((void **)&L->r, cap, sizeof *L->r) ||
-        grow_array((void **)&L->pos, cap, sizeof *L->pos))
-        return -1;
     L->cap = cap;
     return 0;
 }
 
 static int reserve_pairs(gj_cell_pairs *p, size_t n)
 {
-    if (n <= p->capacity && p->pairs != NULL) return 0;
-    size_t cap = p->capacity > 64 ? p->capacity : 64;
-    while (cap < n) {
-        if (cap > SIZE_MAX / 2) return -1;
-        cap *= 2;
-    }
-    if (grow_array((void **)&p->pairs, cap, sizeof *p->pairs)) return -1;
-    p->capacity = cap;
-    return 0;
+    return gj_grow((void **)&p->pairs, &p->capacity, n, sizeof *p->pairs);
 }
 
 int gj_pairlist_holds(gj_pairlist *L, const gj_grains *g, double margin, double skin, double lx,

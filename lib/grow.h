@@ -1,0 +1,29 @@
+/* Private: growth of the scratch arrays that the engine keeps between
+ * calls (cells, active sets, the pair list). */
+#ifndef GJ_LIB_GROW_H
+#define GJ_LIB_GROW_H
+
+#include <stdint.h>
+#include <stdlib.h>
+
+/* Makes *buf hold at least `need` elements of `size` bytes, doubling from
+ * max(*cap, 64) so that a steady state stops allocating; the contents are
+ * kept. 0, or -1 (nothing changed) when out of memory or when the byte
+ * count would overflow. */
+static inline int gj_grow(void **buf, size_t *cap, size_t need, size_t size)
+{
+    if (need <= *cap && *buf != NULL) return 0;
+    size_t c = *cap > 64 ? *cap : 64;
+    while (c < need) {
+        if (c > SIZE_MAX / 2 / size) return -1;
+        c *= 2;
+    }
+    if (c > SIZE_MAX / size) return -1;
+    void *q = realloc(*buf, c * size);
+    if (q == NULL) return -1;
+    *buf = q;
+    *cap = c;
+    return 0;
+}
+
+#endif
