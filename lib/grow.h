@@ -26,4 +26,25 @@ static inline int gj_grow(void **buf, size_t *cap, size_t need, size_t size)
     return 0;
 }
 
+/* gj_grow() for `count` arrays that share one capacity *cap (arrays[k] of
+ * element size sizes[k]): each grows from the same *cap to the same new
+ * one; 0, or -1 with *cap unchanged (the arrays that grew keep their
+ * contents, which is harmless). */
+typedef struct {
+    void **buf;
+    size_t size;
+} gj_grow_array;
+
+static inline int gj_grow_together(const gj_grow_array *arrays, size_t count, size_t *cap,
+                                   size_t need)
+{
+    size_t c = *cap;
+    for (size_t k = 0; k < count; k++) {
+        c = *cap;
+        if (gj_grow(arrays[k].buf, &c, need, arrays[k].size) != 0) return -1;
+    }
+    *cap = c;
+    return 0;
+}
+
 #endif

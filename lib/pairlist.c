@@ -36,19 +36,11 @@ void gj_pairlist_forget(gj_pairlist *L)
  * contents are kept, so a failure leaves a valid list valid. */
 static int reserve_slots(gj_pairlist *L, size_t n)
 {
-    struct {
-        void **p;
-        size_t size;
-    } arrays[] = {{(void **)&L->grain, sizeof *L->grain}, {(void **)&L->id, sizeof *L->id},
-                  {(void **)&L->x0, sizeof *L->x0},       {(void **)&L->y0, sizeof *L->y0},
-                  {(void **)&L->r, sizeof *L->r},         {(void **)&L->pos, sizeof *L->pos}};
-    size_t cap = L->cap;
-    for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; k++) {
-        cap = L->cap; /* each grows from the shared capacity to the same one */
-        if (gj_grow(arrays[k].p, &cap, n, arrays[k].size) != 0) return -1;
-    }
-    L->cap = cap;
-    return 0;
+    const gj_grow_array arrays[] = {
+        {(void **)&L->grain, sizeof *L->grain}, {(void **)&L->id, sizeof *L->id},
+        {(void **)&L->x0, sizeof *L->x0},       {(void **)&L->y0, sizeof *L->y0},
+        {(void **)&L->r, sizeof *L->r},         {(void **)&L->pos, sizeof *L->pos}};
+    return gj_grow_together(arrays, sizeof arrays / sizeof arrays[0], &L->cap, n);
 }
 
 static int reserve_pairs(gj_cell_pairs *p, size_t n)
@@ -111,12 +103,19 @@ gj_status gj_pairlist_stage(gj_pairlist *L, gj_cells *cells, const gj_grains *g,
 void gj_pairlist_commit(gj_pairlist *L, const gj_cells *cells, const gj_grains *g)
 {
     if (!L->staged) return;
-    if (L->staged == 1) { /* a kept list: its candidates become the list's */
-        gj_cell_pairs t = L->cand;
-        L->cand = L->spare;
-        L->spare = t;
-    }
     const size_t n = g->count;
+    if (L->staged == 2) {
+        /* Without a skin nothing is kept: the step needs only the slot map,
+         * and the list holds for no later step. */
+        memcpy(L->grain, cells->order, n * sizeof *L->grain);
+        L->n = n;
+        L->valid = 0;
+        L->staged = 0;
+        return;
+    }
+    gj_cell_pairs t = L->cand; /* the staged candidates become the list's */
+    L->cand = L->spare;
+    L->spare = t;
     for (size_t s = 0; s < n; s++) {
         size_t k = cells->order[s];
         L->grain[s] = k;

@@ -33,7 +33,7 @@ typedef struct {
 } gj_pairlist_pos;
 
 typedef struct {
-    int valid;            /* 0: the next step builds */
+    int valid;            /* 0: the next step builds (so always without a skin) */
     size_t n, cap;        /* slots; room in the per-slot arrays */
     size_t *grain;        /* slot -> grain index (re-found by id after a renumbering) */
     uint64_t *id;         /* slot -> the grain's id */

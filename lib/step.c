@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grow.h"
 #include "separate.h"
 
 void gj_step_init(gj_step *s)
@@ -73,6 +74,16 @@ static int grow_scratch(gj_step *s, size_t need)
     s->bcol = bcol;
     s->cap_contacts = cap;
     return 0;
+}
+
+/* Room for n grains in the per-grain scratch (they share cap_grains). */
+static int grow_per_grain(gj_step *s, size_t n)
+{
+    const gj_grow_array arrays[] = {
+        {(void **)&s->near, sizeof *s->near}, {(void **)&s->wall_of, sizeof *s->wall_of},
+        {(void **)&s->body, sizeof *s->body}, {(void **)&s->sep_body, sizeof *s->sep_body},
+        {(void **)&s->slot, sizeof *s->slot}};
+    return gj_grow_together(arrays, sizeof arrays / sizeof arrays[0], &s->cap_grains, n);
 }
 
 /* Makes the memory hold up to `entries` entries (keeping those it has) and
@@ -443,24 +454,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     if (grow_scratch(s, max_contacts + 1) != 0 ||
         grow_memory(&s->memory, max_contacts > s->memory.count ? max_contacts : s->memory.count, n) != 0)
         return undo_drift(s, g, &diag_before, GJ_ERR_NOMEM);
-    if (s->cap_grains < n) {
-        size_t *near = realloc(s->near, n * sizeof *near);
-        if (near == NULL) return undo_drift(s, g, &diag_before, GJ_ERR_NOMEM);
-        s->near = near;
-        size_t *wall_of = realloc(s->wall_of, n * sizeof *wall_of);
-        if (wall_of == NULL) return undo_drift(s, g, &diag_before, GJ_ERR_NOMEM);
-        s->wall_of = wall_of;
-        gj_body *body = realloc(s->body, n * sizeof *body);
-        if (body == NULL) return undo_drift(s, g, &diag_before, GJ_ERR_NOMEM);
-        s->body = body;
-        gj_sep_body *sep_body = realloc(s->sep_body, n * sizeof *sep_body);
-        if (sep_body == NULL) return undo_drift(s, g, &diag_before, GJ_ERR_NOMEM);
-        s->sep_body = sep_body;
-        size_t *slot = realloc(s->slot, n * sizeof *slot);
-        if (slot == NULL) return undo_drift(s, g, &diag_before, GJ_ERR_NOMEM);
-        s->slot = slot;
-        s->cap_grains = n;
-    }
+    if (grow_per_grain(s, n) != 0) return undo_drift(s, g, &diag_before, GJ_ERR_NOMEM);
     /* The collision record gets room for every contact of this step now,
      * before any velocity or position changes, so that running out of memory
      * cannot leave a half-done step. */

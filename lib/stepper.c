@@ -347,8 +347,8 @@ void gj_stepper_ckpt_save(const gj_stepper *s, gj_ckw *w)
      * are written by id; the candidates name slots of this list. */
     gj_ckw_u64(w, d->list_built);
     const gj_pairlist *L = &s->step.list;
-    /* Without a skin the list never holds (a build every step): not saved. */
-    const int keep = L->valid && L->skin > 0.0;
+    /* Without a skin nothing is kept (valid stays 0): not saved. */
+    const int keep = L->valid;
     gj_ckw_u64(w, keep ? 1 : 0);
     if (!keep) return;
     gj_ckw_f64(w, L->margin);
