@@ -477,15 +477,15 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     for (size_t a = 0; a < n; a++) s->slot[grain[a]] = a;
     memory_refresh(&s->memory, g);
 
-    /* Contacts: every overlapping pair with something movable. The pairs
-     * list keeps (in place) those with something movable, for the position
-     * correction. */
     /* The solve's copy of the grains, by slot, now: the pairs below read
      * it (and the list's radii) sequentially instead of the grains' arrays
      * through the slot map. The stick rule's freezes patch it. */
     gj_collide_gather(s->body, n, grain, g->vx, g->vy, g->w, g->inv_m, g->inv_I);
     const gj_body *body = s->body;
     const gj_pairlist_pos *at = s->list.pos;
+    /* Contacts: every overlapping pair with something movable. The pairs
+     * list keeps (in place) those with something movable, for the position
+     * correction. */
     size_t nc = 0, np = 0;
     double overlap_sum = 0.0;
     for (size_t k = 0; k < s->pairs.count; k++) {
