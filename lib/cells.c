@@ -150,31 +150,29 @@ gj_status gj_cells_build(gj_cells *c, size_t n, const double *x, const double *y
     return GJ_OK;
 }
 
+/* The pair (i, j) as reported: the lower index first, the separation from
+ * it to the other. Each field selected on its own, which compiles to
+ * conditional moves rather than a branch (scan_range's loop). */
+static inline gj_cell_pair ordered_pair(size_t i, size_t j, double dx, double dy)
+{
+    int swap = i > j;
+    return (gj_cell_pair){swap ? j : i, swap ? i : j, swap ? -dx : dx, swap ? -dy : dy};
+}
+
 /* Appends one pair; -1 when out of memory. */
 static int push(gj_cell_pairs *out, size_t i, size_t j, double dx, double dy)
 {
     if (gj_grow((void **)&out->pairs, &out->capacity, out->count + 1, sizeof(gj_cell_pair)) != 0)
         return -1;
-    gj_cell_pair *p = &out->pairs[out->count++];
-    if (i < j) {
-        p->i = i;
-        p->j = j;
-        p->dx = dx;
-        p->dy = dy;
-    } else {
-        p->i = j;
-        p->j = i;
-        p->dx = -dx;
-        p->dy = -dy;
-    }
+    out->pairs[out->count++] = ordered_pair(i, j, dx, dy);
     return 0;
 }
 
 /* Pairs of the grain at position a of the cell order with the grains at
  * positions b0 .. b1 - 1; -1 when out of memory. Room for every candidate
  * first, then each is written and kept or not by its test: about half the
- * candidates pass, a branch the processor cannot predict. By slot, a < b
- * always (b is later in the cell order), so the pair needs no swap. */
+ * candidates pass, a branch the processor cannot predict. (By slot, a < b
+ * always: b is later in the cell order.) */
 static int scan_range(const gj_cell_grain *packed, size_t a, size_t b0, size_t b1, double margin,
                       int by_slot, gj_cell_pairs *out)
 {
@@ -188,9 +186,7 @@ static int scan_range(const gj_cell_grain *packed, size_t a, size_t b0, size_t b
     for (size_t b = b0; b < b1; b++) {
         const gj_cell_grain *gj = &packed[b];
         double dx = gj->x - gi->x, dy = gj->y - gi->y, reach = gi->r + gj->r + margin;
-        size_t i = by_slot ? a : gi->i, j = by_slot ? b : gj->i;
-        int swap = i > j;
-        dst[count] = (gj_cell_pair){swap ? j : i, swap ? i : j, swap ? -dx : dx, swap ? -dy : dy};
+        dst[count] = ordered_pair(by_slot ? a : gi->i, by_slot ? b : gj->i, dx, dy);
         count += dx * dx + dy * dy < reach * reach;
     }
     out->count = count;
