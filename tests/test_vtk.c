@@ -308,6 +308,26 @@ static void check_block(const char *buf, const appended *a, const char *name, co
     free(dec);
 }
 
+/* Every array block of the two grains of two_grains(), in the host's bytes. */
+static void check_two_grains(const char *buf, const appended *a)
+{
+    const double radius[] = {1.25, 0.75}, velocity[] = {-1.0, 0.5, 0.0, 0.0, 0.0, 0.0};
+    const double spin[] = {-4.0, 0.0}, mass[] = {1.5625, 0.5625};
+    const double points[] = {3.0, -0.125, 0.0, -1.5, 0.1 + 0.2, 0.0};
+    const uint32_t flags[] = {0, GJ_GRAIN_FROZEN};
+    const uint64_t ids[] = {2, 1};
+    const int64_t conn[] = {0, 1}, offs[] = {1, 2};
+    check_block(buf, a, "radius", radius, sizeof radius);
+    check_block(buf, a, "velocity", velocity, sizeof velocity);
+    check_block(buf, a, "spin", spin, sizeof spin);
+    check_block(buf, a, "mass", mass, sizeof mass);
+    check_block(buf, a, "flags", flags, sizeof flags);
+    check_block(buf, a, "id", ids, sizeof ids);
+    check_block(buf, a, "Points", points, sizeof points);
+    check_block(buf, a, "connectivity", conn, sizeof conn);
+    check_block(buf, a, "offsets", offs, sizeof offs);
+}
+
 /* ---- Grains ------------------------------------------------------------------ */
 
 static const char vtp_ascii[] =
@@ -459,21 +479,7 @@ static void grains_binary_exact(void **state)
     assert_memory_equal(buf, head, (size_t)hn);
     appended a = find_appended(buf, len, 9);
     assert_true(a.data == buf + hn);
-    const double radius[] = {1.25, 0.75}, velocity[] = {-1.0, 0.5, 0.0, 0.0, 0.0, 0.0};
-    const double spin[] = {-4.0, 0.0}, mass[] = {1.5625, 0.5625};
-    const double points[] = {3.0, -0.125, 0.0, -1.5, 0.1 + 0.2, 0.0};
-    const uint32_t flags[] = {0, GJ_GRAIN_FROZEN};
-    const uint64_t ids[] = {2, 1};
-    const int64_t conn[] = {0, 1}, offs[] = {1, 2};
-    check_block(buf, &a, "radius", radius, sizeof radius);
-    check_block(buf, &a, "velocity", velocity, sizeof velocity);
-    check_block(buf, &a, "spin", spin, sizeof spin);
-    check_block(buf, &a, "mass", mass, sizeof mass);
-    check_block(buf, &a, "flags", flags, sizeof flags);
-    check_block(buf, &a, "id", ids, sizeof ids);
-    check_block(buf, &a, "Points", points, sizeof points);
-    check_block(buf, &a, "connectivity", conn, sizeof conn);
-    check_block(buf, &a, "offsets", offs, sizeof offs);
+    check_two_grains(buf, &a);
     free(buf);
     gj_vtk_destroy(w);
     gj_grains_destroy(g);
@@ -496,21 +502,7 @@ static void grains_base64_exact(void **state)
     assert_non_null(buf);
     if (strcmp(host_order(), "LittleEndian") == 0) assert_string_equal(buf, vtp_base64_le);
     appended a = find_inline64(buf, len, 9);
-    const double radius[] = {1.25, 0.75}, velocity[] = {-1.0, 0.5, 0.0, 0.0, 0.0, 0.0};
-    const double spin[] = {-4.0, 0.0}, mass[] = {1.5625, 0.5625};
-    const double points[] = {3.0, -0.125, 0.0, -1.5, 0.1 + 0.2, 0.0};
-    const uint32_t flags[] = {0, GJ_GRAIN_FROZEN};
-    const uint64_t ids[] = {2, 1};
-    const int64_t conn[] = {0, 1}, offs[] = {1, 2};
-    check_block(buf, &a, "radius", radius, sizeof radius);
-    check_block(buf, &a, "velocity", velocity, sizeof velocity);
-    check_block(buf, &a, "spin", spin, sizeof spin);
-    check_block(buf, &a, "mass", mass, sizeof mass);
-    check_block(buf, &a, "flags", flags, sizeof flags);
-    check_block(buf, &a, "id", ids, sizeof ids);
-    check_block(buf, &a, "Points", points, sizeof points);
-    check_block(buf, &a, "connectivity", conn, sizeof conn);
-    check_block(buf, &a, "offsets", offs, sizeof offs);
+    check_two_grains(buf, &a);
     free(buf);
     /* Zero grains: every block is the count 0 alone, 12 characters. */
     gj_grains *none = NULL;
