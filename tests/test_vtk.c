@@ -599,16 +599,10 @@ static void grains_appended_large(const char *encoding)
     rm_dir(dir);
 }
 
-static void grains_binary_large(void **state)
+/* The test's initial state is the encoding, "binary" or "base64". */
+static void grains_large(void **state)
 {
-    (void)state;
-    grains_appended_large("binary");
-}
-
-static void grains_base64_large(void **state)
-{
-    (void)state;
-    grains_appended_large("base64");
+    grains_appended_large((const char *)*state);
 }
 
 /* ---- Fields -------------------------------------------------------------------- */
@@ -731,16 +725,9 @@ static void field_appended_exact(const char *encoding)
     rm_dir(dir);
 }
 
-static void field_binary_exact(void **state)
+static void field_exact(void **state)
 {
-    (void)state;
-    field_appended_exact("binary");
-}
-
-static void field_base64_exact(void **state)
-{
-    (void)state;
-    field_appended_exact("base64");
+    field_appended_exact((const char *)*state);
 }
 
 /* The small field in base64: its six arrays inline, field data first, each
@@ -1180,14 +1167,14 @@ static void numbers_ignore_host_locale(void **state)
 static const struct CMUnitTest grains_tests[] = {
     cmocka_unit_test(grains_ascii_exact),
     cmocka_unit_test(grains_binary_exact),
-    cmocka_unit_test(grains_binary_large),
+    {"grains_binary_large", grains_large, NULL, NULL, (void *)"binary"},
     cmocka_unit_test(grains_base64_exact),
-    cmocka_unit_test(grains_base64_large),
+    {"grains_base64_large", grains_large, NULL, NULL, (void *)"base64"},
 };
 static const struct CMUnitTest field_tests[] = {
     cmocka_unit_test(field_ascii_exact),
-    cmocka_unit_test(field_binary_exact),
-    cmocka_unit_test(field_base64_exact),
+    {"field_binary_exact", field_exact, NULL, NULL, (void *)"binary"},
+    {"field_base64_exact", field_exact, NULL, NULL, (void *)"base64"},
     cmocka_unit_test(field_base64_small),
 };
 static const struct CMUnitTest pvd_tests[] = {
