@@ -308,6 +308,25 @@ static void row(size_t n, double dt, int sweeps, const char *variant, double t_e
     fflush(stdout);
 }
 
+/* Longer dt needs a longer correction to keep the end-of-step overlap
+ * under 1 %; the pair list (skin 0.3) pays in this scene. The rows of that,
+ * then the scene frictionless and without the target at dt 0.03. */
+static void longer_rows(size_t n, double t_end, int gas)
+{
+    const struct {
+        double dt;
+        int passes;
+    } longer[] = {{0.02, 100}, {0.03, 150}, {0.04, 600}};
+    skin = 0.3;
+    for (int i = 0; i < 3; i++) {
+        passes = longer[i].passes;
+        row(n, longer[i].dt, 10, "full", t_end, gas);
+    }
+    passes = 150;
+    row(n, 0.03, 10, "frictionless", t_end, 0);
+    row(n, 0.03, 10, "no_target", t_end, 0);
+}
+
 int main(int argc, char **argv)
 {
     size_t n = 0;
@@ -350,31 +369,11 @@ int main(int argc, char **argv)
     skin = 0.0;
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++) row(20000, dts[i], sw[j], "full", 5.0, 1);
-    /* Longer dt needs a longer correction to keep the end-of-step overlap
-     * under 1 %; the pair list (skin 0.3) pays in this scene. */
-    const struct {
-        double dt;
-        int passes;
-    } longer[] = {{0.02, 100}, {0.03, 150}, {0.04, 600}};
-    skin = 0.3;
-    for (int i = 0; i < 3; i++) {
-        passes = longer[i].passes;
-        row(20000, longer[i].dt, 10, "full", 5.0, 1);
-    }
-    passes = 150;
-    row(20000, 0.03, 10, "frictionless", 5.0, 0);
-    row(20000, 0.03, 10, "no_target", 5.0, 0);
+    longer_rows(20000, 5.0, 1);
     passes = 20;
     skin = 0.0;
     row(140000, 0.01, 10, "full", 2.0, 0);
     row(140000, 0.02, 10, "full", 2.0, 0);
-    skin = 0.3;
-    for (int i = 0; i < 3; i++) {
-        passes = longer[i].passes;
-        row(140000, longer[i].dt, 10, "full", 2.0, 0);
-    }
-    passes = 150;
-    row(140000, 0.03, 10, "frictionless", 2.0, 0);
-    row(140000, 0.03, 10, "no_target", 2.0, 0);
+    longer_rows(140000, 2.0, 0);
     return 0;
 }
