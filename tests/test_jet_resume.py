@@ -73,6 +73,16 @@ def timing(d):
         return json.load(f)["timing"]
 
 
+def stopped_run(tmp, every, stop):
+    """A D_j = 10 run checkpointing every `every` steps, stopped after step
+    `stop`: its directory and the checkpoint's bytes."""
+    out = os.path.join(tmp, "run")
+    p = run("--dj", "10", "--checkpoint-every", str(every), "--stop-after-steps", str(stop),
+            "--out", out)
+    check(p.returncode == 3, f"setup run: {p.returncode} {p.stderr}")
+    return out, read(os.path.join(out, CK))
+
+
 def reference(tmp, args):
     """The run straight through, written at tmp/run (the path that the
     interrupted runs use too: results.json records --out) and moved to tmp/ref."""
@@ -349,11 +359,7 @@ try:
         print(f"kill: checkpoints at steps {at1:.0f} and {at2:.0f} when killed")
 
     elif GROUP == "errors":
-        out = os.path.join(tmp, "run")
-        p = run("--dj", "10", "--checkpoint-every", "500", "--stop-after-steps", "1000",
-                "--out", out)
-        check(p.returncode == 3, f"setup run: {p.returncode} {p.stderr}")
-        good = read(os.path.join(out, CK))
+        out, good = stopped_run(tmp, 500, 1000)
         before = files(out)
 
         def refused(args, needle, what):
@@ -404,11 +410,7 @@ try:
             check(word in h.stdout, f"--help documents {word}")
 
     elif GROUP == "hostile":
-        out = os.path.join(tmp, "run")
-        p = run("--dj", "10", "--checkpoint-every", "400", "--stop-after-steps", "4000",
-                "--out", out)
-        check(p.returncode == 3, f"setup run: {p.returncode} {p.stderr}")
-        good = read(os.path.join(out, CK))
+        out, good = stopped_run(tmp, 400, 4000)
         u = User(user_bytes(good))
         check(u.value["measuring"] == 1, "the checkpoint is in the measurement")
         d = os.path.join(tmp, "hostile")
