@@ -93,14 +93,11 @@ gj_status gj_pairlist_stage(gj_pairlist *L, gj_cells *cells, const gj_grains *g,
         L->pos[s] = (gj_pairlist_pos){g->x[k], g->y[k], g->r[k]};
     }
     L->staged = direct ? 2 : 1;
-    L->staged_margin = margin;
-    L->staged_skin = skin;
-    L->staged_lx = lx;
-    L->staged_ly = ly;
     return GJ_OK;
 }
 
-void gj_pairlist_commit(gj_pairlist *L, const gj_cells *cells, const gj_grains *g)
+void gj_pairlist_commit(gj_pairlist *L, const gj_cells *cells, const gj_grains *g, double margin,
+                        double skin, double lx, double ly)
 {
     if (!L->staged) return;
     const size_t n = g->count;
@@ -125,19 +122,19 @@ void gj_pairlist_commit(gj_pairlist *L, const gj_cells *cells, const gj_grains *
         L->r[s] = g->r[k];
     }
     L->n = n;
-    L->margin = L->staged_margin;
-    L->skin = L->staged_skin;
-    L->lx = L->staged_lx;
-    L->ly = L->staged_ly;
+    L->margin = margin;
+    L->skin = skin;
+    L->lx = lx;
+    L->ly = ly;
     L->valid = 1;
     L->staged = 0;
 }
 
-gj_status gj_pairlist_filter(const gj_pairlist *L, double margin, gj_cell_pairs *out)
+gj_status gj_pairlist_filter(const gj_pairlist *L, double margin, double lx, double ly,
+                             gj_cell_pairs *out)
 {
     if (L->staged == 2) return GJ_OK; /* staged without a skin: out holds the pairs */
     const gj_cell_pairs *cand = L->staged ? &L->spare : &L->cand;
-    const double lx = L->staged ? L->staged_lx : L->lx, ly = L->staged ? L->staged_ly : L->ly;
     if (reserve_pairs(out, cand->count) != 0) return GJ_ERR_NOMEM;
     const gj_cell_pair *c = cand->pairs;
     const gj_pairlist_pos *pos = L->pos;

@@ -45,7 +45,6 @@ typedef struct {
     gj_cell_pairs spare;  /* the next build's, swapped in when it succeeds */
     int staged;           /* a build is staged: 1, spare and pos hold it; 2 (no skin), the
                              caller's pairs and pos do, and nothing is kept */
-    double staged_margin, staged_skin, staged_lx, staged_ly;
 } gj_pairlist;
 
 void gj_pairlist_init(gj_pairlist *L);
@@ -66,14 +65,19 @@ int gj_pairlist_holds(gj_pairlist *L, const gj_grains *g, double margin, double 
  * GJ_ERR_INVALID (cells.h): nothing staged. */
 gj_status gj_pairlist_stage(gj_pairlist *L, gj_cells *cells, const gj_grains *g, double margin,
                             double skin, double rmax, double lx, double ly, gj_cell_pairs *out);
-void gj_pairlist_commit(gj_pairlist *L, const gj_cells *cells, const gj_grains *g);
+/* The staged build becomes the list (margin, skin and periods those it was
+ * staged with); without a skin only the slot map is kept, and the list
+ * holds for no later step. */
+void gj_pairlist_commit(gj_pairlist *L, const gj_cells *cells, const gj_grains *g, double margin,
+                        double skin, double lx, double ly);
 
 /* The candidates (the staged ones, if a build is staged; nothing to do after
  * a build without a skin, which wrote `out` itself) now closer than
  * r_a + r_b + margin, by slot, with their
  * separations from pos (minimum image in periodic directions), in the
  * list's order. GJ_ERR_NOMEM (growing out) changes nothing else. */
-gj_status gj_pairlist_filter(const gj_pairlist *L, double margin, gj_cell_pairs *out);
+gj_status gj_pairlist_filter(const gj_pairlist *L, double margin, double lx, double ly,
+                             gj_cell_pairs *out);
 
 /* Forgets the list: the next step builds. */
 void gj_pairlist_forget(gj_pairlist *L);

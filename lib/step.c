@@ -447,7 +447,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
      * list's order (slots: by cell at the build), so their sweeps read
      * memory sequentially whatever the grains' own order: pairs and
      * contacts name slots. */
-    st = gj_pairlist_filter(&s->list, margin, &s->pairs);
+    st = gj_pairlist_filter(&s->list, margin, s->lx, s->ly, &s->pairs);
     if (st != GJ_OK) return undo_drift(s, g, &diag_before, st);
     /* At most one contact per watched pair and one per grain at the target. */
     const size_t max_contacts = s->pairs.count + (s->target ? n : 0);
@@ -472,7 +472,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     if (st == GJ_OK) st = gj_active_reserve(&s->correct_set, n, s->pairs.count);
     if (st != GJ_OK) return undo_drift(s, g, &diag_before, st);
     /* Nothing fails from here on. */
-    gj_pairlist_commit(&s->list, &s->cells, g);
+    gj_pairlist_commit(&s->list, &s->cells, g, margin, skin, s->lx, s->ly);
     const size_t *grain = s->list.grain; /* slot -> grain */
     for (size_t a = 0; a < n; a++) s->slot[grain[a]] = a;
     memory_refresh(&s->memory, g);

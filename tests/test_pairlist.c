@@ -60,7 +60,7 @@ static void assert_same_as_search(gj_pairlist *L, gj_grains *g, double lx, doubl
     for (size_t k = 0; k < g->count; k++) rmax = g->r[k] > rmax ? g->r[k] : rmax;
     assert_int_equal(gj_cells_build(&cells, g->count, g->x, g->y, 2.0 * rmax + MARGIN, lx, ly), GJ_OK);
     assert_int_equal(gj_cells_pairs(&cells, g->x, g->y, g->r, MARGIN, &search), GJ_OK);
-    assert_int_equal(gj_pairlist_filter(L, MARGIN, &got), GJ_OK);
+    assert_int_equal(gj_pairlist_filter(L, MARGIN, lx, ly, &got), GJ_OK);
     assert_int_equal(got.count, search.count);
     assert_true(search.count > g->count / 2); /* dense: the test means something */
     id_pair *a = by_id(&search, NULL, g), *b = by_id(&got, L->grain, g);
@@ -134,7 +134,7 @@ static void reuse_in(double lx, double ly)
     assert_false(gj_pairlist_holds(&L, g, MARGIN, SKIN, lx, ly)); /* nothing built */
     assert_int_equal(gj_pairlist_stage(&L, &cells, g, MARGIN, SKIN, RMAX, lx, ly, &scratch), GJ_OK);
     assert_false(L.valid); /* staged only */
-    gj_pairlist_commit(&L, &cells, g);
+    gj_pairlist_commit(&L, &cells, g, MARGIN, SKIN, lx, ly);
     assert_true(L.valid);
     assert_true(gj_pairlist_holds(&L, g, MARGIN, SKIN, lx, ly));
     assert_same_as_search(&L, g, lx, ly);
@@ -178,7 +178,7 @@ static void reuse_in(double lx, double ly)
     assert_false(gj_pairlist_holds(&L, g, MARGIN, SKIN, lx, ly));
     /* Forgotten: no longer. */
     assert_int_equal(gj_pairlist_stage(&L, &cells, g, MARGIN, SKIN, RMAX, lx, ly, &scratch), GJ_OK);
-    gj_pairlist_commit(&L, &cells, g);
+    gj_pairlist_commit(&L, &cells, g, MARGIN, SKIN, lx, ly);
     assert_true(gj_pairlist_holds(&L, g, MARGIN, SKIN, lx, ly));
     gj_pairlist_forget(&L);
     assert_false(gj_pairlist_holds(&L, g, MARGIN, SKIN, lx, ly));
@@ -211,7 +211,7 @@ static void staged_build_is_void_until_commit(void **state)
     gj_cell_pairs scratch;
     scratch_init(&L, &cells, &scratch);
     assert_int_equal(gj_pairlist_stage(&L, &cells, g, MARGIN, SKIN, RMAX, 0.0, 0.0, &scratch), GJ_OK);
-    gj_pairlist_commit(&L, &cells, g);
+    gj_pairlist_commit(&L, &cells, g, MARGIN, SKIN, 0.0, 0.0);
     size_t count = L.cand.count;
     double x0 = L.x0[0];
     jiggle(&q, &L, g, 0.3 * SKIN, 0.0, 0.0);
