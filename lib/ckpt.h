@@ -150,7 +150,7 @@ struct gj_corr;
 struct gj_bhist;
 struct gj_cone;
 GJ_DECLARE_CKPT(gj_grains, struct gj_grains, 1)
-GJ_DECLARE_CKPT(gj_stepper, struct gj_stepper, 2)
+GJ_DECLARE_CKPT(gj_stepper, struct gj_stepper, 3)
 GJ_DECLARE_CKPT(gj_target, struct gj_target, 1)
 GJ_DECLARE_CKPT(gj_boundary, struct gj_boundary, 1)
 GJ_DECLARE_CKPT(gj_jet, struct gj_jet, 1)

@@ -2,8 +2,11 @@
 #include "separate.h"
 
 #include <math.h>
+#include <string.h>
 #include <stdint.h>
 #include <stdlib.h>
+
+#include "grow.h"
 
 /* A push smaller than this fraction of the slop is not made. */
 #define GJ_SEPARATE_NEGLIGIBLE 1e-3
@@ -38,7 +41,7 @@ gj_status gj_separate(const gj_cell_pair *pairs, size_t npairs, double *x, doubl
 {
     size_t n = grains_referenced(pairs, npairs);
     return gj_separate_active(pairs, npairs, n, x, y, r, inv_m, NULL, lx, ly, max_passes, slop,
-                              NULL, NULL, NULL, stats);
+                              NULL, NULL, NULL, NULL, stats);
 }
 
 /* Wall pushes of one pass; marks the grains moved. */
@@ -90,11 +93,211 @@ static inline double push_pair(const gj_cell_pair *p, gj_sep_body *b, double lx,
     return (sum - d) / rmin;
 }
 
+
+/* ---- The accelerated stage (separate.h) ----------------------------------- */
+
+void gj_separate_accel_init(gj_separate_accel *a)
+{
+    memset(a, 0, sizeof *a);
+}
+
+void gj_separate_accel_free(gj_separate_accel *a)
+{
+    free(a->local);
+    free(a->slot);
+    free(a->dx);
+    free(a->dy);
+    free(a->in);
+    free(a->row);
+    gj_separate_accel_init(a);
+}
+
+gj_status gj_separate_accel_reserve(gj_separate_accel *a, size_t n, size_t npairs, size_t nwall)
+{
+    if (npairs > SIZE_MAX - nwall) return GJ_ERR_SIZE;
+    size_t had = a->cap_slots;
+    const gj_grow_array slots[] = {{(void **)&a->local, sizeof *a->local},
+                                   {(void **)&a->slot, sizeof *a->slot},
+                                   {(void **)&a->dx, sizeof *a->dx},
+                                   {(void **)&a->dy, sizeof *a->dy}};
+    if (gj_grow_together(slots, sizeof slots / sizeof slots[0], &a->cap_slots, n) != 0)
+        return GJ_ERR_NOMEM;
+    /* Between calls every slot is outside the working set. */
+    for (size_t k = had; k < a->cap_slots; k++) a->local[k] = SIZE_MAX;
+    had = a->cap_pairs;
+    if (gj_grow((void **)&a->in, &a->cap_pairs, npairs, sizeof *a->in) != 0) return GJ_ERR_NOMEM;
+    memset(a->in + had, 0, a->cap_pairs - had);
+    if (gj_grow((void **)&a->row, &a->cap_rows, npairs + nwall, sizeof *a->row) != 0)
+        return GJ_ERR_NOMEM;
+    return GJ_OK;
+}
+
+/* The working-set index of a slot, adding it if new. */
+static size_t accel_local(gj_separate_accel *a, size_t slot, size_t *count)
+{
+    if (a->local[slot] == SIZE_MAX) {
+        a->slot[*count] = slot;
+        a->local[slot] = (*count)++;
+    }
+    return a->local[slot];
+}
+
+/* Adds pair k as a row (unless both grains are immovable or coincide). */
+static void accel_add_pair(gj_separate_accel *a, const gj_cell_pair *pairs, size_t k,
+                           const gj_sep_body *b, double lx, double ly, double slop, size_t *nl,
+                           size_t *nr)
+{
+    a->in[k] = 1;
+    const gj_sep_body *bi = &b[pairs[k].i], *bj = &b[pairs[k].j];
+    double dx = gj_min_image(bj->x - bi->x, lx), dy = gj_min_image(bj->y - bi->y, ly);
+    double d = sqrt(dx * dx + dy * dy);
+    if (d == 0.0 || bi->w + bj->w == 0.0) return;
+    const double rmin = bi->r < bj->r ? bi->r : bj->r;
+    gj_sep_row *q = &a->row[(*nr)++];
+    *q = (gj_sep_row){.pair = k, .ux = dx / d, .uy = dy / d,
+                      .c = (bi->r + bj->r - GJ_SEPARATE_ACCEL_AIM * slop * rmin) - d,
+                      .tol = 0.1 * slop * rmin, .wi = bi->w, .wj = bj->w};
+    q->i = accel_local(a, pairs[k].i, nl);
+    q->j = accel_local(a, pairs[k].j, nl);
+}
+
+/* W v for v = the rows' y (use_y) or l: each row's distance change under
+ * the displacements M^-1 J^T v, which are left in dx, dy. */
+static void accel_apply(gj_separate_accel *a, size_t nl, size_t nr, int use_y)
+{
+    gj_sep_row *row = a->row;
+    double *dx = a->dx, *dy = a->dy;
+    for (size_t g = 0; g < nl; g++) dx[g] = dy[g] = 0.0;
+    for (size_t k = 0; k < nr; k++) {
+        const gj_sep_row *q = &row[k];
+        double v = use_y ? q->y : q->l;
+        if (v == 0.0) continue;
+        dx[q->i] -= q->wi * v * q->ux;
+        dy[q->i] -= q->wi * v * q->uy;
+        if (q->j != SIZE_MAX) {
+            dx[q->j] += q->wj * v * q->ux;
+            dy[q->j] += q->wj * v * q->uy;
+        }
+    }
+    for (size_t k = 0; k < nr; k++) {
+        gj_sep_row *q = &row[k];
+        double ex = -dx[q->i], ey = -dy[q->i];
+        if (q->j != SIZE_MAX) {
+            ex += dx[q->j];
+            ey += dy[q->j];
+        }
+        q->wy = q->ux * ex + q->uy * ey;
+    }
+}
+
+/* The accelerated stage over the pairs due in pass `next` (separate.h);
+ * moves the grains and stamps the moved ones due in that pass. */
+static void accelerate(const gj_cell_pair *pairs, size_t npairs, gj_sep_body *b, double lx,
+                       double ly, double slop, const gj_separate_wall *wall, gj_active *active,
+                       uint32_t next, gj_separate_accel *a)
+{
+    size_t nl = 0, nr = 0;
+    a->rows = a->steps = 0;
+    /* The pairs still due, then every other pair of their grains: a push
+     * must see the neighbours it would push into. */
+    const size_t nblocks = gj_active_blocks(npairs);
+    for (size_t qb = 0; qb < nblocks; qb++) {
+        size_t lo, hi;
+        const size_t blk = gj_active_block_at(npairs, nblocks, qb, 0, &lo, &hi);
+        if (!gj_active_block_due(active, blk, next)) continue;
+        for (size_t k = lo; k < hi; k++)
+            if (gj_active_due(active, k, next)) accel_add_pair(a, pairs, k, b, lx, ly, slop, &nl, &nr);
+    }
+    const size_t core = nl;
+    for (size_t g = 0; g < core; g++) {
+        const size_t slot = a->slot[g];
+        for (size_t e = active->start[slot]; e < active->start[slot + 1]; e++) {
+            const size_t k = active->items[e];
+            if (!a->in[k]) accel_add_pair(a, pairs, k, b, lx, ly, slop, &nl, &nr);
+        }
+    }
+    if (wall != NULL)
+        for (size_t q = 0; q < wall->count; q++) {
+            const size_t slot = wall->grains[q];
+            if (a->local[slot] == SIZE_MAX) continue;
+            double nx, ny, d = gj_target_geom_distance(wall->geom, b[slot].x, b[slot].y, &nx, &ny);
+            /* The wall as a partner that does not move: "i" moves along -u. */
+            a->row[nr++] = (gj_sep_row){.pair = SIZE_MAX, .i = a->local[slot], .j = SIZE_MAX,
+                                        .ux = -nx, .uy = -ny,
+                                        .c = b[slot].r * (1.0 - GJ_SEPARATE_ACCEL_AIM * slop) - d,
+                                        .tol = 0.1 * slop * b[slot].r, .wi = b[slot].w};
+        }
+    /* Step 1 / L with L >= the largest eigenvalue of W: a row's absolute
+     * sum is at most w_i deg_i + w_j deg_j (|u_k . u_l| <= 1). */
+    double *deg = a->dx;
+    for (size_t g = 0; g < nl; g++) deg[g] = 0.0;
+    for (size_t k = 0; k < nr; k++) {
+        deg[a->row[k].i] += 1.0;
+        if (a->row[k].j != SIZE_MAX) deg[a->row[k].j] += 1.0;
+    }
+    double bound = 0.0;
+    for (size_t k = 0; k < nr; k++) {
+        const gj_sep_row *q = &a->row[k];
+        double v = q->wi * deg[q->i] + (q->j != SIZE_MAX ? q->wj * deg[q->j] : 0.0);
+        bound = v > bound ? v : bound;
+    }
+    size_t steps = 0;
+    if (bound > 0.0) {
+        const double t = 1.0 / bound;
+        double theta = 1.0;
+        while (steps < a->iterations) {
+            accel_apply(a, nl, nr, 1);
+            double dot = 0.0;
+            for (size_t k = 0; k < nr; k++) {
+                gj_sep_row *q = &a->row[k];
+                double grad = q->wy - q->c, l = q->y - t * grad;
+                q->l_prev = q->l;
+                q->l = l > 0.0 ? l : 0.0;
+                dot += grad * (q->l - q->l_prev);
+            }
+            steps++;
+            if (dot > 0.0) { /* going uphill: restart the momentum */
+                theta = 1.0;
+                for (size_t k = 0; k < nr; k++) a->row[k].y = a->row[k].l;
+            } else {
+                double t2 = theta * theta, next_theta = 0.5 * (sqrt(t2 * t2 + 4.0 * t2) - t2);
+                double beta = theta * (1.0 - theta) / (t2 + next_theta);
+                theta = next_theta;
+                for (size_t k = 0; k < nr; k++) {
+                    gj_sep_row *q = &a->row[k];
+                    q->y = q->l + beta * (q->l - q->l_prev);
+                }
+            }
+            if (steps % 10 != 0) continue;
+            /* Converged when every row is within its tolerance of the aim. */
+            accel_apply(a, nl, nr, 0);
+            size_t k = 0;
+            while (k < nr && a->row[k].c - a->row[k].wy <= a->row[k].tol) k++;
+            if (k == nr) break;
+        }
+        accel_apply(a, nl, nr, 0);
+    } else
+        for (size_t g = 0; g < nl; g++) a->dx[g] = a->dy[g] = 0.0;
+    for (size_t g = 0; g < nl; g++) {
+        const size_t slot = a->slot[g];
+        a->local[slot] = SIZE_MAX;
+        if (a->dx[g] == 0.0 && a->dy[g] == 0.0) continue;
+        b[slot].x += a->dx[g];
+        b[slot].y += a->dy[g];
+        gj_active_touch(active, slot, next);
+    }
+    for (size_t k = 0; k < nr; k++)
+        if (a->row[k].pair != SIZE_MAX) a->in[a->row[k].pair] = 0;
+    a->rows = nr;
+    a->steps = steps;
+}
+
 gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n, double *x,
                              double *y, const double *r, const double *inv_m, const size_t *map,
                              double lx, double ly, size_t max_passes, double slop,
                              const gj_separate_wall *wall, gj_active *active,
-                             gj_sep_body *scratch, gj_separate_stats *stats)
+                             gj_sep_body *scratch, gj_separate_accel *accel,
+                             gj_separate_stats *stats)
 {
     /* The passes work on a compact copy: one cache line per grain holds
      * what a push reads and writes. */
@@ -110,8 +313,11 @@ gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n,
     }
     size_t pass = 0;
     double worst = 0.0;
-    /* Pass p has stamp p + 2; every pair is due in the first. */
-    if (active != NULL) gj_active_reset(active, 2);
+    if (accel != NULL) accel->rows = accel->steps = 0;
+    /* Pass p has stamp p + 2. Every pair is due in the first; in the
+     * second only those whose grains the first moved (the others found
+     * their overlap within the slop and nothing changed it). */
+    if (active != NULL) gj_active_reset(active, 1);
     for (; pass < max_passes; pass++) {
         worst = 0.0;
         const uint32_t stamp = (uint32_t)pass + 2;
@@ -134,7 +340,13 @@ gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n,
             }
         }
         if (wall != NULL && !backward) worst = fmax(worst, wall_pass(wall, b, slop, active, stamp));
-        if (worst <= slop) break;
+        /* Within the slop, or above it by less than a push is made for. */
+        if (worst <= slop * (1.0 + GJ_SEPARATE_NEGLIGIBLE)) {
+            pass++; /* counted: it was done */
+            break;
+        }
+        if (accel != NULL && active != NULL && pass + 1 == accel->after && pass + 1 < max_passes)
+            accelerate(pairs, npairs, b, lx, ly, slop, wall, active, stamp + 1, accel);
     }
     if (stats != NULL) {
         /* Only overlapping pairs can raise it above 0: no sqrt for the

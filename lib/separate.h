@@ -47,6 +47,54 @@ typedef struct {
     size_t count;
 } gj_separate_wall;
 
+/* The accelerated stage of the correction (doc/method.md, step 7). Where a
+ * pile is compressed, Gauss-Seidel pushes spread a displacement like a
+ * diffusion, so a pile L grains deep needs of order L^2 passes. After
+ * `after` passes that did not converge, the pairs still due (with every
+ * other pair of their grains, and their grains' wall contacts) are solved
+ * together: the correction linearised about the current positions is the
+ * quadratic programme min 1/2 l.W.l - c.l over push magnitudes l >= 0
+ * (W = J M^-1 J^T), which an accelerated projected gradient (Nesterov, with
+ * gradient restart, step 1 / (a Gershgorin bound on W)) solves in of order
+ * L iterations. Its pushes aim at GJ_SEPARATE_ACCEL_AIM x slop, inside the
+ * slop, so that the linearisation's error stays within it; the passes then
+ * go on from the result. The caller owns the scratch and reserves it before
+ * a step that must not fail (gj_separate_accel_reserve()). */
+#define GJ_SEPARATE_ACCEL_AIM 0.8
+
+typedef struct {
+    size_t pair;      /* the pair's index (SIZE_MAX: a wall contact) */
+    size_t i, j;      /* working-set grains (j = SIZE_MAX: the wall) */
+    double ux, uy;    /* unit vector from i to j (wall: from the wall into i, negated) */
+    double c;         /* distance increase that brings the pair to the aim */
+    double tol;       /* what the linearised solution may leave of c */
+    double wi, wj;    /* inverse masses */
+    double l, l_prev; /* push magnitude now and at the previous iteration */
+    double y, wy;     /* the extrapolated point and W applied to it */
+} gj_sep_row;
+
+typedef struct {
+    size_t after;      /* passes before the accelerated stage (0: never) */
+    size_t iterations; /* at most this many gradient steps */
+    /* scratch, kept between calls */
+    size_t *local;      /* per slot: its index in the working set, or SIZE_MAX */
+    size_t *slot;       /* per working-set grain: its slot */
+    double *dx, *dy;    /* per working-set grain: displacement (and degree, for the bound) */
+    unsigned char *in;  /* per pair: in the working set */
+    gj_sep_row *row;
+    size_t cap_slots, cap_pairs, cap_rows;
+    /* what the last call did */
+    size_t rows;       /* rows solved (0: the stage did not run) */
+    size_t steps;      /* gradient steps taken */
+} gj_separate_accel;
+
+void gj_separate_accel_init(gj_separate_accel *a);
+void gj_separate_accel_free(gj_separate_accel *a);
+
+/* Room for a call over n slots, npairs pairs and nwall wall grains, so
+ * that it cannot fail. GJ_ERR_NOMEM keeps what was there. */
+gj_status gj_separate_accel_reserve(gj_separate_accel *a, size_t n, size_t npairs, size_t nwall);
+
 /* gj_separate() for n grains, with a wall (NULL: none) and an active set
  * (active.h, built over these pairs; NULL: none). Passes alternate between
  * forward and backward order over the pairs, so that a push crosses a
@@ -56,11 +104,14 @@ typedef struct {
  * scratch: n entries (NULL: allocated here). map (NULL: the identity):
  * the pairs, the wall's grains and the active set refer to slots, slot k
  * being the grain map[k] of x, y, r, inv_m (the stepper passes the cell
- * order, so that the passes read the grains sequentially). */
+ * order, so that the passes read the grains sequentially). accel (NULL:
+ * none; needs the active set) runs the accelerated stage above, in room
+ * reserved for these n slots, pairs and wall grains. */
 gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n, double *x,
                              double *y, const double *r, const double *inv_m, const size_t *map,
                              double lx, double ly, size_t max_passes, double slop,
                              const gj_separate_wall *wall, gj_active *active,
-                             gj_sep_body *scratch, gj_separate_stats *stats);
+                             gj_sep_body *scratch, gj_separate_accel *accel,
+                             gj_separate_stats *stats);
 
 #endif

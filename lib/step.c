@@ -16,6 +16,9 @@ void gj_step_init(gj_step *s)
     gj_pairlist_init(&s->list);
     gj_active_init(&s->solve_set);
     gj_active_init(&s->correct_set);
+    gj_separate_accel_init(&s->accel);
+    s->accel.after = 10;
+    s->accel.iterations = 200;
     s->dt = 0.01;
     s->eps = 0.9;
     s->mu = 0.5;
@@ -49,6 +52,7 @@ void gj_step_free(gj_step *s)
     free(s->sep_body);
     gj_active_free(&s->solve_set);
     gj_active_free(&s->correct_set);
+    gj_separate_accel_free(&s->accel);
     free(s->log);
     gj_step_init(s);
 }
@@ -470,6 +474,10 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
      * target's stick rule below freezes grains. */
     st = gj_active_reserve(&s->solve_set, n, max_contacts);
     if (st == GJ_OK) st = gj_active_reserve(&s->correct_set, n, s->pairs.count);
+    /* The correction's accelerated stage: rows for every watched pair and
+     * every grain at the target at most. */
+    if (st == GJ_OK && s->accel.after > 0 && s->passes > s->accel.after)
+        st = gj_separate_accel_reserve(&s->accel, n, s->pairs.count, s->target != NULL ? n : 0);
     if (st != GJ_OK) return undo_drift(s, g, &diag_before, st);
     /* Nothing fails from here on. */
     gj_pairlist_commit(&s->list, &s->cells, g, margin, skin, s->lx, s->ly);
@@ -596,10 +604,14 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
             if (g->inv_m[i] != 0.0 && near_target(&geom, g->x[i], g->y[i], rmax))
                 s->near[wall.count++] = s->slot[i]; /* the correction's wall grains are slots */
     }
+    gj_separate_accel *accel = s->accel.after > 0 && s->passes > s->accel.after ? &s->accel : NULL;
     gj_separate_active(s->pairs.pairs, np, n, g->x, g->y, g->r, g->inv_m, grain, s->lx, s->ly, s->passes,
                        s->slop, s->target != NULL ? &wall : NULL, &s->correct_set, s->sep_body,
-                       &sep);
+                       accel, &sep);
     s->diag.overlap_after = sep.max_overlap;
+    s->diag.passes = sep.passes;
+    s->diag.accel_rows = accel != NULL ? accel->rows : 0;
+    s->diag.accel_steps = accel != NULL ? accel->steps : 0;
     if (s->target != NULL) push_out_of_target(s, g, rmax);
     if (s->walls) clamp_walls(s, g);
     wrap_all(g, s->lx, s->ly);

@@ -82,6 +82,9 @@ typedef struct {
     double overlap_after; /* largest overlap left by the position correction */
     size_t cold_restarts; /* solves redone because one added energy (0, 1 or 2) */
     size_t list_built;    /* 1: this step built the pair list (pairlist.h), 0: reused it */
+    size_t passes;        /* position-correction passes */
+    size_t accel_rows;    /* rows of its accelerated stage (0: it did not run) */
+    size_t accel_steps;   /* gradient steps of that stage */
 } gj_step_diag;
 
 /* Rules at the target, as in boundary.h. */
@@ -115,6 +118,7 @@ typedef struct {
     gj_body *body;        /* the solve's compact copy of the grains */
     gj_sep_body *sep_body; /* the correction's */
     gj_active solve_set, correct_set; /* active sets of the solve and the correction */
+    gj_separate_accel accel; /* the correction's accelerated stage; accel.after = 0: none */
     int record;           /* nonzero: append each new collision to `log` */
     int warm;             /* nonzero: enduring contacts start from last step's impulses */
     gj_step_collision *log;

@@ -16,7 +16,7 @@
 struct gj_stepper {
     gj_object base;
     double dt, max_displacement, eps, mu, beta0, box_x, box_y, sweeps, tolerance, slop, passes;
-    double record_collisions, warm_start, margin, skin;
+    double record_collisions, warm_start, margin, skin, accelerate_after, accelerate_steps;
     double last_dt;
     gj_step step;
     gj_target *target;     /* borrowed, may be NULL */
@@ -57,6 +57,12 @@ static const gj_param_desc stepper_params[] = {
      GJ_PARAM_REAL, 0.0, 10.0, 0, 0, 0.1, offsetof(gj_stepper, margin), NULL},
     {"skin", "extra gap (over the smallest radius) of the pair list kept across steps; 0: search every step",
      GJ_PARAM_REAL, 0.0, 10.0, 0, 0, 0.0, offsetof(gj_stepper, skin), NULL},
+    {"accelerate_after",
+     "correction passes after which a correction still not within the slop is solved by an "
+     "accelerated gradient over its active pairs (0: never)",
+     GJ_PARAM_INT, 0.0, 1e6, 0, 0, 10.0, offsetof(gj_stepper, accelerate_after), NULL},
+    {"accelerate_steps", "maximum gradient steps of that accelerated stage", GJ_PARAM_INT, 1.0,
+     1e6, 0, 0, 200.0, offsetof(gj_stepper, accelerate_steps), NULL},
 };
 static const gj_param_table stepper_table = {stepper_params,
                                              sizeof stepper_params / sizeof stepper_params[0]};
@@ -157,6 +163,8 @@ GJ_API gj_status gj_stepper_run(gj_stepper *stepper, gj_grains *grains, uint64_t
     st->warm = stepper->warm_start != 0.0;
     st->margin = stepper->margin;
     st->skin = stepper->skin;
+    st->accel.after = (size_t)stepper->accelerate_after;
+    st->accel.iterations = (size_t)stepper->accelerate_steps;
     /* The record starts afresh, but a call whose first step fails leaves
      * the last call's (a failed step writes nothing, step.h). */
     const size_t nlog_before = st->nlog;
@@ -238,6 +246,9 @@ GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, do
         {"deleted_total", (double)stepper->deleted},
         {"cold_restarts", (double)d->cold_restarts},
         {"list_built", (double)d->list_built},
+        {"passes", (double)d->passes},
+        {"accelerated_rows", (double)d->accel_rows},
+        {"accelerated_steps", (double)d->accel_steps},
         {"steps", (double)stepper->steps},
     };
     for (size_t k = 0; k < sizeof table / sizeof table[0]; k++)
@@ -346,6 +357,10 @@ void gj_stepper_ckpt_save(const gj_stepper *s, gj_ckw *w)
      * goes on from a load sees the pairs in the order it would have. Slots
      * are written by id; the candidates name slots of this list. */
     gj_ckw_u64(w, d->list_built);
+    /* Version 3: the correction's passes and its accelerated stage. */
+    gj_ckw_u64(w, d->passes);
+    gj_ckw_u64(w, d->accel_rows);
+    gj_ckw_u64(w, d->accel_steps);
     const gj_pairlist *L = &s->step.list;
     /* Without a skin nothing is kept (valid stays 0): not saved. */
     const int keep = L->valid;
@@ -536,6 +551,14 @@ gj_status gj_stepper_ckpt_load(gj_ckr *r, gj_stepper **out)
     if (st == GJ_OK && r->version >= 2) st = gj_ckr_size(r, "list built", &s->step.diag.list_built);
     if (st == GJ_OK && s->step.diag.list_built > 1)
         st = gj_ckr_fail(r, GJ_ERR_PARSE, "list built is %zu, not 0 or 1", s->step.diag.list_built);
+    if (st == GJ_OK && r->version >= 3) st = gj_ckr_size(r, "passes", &s->step.diag.passes);
+    if (st == GJ_OK && r->version >= 3)
+        st = gj_ckr_size(r, "accelerated rows", &s->step.diag.accel_rows);
+    if (st == GJ_OK && r->version >= 3)
+        st = gj_ckr_size(r, "accelerated steps", &s->step.diag.accel_steps);
+    /* Before version 3 there was no accelerated stage: a file that cannot
+     * name the parameter gets the behaviour of the library that wrote it. */
+    if (st == GJ_OK && r->version < 3) s->accelerate_after = 0.0;
     if (st == GJ_OK && r->version >= 2) st = load_list(r, &s->step);
     if (st == GJ_OK) st = gj_ckr_end(r);
     if (st != GJ_OK) {

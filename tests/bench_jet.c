@@ -108,6 +108,8 @@ typedef struct {
 
 /* One run of the jet scene for t_end time units. */
 static int passes = 20;     /* position-correction passes (the stepper's default) */
+static double tolerance = 1e-3; /* the solve's relative tolerance */
+static double accelerate_after = -1.0; /* < 0: the stepper's default */
 static double slop = 5e-3;  /* overlap the correction leaves (the stepper's default) */
 static double skin = -1.0;  /* pair-list skin; < 0: the stepper's default */
 
@@ -134,7 +136,10 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
             r[q * BLOCK + k] = br[k];
             ymin = fmin(ymin, by[k] - br[k]);
         }
-    rng_state = 7; /* the same noise for every run */
+    /* The same noise for every run; GJ_BENCH_NOISE_SEED picks another
+     * realisation of it (the spread of the overlap over realisations). */
+    const char *noise_seed = getenv("GJ_BENCH_NOISE_SEED");
+    rng_state = noise_seed != NULL ? strtoull(noise_seed, NULL, 10) : 7;
     for (size_t k = 0; k < n; k++) {
         y[k] += -1.2 - ymin; /* the lowest grain 0.1 above the target's top at -1.3 */
         vx[k] = 0.1 * gauss();
@@ -163,7 +168,8 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
     CHECK(gj_stepper_set(s, "eps", 0.9));
     CHECK(gj_stepper_set(s, "mu", frictionless ? 0.0 : 0.5));
     CHECK(gj_stepper_set(s, "sweeps", sweeps));
-    CHECK(gj_stepper_set(s, "tolerance", 1e-3));
+    CHECK(gj_stepper_set(s, "tolerance", tolerance));
+    if (accelerate_after >= 0.0) CHECK(gj_stepper_set(s, "accelerate_after", accelerate_after));
     CHECK(gj_stepper_set(s, "passes", passes));
     CHECK(gj_stepper_set(s, "slop", slop));
     if (skin >= 0.0) CHECK(gj_stepper_set(s, "skin", skin));
@@ -258,7 +264,8 @@ static void run_gas(double dt, int sweeps, double *energy_error, double *z_error
     CHECK(gj_stepper_set(s, "eps", 1.0));
     CHECK(gj_stepper_set(s, "mu", 0.0));
     CHECK(gj_stepper_set(s, "sweeps", sweeps));
-    CHECK(gj_stepper_set(s, "tolerance", 1e-3));
+    CHECK(gj_stepper_set(s, "tolerance", tolerance));
+    if (accelerate_after >= 0.0) CHECK(gj_stepper_set(s, "accelerate_after", accelerate_after));
     /* The row's correction and pair list too: the errors are the row's. */
     CHECK(gj_stepper_set(s, "passes", passes));
     CHECK(gj_stepper_set(s, "slop", slop));
@@ -342,6 +349,9 @@ int main(int argc, char **argv)
         else if (k + 1 < argc && strcmp(argv[k], "--variant") == 0) variant = argv[++k];
         else if (k + 1 < argc && strcmp(argv[k], "--passes") == 0) passes = atoi(argv[++k]);
         else if (k + 1 < argc && strcmp(argv[k], "--slop") == 0) slop = atof(argv[++k]);
+        else if (k + 1 < argc && strcmp(argv[k], "--tolerance") == 0) tolerance = atof(argv[++k]);
+        else if (k + 1 < argc && strcmp(argv[k], "--accelerate-after") == 0)
+            accelerate_after = atof(argv[++k]);
         else if (k + 1 < argc && strcmp(argv[k], "--skin") == 0) skin = atof(argv[++k]);
         else {
             fprintf(stderr, "usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] "

@@ -606,6 +606,64 @@ static void load_mismatch_changes_nothing(void **state)
     scene_free(&b);
 }
 
+/* Stepper sections of earlier versions: version 2 (before the correction's
+ * accelerated stage) loads with the stage off, the behaviour of the library
+ * that wrote it, and without the correction's diagnostics; a version-3
+ * body that lacks them is refused. */
+static void older_stepper_sections(void **state)
+{
+    (void)state;
+    scene a, b;
+    assert_int_equal(scene_create(&a, SCENE_GAS, 1), GJ_OK);
+    assert_int_equal(gj_stepper_set(a.s, "skin", 0.0), GJ_OK); /* no list: the body ends there */
+    assert_int_equal(scene_start(&a), GJ_OK);
+    assert_int_equal(scene_run(&a, 5), GJ_OK);
+    double passes, v;
+    assert_int_equal(gj_stepper_diagnostic(a.s, "passes", &passes), GJ_OK);
+    assert_true(passes >= 1.0);
+    size_t n;
+    unsigned char *file = scene_bytes(&a, &n);
+
+    assert_int_equal(scene_create(&b, SCENE_GAS, 0), GJ_OK);
+    gj_checkpoint *ck;
+    assert_int_equal(gj_checkpoint_create(&ck), GJ_OK);
+    assert_int_equal(scene_register(ck, &b), GJ_OK);
+    assert_int_equal(gj_checkpoint_load_buffer(ck, file, n, "'v3'"), GJ_OK);
+    assert_int_equal(gj_stepper_diagnostic(b.s, "passes", &v), GJ_OK);
+    assert_true(v == passes);
+    assert_int_equal(gj_stepper_get(b.s, "accelerate_after", &v), GJ_OK);
+    assert_true(v == 10.0);
+
+    /* Version 2: the same body without the three counts after list_built. */
+    size_t size, body = find_section(file, n, 2, &size);
+    const size_t head = body - 24; /* the stepper's name is empty */
+    assert_int_equal(le32(file + head + 4), 3);
+    assert_true(le64(file + body + size - 8) == 0); /* no pair list kept */
+    unsigned char *old = malloc(n - 24);
+    assert_non_null(old);
+    memcpy(old, file, body + size - 32);
+    memcpy(old + body + size - 32, file + body + size - 8, n - (body + size - 8));
+    put64(old + head + 16, size - 24);
+    put32(old + head + 4, 3);
+    fix_up(old, n - 24);
+    gj_assert_fails(gj_checkpoint_load_buffer(ck, old, n - 24, "'cut'"), GJ_ERR_PARSE,
+                    gj_checkpoint_errmsg(ck), "stepper");
+    put32(old + head + 4, 2);
+    fix_up(old, n - 24);
+    assert_int_equal(gj_checkpoint_load_buffer(ck, old, n - 24, "'v2'"), GJ_OK);
+    assert_int_equal(gj_stepper_get(b.s, "accelerate_after", &v), GJ_OK);
+    assert_true(v == 0.0);
+    assert_int_equal(gj_stepper_diagnostic(b.s, "passes", &v), GJ_OK);
+    assert_true(v == 0.0);
+    assert_int_equal(gj_stepper_diagnostic(b.s, "accelerated_rows", &v), GJ_OK);
+    assert_true(v == 0.0);
+    free(old);
+    free(file);
+    gj_checkpoint_destroy(ck);
+    scene_free(&a);
+    scene_free(&b);
+}
+
 /* Attachments stay the caller's; parameters arrive with the load. */
 static void attachments_and_parameters(void **state)
 {
@@ -1147,6 +1205,7 @@ static const struct CMUnitTest format_tests[] = {
     cmocka_unit_test(crc_and_header),
     cmocka_unit_test(registration),
     cmocka_unit_test(load_mismatch_changes_nothing),
+    cmocka_unit_test(older_stepper_sections),
     cmocka_unit_test_setup_teardown(attachments_and_parameters, setup, teardown),
 };
 static const struct CMUnitTest atomic_tests[] = {

@@ -4,8 +4,10 @@
 #include "gj_test.h"
 #include <stdlib.h>
 
+#include "active.h"
 #include "cells.h"
 #include "separate.h"
+#include "target_internal.h"
 
 static uint64_t rng = 0x6A09E667F3BCC909ULL;
 static double uniform(void)
@@ -123,9 +125,171 @@ static void coincident_and_frozen_pairs(void **state)
     gj_assert_close(stats.max_overlap, 1.0, 1e-15);
 }
 
+/* A pile pressed onto a wall: a triangular stack of equal discs, W wide and
+ * H rows high, every contact (and the bottom row's with the wall) 4 % of
+ * a radius too close. Lifting it is a displacement that grows with the
+ * height; Gauss-Seidel passes spread it like a diffusion, so 40 rows need
+ * far more than 60 passes, which is what the accelerated stage is for
+ * (separate.h). */
+enum { PILE_W = 20, PILE_H = 40, PILE_N = PILE_W * PILE_H };
+
+typedef struct {
+    double x[PILE_N], y[PILE_N], r[PILE_N], inv_m[PILE_N];
+    gj_sep_body scratch[PILE_N];
+    size_t wall_grains[PILE_N];
+} pile;
+
+static void pile_make(pile *p)
+{
+    const double gap = 2.0 * 0.98; /* centre distance: overlap 0.04 r */
+    for (int row = 0; row < PILE_H; row++)
+        for (int col = 0; col < PILE_W; col++) {
+            int k = row * PILE_W + col;
+            p->x[k] = gap * (col + 0.5 * (row & 1));
+            p->y[k] = 0.98 + row * gap * 0.8660254037844386; /* the wall's top at y = 0 */
+            p->r[k] = 1.0;
+            p->inv_m[k] = 1.0;
+        }
+}
+
+/* Largest overlap over the pairs and the wall; nonzero `accel_after` runs
+ * the accelerated stage after that many passes. */
+static double pile_correct(pile *p, size_t passes, size_t accel_after, gj_separate_accel *acc,
+                           gj_separate_stats *stats)
+{
+    gj_cells cells;
+    gj_cell_pairs pairs;
+    gj_active active;
+    gj_cells_init(&cells);
+    gj_cell_pairs_init(&pairs);
+    gj_active_init(&active);
+    assert_int_equal(gj_cells_build(&cells, PILE_N, p->x, p->y, 2.4 + 0.2, 0, 0), GJ_OK);
+    assert_int_equal(gj_cells_pairs(&cells, p->x, p->y, p->r, 0.2, &pairs), GJ_OK);
+    assert_int_equal(gj_active_build(&active, PILE_N, pairs.pairs, sizeof *pairs.pairs, pairs.count, 2),
+                     GJ_OK);
+    gj_target *t;
+    assert_int_equal(gj_target_create(&t), GJ_OK);
+    assert_int_equal(gj_target_set(t, "width", 200.0), GJ_OK);
+    assert_int_equal(gj_target_set(t, "cx", 20.0), GJ_OK);
+    assert_int_equal(gj_target_set(t, "cy", -100.0), GJ_OK); /* top face at y = 0 */
+    gj_target_geom geom;
+    gj_target_geom_of(t, &geom);
+    size_t nw = 0;
+    for (size_t k = 0; k < PILE_W; k++) p->wall_grains[nw++] = k; /* the bottom row */
+    gj_separate_wall wall = {&geom, p->wall_grains, nw};
+    if (acc != NULL) {
+        acc->after = accel_after;
+        acc->iterations = 1000;
+        assert_int_equal(gj_separate_accel_reserve(acc, PILE_N, pairs.count, nw), GJ_OK);
+    }
+    assert_int_equal(gj_separate_active(pairs.pairs, pairs.count, PILE_N, p->x, p->y, p->r,
+                                        p->inv_m, NULL, 0, 0, passes, 5e-3, &wall, &active,
+                                        p->scratch, acc, stats),
+                     GJ_OK);
+    gj_target_destroy(t);
+    gj_active_free(&active);
+    gj_cell_pairs_free(&pairs);
+    gj_cells_free(&cells);
+    return stats->max_overlap;
+}
+
+static void deep_pile_needs_the_accelerated_stage(void **state)
+{
+    (void)state;
+    static pile plain, fast, again;
+    gj_separate_stats stats;
+    pile_make(&plain);
+    double gs = pile_correct(&plain, 60, 0, NULL, &stats);
+    assert_int_equal(stats.passes, 60);
+    gj_separate_accel acc;
+    gj_separate_accel_init(&acc);
+    pile_make(&fast);
+    double accelerated = pile_correct(&fast, 60, 10, &acc, &stats);
+    print_message("pile %dx%d, overlap 0.04: 60 passes leave %.4f; 10 passes, the accelerated "
+                  "stage (%zu rows, %zu steps) and %zu passes in all leave %.4f\n",
+                  PILE_W, PILE_H, gs, acc.rows, acc.steps, stats.passes, accelerated);
+    assert_true(gs > 0.01);           /* the passes alone: far from the slop */
+    assert_true(accelerated <= 5e-3 * (1.0 + 1e-3)); /* within the slop, as the passes' rule */
+    assert_true(stats.passes < 60);   /* and it converged before the budget */
+    assert_true(acc.rows >= (size_t)PILE_N && acc.steps > 0 && acc.steps < 1000); /* converged */
+    /* Movable grains only, and the same bits again. */
+    pile_make(&again);
+    again.inv_m[PILE_N - 1] = 0.0;
+    const double fx = again.x[PILE_N - 1], fy = again.y[PILE_N - 1];
+    pile_correct(&again, 60, 10, &acc, &stats);
+    assert_true(again.x[PILE_N - 1] == fx && again.y[PILE_N - 1] == fy);
+    pile_make(&again);
+    pile_correct(&again, 60, 10, &acc, &stats);
+    assert_memory_equal(again.x, fast.x, sizeof fast.x);
+    assert_memory_equal(again.y, fast.y, sizeof fast.y);
+    /* Between calls the scratch marks nothing (a later call starts clean). */
+    for (size_t k = 0; k < PILE_N; k++) assert_true(acc.local[k] == SIZE_MAX);
+    for (size_t k = 0; k < acc.cap_pairs; k++) assert_true(acc.in[k] == 0);
+    gj_separate_accel_free(&acc);
+}
+
+/* Without a wall every push of the stage is between two grains, in inverse
+ * proportion to their masses: the centre of mass stays put. */
+static void accelerated_stage_keeps_the_centre_of_mass(void **state)
+{
+    (void)state;
+    static double x[N], y[N], r[N], inv_m[N];
+    static gj_sep_body scratch[N];
+    double area = 0;
+    for (int k = 0; k < N; k++) {
+        r[k] = 0.8 + 0.4 * uniform();
+        inv_m[k] = 1.0 / (r[k] * r[k]);
+        area += 3.14159265358979 * r[k] * r[k];
+    }
+    double side = sqrt(area / 0.75); /* dense: a correction that needs the stage */
+    for (int k = 0; k < N; k++) {
+        x[k] = side * uniform();
+        y[k] = side * uniform();
+    }
+    gj_cells cells;
+    gj_cell_pairs pairs;
+    gj_active active;
+    gj_cells_init(&cells);
+    gj_cell_pairs_init(&pairs);
+    gj_active_init(&active);
+    assert_int_equal(gj_cells_build(&cells, N, x, y, 2.4 + 0.2, 0, 0), GJ_OK);
+    assert_int_equal(gj_cells_pairs(&cells, x, y, r, 0.2, &pairs), GJ_OK);
+    assert_int_equal(gj_active_build(&active, N, pairs.pairs, sizeof *pairs.pairs, pairs.count, 2),
+                     GJ_OK);
+    double mx0 = 0, my0 = 0, m = 0;
+    for (int k = 0; k < N; k++) {
+        mx0 += x[k] / inv_m[k];
+        my0 += y[k] / inv_m[k];
+        m += 1.0 / inv_m[k];
+    }
+    gj_separate_accel acc;
+    gj_separate_accel_init(&acc);
+    acc.after = 3;
+    acc.iterations = 200;
+    assert_int_equal(gj_separate_accel_reserve(&acc, N, pairs.count, 0), GJ_OK);
+    gj_separate_stats stats;
+    assert_int_equal(gj_separate_active(pairs.pairs, pairs.count, N, x, y, r, inv_m, NULL, 0, 0, 10,
+                                        5e-3, NULL, &active, scratch, &acc, &stats),
+                     GJ_OK);
+    assert_true(acc.rows > 0 && acc.steps > 0);
+    double mx = 0, my = 0;
+    for (int k = 0; k < N; k++) {
+        mx += x[k] / inv_m[k];
+        my += y[k] / inv_m[k];
+    }
+    gj_assert_close(mx / m, mx0 / m, 1e-12);
+    gj_assert_close(my / m, my0 / m, 1e-12);
+    gj_separate_accel_free(&acc);
+    gj_active_free(&active);
+    gj_cell_pairs_free(&pairs);
+    gj_cells_free(&cells);
+}
+
 static const struct CMUnitTest separate_tests[] = {
     cmocka_unit_test(pack_becomes_overlap_free),
     cmocka_unit_test(coincident_and_frozen_pairs),
+    cmocka_unit_test(deep_pile_needs_the_accelerated_stage),
+    cmocka_unit_test(accelerated_stage_keeps_the_centre_of_mass),
 };
 
 GJ_TEST_MAIN(GJ_GROUP("separate", separate_tests))
