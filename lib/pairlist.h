@@ -71,6 +71,14 @@ gj_status gj_pairlist_stage(gj_pairlist *L, gj_cells *cells, const gj_grains *g,
 void gj_pairlist_commit(gj_pairlist *L, const gj_cells *cells, const gj_grains *g, double margin,
                         double skin, double lx, double ly);
 
+/* How many candidates the next gj_pairlist_filter() call reads (0 without
+ * a skin, where the search wrote the pairs itself): a bound on the pairs
+ * any filter of this step can give. */
+static inline size_t gj_pairlist_candidates(const gj_pairlist *L)
+{
+    return L->staged == 2 ? 0 : L->staged ? L->spare.count : L->cand.count;
+}
+
 /* The candidates (the staged ones, if a build is staged; nothing to do after
  * a build without a skin, which wrote `out` itself) now closer than
  * r_a + r_b + margin, by slot, with their

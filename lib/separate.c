@@ -11,13 +11,26 @@
 /* A push smaller than this fraction of the slop is not made. */
 #define GJ_SEPARATE_NEGLIGIBLE 1e-3
 
-/* Pushes grain i out of the wall to within slop; returns its overlap
- * before the push, over its radius. */
-static double wall_push(const gj_target_geom *t, gj_sep_body *b, double slop)
+/* The fraction of the move (vx, vy) of slot k that its bound allows. */
+static inline double bounded(const gj_separate_bound *bound, const gj_sep_body *b, size_t k,
+                             double vx, double vy)
+{
+    if (bound == NULL) return 1.0;
+    const double *o = bound->origin + k * bound->stride;
+    return gj_separate_within(b->x - o[0], b->y - o[1], vx, vy, bound->reach);
+}
+
+/* Pushes slot k out of the wall to within slop (as far as its bound
+ * allows); returns its overlap before the push, over its radius. */
+static double wall_push(const gj_target_geom *t, gj_sep_body *b, size_t k, double slop,
+                        const gj_separate_bound *bound, size_t *cut)
 {
     double nx, ny, d = gj_target_geom_distance(t, b->x, b->y, &nx, &ny);
     double excess = b->r * (1.0 - slop) - d;
     if (excess > 0.0) {
+        const double f = bounded(bound, b, k, excess * nx, excess * ny);
+        if (f < 1.0) (*cut)++;
+        excess *= f;
         b->x += excess * nx;
         b->y += excess * ny;
     }
@@ -41,18 +54,19 @@ gj_status gj_separate(const gj_cell_pair *pairs, size_t npairs, double *x, doubl
 {
     size_t n = grains_referenced(pairs, npairs);
     return gj_separate_active(pairs, npairs, n, x, y, r, inv_m, NULL, lx, ly, max_passes, slop,
-                              NULL, NULL, NULL, NULL, stats);
+                              NULL, NULL, NULL, NULL, NULL, stats);
 }
 
 /* Wall pushes of one pass; marks the grains moved. */
 static double wall_pass(const gj_separate_wall *wall, gj_sep_body *b, double slop,
-                        gj_active *active, uint32_t stamp)
+                        gj_active *active, uint32_t stamp, const gj_separate_bound *bound,
+                        size_t *cut)
 {
     double worst = 0.0;
     for (size_t k = 0; k < wall->count; k++) {
         size_t i = wall->grains[k];
         double before_x = b[i].x, before_y = b[i].y;
-        worst = fmax(worst, wall_push(wall->geom, &b[i], slop));
+        worst = fmax(worst, wall_push(wall->geom, &b[i], i, slop, bound, cut));
         if (active != NULL && (b[i].x != before_x || b[i].y != before_y))
             gj_active_touch(active, i, stamp);
     }
@@ -64,7 +78,8 @@ static double wall_pass(const gj_separate_wall *wall, gj_sep_body *b, double slo
  * before the push (0 when within the slop, which needs no sqrt: most
  * watched pairs). */
 static inline double push_pair(const gj_cell_pair *p, gj_sep_body *b, double lx, double ly,
-                               double slop, gj_active *active, uint32_t stamp)
+                               double slop, gj_active *active, uint32_t stamp,
+                               const gj_separate_bound *bound, size_t *cut)
 {
     gj_sep_body *bi = &b[p->i], *bj = &b[p->j];
     double dx = gj_min_image(bj->x - bi->x, lx), dy = gj_min_image(bj->y - bi->y, ly);
@@ -82,6 +97,15 @@ static inline double push_pair(const gj_cell_pair *p, gj_sep_body *b, double lx,
      * they would keep the whole pack active. */
     if (excess <= GJ_SEPARATE_NEGLIGIBLE * slop * rmin || wsum == 0.0) return (sum - d) / rmin;
     double si = excess * wi / wsum, sj = excess * wj / wsum;
+    if (bound != NULL) { /* both shortened alike: the centre of mass stays */
+        double f = bounded(bound, bi, p->i, -si * ux, -si * uy);
+        double fj = bounded(bound, bj, p->j, sj * ux, sj * uy);
+        f = fj < f ? fj : f;
+        if (f < 1.0) (*cut)++;
+        if (f == 0.0) return (sum - d) / rmin;
+        si *= f;
+        sj *= f;
+    }
     bi->x -= si * ux;
     bi->y -= si * uy;
     bj->x += sj * ux;
@@ -194,7 +218,7 @@ static void accel_apply(gj_separate_accel *a, size_t nl, size_t nr, int use_y)
  * moves the grains and stamps the moved ones due in that pass. */
 static void accelerate(const gj_cell_pair *pairs, size_t npairs, gj_sep_body *b, double lx,
                        double ly, double slop, const gj_separate_wall *wall, gj_active *active,
-                       uint32_t next, gj_separate_accel *a)
+                       uint32_t next, gj_separate_accel *a, const gj_separate_bound *bound)
 {
     size_t nl = 0, nr = 0;
     a->rows = a->steps = 0;
@@ -235,15 +259,15 @@ static void accelerate(const gj_cell_pair *pairs, size_t npairs, gj_sep_body *b,
         deg[a->row[k].i] += 1.0;
         if (a->row[k].j != SIZE_MAX) deg[a->row[k].j] += 1.0;
     }
-    double bound = 0.0;
+    double lipschitz = 0.0;
     for (size_t k = 0; k < nr; k++) {
         const gj_sep_row *q = &a->row[k];
         double v = q->wi * deg[q->i] + (q->j != SIZE_MAX ? q->wj * deg[q->j] : 0.0);
-        bound = v > bound ? v : bound;
+        lipschitz = v > lipschitz ? v : lipschitz;
     }
     size_t steps = 0;
-    if (bound > 0.0) {
-        const double t = 1.0 / bound;
+    if (lipschitz > 0.0) {
+        const double t = 1.0 / lipschitz;
         double theta = 1.0;
         while (steps < a->iterations) {
             accel_apply(a, nl, nr, 1);
@@ -282,8 +306,10 @@ static void accelerate(const gj_cell_pair *pairs, size_t npairs, gj_sep_body *b,
         const size_t slot = a->slot[g];
         a->local[slot] = SIZE_MAX;
         if (a->dx[g] == 0.0 && a->dy[g] == 0.0) continue;
-        b[slot].x += a->dx[g];
-        b[slot].y += a->dy[g];
+        const double f = bounded(bound, &b[slot], slot, a->dx[g], a->dy[g]);
+        if (f == 0.0) continue;
+        b[slot].x += f * a->dx[g];
+        b[slot].y += f * a->dy[g];
         gj_active_touch(active, slot, next);
     }
     for (size_t k = 0; k < nr; k++)
@@ -297,7 +323,7 @@ gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n,
                              double lx, double ly, size_t max_passes, double slop,
                              const gj_separate_wall *wall, gj_active *active,
                              gj_sep_body *scratch, gj_separate_accel *accel,
-                             gj_separate_stats *stats)
+                             const gj_separate_bound *bound, gj_separate_stats *stats)
 {
     /* The passes work on a compact copy: one cache line per grain holds
      * what a push reads and writes. */
@@ -311,7 +337,7 @@ gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n,
         size_t src = map != NULL ? map[k] : k;
         b[k] = (gj_sep_body){x[src], y[src], r[src], inv_m[src]};
     }
-    size_t pass = 0;
+    size_t pass = 0, cut = 0;
     double worst = 0.0;
     if (accel != NULL) accel->rows = accel->steps = 0;
     /* Pass p has stamp p + 2. Every pair is due in the first; in the
@@ -323,7 +349,7 @@ gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n,
         const uint32_t stamp = (uint32_t)pass + 2;
         const int backward = (int)(pass & 1);
         if (wall != NULL && backward) /* the wall ends a backward pass's chain */
-            worst = fmax(worst, wall_pass(wall, b, slop, active, stamp));
+            worst = fmax(worst, wall_pass(wall, b, slop, active, stamp, bound, &cut));
         /* By blocks of items, so that the quiet ones cost one test each
          * (the visits and their order are those of a pass over all). */
         const size_t nblocks = gj_active_blocks(npairs);
@@ -335,19 +361,23 @@ gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n,
                 const size_t k = backward ? hi - 1 - q : lo + q;
                 if (active != NULL && !gj_active_due(active, k, stamp)) continue;
                 /* ?: rather than fmax, which gcc calls out of line */
-                const double o = push_pair(&pairs[k], b, lx, ly, slop, active, stamp);
+                const double o = push_pair(&pairs[k], b, lx, ly, slop, active, stamp, bound, &cut);
                 worst = o > worst ? o : worst;
             }
         }
-        if (wall != NULL && !backward) worst = fmax(worst, wall_pass(wall, b, slop, active, stamp));
+        if (wall != NULL && !backward)
+            worst = fmax(worst, wall_pass(wall, b, slop, active, stamp, bound, &cut));
         /* Within the slop, or above it by less than a push is made for. */
         if (worst <= slop * (1.0 + GJ_SEPARATE_NEGLIGIBLE)) {
             pass++; /* counted: it was done */
             break;
         }
         if (accel != NULL && active != NULL && pass + 1 == accel->after && pass + 1 < max_passes)
-            accelerate(pairs, npairs, b, lx, ly, slop, wall, active, stamp + 1, accel);
+            accelerate(pairs, npairs, b, lx, ly, slop, wall, active, stamp + 1, accel, bound);
     }
+    /* A pass that ended with the pairs may have pushed grains into the
+     * wall: the wall has the last word (within the bound). */
+    if (wall != NULL && pass > 0 && (pass & 1) == 0) wall_pass(wall, b, slop, NULL, 0, bound, &cut);
     if (stats != NULL) {
         /* Only overlapping pairs can raise it above 0: no sqrt for the
          * others, most of the watched pairs. */
@@ -367,6 +397,7 @@ gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n,
             }
         stats->passes = pass;
         stats->max_overlap = after;
+        stats->bounded = cut;
     }
     for (size_t k = 0; k < n; k++) {
         size_t dst = map != NULL ? map[k] : k;

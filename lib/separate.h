@@ -10,6 +10,7 @@
 #ifndef GJ_LIB_SEPARATE_H
 #define GJ_LIB_SEPARATE_H
 
+#include <math.h>
 #include <stddef.h>
 
 #include "active.h"
@@ -19,6 +20,7 @@
 typedef struct {
     size_t passes;      /* passes done */
     double max_overlap; /* largest remaining overlap over the smaller radius */
+    size_t bounded;     /* pushes shortened by the bound (gj_separate_bound) */
 } gj_separate_stats;
 
 /* A grain as the passes see it (gathered from the grains' arrays). */
@@ -46,6 +48,34 @@ typedef struct {
     const size_t *grains;
     size_t count;
 } gj_separate_wall;
+
+/* How far the correction may move grains: none farther than `reach` from
+ * its origin (slot k's at origin[k * stride], origin[k * stride + 1]). The
+ * pairs it watches are those found within a margin of 2 x reach at the
+ * origins, so a grain it moves cannot come to overlap a grain of a pair it
+ * does not watch (each closes such a gap by at most reach). A push that
+ * would cross the bound is shortened, for both grains alike. */
+typedef struct {
+    const double *origin;
+    size_t stride; /* in doubles */
+    double reach;
+} gj_separate_bound;
+
+/* The largest fraction in [0, 1] of the move (vx, vy) that keeps a point
+ * now at offset (ex, ey) from its origin within `reach` of it, or, if it is
+ * farther already (moved there before the correction), no farther than it
+ * is. */
+static inline double gj_separate_within(double ex, double ey, double vx, double vy, double reach)
+{
+    double a = vx * vx + vy * vy, b = ex * vx + ey * vy, c = ex * ex + ey * ey - reach * reach;
+    if (a == 0.0) return 1.0;
+    double f;
+    if (c >= 0.0) /* outside: |e + f v| <= |e| */
+        f = b < 0.0 ? -2.0 * b / a : 0.0;
+    else /* the root on the move's side of |e + f v| = reach */
+        f = (sqrt(b * b - a * c) - b) / a;
+    return f < 1.0 ? f : 1.0;
+}
 
 /* The accelerated stage of the correction (doc/method.md, step 7). Where a
  * pile is compressed, Gauss-Seidel pushes spread a displacement like a
@@ -106,12 +136,13 @@ gj_status gj_separate_accel_reserve(gj_separate_accel *a, size_t n, size_t npair
  * being the grain map[k] of x, y, r, inv_m (the stepper passes the cell
  * order, so that the passes read the grains sequentially). accel (NULL:
  * none; needs the active set) runs the accelerated stage above, in room
- * reserved for these n slots, pairs and wall grains. */
+ * reserved for these n slots, pairs and wall grains. bound (NULL: none)
+ * keeps every grain within its reach of its origin. */
 gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n, double *x,
                              double *y, const double *r, const double *inv_m, const size_t *map,
                              double lx, double ly, size_t max_passes, double slop,
                              const gj_separate_wall *wall, gj_active *active,
                              gj_sep_body *scratch, gj_separate_accel *accel,
-                             gj_separate_stats *stats);
+                             const gj_separate_bound *bound, gj_separate_stats *stats);
 
 #endif

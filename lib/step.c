@@ -28,7 +28,7 @@ void gj_step_init(gj_step *s)
     s->sweeps = 50;
     s->passes = 20;
     s->warm = 1;
-    s->margin = 0.1;
+    s->margin = 0.3;
     s->skin = 0.0;
     s->wall[0] = s->wall[2] = -INFINITY;
     s->wall[1] = s->wall[3] = INFINITY;
@@ -362,21 +362,6 @@ static size_t target_contacts(gj_step *s, gj_grains *g, double rmax, size_t nc,
     return nc;
 }
 
-/* Pushes movable grains out of the target to within the slop. */
-static void push_out_of_target(gj_step *s, gj_grains *g, double rmax)
-{
-    gj_target_geom geom;
-    gj_target_geom_of(s->target, &geom);
-    for (size_t i = 0; i < g->count; i++) {
-        if (g->inv_m[i] == 0.0 || !near_target(&geom, g->x[i], g->y[i], rmax)) continue;
-        double nx, ny, d = gj_target_geom_distance(&geom, g->x[i], g->y[i], &nx, &ny);
-        double excess = g->r[i] * (1.0 - s->slop) - d;
-        if (excess <= 0.0) continue;
-        g->x[i] += excess * nx;
-        g->y[i] += excess * ny;
-    }
-}
-
 /* A step that cannot get its memory fails before changing anything but the
  * drift (every allocation comes first), and this undoes the drift from the
  * copies kept in the grains' sort scratch: the grains and the diagnostics
@@ -473,11 +458,15 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     /* The active sets' room too: after this nothing can fail, and the
      * target's stick rule below freezes grains. */
     st = gj_active_reserve(&s->solve_set, n, max_contacts);
-    if (st == GJ_OK) st = gj_active_reserve(&s->correct_set, n, s->pairs.count);
-    /* The correction's accelerated stage: rows for every watched pair and
-     * every grain at the target at most. */
+    /* The correction's pairs: this step's, or (in a later round) any the
+     * candidates give; its accelerated stage: a row for each of them and
+     * for every grain at the target at most. */
+    const size_t max_pairs = s->pairs.count > gj_pairlist_candidates(&s->list)
+                                 ? s->pairs.count
+                                 : gj_pairlist_candidates(&s->list);
+    if (st == GJ_OK) st = gj_active_reserve(&s->correct_set, n, max_pairs);
     if (st == GJ_OK && s->accel.after > 0 && s->passes > s->accel.after)
-        st = gj_separate_accel_reserve(&s->accel, n, s->pairs.count, s->target != NULL ? n : 0);
+        st = gj_separate_accel_reserve(&s->accel, n, max_pairs, s->target != NULL ? n : 0);
     if (st != GJ_OK) return undo_drift(s, g, &diag_before, st);
     /* Nothing fails from here on. */
     gj_pairlist_commit(&s->list, &s->cells, g, margin, skin, s->lx, s->ly);
@@ -571,7 +560,17 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     s->diag.residual = stats.residual;
 
     /* New collisions: move each grain by its velocity change times tau,
-     * which puts an isolated pair on its continuous-time trajectory. */
+     * which puts an isolated pair on its continuous-time trajectory. The
+     * moves are summed per grain in the sort scratch (free since the
+     * commit). A collision moves neither grain by more than twice its
+     * overlap: an isolated pair's shift is within that (it undoes the
+     * overlap, scaled by the restitution and the mass ratio), a pair in a
+     * pile can carry an impulse that would throw its grains into their
+     * neighbours. */
+    double *shift = (double *)(void *)g->sort_a;
+    memset(shift, 0, 2 * n * sizeof *shift);
+    gj_target_geom tgeom;
+    if (s->target != NULL) gj_target_geom_of(s->target, &tgeom);
     for (size_t k = 0; k < nc; k++) {
         const gj_contact *c = &s->contacts[k];
         size_t i = grain[c->i], j = c->j == GJ_CONTACT_WALL ? GJ_CONTACT_WALL : grain[c->j];
@@ -586,33 +585,74 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         double tau = s->tau[k];
         if (tau == 0.0 || (c->pn == 0.0 && c->pt == 0.0)) continue;
         double px = c->pn * c->nx - c->pt * c->ny, py = c->pn * c->ny + c->pt * c->nx;
-        g->x[i] -= px * g->inv_m[i] * tau;
-        g->y[i] -= py * g->inv_m[i] * tau;
+        double depth, nx, ny;
+        if (j == GJ_CONTACT_WALL)
+            depth = g->r[i] - gj_target_geom_distance(&tgeom, g->x[i], g->y[i], &nx, &ny);
+        else
+            depth = g->r[i] + g->r[j] - hypot(gj_min_image(g->x[j] - g->x[i], s->lx),
+                                              gj_min_image(g->y[j] - g->y[i], s->ly));
+        const double heavier = j == GJ_CONTACT_WALL || g->inv_m[i] > g->inv_m[j] ? g->inv_m[i] : g->inv_m[j];
+        const double move = hypot(px, py) * heavier * tau; /* the larger of the two shifts */
+        if (move > 2.0 * depth) tau *= depth > 0.0 ? 2.0 * depth / move : 0.0;
+        shift[2 * i] -= px * g->inv_m[i] * tau;
+        shift[2 * i + 1] -= py * g->inv_m[i] * tau;
         if (j == GJ_CONTACT_WALL) continue;
-        g->x[j] += px * g->inv_m[j] * tau;
-        g->y[j] += py * g->inv_m[j] * tau;
+        shift[2 * j] += px * g->inv_m[j] * tau;
+        shift[2 * j + 1] += py * g->inv_m[j] * tau;
+    }
+    for (size_t k = 0; k < n; k++) {
+        g->x[k] += shift[2 * k];
+        g->y[k] += shift[2 * k + 1];
     }
 
     /* What overlap remains is pushed out, velocities untouched, over the
-     * pairs within the margin. */
+     * pairs within the margin, no grain farther than half the margin from
+     * where they were found (separate.h): so the correction cannot push a
+     * grain into a pair it does not watch. Where that bound stopped a push,
+     * another round starts from where the grains are, with the pairs within
+     * the margin there, while the pair list's candidates still hold them
+     * all (a skin > 0; pairlist.h): those come without a search and without
+     * memory, which a step may not ask for now. */
+    const double reach = 0.5 * margin;
     gj_separate_stats sep;
     gj_target_geom geom;
     gj_separate_wall wall = {&geom, s->near, 0};
-    if (s->target != NULL) {
-        gj_target_geom_of(s->target, &geom);
-        for (size_t i = 0; i < n; i++)
-            if (g->inv_m[i] != 0.0 && near_target(&geom, g->x[i], g->y[i], rmax))
-                s->near[wall.count++] = s->slot[i]; /* the correction's wall grains are slots */
-    }
+    if (s->target != NULL) gj_target_geom_of(s->target, &geom);
     gj_separate_accel *accel = s->accel.after > 0 && s->passes > s->accel.after ? &s->accel : NULL;
-    gj_separate_active(s->pairs.pairs, np, n, g->x, g->y, g->r, g->inv_m, grain, s->lx, s->ly, s->passes,
-                       s->slop, s->target != NULL ? &wall : NULL, &s->correct_set, s->sep_body,
-                       accel, &sep);
+    const gj_separate_bound bound = {&at[0].x, sizeof *at / sizeof(double), reach};
+    size_t passes = 0, rounds = 0;
+    for (;;) {
+        if (s->target != NULL) {
+            /* Every grain the bound lets reach the target. */
+            wall.count = 0;
+            for (size_t i = 0; i < n; i++)
+                if (g->inv_m[i] != 0.0 && near_target(&geom, g->x[i], g->y[i], rmax + reach))
+                    s->near[wall.count++] = s->slot[i]; /* the correction's wall grains are slots */
+        }
+        gj_separate_active(s->pairs.pairs, np, n, g->x, g->y, g->r, g->inv_m, grain, s->lx, s->ly,
+                           s->passes, s->slop, s->target != NULL ? &wall : NULL, &s->correct_set,
+                           s->sep_body, accel, &bound, &sep);
+        passes += sep.passes;
+        rounds++;
+        if (sep.bounded == 0 || sep.max_overlap <= s->slop * (1.0 + 1e-3) || rounds == GJ_STEP_ROUNDS)
+            break;
+        /* The list holds where the grains are now (it refreshes `at`, the
+         * bound's origins), and its filter writes into room it has. */
+        if (!(skin > 0.0) || !gj_pairlist_holds(&s->list, g, margin, skin, s->lx, s->ly)) break;
+        if (gj_pairlist_filter(&s->list, margin, s->lx, s->ly, &s->pairs) != GJ_OK) break;
+        np = 0;
+        for (size_t k = 0; k < s->pairs.count; k++) {
+            const gj_cell_pair *p = &s->pairs.pairs[k];
+            if (body[p->i].inv_m != 0.0 || body[p->j].inv_m != 0.0) s->pairs.pairs[np++] = *p;
+        }
+        if (gj_active_build(&s->correct_set, n, s->pairs.pairs, sizeof *s->pairs.pairs, np, 2) != GJ_OK)
+            break; /* cannot happen: reserved for every candidate */
+    }
     s->diag.overlap_after = sep.max_overlap;
-    s->diag.passes = sep.passes;
+    s->diag.passes = passes;
+    s->diag.rounds = rounds;
     s->diag.accel_rows = accel != NULL ? accel->rows : 0;
     s->diag.accel_steps = accel != NULL ? accel->steps : 0;
-    if (s->target != NULL) push_out_of_target(s, g, rmax);
     if (s->walls) clamp_walls(s, g);
     wrap_all(g, s->lx, s->ly);
 

@@ -82,10 +82,14 @@ typedef struct {
     double overlap_after; /* largest overlap left by the position correction */
     size_t cold_restarts; /* solves redone because one added energy (0, 1 or 2) */
     size_t list_built;    /* 1: this step built the pair list (pairlist.h), 0: reused it */
-    size_t passes;        /* position-correction passes */
+    size_t passes;        /* position-correction passes, all rounds */
+    size_t rounds;        /* correction rounds (GJ_STEP_ROUNDS at most) */
     size_t accel_rows;    /* rows of its accelerated stage (0: it did not run) */
     size_t accel_steps;   /* gradient steps of that stage */
 } gj_step_diag;
+
+/* Correction rounds per step at most (step.c). */
+#define GJ_STEP_ROUNDS 4
 
 /* Rules at the target, as in boundary.h. */
 enum { GJ_STEP_SLIP = 0, GJ_STEP_STICK = 1, GJ_STEP_FRICTIONAL = 2 };

@@ -33,6 +33,7 @@
 #include <time.h>
 
 #include "bench_util.h"
+#include "cells.h"
 #include "pack.h"
 
 static uint64_t rng_state = 20261214;
@@ -57,6 +58,51 @@ static double gauss(void)
 
 enum { BLOCK = 20000 };
 static const double WIDTH = 200.0, PHI = 0.82;
+
+/* The largest overlap over every pair of grains (over the smaller radius)
+ * and against the target (over the radius), found afresh from the
+ * positions: the check does not rely on the pairs the stepper watched, which
+ * grains pushed far by the correction could leave (untimed). */
+typedef struct {
+    gj_cells cells;
+    gj_cell_pairs pairs;
+    double *x, *y, *r, *d;
+    size_t cap;
+} overlap_check;
+
+static double overlap_everywhere(overlap_check *oc, gj_grains *g, gj_target *t)
+{
+    size_t n;
+    CHECK(gj_grains_count(g, &n));
+    if (n > oc->cap) {
+        free(oc->x);
+        free(oc->y);
+        free(oc->r);
+        free(oc->d);
+        oc->x = malloc(n * sizeof *oc->x);
+        oc->y = malloc(n * sizeof *oc->y);
+        oc->r = malloc(n * sizeof *oc->r);
+        oc->d = malloc(n * sizeof *oc->d);
+        if (!oc->x || !oc->y || !oc->r || !oc->d) exit(1);
+        oc->cap = n;
+    }
+    CHECK(gj_grains_get_field(g, GJ_FIELD_X, n, oc->x));
+    CHECK(gj_grains_get_field(g, GJ_FIELD_Y, n, oc->y));
+    CHECK(gj_grains_get_field(g, GJ_FIELD_R, n, oc->r));
+    CHECK(gj_cells_build(&oc->cells, n, oc->x, oc->y, 2.4, 0.0, 0.0));
+    CHECK(gj_cells_pairs(&oc->cells, oc->x, oc->y, oc->r, 0.0, &oc->pairs));
+    double worst = 0.0;
+    for (size_t k = 0; k < oc->pairs.count; k++) {
+        const gj_cell_pair *p = &oc->pairs.pairs[k];
+        double d = sqrt(p->dx * p->dx + p->dy * p->dy);
+        worst = fmax(worst, (oc->r[p->i] + oc->r[p->j] - d) / fmin(oc->r[p->i], oc->r[p->j]));
+    }
+    if (t != NULL) {
+        CHECK(gj_target_distance_array(t, n, oc->x, oc->y, oc->d, NULL, NULL));
+        for (size_t k = 0; k < n; k++) worst = fmax(worst, (oc->r[k] - oc->d[k]) / oc->r[k]);
+    }
+    return worst;
+}
 
 /* The 20,000-grain periodic packing: made once, cached on disk. */
 static void block_packing(double *x, double *y, double *r, double *length)
@@ -99,7 +145,7 @@ static void block_packing(double *x, double *y, double *r, double *length)
 
 typedef struct {
     double ms_per_step, grain_steps_per_s, time_per_wall_s;
-    double max_overlap, mean_overlap, max_overlap_end, residual;
+    double max_overlap, mean_overlap, max_overlap_end, max_overlap_all, residual, mean_passes;
     double cold_restarts; /* steps whose warm-started solve was redone cold */
     double steps;
     double mean_contacts, mean_sweeps; /* per step: where the solve's time goes */
@@ -110,6 +156,7 @@ typedef struct {
 static int passes = 20;     /* position-correction passes (the stepper's default) */
 static double tolerance = 1e-3; /* the solve's relative tolerance */
 static double accelerate_after = -1.0; /* < 0: the stepper's default */
+static double margin = -1.0;           /* < 0: the stepper's default */
 static double slop = 5e-3;  /* overlap the correction leaves (the stepper's default) */
 static double skin = -1.0;  /* pair-list skin; < 0: the stepper's default */
 
@@ -170,6 +217,7 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
     CHECK(gj_stepper_set(s, "sweeps", sweeps));
     CHECK(gj_stepper_set(s, "tolerance", tolerance));
     if (accelerate_after >= 0.0) CHECK(gj_stepper_set(s, "accelerate_after", accelerate_after));
+    if (margin >= 0.0) CHECK(gj_stepper_set(s, "margin", margin));
     CHECK(gj_stepper_set(s, "passes", passes));
     CHECK(gj_stepper_set(s, "slop", slop));
     if (skin >= 0.0) CHECK(gj_stepper_set(s, "skin", skin));
@@ -177,6 +225,10 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
     long steps = lround(t_end / dt);
     memset(res, 0, sizeof *res);
     double wall = 0.0, mean_sum = 0.0;
+    overlap_check oc;
+    memset(&oc, 0, sizeof oc);
+    gj_cells_init(&oc.cells);
+    gj_cell_pairs_init(&oc.pairs);
     for (long k = 0; k < steps; k++) {
         double t0 = now();
         CHECK(gj_stepper_advance(s, g, 1));
@@ -189,6 +241,7 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
         mean_sum += v;
         CHECK(gj_stepper_diagnostic(s, "max_overlap_end", &v));
         res->max_overlap_end = fmax(res->max_overlap_end, v);
+        res->max_overlap_all = fmax(res->max_overlap_all, overlap_everywhere(&oc, g, no_target ? NULL : t));
         CHECK(gj_stepper_diagnostic(s, "residual", &v));
         res->residual = fmax(res->residual, v);
         CHECK(gj_stepper_diagnostic(s, "cold_restarts", &v));
@@ -199,7 +252,15 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
         res->mean_sweeps += v / (double)steps;
         CHECK(gj_stepper_diagnostic(s, "list_built", &v));
         res->list_builds += v;
+        CHECK(gj_stepper_diagnostic(s, "passes", &v));
+        res->mean_passes += v / (double)steps;
     }
+    gj_cells_free(&oc.cells);
+    gj_cell_pairs_free(&oc.pairs);
+    free(oc.x);
+    free(oc.y);
+    free(oc.r);
+    free(oc.d);
     res->steps = (double)steps;
     res->mean_overlap = mean_sum / (double)steps;
     res->ms_per_step = 1e3 * wall / (double)steps;
@@ -308,10 +369,11 @@ static void row(size_t n, double dt, int sweeps, const char *variant, double t_e
     run_jet(n, dt, sweeps, variant, t_end, &j);
     double e_err = NAN, z_err = NAN;
     if (gas) run_gas(dt, sweeps, &e_err, &z_err);
-    printf("%zu,%s,%g,%d,%d,%g,%g,%.0f,%.3f,%.3g,%.3f,%.0f,%.4f,%.5f,%.4f,%.3g,%.0f,%.0f,%.1f,%.0f,%.2e,%.4f\n", n,
+    printf("%zu,%s,%g,%d,%d,%g,%g,%.0f,%.3f,%.3g,%.3f,%.0f,%.4f,%.5f,%.4f,%.4f,%.3g,%.0f,%.0f,%.1f,%.1f,%.0f,%.2e,%.4f\n", n,
            variant, dt, sweeps, passes, skin < 0.0 ? 0.0 : skin, t_end, j.steps, j.ms_per_step, j.grain_steps_per_s,
            j.time_per_wall_s, peak_rss_mib(), j.max_overlap, j.mean_overlap, j.max_overlap_end,
-           j.residual, j.cold_restarts, j.mean_contacts, j.mean_sweeps, j.list_builds, e_err, z_err);
+           j.max_overlap_all, j.residual, j.cold_restarts, j.mean_contacts, j.mean_sweeps, j.mean_passes,
+           j.list_builds, e_err, z_err);
     fflush(stdout);
 }
 
@@ -350,6 +412,7 @@ int main(int argc, char **argv)
         else if (k + 1 < argc && strcmp(argv[k], "--passes") == 0) passes = atoi(argv[++k]);
         else if (k + 1 < argc && strcmp(argv[k], "--slop") == 0) slop = atof(argv[++k]);
         else if (k + 1 < argc && strcmp(argv[k], "--tolerance") == 0) tolerance = atof(argv[++k]);
+        else if (k + 1 < argc && strcmp(argv[k], "--margin") == 0) margin = atof(argv[++k]);
         else if (k + 1 < argc && strcmp(argv[k], "--accelerate-after") == 0)
             accelerate_after = atof(argv[++k]);
         else if (k + 1 < argc && strcmp(argv[k], "--skin") == 0) skin = atof(argv[++k]);
@@ -360,8 +423,8 @@ int main(int argc, char **argv)
         }
     }
     puts("N,variant,dt,sweeps,passes,skin,time,steps,ms_per_step,grain_steps_per_s,sim_time_per_wall_s,"
-         "peak_rss_mib,max_overlap_drift,mean_overlap_drift,max_overlap_end,max_residual,"
-         "cold_restarts,mean_contacts,mean_sweeps,list_builds,gas_energy_error,gas_Z_error");
+         "peak_rss_mib,max_overlap_drift,mean_overlap_drift,max_overlap_end,max_overlap_all,max_residual,"
+         "cold_restarts,mean_contacts,mean_sweeps,mean_passes,list_builds,gas_energy_error,gas_Z_error");
     if (n > 0 || dt > 0.0 || sweeps > 0) { /* one row */
         row(n ? n : 20000, dt > 0 ? dt : 0.02, sweeps ? sweeps : 10, variant,
             t_end > 0 ? t_end : 2.0, 1);

@@ -410,7 +410,12 @@ try:
             check(word in h.stdout, f"--help documents {word}")
 
     elif GROUP == "hostile":
-        out, good = stopped_run(tmp, 400, 4000)
+        # stopped late in the measurement: at 90 % of the run's own length
+        # (the engine's bits, not this test, decide when the run ends)
+        _, ref = reference(tmp, ["--dj", "10"])
+        total = json.load(open(os.path.join(ref, "results.json")))["run"]["steps"]
+        shutil.rmtree(ref)
+        out, good = stopped_run(tmp, 400, 400 * int(0.9 * total / 400))
         u = User(user_bytes(good))
         check(u.value["measuring"] == 1, "the checkpoint is in the measurement")
         d = os.path.join(tmp, "hostile")

@@ -72,7 +72,7 @@ static void pack_becomes_overlap_free(void **state)
                 my0 += y[k] / inv_m[k];
             }
         /* Repeated rounds: new pairs can come into reach after pushes. */
-        gj_separate_stats stats = {0, 0};
+        gj_separate_stats stats = {0, 0, 0};
         double after = before;
         int rounds = 0;
         for (; rounds < 50 && after > 1e-3; rounds++) {
@@ -184,7 +184,7 @@ static double pile_correct(pile *p, size_t passes, size_t accel_after, gj_separa
     }
     assert_int_equal(gj_separate_active(pairs.pairs, pairs.count, PILE_N, p->x, p->y, p->r,
                                         p->inv_m, NULL, 0, 0, passes, 5e-3, &wall, &active,
-                                        p->scratch, acc, stats),
+                                        p->scratch, acc, NULL, stats),
                      GJ_OK);
     gj_target_destroy(t);
     gj_active_free(&active);
@@ -269,7 +269,7 @@ static void accelerated_stage_keeps_the_centre_of_mass(void **state)
     assert_int_equal(gj_separate_accel_reserve(&acc, N, pairs.count, 0), GJ_OK);
     gj_separate_stats stats;
     assert_int_equal(gj_separate_active(pairs.pairs, pairs.count, N, x, y, r, inv_m, NULL, 0, 0, 10,
-                                        5e-3, NULL, &active, scratch, &acc, &stats),
+                                        5e-3, NULL, &active, scratch, &acc, NULL, &stats),
                      GJ_OK);
     assert_true(acc.rows > 0 && acc.steps > 0);
     double mx = 0, my = 0;
