@@ -358,8 +358,9 @@ void gj_stepper_ckpt_save(const gj_stepper *s, gj_ckw *w)
      * goes on from a load sees the pairs in the order it would have. Slots
      * are written by id; the candidates name slots of this list. */
     gj_ckw_u64(w, d->list_built);
-    /* Version 3: the correction's passes and its accelerated stage. */
+    /* Version 3: the correction's passes, rounds and accelerated stage. */
     gj_ckw_u64(w, d->passes);
+    gj_ckw_u64(w, d->rounds);
     gj_ckw_u64(w, d->accel_rows);
     gj_ckw_u64(w, d->accel_steps);
     const gj_pairlist *L = &s->step.list;
@@ -553,6 +554,7 @@ gj_status gj_stepper_ckpt_load(gj_ckr *r, gj_stepper **out)
     if (st == GJ_OK && s->step.diag.list_built > 1)
         st = gj_ckr_fail(r, GJ_ERR_PARSE, "list built is %zu, not 0 or 1", s->step.diag.list_built);
     if (st == GJ_OK && r->version >= 3) st = gj_ckr_size(r, "passes", &s->step.diag.passes);
+    if (st == GJ_OK && r->version >= 3) st = gj_ckr_size(r, "rounds", &s->step.diag.rounds);
     if (st == GJ_OK && r->version >= 3)
         st = gj_ckr_size(r, "accelerated rows", &s->step.diag.accel_rows);
     if (st == GJ_OK && r->version >= 3)

@@ -634,23 +634,23 @@ static void older_stepper_sections(void **state)
     assert_int_equal(gj_stepper_get(b.s, "accelerate_after", &v), GJ_OK);
     assert_true(v == 10.0);
 
-    /* Version 2: the same body without the three counts after list_built. */
+    /* Version 2: the same body without the four counts after list_built. */
     size_t size, body = find_section(file, n, 2, &size);
     const size_t head = body - 24; /* the stepper's name is empty */
     assert_int_equal(le32(file + head + 4), 3);
     assert_true(le64(file + body + size - 8) == 0); /* no pair list kept */
-    unsigned char *old = malloc(n - 24);
+    unsigned char *old = malloc(n - 32);
     assert_non_null(old);
-    memcpy(old, file, body + size - 32);
-    memcpy(old + body + size - 32, file + body + size - 8, n - (body + size - 8));
-    put64(old + head + 16, size - 24);
+    memcpy(old, file, body + size - 40);
+    memcpy(old + body + size - 40, file + body + size - 8, n - (body + size - 8));
+    put64(old + head + 16, size - 32);
     put32(old + head + 4, 3);
-    fix_up(old, n - 24);
-    gj_assert_fails(gj_checkpoint_load_buffer(ck, old, n - 24, "'cut'"), GJ_ERR_PARSE,
+    fix_up(old, n - 32);
+    gj_assert_fails(gj_checkpoint_load_buffer(ck, old, n - 32, "'cut'"), GJ_ERR_PARSE,
                     gj_checkpoint_errmsg(ck), "stepper");
     put32(old + head + 4, 2);
-    fix_up(old, n - 24);
-    assert_int_equal(gj_checkpoint_load_buffer(ck, old, n - 24, "'v2'"), GJ_OK);
+    fix_up(old, n - 32);
+    assert_int_equal(gj_checkpoint_load_buffer(ck, old, n - 32, "'v2'"), GJ_OK);
     assert_int_equal(gj_stepper_get(b.s, "accelerate_after", &v), GJ_OK);
     assert_true(v == 0.0);
     assert_int_equal(gj_stepper_diagnostic(b.s, "passes", &v), GJ_OK);

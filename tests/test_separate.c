@@ -285,11 +285,57 @@ static void accelerated_stage_keeps_the_centre_of_mass(void **state)
     gj_cells_free(&cells);
 }
 
+/* With a bound, no grain ends farther than its reach from its origin, the
+ * pushes that would have crossed it are counted, and a grain that started
+ * outside it (moved there before) only comes back towards it. */
+static void bound_keeps_grains_within_reach(void **state)
+{
+    (void)state;
+    static double x[N], y[N], r[N], inv_m[N], origin[2 * N];
+    static gj_sep_body scratch[N];
+    double area = 0;
+    for (int k = 0; k < N; k++) {
+        r[k] = 0.8 + 0.4 * uniform();
+        inv_m[k] = 1.0 / (r[k] * r[k]);
+        area += 3.14159265358979 * r[k] * r[k];
+    }
+    double side = sqrt(area / 0.7);
+    for (int k = 0; k < N; k++) {
+        origin[2 * k] = x[k] = side * uniform();
+        origin[2 * k + 1] = y[k] = side * uniform();
+    }
+    x[0] = origin[0] + 0.3; /* outside its reach already */
+    gj_cells cells;
+    gj_cell_pairs pairs;
+    gj_cells_init(&cells);
+    gj_cell_pairs_init(&pairs);
+    assert_int_equal(gj_cells_build(&cells, N, x, y, 2.4 + 0.5, 0, 0), GJ_OK);
+    assert_int_equal(gj_cells_pairs(&cells, x, y, r, 0.5, &pairs), GJ_OK);
+    const double reach = 0.05;
+    const gj_separate_bound bound = {origin, 2, reach};
+    gj_separate_stats stats;
+    assert_int_equal(gj_separate_active(pairs.pairs, pairs.count, N, x, y, r, inv_m, NULL, 0, 0, 50,
+                                        5e-3, NULL, NULL, scratch, NULL, &bound, &stats),
+                     GJ_OK);
+    double farthest = 0;
+    for (int k = 1; k < N; k++)
+        farthest = fmax(farthest, hypot(x[k] - origin[2 * k], y[k] - origin[2 * k + 1]));
+    print_message("phi 0.7 random, reach %.2f: farthest %.6f, %zu pushes shortened, overlap left %.3f\n",
+                  reach, farthest, stats.bounded, stats.max_overlap);
+    assert_true(farthest <= reach * (1.0 + 1e-12));
+    assert_true(hypot(x[0] - origin[0], y[0] - origin[1]) <= 0.3 * (1.0 + 1e-12));
+    assert_true(stats.bounded > 0);
+    assert_true(stats.max_overlap > 0.1); /* it could not resolve all: the bound held */
+    gj_cell_pairs_free(&pairs);
+    gj_cells_free(&cells);
+}
+
 static const struct CMUnitTest separate_tests[] = {
     cmocka_unit_test(pack_becomes_overlap_free),
     cmocka_unit_test(coincident_and_frozen_pairs),
     cmocka_unit_test(deep_pile_needs_the_accelerated_stage),
     cmocka_unit_test(accelerated_stage_keeps_the_centre_of_mass),
+    cmocka_unit_test(bound_keeps_grains_within_reach),
 };
 
 GJ_TEST_MAIN(GJ_GROUP("separate", separate_tests))

@@ -1,6 +1,8 @@
 /* The public stepper: a head-on collision through the API, diagnostics,
  * bad input. (The physics of the step itself: tests/test_step.c.) */
 #include "gj_test.h"
+#include <math.h>
+#include <stdlib.h>
 #include <granjet/granjet.h>
 
 static void head_on_collision(void **state)
@@ -270,6 +272,94 @@ static void frictional_target_follows_the_rule(void **state)
     free_scene(&sc);
 }
 
+/* The overlap a step reports at its end is the largest of all, not only of
+ * the pairs the correction watched: a dense pack (phi 0.8 on a lattice with
+ * noise) thrown at a target at speed 3 with long steps (dt 0.05, so the
+ * pushes are large), every pair checked by brute force after each step,
+ * with a pair list (skin > 0: later rounds) and without. */
+static double worst_everywhere(gj_grains *g, gj_target *t)
+{
+    size_t n;
+    assert_int_equal(gj_grains_count(g, &n), GJ_OK);
+    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *r = malloc(n * sizeof *r);
+    double *d = malloc(n * sizeof *d);
+    assert_true(x && y && r && d);
+    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_X, n, x), GJ_OK);
+    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_Y, n, y), GJ_OK);
+    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_R, n, r), GJ_OK);
+    assert_int_equal(gj_target_distance_array(t, n, x, y, d, NULL, NULL), GJ_OK);
+    double worst = 0;
+    for (size_t i = 0; i < n; i++) {
+        worst = fmax(worst, (r[i] - d[i]) / r[i]);
+        for (size_t j = i + 1; j < n; j++) {
+            double dist = hypot(x[j] - x[i], y[j] - y[i]);
+            worst = fmax(worst, (r[i] + r[j] - dist) / fmin(r[i], r[j]));
+        }
+    }
+    free(x);
+    free(y);
+    free(r);
+    free(d);
+    return worst;
+}
+
+static void end_overlap_covers_every_pair(void **state)
+{
+    (void)state;
+    enum { COLS = 30, ROWS = 40, N = COLS * ROWS };
+    for (int with_list = 0; with_list < 2; with_list++) {
+        static double x[N], y[N], vx[N], vy[N], r[N];
+        uint64_t seed = 12345;
+        for (int k = 0; k < N; k++) {
+            seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+            double u = (double)(seed >> 11) / 9007199254740992.0;
+            r[k] = 0.8 + 0.4 * u;
+            x[k] = 2.05 * (k % COLS) + (k / COLS % 2) + 0.05 * u;
+            y[k] = 7.0 + 1.8 * (k / COLS);
+            vx[k] = 0.3 * (u - 0.5);
+            vy[k] = -3.0;
+        }
+        gj_grains *g;
+        gj_stepper *s;
+        gj_target *t;
+        gj_boundary *b;
+        assert_int_equal(gj_grains_create(&g), GJ_OK);
+        assert_int_equal(gj_grains_add(g, N, x, y, vx, vy, NULL, r, NULL), GJ_OK);
+        assert_int_equal(gj_target_create(&t), GJ_OK);
+        assert_int_equal(gj_target_set(t, "width", 80.0), GJ_OK);
+        assert_int_equal(gj_target_set(t, "cx", 30.0), GJ_OK);
+        assert_int_equal(gj_target_set(t, "cy", -35.0), GJ_OK); /* top face at y = 5 */
+        assert_int_equal(gj_boundary_create(&b), GJ_OK);
+        assert_int_equal(gj_boundary_set_text(b, "rule", "frictional"), GJ_OK);
+        assert_int_equal(gj_stepper_create(&s), GJ_OK);
+        assert_int_equal(gj_stepper_attach(s, t, b), GJ_OK);
+        assert_int_equal(gj_stepper_set(s, "dt", 0.05), GJ_OK);
+        assert_int_equal(gj_stepper_set(s, "sweeps", 10), GJ_OK);
+        assert_int_equal(gj_stepper_set(s, "tolerance", 1e-3), GJ_OK);
+        assert_int_equal(gj_stepper_set(s, "passes", 60), GJ_OK);
+        if (with_list) assert_int_equal(gj_stepper_set(s, "skin", 1.0), GJ_OK);
+        double worst_reported = 0, worst_found = 0, rounds = 0;
+        for (int step = 0; step < 40; step++) {
+            assert_int_equal(gj_stepper_advance(s, g, 1), GJ_OK);
+            double end, v;
+            assert_int_equal(gj_stepper_diagnostic(s, "max_overlap_end", &end), GJ_OK);
+            assert_int_equal(gj_stepper_diagnostic(s, "rounds", &v), GJ_OK);
+            rounds = fmax(rounds, v);
+            double found = worst_everywhere(g, t);
+            assert_true(found <= end + 1e-12);
+            worst_reported = fmax(worst_reported, end);
+            worst_found = fmax(worst_found, found);
+        }
+        print_message("%s: largest overlap at a step's end %.4f (reported %.4f), up to %.0f rounds\n",
+                      with_list ? "skin 1" : "no list", worst_found, worst_reported, rounds);
+        assert_true(worst_reported > 0.005); /* a scene that pushes hard */
+        gj_stepper_destroy(s);
+        gj_boundary_destroy(b);
+        gj_target_destroy(t);
+        gj_grains_destroy(g);
+    }
+}
+
 /* Outflow: a stream of grains leaving through y = -20 is deleted as it
  * crosses, and injected = in the domain + deleted at every step. */
 static void outflow_bookkeeping(void **state)
@@ -442,6 +532,7 @@ static const struct CMUnitTest stepper_tests[] = {
     cmocka_unit_test(collision_record),
     cmocka_unit_test(attach_errors),
     cmocka_unit_test(reflecting_walls),
+    cmocka_unit_test(end_overlap_covers_every_pair),
     cmocka_unit_test(head_on_collision),
     cmocka_unit_test(contact_memory_follows_ids_and_reset),
     cmocka_unit_test(run_with_progress),
