@@ -19,7 +19,10 @@
  * tangential work) and without the target.
  *
  * usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] [--passes P]
- *                  [--slop S] [--skin S] [--variant V]
+ *                  [--slop S] [--skin S] [--margin M] [--tolerance T]
+ *                  [--accelerate-after K] [--variant V]
+ * GJ_BENCH_NOISE_SEED in the environment picks another realisation of the
+ * velocity noise (the spread of the overlap over realisations).
  * (default: the full table, about 8 minutes on the machine of
  * doc/performance.md). The 20,000-grain packing (about 15 s to make) is
  * cached in bench_jet_pack_20000.bin in the working directory. Prints CSV. */
@@ -146,6 +149,7 @@ static void block_packing(double *x, double *y, double *r, double *length)
 typedef struct {
     double ms_per_step, grain_steps_per_s, time_per_wall_s;
     double max_overlap, mean_overlap, max_overlap_end, max_overlap_all, residual, mean_passes;
+    double margin, accelerate_after; /* the stepper's, as used */
     double cold_restarts; /* steps whose warm-started solve was redone cold */
     double steps;
     double mean_contacts, mean_sweeps; /* per step: where the solve's time goes */
@@ -222,8 +226,11 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
     CHECK(gj_stepper_set(s, "slop", slop));
     if (skin >= 0.0) CHECK(gj_stepper_set(s, "skin", skin));
     if (!no_target) CHECK(gj_stepper_attach(s, t, b));
+
     long steps = lround(t_end / dt);
     memset(res, 0, sizeof *res);
+    CHECK(gj_stepper_get(s, "margin", &res->margin));
+    CHECK(gj_stepper_get(s, "accelerate_after", &res->accelerate_after));
     double wall = 0.0, mean_sum = 0.0;
     overlap_check oc;
     memset(&oc, 0, sizeof oc);
@@ -327,6 +334,7 @@ static void run_gas(double dt, int sweeps, double *energy_error, double *z_error
     CHECK(gj_stepper_set(s, "sweeps", sweeps));
     CHECK(gj_stepper_set(s, "tolerance", tolerance));
     if (accelerate_after >= 0.0) CHECK(gj_stepper_set(s, "accelerate_after", accelerate_after));
+    if (margin >= 0.0) CHECK(gj_stepper_set(s, "margin", margin));
     /* The row's correction and pair list too: the errors are the row's. */
     CHECK(gj_stepper_set(s, "passes", passes));
     CHECK(gj_stepper_set(s, "slop", slop));
@@ -369,31 +377,43 @@ static void row(size_t n, double dt, int sweeps, const char *variant, double t_e
     run_jet(n, dt, sweeps, variant, t_end, &j);
     double e_err = NAN, z_err = NAN;
     if (gas) run_gas(dt, sweeps, &e_err, &z_err);
-    printf("%zu,%s,%g,%d,%d,%g,%g,%.0f,%.3f,%.3g,%.3f,%.0f,%.4f,%.5f,%.4f,%.4f,%.3g,%.0f,%.0f,%.1f,%.1f,%.0f,%.2e,%.4f\n", n,
-           variant, dt, sweeps, passes, skin < 0.0 ? 0.0 : skin, t_end, j.steps, j.ms_per_step, j.grain_steps_per_s,
+    printf("%zu,%s,%g,%d,%d,%g,%g,%g,%g,%.0f,%.3f,%.3g,%.3f,%.0f,%.4f,%.5f,%.4f,%.4f,%.3g,%.0f,%.0f,%.1f,%.1f,%.0f,%.2e,%.4f\n", n,
+           variant, dt, sweeps, passes, skin < 0.0 ? 0.0 : skin, j.margin, j.accelerate_after, t_end, j.steps, j.ms_per_step, j.grain_steps_per_s,
            j.time_per_wall_s, peak_rss_mib(), j.max_overlap, j.mean_overlap, j.max_overlap_end,
            j.max_overlap_all, j.residual, j.cold_restarts, j.mean_contacts, j.mean_sweeps, j.mean_passes,
            j.list_builds, e_err, z_err);
     fflush(stdout);
 }
 
-/* Longer dt needs a longer correction to keep the end-of-step overlap
- * under 1 %; the pair list (skin 0.3) pays in this scene. The rows of that,
- * then the scene frictionless and without the target at dt 0.03. */
+/* Longer steps: the correction with its accelerated stage, a margin and a
+ * skin that grow with dt (the bound on its pushes is half the margin, and
+ * its later rounds need the list's candidates to hold), with one row
+ * without the stage for comparison; then the scene frictionless and
+ * without the target at the longest dt that keeps the overlap under 1 %. */
 static void longer_rows(size_t n, double t_end, int gas)
 {
     const struct {
         double dt;
         int passes;
-    } longer[] = {{0.02, 100}, {0.03, 150}, {0.04, 600}};
-    skin = 0.3;
-    for (int i = 0; i < 3; i++) {
+        double margin, skin, accelerate_after;
+    } longer[] = {{0.02, 100, 0.3, 0.3, 0.0},  {0.02, 100, 0.3, 0.3, 10.0},
+                  {0.03, 100, 0.3, 0.6, 10.0}, {0.05, 100, 0.4, 0.8, 10.0},
+                  {0.06, 150, 0.5, 1.0, 10.0}};
+    const size_t count = sizeof longer / sizeof longer[0];
+    for (size_t i = 0; i < count; i++) {
         passes = longer[i].passes;
+        margin = longer[i].margin;
+        skin = longer[i].skin;
+        accelerate_after = longer[i].accelerate_after;
         row(n, longer[i].dt, 10, "full", t_end, gas);
     }
-    passes = 150;
-    row(n, 0.03, 10, "frictionless", t_end, 0);
-    row(n, 0.03, 10, "no_target", t_end, 0);
+    passes = 100;
+    margin = 0.4;
+    skin = 0.8;
+    accelerate_after = 10.0;
+    row(n, 0.05, 10, "frictionless", t_end, 0);
+    row(n, 0.05, 10, "no_target", t_end, 0);
+    margin = accelerate_after = -1.0; /* the stepper's defaults again */
 }
 
 int main(int argc, char **argv)
@@ -418,11 +438,12 @@ int main(int argc, char **argv)
         else if (k + 1 < argc && strcmp(argv[k], "--skin") == 0) skin = atof(argv[++k]);
         else {
             fprintf(stderr, "usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] "
-                            "[--passes P] [--slop S] [--skin S] [--variant full|frictionless|no_target]\n");
+                            "[--passes P] [--slop S] [--skin S] [--margin M] [--tolerance T] "
+                            "[--accelerate-after K] [--variant full|frictionless|no_target]\n");
             return 2;
         }
     }
-    puts("N,variant,dt,sweeps,passes,skin,time,steps,ms_per_step,grain_steps_per_s,sim_time_per_wall_s,"
+    puts("N,variant,dt,sweeps,passes,skin,margin,accelerate_after,time,steps,ms_per_step,grain_steps_per_s,sim_time_per_wall_s,"
          "peak_rss_mib,max_overlap_drift,mean_overlap_drift,max_overlap_end,max_overlap_all,max_residual,"
          "cold_restarts,mean_contacts,mean_sweeps,mean_passes,list_builds,gas_energy_error,gas_Z_error");
     if (n > 0 || dt > 0.0 || sweeps > 0) { /* one row */

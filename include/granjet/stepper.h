@@ -36,8 +36,23 @@
  * | passes    | maximum position-correction passes                         | 20      | [0, 1e6]   |
  * | record_collisions | 1: record every new collision of the last advance call (off: no cost) | 0 | [0, 1] |
  * | warm_start | 1: lasting contacts start the solve from last step's impulses | 1 | [0, 1] |
- * | margin    | pairs closer than this gap (over the smallest radius) join the position correction | 0.1 | [0, 10] |
+ * | margin    | pairs closer than this gap (over the smallest radius) join the position correction | 0.3 | [0, 10] |
  * | skin      | extra gap (over the smallest radius) of a pair list kept across steps; 0: a cell search every step | 0 | [0, 10] |
+ * | accelerate_after | correction passes after which a correction still above the slop is solved by an accelerated gradient over its active pairs (0: never) | 10 | [0, 1e6] |
+ * | accelerate_steps | maximum gradient steps of that accelerated stage | 200 | [1, 1e6] |
+ *
+ * The position correction moves no grain farther than half the margin
+ * from where the step found its pairs, so it never pushes a grain into a
+ * pair it does not watch, and the overlap a step reports at its end
+ * ("max_overlap_end", over the watched pairs) is that of all pairs (the
+ * one move it does not bound, a new collision's shift along its
+ * continuous-time path, is at most twice that collision's overlap; a
+ * brute-force check over all pairs of a violent impact backs this in
+ * tests/test_stepper.c). A push the bound stops is
+ * left for another round from where the grains are (up to 4 rounds), which
+ * needs a pair list (skin > 0) whose candidates still hold; otherwise the
+ * rest waits for the next step. Long steps (large dt) push far: they need a
+ * margin (and a skin) that grows with dt (doc/method.md, doc/performance.md).
  *
  * With skin > 0 the stepper keeps every pair closer than margin + skin from
  * one cell search and, while no grain has moved by half the skin since,
@@ -158,8 +173,11 @@ GJ_API gj_status gj_stepper_run(gj_stepper *stepper, gj_grains *grains, uint64_t
  * after the drift), "collisions" (new collisions that were approaching),
  * "max_overlap" and "mean_overlap" (after the drift, over the smaller
  * radius), "max_overlap_end" (the largest overlap the position correction
- * left among the pairs it watched and at the target: what the step hands
- * back), "residual" (largest approach speed left by the solve), "virial"
+ * left at the pairs it watched and at the target, which is that of all
+ * pairs (above): what the step hands back), "passes" and "rounds" (the correction's passes, over all its
+ * rounds), "accelerated_rows" and "accelerated_steps" (the size of its
+ * accelerated stage and its gradient steps; 0 when it did not run),
+ * "residual" (largest approach speed left by the solve), "virial"
  * (sum of contact distance x normal impulse: PA = N T + virial / (2 dt) per
  * step), "frozen" (grains frozen on the target in the last step, stick rule),
  * "deleted" (grains that left the domain in the last step) and "deleted_total",
