@@ -125,6 +125,43 @@ static void coincident_and_frozen_pairs(void **state)
     gj_assert_close(stats.max_overlap, 1.0, 1e-15);
 }
 
+/* The pairs within `margin` of n grains, and their active set. */
+static void watch_pairs(size_t n, const double *x, const double *y, const double *r, double margin,
+                        gj_cells *cells, gj_cell_pairs *pairs, gj_active *active)
+{
+    gj_cells_init(cells);
+    gj_cell_pairs_init(pairs);
+    gj_active_init(active);
+    assert_int_equal(gj_cells_build(cells, n, x, y, 2.4 + margin, 0, 0), GJ_OK);
+    assert_int_equal(gj_cells_pairs(cells, x, y, r, margin, pairs), GJ_OK);
+    assert_int_equal(gj_active_build(active, n, pairs->pairs, sizeof *pairs->pairs, pairs->count, 2),
+                     GJ_OK);
+}
+
+static void unwatch_pairs(gj_cells *cells, gj_cell_pairs *pairs, gj_active *active)
+{
+    gj_active_free(active);
+    gj_cell_pairs_free(pairs);
+    gj_cells_free(cells);
+}
+
+/* N polydisperse discs (m = r^2) at random in an open square at packing
+ * fraction phi: heavy overlaps for the correction. */
+static void random_pack(double phi, double *x, double *y, double *r, double *inv_m)
+{
+    double area = 0;
+    for (int k = 0; k < N; k++) {
+        r[k] = 0.8 + 0.4 * uniform();
+        inv_m[k] = 1.0 / (r[k] * r[k]);
+        area += 3.14159265358979 * r[k] * r[k];
+    }
+    double side = sqrt(area / phi);
+    for (int k = 0; k < N; k++) {
+        x[k] = side * uniform();
+        y[k] = side * uniform();
+    }
+}
+
 /* A pile pressed onto a wall: a triangular stack of equal discs, W wide and
  * H rows high, every contact (and the bottom row's with the wall) 4 % of
  * a radius too close. Lifting it is a displacement that grows with the
@@ -160,13 +197,7 @@ static double pile_correct(pile *p, size_t passes, size_t accel_after, gj_separa
     gj_cells cells;
     gj_cell_pairs pairs;
     gj_active active;
-    gj_cells_init(&cells);
-    gj_cell_pairs_init(&pairs);
-    gj_active_init(&active);
-    assert_int_equal(gj_cells_build(&cells, PILE_N, p->x, p->y, 2.4 + 0.2, 0, 0), GJ_OK);
-    assert_int_equal(gj_cells_pairs(&cells, p->x, p->y, p->r, 0.2, &pairs), GJ_OK);
-    assert_int_equal(gj_active_build(&active, PILE_N, pairs.pairs, sizeof *pairs.pairs, pairs.count, 2),
-                     GJ_OK);
+    watch_pairs(PILE_N, p->x, p->y, p->r, 0.2, &cells, &pairs, &active);
     gj_target *t;
     assert_int_equal(gj_target_create(&t), GJ_OK);
     assert_int_equal(gj_target_set(t, "width", 200.0), GJ_OK);
@@ -187,9 +218,7 @@ static double pile_correct(pile *p, size_t passes, size_t accel_after, gj_separa
                                         p->scratch, acc, NULL, stats),
                      GJ_OK);
     gj_target_destroy(t);
-    gj_active_free(&active);
-    gj_cell_pairs_free(&pairs);
-    gj_cells_free(&cells);
+    unwatch_pairs(&cells, &pairs, &active);
     return stats->max_overlap;
 }
 
@@ -235,27 +264,11 @@ static void accelerated_stage_keeps_the_centre_of_mass(void **state)
     (void)state;
     static double x[N], y[N], r[N], inv_m[N];
     static gj_sep_body scratch[N];
-    double area = 0;
-    for (int k = 0; k < N; k++) {
-        r[k] = 0.8 + 0.4 * uniform();
-        inv_m[k] = 1.0 / (r[k] * r[k]);
-        area += 3.14159265358979 * r[k] * r[k];
-    }
-    double side = sqrt(area / 0.75); /* dense: a correction that needs the stage */
-    for (int k = 0; k < N; k++) {
-        x[k] = side * uniform();
-        y[k] = side * uniform();
-    }
+    random_pack(0.75, x, y, r, inv_m); /* dense: a correction that needs the stage */
     gj_cells cells;
     gj_cell_pairs pairs;
     gj_active active;
-    gj_cells_init(&cells);
-    gj_cell_pairs_init(&pairs);
-    gj_active_init(&active);
-    assert_int_equal(gj_cells_build(&cells, N, x, y, 2.4 + 0.2, 0, 0), GJ_OK);
-    assert_int_equal(gj_cells_pairs(&cells, x, y, r, 0.2, &pairs), GJ_OK);
-    assert_int_equal(gj_active_build(&active, N, pairs.pairs, sizeof *pairs.pairs, pairs.count, 2),
-                     GJ_OK);
+    watch_pairs(N, x, y, r, 0.2, &cells, &pairs, &active);
     double mx0 = 0, my0 = 0, m = 0;
     for (int k = 0; k < N; k++) {
         mx0 += x[k] / inv_m[k];
@@ -280,9 +293,7 @@ static void accelerated_stage_keeps_the_centre_of_mass(void **state)
     gj_assert_close(mx / m, mx0 / m, 1e-12);
     gj_assert_close(my / m, my0 / m, 1e-12);
     gj_separate_accel_free(&acc);
-    gj_active_free(&active);
-    gj_cell_pairs_free(&pairs);
-    gj_cells_free(&cells);
+    unwatch_pairs(&cells, &pairs, &active);
 }
 
 /* With a bound, no grain ends farther than its reach from its origin, the
@@ -293,24 +304,16 @@ static void bound_keeps_grains_within_reach(void **state)
     (void)state;
     static double x[N], y[N], r[N], inv_m[N], origin[2 * N];
     static gj_sep_body scratch[N];
-    double area = 0;
+    random_pack(0.7, x, y, r, inv_m);
     for (int k = 0; k < N; k++) {
-        r[k] = 0.8 + 0.4 * uniform();
-        inv_m[k] = 1.0 / (r[k] * r[k]);
-        area += 3.14159265358979 * r[k] * r[k];
-    }
-    double side = sqrt(area / 0.7);
-    for (int k = 0; k < N; k++) {
-        origin[2 * k] = x[k] = side * uniform();
-        origin[2 * k + 1] = y[k] = side * uniform();
+        origin[2 * k] = x[k];
+        origin[2 * k + 1] = y[k];
     }
     x[0] = origin[0] + 0.3; /* outside its reach already */
     gj_cells cells;
     gj_cell_pairs pairs;
-    gj_cells_init(&cells);
-    gj_cell_pairs_init(&pairs);
-    assert_int_equal(gj_cells_build(&cells, N, x, y, 2.4 + 0.5, 0, 0), GJ_OK);
-    assert_int_equal(gj_cells_pairs(&cells, x, y, r, 0.5, &pairs), GJ_OK);
+    gj_active active;
+    watch_pairs(N, x, y, r, 0.5, &cells, &pairs, &active);
     const double reach = 0.05;
     const gj_separate_bound bound = {origin, 2, reach};
     gj_separate_stats stats;
@@ -326,8 +329,7 @@ static void bound_keeps_grains_within_reach(void **state)
     assert_true(hypot(x[0] - origin[0], y[0] - origin[1]) <= 0.3 * (1.0 + 1e-12));
     assert_true(stats.bounded > 0);
     assert_true(stats.max_overlap > 0.1); /* it could not resolve all: the bound held */
-    gj_cell_pairs_free(&pairs);
-    gj_cells_free(&cells);
+    unwatch_pairs(&cells, &pairs, &active);
 }
 
 static const struct CMUnitTest separate_tests[] = {
