@@ -44,11 +44,13 @@
  * The position correction moves no grain farther than half the margin
  * from where the step found its pairs, so it never pushes a grain into a
  * pair it does not watch, and the overlap a step reports at its end
- * ("max_overlap_end", over the watched pairs) is that of all pairs (the
- * one move it does not bound, a new collision's shift along its
- * continuous-time path, is at most twice that collision's overlap; a
- * brute-force check over all pairs of a violent impact backs this in
- * tests/test_stepper.c). A push the bound stops is
+ * ("max_overlap_end", over the watched pairs) is that of all pairs. The
+ * moves it does not bound: a new collision's shift along its
+ * continuous-time path (at most twice that collision's overlap), a grain
+ * moved back to where it touched a stick target (along its own path), and
+ * the clamp of a rim back inside a reflecting wall; a brute-force check
+ * over all pairs of a violent impact backs the claim in
+ * tests/test_stepper.c. A push the bound stops is
  * left for another round from where the grains are (up to 4 rounds), which
  * needs a pair list (skin > 0) whose candidates still hold; otherwise the
  * rest waits for the next step. Long steps (large dt) push far: they need a
