@@ -663,6 +663,7 @@ static int nozzle_apply(nozzle *nz, gj_grains *g, double tj, double y_exit, doub
         double *c = realloc(nz->c, cap * sizeof *c);
         if (!c) return -1;
         nz->c = c;
+        for (size_t k = nz->cap; k < cap; k++) x0[k] = c[k] = NAN; /* not entered yet */
         nz->cap = cap;
     }
     size_t inside = 0;
@@ -1594,7 +1595,12 @@ static int nozzle_restore(nozzle *nz, const nozzle_saved *s, gj_grains *g, uint6
         return -1;
     }
     nz->cap = cap;
-    nz->nrec = (size_t)s->nrec;
+    /* The record is read for ids below nrec; every id a grain gets after
+     * the load is at least the largest present + 1 (ids are never reused),
+     * so that is the length that holds (a file's larger nrec, which its
+     * jet count allows, would make grains injected after the resume look
+     * recorded). */
+    nz->nrec = (size_t)need;
     for (size_t k = 0; k < cap; k++) nz->x0[k] = nz->c[k] = NAN; /* ids gone: never read */
     rbuf b = {s->at, 16 * n, 0, msg, msg_size, 0};
     for (size_t i = 0; i < n; i++) {

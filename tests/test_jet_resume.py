@@ -415,7 +415,8 @@ try:
         _, ref = reference(tmp, ["--dj", "10"])
         total = json.load(open(os.path.join(ref, "results.json")))["run"]["steps"]
         shutil.rmtree(ref)
-        out, good = stopped_run(tmp, 400, 400 * int(0.9 * total / 400))
+        stop = 400 * int(0.9 * total / 400)
+        out, good = stopped_run(tmp, 400, stop)
         u = User(user_bytes(good))
         check(u.value["measuring"] == 1, "the checkpoint is in the measurement")
         d = os.path.join(tmp, "hostile")
@@ -500,7 +501,7 @@ try:
             patched.append((t, v, n, b))
         with open(ck, "wb") as f:
             f.write(join_file(header, patched))
-        p = run("--resume", d, "--stop-after-steps", "4001")
+        p = run("--resume", d, "--stop-after-steps", str(stop + 400))
         check(p.returncode in (2, 3) and "AddressSanitizer" not in p.stderr,
               f"a record of 2^61 ids with a jet of 2^61 injected: {p.returncode} {p.stderr!r}")
         # version 1, written before --vtk-encoding existed: the same bytes
