@@ -411,9 +411,16 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     if (n == 0) return GJ_OK;
 
     double rmax = 0.0, rmin = INFINITY;
+    int finite = 1;
     for (size_t k = 0; k < n; k++) {
         rmax = max2(rmax, g->r[k]);
         rmin = min2(rmin, g->r[k]);
+        finite &= isfinite(g->x[k]) & isfinite(g->y[k]);
+    }
+    s->why = NULL;
+    if (!finite) { /* speed x dt beyond the double range: nothing to search */
+        s->why = "a grain's position overflowed in the drift (speed x dt beyond the double range)";
+        return undo_drift(s, g, &diag_before, GJ_ERR_NUMERIC);
     }
     /* Pairs closer than the margin join the position correction: its pushes
      * and the collision shifts move grains into neighbours that did not

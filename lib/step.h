@@ -129,6 +129,7 @@ typedef struct {
     size_t nlog, cap_log;
     size_t cap_grains;
     gj_step_diag diag;
+    const char *why;      /* a failed step's reason beyond its status (static text), or NULL */
 } gj_step;
 
 void gj_step_init(gj_step *s);

@@ -199,8 +199,8 @@ GJ_API gj_status gj_stepper_run(gj_stepper *stepper, gj_grains *grains, uint64_t
         gj_status s = gj_step_run(st, grains);
         if (s != GJ_OK && k == 0) st->nlog = nlog_before;
         if (s != GJ_OK)
-            return gj_fail(&stepper->base, s, "step %llu of %llu: %s",
-                           (unsigned long long)(k + 1), (unsigned long long)steps, gj_strerror(s));
+            return gj_fail(&stepper->base, s, "step %llu of %llu: %s", (unsigned long long)(k + 1),
+                           (unsigned long long)steps, st->why != NULL ? st->why : gj_strerror(s));
         stepper->time += st->dt;
         stepper->last_dt = st->dt;
         stepper->steps++;

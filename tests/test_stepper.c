@@ -360,6 +360,31 @@ static void end_overlap_covers_every_pair(void **state)
     }
 }
 
+/* A speed times dt beyond the double range is an error of the step, which
+ * leaves the grains as they were (found by the checkpoint fuzzer: such a
+ * drift had reached the cell grid as infinite coordinates). */
+static void drift_overflow_is_an_error(void **state)
+{
+    (void)state;
+    gj_grains *g;
+    gj_stepper *s;
+    assert_int_equal(gj_grains_create(&g), GJ_OK);
+    double x[2] = {0, 10}, y[2] = {0, 0}, vx[2] = {1e300, 0}, vy[2] = {0, 0}, r[2] = {1, 1};
+    assert_int_equal(gj_grains_add(g, 2, x, y, vx, vy, NULL, r, NULL), GJ_OK);
+    assert_int_equal(gj_stepper_create(&s), GJ_OK);
+    assert_int_equal(gj_stepper_set(s, "dt", 1e10), GJ_OK);
+    gj_assert_fails(gj_stepper_advance(s, g, 1), GJ_ERR_NUMERIC, gj_stepper_errmsg(s),
+                    "position overflowed in the drift");
+    double after[2];
+    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_X, 2, after), GJ_OK);
+    assert_true(after[0] == 0 && after[1] == 10);
+    double steps;
+    assert_int_equal(gj_stepper_diagnostic(s, "steps", &steps), GJ_OK);
+    assert_true(steps == 0);
+    gj_stepper_destroy(s);
+    gj_grains_destroy(g);
+}
+
 /* Outflow: a stream of grains leaving through y = -20 is deleted as it
  * crosses, and injected = in the domain + deleted at every step. */
 static void outflow_bookkeeping(void **state)
@@ -533,6 +558,7 @@ static const struct CMUnitTest stepper_tests[] = {
     cmocka_unit_test(attach_errors),
     cmocka_unit_test(reflecting_walls),
     cmocka_unit_test(end_overlap_covers_every_pair),
+    cmocka_unit_test(drift_overflow_is_an_error),
     cmocka_unit_test(head_on_collision),
     cmocka_unit_test(contact_memory_follows_ids_and_reset),
     cmocka_unit_test(run_with_progress),
