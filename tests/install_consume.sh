@@ -24,17 +24,25 @@ libdir=$($pc --variable=libdir granjet)
 LD_LIBRARY_PATH="$libdir" "$tmp/c_consumer"
 LD_LIBRARY_PATH="$libdir" "$tmp/cpp_consumer"
 # The soname carries the ABI major.
-readelf -d "$libdir/libgranjet.so" | grep -q "SONAME.*libgranjet.so.$(echo "$($pc --modversion granjet)" | cut -d. -f1)" \
-  || { echo "soname does not carry the ABI major"; exit 1; }
+dynamic=$(readelf -d "$libdir/libgranjet.so")
+major=$($pc --modversion granjet | cut -d. -f1)
+case "$dynamic" in
+  *"SONAME"*"libgranjet.so.$major"*) ;;
+  *) echo "soname does not carry the ABI major"; exit 1 ;;
+esac
 # The Python module, from its installed copy, loads the installed soname.
 init=$(find "$prefix" -path '*/granjet/__init__.py' | head -1)
 [ -n "$init" ] || { echo "the Python module was not installed"; exit 1; }
 loaded=$(cd "$tmp" && env -u GRANJET_LIBRARY LD_LIBRARY_PATH="$libdir" \
   PYTHONPATH="$(dirname "$(dirname "$init")")" /usr/bin/python3 -c \
   'import granjet; print(granjet.library_path); print(granjet.version())')
-echo "$loaded" | head -1 | grep -q "libgranjet.so.[0-9]" \
-  || { echo "the installed module did not load the soname: $loaded"; exit 1; }
-case "$(echo "$loaded" | head -1)" in
+# (no `| grep -q` under pipefail: grep quitting early can fail the pipe)
+first=$(printf '%s\n' "$loaded" | head -n 1)
+case "$first" in
+  *libgranjet.so.[0-9]*) ;;
+  *) echo "the installed module did not load the soname: $loaded"; exit 1 ;;
+esac
+case "$first" in
   "$libdir"/*|libgranjet.so.*) ;;
   *) echo "the installed module loaded a library outside the install: $loaded"; exit 1 ;;
 esac
