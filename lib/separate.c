@@ -171,11 +171,11 @@ static void accel_add_pair(gj_separate_accel *a, const gj_cell_pair *pairs, size
                            const gj_sep_body *b, double lx, double ly, double slop, size_t *nl,
                            size_t *nr)
 {
-    a->in[k] = 1;
     const gj_sep_body *bi = &b[pairs[k].i], *bj = &b[pairs[k].j];
     double dx = gj_min_image(bj->x - bi->x, lx), dy = gj_min_image(bj->y - bi->y, ly);
     double d = sqrt(dx * dx + dy * dy);
-    if (d == 0.0 || bi->w + bj->w == 0.0) return;
+    if (d == 0.0 || bi->w + bj->w == 0.0) return; /* unmarked: the marks are the rows' */
+    a->in[k] = 1;
     const double rmin = bi->r < bj->r ? bi->r : bj->r;
     gj_sep_row *q = &a->row[(*nr)++];
     *q = (gj_sep_row){.pair = k, .ux = dx / d, .uy = dy / d,

@@ -241,12 +241,14 @@ static void deep_pile_needs_the_accelerated_stage(void **state)
     assert_true(accelerated <= 5e-3 * (1.0 + 1e-3)); /* within the slop, as the passes' rule */
     assert_true(stats.passes < 60);   /* and it converged before the budget */
     assert_true(acc.rows >= (size_t)PILE_N && acc.steps > 0 && acc.steps < 1000); /* converged */
-    /* Movable grains only, and the same bits again. */
+    /* Movable grains only (two frozen neighbours on top: a pair the stage
+     * leaves out), and the same bits again. */
     pile_make(&again);
-    again.inv_m[PILE_N - 1] = 0.0;
+    again.inv_m[PILE_N - 1] = again.inv_m[PILE_N - 2] = 0.0;
     const double fx = again.x[PILE_N - 1], fy = again.y[PILE_N - 1];
     pile_correct(&again, 60, 10, &acc, &stats);
     assert_true(again.x[PILE_N - 1] == fx && again.y[PILE_N - 1] == fy);
+    for (size_t k = 0; k < acc.cap_pairs; k++) assert_true(acc.in[k] == 0);
     pile_make(&again);
     pile_correct(&again, 60, 10, &acc, &stats);
     assert_memory_equal(again.x, fast.x, sizeof fast.x);
