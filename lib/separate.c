@@ -117,7 +117,6 @@ static inline double push_pair(const gj_cell_pair *p, gj_sep_body *b, double lx,
     return (sum - d) / rmin;
 }
 
-
 /* ---- The accelerated stage (separate.h) ----------------------------------- */
 
 void gj_separate_accel_init(gj_separate_accel *a)

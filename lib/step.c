@@ -73,6 +73,7 @@ static int grow_scratch(gj_step *s, size_t need)
     double *tau = realloc(s->tau, cap * sizeof *tau);
     if (tau == NULL) return -1;
     s->tau = tau;
+
     double *bcol = realloc(s->bcol, cap * sizeof *bcol);
     if (bcol == NULL) return -1;
     s->bcol = bcol;
@@ -304,6 +305,18 @@ static double collision_parameter(double gx, double gy, double nx, double ny)
     return speed > 0.0 ? fabs(-gx * ny + gy * nx) / speed : 0.0;
 }
 
+/* Whether a pair has something the solve and the correction can move. */
+static inline int movable(const gj_body *body, const gj_cell_pair *p)
+{
+    return body[p->i].inv_m != 0.0 || body[p->j].inv_m != 0.0;
+}
+
+/* Whether this step's correction gets its accelerated stage (separate.h). */
+static inline int accelerated(const gj_step *s)
+{
+    return s->accel.after > 0 && s->passes > s->accel.after;
+}
+
 /* Whether a grain at (x, y) of radius up to rmax can touch the target. */
 static int near_target(const gj_target_geom *t, double x, double y, double rmax)
 {
@@ -472,7 +485,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
                                  ? s->pairs.count
                                  : gj_pairlist_candidates(&s->list);
     if (st == GJ_OK) st = gj_active_reserve(&s->correct_set, n, max_pairs);
-    if (st == GJ_OK && s->accel.after > 0 && s->passes > s->accel.after)
+    if (st == GJ_OK && accelerated(s))
         st = gj_separate_accel_reserve(&s->accel, n, max_pairs, s->target != NULL ? n : 0);
     if (st != GJ_OK) return undo_drift(s, g, &diag_before, st);
     /* Nothing fails from here on. */
@@ -495,7 +508,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     for (size_t k = 0; k < s->pairs.count; k++) {
         const gj_cell_pair *p = &s->pairs.pairs[k];
         const gj_body *bi = &body[p->i], *bj = &body[p->j];
-        if (bi->inv_m == 0.0 && bj->inv_m == 0.0) continue;
+        if (!movable(body, p)) continue;
         s->pairs.pairs[np++] = *p;
         const double ri = at[p->i].r, rj = at[p->j].r;
         double d2 = p->dx * p->dx + p->dy * p->dy, sigma = ri + rj;
@@ -592,14 +605,16 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         double tau = s->tau[k];
         if (tau == 0.0 || (c->pn == 0.0 && c->pt == 0.0)) continue;
         double px = c->pn * c->nx - c->pt * c->ny, py = c->pn * c->ny + c->pt * c->nx;
+        /* The overlap now: the stick rule may have moved a partner back. */
         double depth, nx, ny;
         if (j == GJ_CONTACT_WALL)
             depth = g->r[i] - gj_target_geom_distance(&tgeom, g->x[i], g->y[i], &nx, &ny);
         else
             depth = g->r[i] + g->r[j] - hypot(gj_min_image(g->x[j] - g->x[i], s->lx),
                                               gj_min_image(g->y[j] - g->y[i], s->ly));
-        const double heavier = j == GJ_CONTACT_WALL || g->inv_m[i] > g->inv_m[j] ? g->inv_m[i] : g->inv_m[j];
-        const double move = hypot(px, py) * heavier * tau; /* the larger of the two shifts */
+        const double inv_m_lighter =
+            j == GJ_CONTACT_WALL || g->inv_m[i] > g->inv_m[j] ? g->inv_m[i] : g->inv_m[j];
+        const double move = hypot(px, py) * inv_m_lighter * tau; /* the larger of the two shifts */
         if (move > 2.0 * depth) tau *= depth > 0.0 ? 2.0 * depth / move : 0.0;
         shift[2 * i] -= px * g->inv_m[i] * tau;
         shift[2 * i + 1] -= py * g->inv_m[i] * tau;
@@ -625,7 +640,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     gj_target_geom geom;
     gj_separate_wall wall = {&geom, s->near, 0};
     if (s->target != NULL) gj_target_geom_of(s->target, &geom);
-    gj_separate_accel *accel = s->accel.after > 0 && s->passes > s->accel.after ? &s->accel : NULL;
+    gj_separate_accel *accel = accelerated(s) ? &s->accel : NULL;
     const gj_separate_bound bound = {&at[0].x, sizeof *at / sizeof(double), reach};
     size_t passes = 0, rounds = 0;
     for (;;) {
@@ -650,7 +665,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         np = 0;
         for (size_t k = 0; k < s->pairs.count; k++) {
             const gj_cell_pair *p = &s->pairs.pairs[k];
-            if (body[p->i].inv_m != 0.0 || body[p->j].inv_m != 0.0) s->pairs.pairs[np++] = *p;
+            if (movable(body, p)) s->pairs.pairs[np++] = *p;
         }
         if (gj_active_build(&s->correct_set, n, s->pairs.pairs, sizeof *s->pairs.pairs, np, 2) != GJ_OK)
             break; /* cannot happen: reserved for every candidate */

@@ -553,15 +553,20 @@ gj_status gj_stepper_ckpt_load(gj_ckr *r, gj_stepper **out)
     if (st == GJ_OK && r->version >= 2) st = gj_ckr_size(r, "list built", &s->step.diag.list_built);
     if (st == GJ_OK && s->step.diag.list_built > 1)
         st = gj_ckr_fail(r, GJ_ERR_PARSE, "list built is %zu, not 0 or 1", s->step.diag.list_built);
-    if (st == GJ_OK && r->version >= 3) st = gj_ckr_size(r, "passes", &s->step.diag.passes);
-    if (st == GJ_OK && r->version >= 3) st = gj_ckr_size(r, "rounds", &s->step.diag.rounds);
-    if (st == GJ_OK && r->version >= 3)
-        st = gj_ckr_size(r, "accelerated rows", &s->step.diag.accel_rows);
-    if (st == GJ_OK && r->version >= 3)
-        st = gj_ckr_size(r, "accelerated steps", &s->step.diag.accel_steps);
-    /* Before version 3 there was no accelerated stage: a file that cannot
-     * name the parameter gets the behaviour of the library that wrote it. */
-    if (st == GJ_OK && r->version < 3) s->accelerate_after = 0.0;
+    gj_step_diag *d = &s->step.diag;
+    if (st == GJ_OK && r->version >= 3) {
+        st = gj_ckr_size(r, "passes", &d->passes);
+        if (st == GJ_OK) st = gj_ckr_size(r, "rounds", &d->rounds);
+        if (st == GJ_OK && d->rounds > GJ_STEP_ROUNDS)
+            st = gj_ckr_fail(r, GJ_ERR_PARSE, "rounds is %zu, more than %d", d->rounds, GJ_STEP_ROUNDS);
+        if (st == GJ_OK) st = gj_ckr_size(r, "accelerated rows", &d->accel_rows);
+        if (st == GJ_OK) st = gj_ckr_size(r, "accelerated steps", &d->accel_steps);
+    } else if (st == GJ_OK) {
+        /* Before version 3 there was no accelerated stage: a file that
+         * cannot name the parameter gets the behaviour of the library that
+         * wrote it. */
+        s->accelerate_after = 0.0;
+    }
     if (st == GJ_OK && r->version >= 2) st = load_list(r, &s->step);
     if (st == GJ_OK) st = gj_ckr_end(r);
     if (st != GJ_OK) {
