@@ -128,21 +128,22 @@ void gj_separate_accel_free(gj_separate_accel *a)
 {
     free(a->local);
     free(a->slot);
-    free(a->dx);
-    free(a->dy);
+    free(a->grain);
     free(a->in);
     free(a->row);
+    free(a->pair);
+    free(a->tol);
     gj_separate_accel_init(a);
 }
 
 gj_status gj_separate_accel_reserve(gj_separate_accel *a, size_t n, size_t npairs, size_t nwall)
 {
-    if (npairs > SIZE_MAX - nwall) return GJ_ERR_SIZE;
+    /* Working-set grains are 32-bit indices in the rows. */
+    if (npairs > SIZE_MAX - nwall || n >= GJ_SEP_WALL) return GJ_ERR_SIZE;
     size_t had = a->cap_slots;
     const gj_grow_array slots[] = {{(void **)&a->local, sizeof *a->local},
                                    {(void **)&a->slot, sizeof *a->slot},
-                                   {(void **)&a->dx, sizeof *a->dx},
-                                   {(void **)&a->dy, sizeof *a->dy}};
+                                   {(void **)&a->grain, sizeof *a->grain}};
     if (gj_grow_together(slots, sizeof slots / sizeof slots[0], &a->cap_slots, n) != 0)
         return GJ_ERR_NOMEM;
     /* Between calls every slot is outside the working set. */
@@ -150,19 +151,23 @@ gj_status gj_separate_accel_reserve(gj_separate_accel *a, size_t n, size_t npair
     had = a->cap_pairs;
     if (gj_grow((void **)&a->in, &a->cap_pairs, npairs, sizeof *a->in) != 0) return GJ_ERR_NOMEM;
     memset(a->in + had, 0, a->cap_pairs - had);
-    if (gj_grow((void **)&a->row, &a->cap_rows, npairs + nwall, sizeof *a->row) != 0)
+    const gj_grow_array rows[] = {{(void **)&a->row, sizeof *a->row},
+                                  {(void **)&a->pair, sizeof *a->pair},
+                                  {(void **)&a->tol, sizeof *a->tol}};
+    if (gj_grow_together(rows, sizeof rows / sizeof rows[0], &a->cap_rows, npairs + nwall) != 0)
         return GJ_ERR_NOMEM;
     return GJ_OK;
 }
 
 /* The working-set index of a slot, adding it if new. */
-static size_t accel_local(gj_separate_accel *a, size_t slot, size_t *count)
+static uint32_t accel_local(gj_separate_accel *a, const gj_sep_body *b, size_t slot, size_t *count)
 {
     if (a->local[slot] == SIZE_MAX) {
         a->slot[*count] = slot;
+        a->grain[*count] = (gj_sep_local){0.0, 0.0, b[slot].w, 0.0};
         a->local[slot] = (*count)++;
     }
-    return a->local[slot];
+    return (uint32_t)a->local[slot];
 }
 
 /* Adds pair k as a row (unless both grains are immovable or coincide). */
@@ -176,41 +181,54 @@ static void accel_add_pair(gj_separate_accel *a, const gj_cell_pair *pairs, size
     if (d == 0.0 || bi->w + bj->w == 0.0) return; /* unmarked: the marks are the rows' */
     a->in[k] = 1;
     const double rmin = bi->r < bj->r ? bi->r : bj->r;
-    gj_sep_row *q = &a->row[(*nr)++];
-    *q = (gj_sep_row){.pair = k, .ux = dx / d, .uy = dy / d,
-                      .c = (bi->r + bj->r - GJ_SEPARATE_ACCEL_AIM * slop * rmin) - d,
-                      .tol = 0.1 * slop * rmin, .wi = bi->w, .wj = bj->w};
-    q->i = accel_local(a, pairs[k].i, nl);
-    q->j = accel_local(a, pairs[k].j, nl);
+    const size_t q = (*nr)++;
+    a->row[q] = (gj_sep_row){.ux = dx / d, .uy = dy / d,
+                             .c = (bi->r + bj->r - GJ_SEPARATE_ACCEL_AIM * slop * rmin) - d};
+    a->row[q].i = accel_local(a, b, pairs[k].i, nl);
+    a->row[q].j = accel_local(a, b, pairs[k].j, nl);
+    a->pair[q] = k;
+    a->tol[q] = 0.1 * slop * rmin;
 }
 
-/* W v for v = the rows' y (use_y) or l: each row's distance change under
- * the displacements M^-1 J^T v, which are left in dx, dy. */
-static void accel_apply(gj_separate_accel *a, size_t nl, size_t nr, int use_y)
+/* The extrapolated point of a row: l itself after a restart, else l plus
+ * beta times its last change. */
+static inline double accel_point(const gj_sep_row *q, int restart, double beta)
 {
-    gj_sep_row *row = a->row;
-    double *dx = a->dx, *dy = a->dy;
-    for (size_t g = 0; g < nl; g++) dx[g] = dy[g] = 0.0;
+    return restart ? q->l : q->l + beta * (q->l - q->l_prev);
+}
+
+/* The displacements M^-1 J^T v of the working set, v being each row's
+ * extrapolated point (point != 0) or its l. */
+static void accel_displace(gj_separate_accel *a, size_t nl, size_t nr, int point, int restart,
+                           double beta)
+{
+    const gj_sep_row *row = a->row;
+    gj_sep_local *g = a->grain;
+    for (size_t k = 0; k < nl; k++) g[k].dx = g[k].dy = 0.0;
     for (size_t k = 0; k < nr; k++) {
         const gj_sep_row *q = &row[k];
-        double v = use_y ? q->y : q->l;
+        const double v = point ? accel_point(q, restart, beta) : q->l;
         if (v == 0.0) continue;
-        dx[q->i] -= q->wi * v * q->ux;
-        dy[q->i] -= q->wi * v * q->uy;
-        if (q->j != SIZE_MAX) {
-            dx[q->j] += q->wj * v * q->ux;
-            dy[q->j] += q->wj * v * q->uy;
+        gj_sep_local *gi = &g[q->i];
+        gi->dx -= gi->w * v * q->ux;
+        gi->dy -= gi->w * v * q->uy;
+        if (q->j != GJ_SEP_WALL) {
+            gj_sep_local *gj = &g[q->j];
+            gj->dx += gj->w * v * q->ux;
+            gj->dy += gj->w * v * q->uy;
         }
     }
-    for (size_t k = 0; k < nr; k++) {
-        gj_sep_row *q = &row[k];
-        double ex = -dx[q->i], ey = -dy[q->i];
-        if (q->j != SIZE_MAX) {
-            ex += dx[q->j];
-            ey += dy[q->j];
-        }
-        q->wy = q->ux * ex + q->uy * ey;
+}
+
+/* A row's distance change under the working set's displacements. */
+static inline double accel_gain(const gj_sep_row *q, const gj_sep_local *g)
+{
+    double ex = -g[q->i].dx, ey = -g[q->i].dy;
+    if (q->j != GJ_SEP_WALL) {
+        ex += g[q->j].dx;
+        ey += g[q->j].dy;
     }
+    return q->ux * ex + q->uy * ey;
 }
 
 /* The accelerated stage over the pairs due in pass `next` (separate.h);
@@ -245,35 +263,42 @@ static void accelerate(const gj_cell_pair *pairs, size_t npairs, gj_sep_body *b,
             if (a->local[slot] == SIZE_MAX) continue;
             double nx, ny, d = gj_target_geom_distance(wall->geom, b[slot].x, b[slot].y, &nx, &ny);
             /* The wall as a partner that does not move: "i" moves along -u. */
-            a->row[nr++] = (gj_sep_row){.pair = SIZE_MAX, .i = a->local[slot], .j = SIZE_MAX,
-                                        .ux = -nx, .uy = -ny,
-                                        .c = b[slot].r * (1.0 - GJ_SEPARATE_ACCEL_AIM * slop) - d,
-                                        .tol = 0.1 * slop * b[slot].r, .wi = b[slot].w};
+            a->row[nr] = (gj_sep_row){.i = (uint32_t)a->local[slot], .j = GJ_SEP_WALL,
+                                      .ux = -nx, .uy = -ny,
+                                      .c = b[slot].r * (1.0 - GJ_SEPARATE_ACCEL_AIM * slop) - d};
+            a->pair[nr] = SIZE_MAX;
+            a->tol[nr++] = 0.1 * slop * b[slot].r;
         }
+    gj_sep_local *lg = a->grain;
+    gj_sep_row *row = a->row;
     /* Step 1 / L with L >= the largest eigenvalue of W: a row's absolute
-     * sum is at most w_i deg_i + w_j deg_j (|u_k . u_l| <= 1). */
-    double *deg = a->dx;
-    for (size_t g = 0; g < nl; g++) deg[g] = 0.0;
+     * sum is at most w_i deg_i + w_j deg_j (|u_k . u_l| <= 1). The degrees
+     * are counted in dx. */
+    for (size_t g = 0; g < nl; g++) lg[g].dx = 0.0;
     for (size_t k = 0; k < nr; k++) {
-        deg[a->row[k].i] += 1.0;
-        if (a->row[k].j != SIZE_MAX) deg[a->row[k].j] += 1.0;
+        lg[row[k].i].dx += 1.0;
+        if (row[k].j != GJ_SEP_WALL) lg[row[k].j].dx += 1.0;
     }
     double lipschitz = 0.0;
     for (size_t k = 0; k < nr; k++) {
-        const gj_sep_row *q = &a->row[k];
-        double v = q->wi * deg[q->i] + (q->j != SIZE_MAX ? q->wj * deg[q->j] : 0.0);
+        const gj_sep_row *q = &row[k];
+        double v = lg[q->i].w * lg[q->i].dx + (q->j != GJ_SEP_WALL ? lg[q->j].w * lg[q->j].dx : 0.0);
         lipschitz = v > lipschitz ? v : lipschitz;
     }
     size_t steps = 0;
     if (lipschitz > 0.0) {
         const double t = 1.0 / lipschitz;
-        double theta = 1.0;
+        double theta = 1.0, beta = 0.0;
+        int restart = 1; /* the start: the point is l (= 0) */
         while (steps < a->iterations) {
-            accel_apply(a, nl, nr, 1);
+            /* One gradient step from the extrapolated point: the rows'
+             * displacements, then each row's projected step, in one pass. */
+            accel_displace(a, nl, nr, 1, restart, beta);
             double dot = 0.0;
             for (size_t k = 0; k < nr; k++) {
-                gj_sep_row *q = &a->row[k];
-                double grad = q->wy - q->c, l = q->y - t * grad;
+                gj_sep_row *q = &row[k];
+                const double y = accel_point(q, restart, beta);
+                double grad = accel_gain(q, lg) - q->c, l = y - t * grad;
                 q->l_prev = q->l;
                 q->l = l > 0.0 ? l : 0.0;
                 dot += grad * (q->l - q->l_prev);
@@ -281,38 +306,35 @@ static void accelerate(const gj_cell_pair *pairs, size_t npairs, gj_sep_body *b,
             steps++;
             if (dot > 0.0) { /* going uphill: restart the momentum */
                 theta = 1.0;
-                for (size_t k = 0; k < nr; k++) a->row[k].y = a->row[k].l;
+                restart = 1;
             } else {
                 double t2 = theta * theta, next_theta = 0.5 * (sqrt(t2 * t2 + 4.0 * t2) - t2);
-                double beta = theta * (1.0 - theta) / (t2 + next_theta);
+                beta = theta * (1.0 - theta) / (t2 + next_theta);
                 theta = next_theta;
-                for (size_t k = 0; k < nr; k++) {
-                    gj_sep_row *q = &a->row[k];
-                    q->y = q->l + beta * (q->l - q->l_prev);
-                }
+                restart = 0;
             }
             if (steps % 10 != 0) continue;
             /* Converged when every row is within its tolerance of the aim. */
-            accel_apply(a, nl, nr, 0);
+            accel_displace(a, nl, nr, 0, 0, 0.0);
             size_t k = 0;
-            while (k < nr && a->row[k].c - a->row[k].wy <= a->row[k].tol) k++;
+            while (k < nr && row[k].c - accel_gain(&row[k], lg) <= a->tol[k]) k++;
             if (k == nr) break;
         }
-        accel_apply(a, nl, nr, 0);
+        accel_displace(a, nl, nr, 0, 0, 0.0);
     } else
-        for (size_t g = 0; g < nl; g++) a->dx[g] = a->dy[g] = 0.0;
+        for (size_t g = 0; g < nl; g++) lg[g].dx = lg[g].dy = 0.0;
     for (size_t g = 0; g < nl; g++) {
         const size_t slot = a->slot[g];
         a->local[slot] = SIZE_MAX;
-        if (a->dx[g] == 0.0 && a->dy[g] == 0.0) continue;
-        const double f = bounded(bound, &b[slot], slot, a->dx[g], a->dy[g]);
+        if (lg[g].dx == 0.0 && lg[g].dy == 0.0) continue;
+        const double f = bounded(bound, &b[slot], slot, lg[g].dx, lg[g].dy);
         if (f == 0.0) continue;
-        b[slot].x += f * a->dx[g];
-        b[slot].y += f * a->dy[g];
+        b[slot].x += f * lg[g].dx;
+        b[slot].y += f * lg[g].dy;
         gj_active_touch(active, slot, next);
     }
     for (size_t k = 0; k < nr; k++)
-        if (a->row[k].pair != SIZE_MAX) a->in[a->row[k].pair] = 0;
+        if (a->pair[k] != SIZE_MAX) a->in[a->pair[k]] = 0;
     a->rows = nr;
     a->steps = steps;
 }

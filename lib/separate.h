@@ -92,16 +92,22 @@ static inline double gj_separate_within(double ex, double ey, double vx, double 
  * a step that must not fail (gj_separate_accel_reserve()). */
 #define GJ_SEPARATE_ACCEL_AIM 0.8
 
+/* One row as a gradient step streams it: 48 bytes, so that the rows of a
+ * large pile stay in cache across the steps (the pair index and the
+ * tolerance, read once, are kept apart). */
 typedef struct {
-    size_t pair;      /* the pair's index (SIZE_MAX: a wall contact) */
-    size_t i, j;      /* working-set grains (j = SIZE_MAX: the wall) */
+    uint32_t i, j;    /* working-set grains (j = GJ_SEP_WALL: the wall) */
     double ux, uy;    /* unit vector from i to j (wall: from the wall into i, negated) */
     double c;         /* distance increase that brings the pair to the aim */
-    double tol;       /* what the linearised solution may leave of c */
-    double wi, wj;    /* inverse masses */
-    double l, l_prev; /* push magnitude now and at the previous iteration */
-    double y, wy;     /* the extrapolated point and W applied to it */
+    double l, l_prev; /* push magnitude now and at the previous step */
 } gj_sep_row;
+
+#define GJ_SEP_WALL UINT32_MAX
+
+/* Per working-set grain: its displacement M^-1 J^T v and inverse mass. */
+typedef struct {
+    double dx, dy, w, spare_;
+} gj_sep_local;
 
 typedef struct {
     size_t after;      /* passes before the accelerated stage (0: never) */
@@ -109,9 +115,11 @@ typedef struct {
     /* scratch, kept between calls */
     size_t *local;      /* per slot: its index in the working set, or SIZE_MAX */
     size_t *slot;       /* per working-set grain: its slot */
-    double *dx, *dy;    /* per working-set grain: displacement (and degree, for the bound) */
+    gj_sep_local *grain; /* per working-set grain */
     unsigned char *in;  /* per pair: in the working set */
     gj_sep_row *row;
+    size_t *pair;       /* per row: the pair's index (SIZE_MAX: a wall contact) */
+    double *tol;        /* per row: what the linearised solution may leave of c */
     size_t cap_slots, cap_pairs, cap_rows;
     /* what the last call did */
     size_t rows;       /* rows solved (0: the stage did not run) */

@@ -20,7 +20,7 @@
  *
  * usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] [--passes P]
  *                  [--slop S] [--skin S] [--margin M] [--tolerance T]
- *                  [--accelerate-after K] [--variant V]
+ *                  [--accelerate-after K] [--accelerate-steps K] [--no-gas] [--variant V]
  * GJ_BENCH_NOISE_SEED in the environment picks another realisation of the
  * velocity noise (the spread of the overlap over realisations).
  * (default: the full table, about 8 minutes on the machine of
@@ -160,6 +160,7 @@ typedef struct {
 static int passes = 20;     /* position-correction passes (the stepper's default) */
 static double tolerance = 1e-3; /* the solve's relative tolerance */
 static double accelerate_after = -1.0; /* < 0: the stepper's default */
+static double accelerate_steps = -1.0; /* < 0: the stepper's default */
 static double margin = -1.0;           /* < 0: the stepper's default */
 static double slop = 5e-3;  /* overlap the correction leaves (the stepper's default) */
 static double skin = -1.0;  /* pair-list skin; < 0: the stepper's default */
@@ -221,6 +222,7 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
     CHECK(gj_stepper_set(s, "sweeps", sweeps));
     CHECK(gj_stepper_set(s, "tolerance", tolerance));
     if (accelerate_after >= 0.0) CHECK(gj_stepper_set(s, "accelerate_after", accelerate_after));
+    if (accelerate_steps >= 0.0) CHECK(gj_stepper_set(s, "accelerate_steps", accelerate_steps));
     if (margin >= 0.0) CHECK(gj_stepper_set(s, "margin", margin));
     CHECK(gj_stepper_set(s, "passes", passes));
     CHECK(gj_stepper_set(s, "slop", slop));
@@ -420,7 +422,7 @@ int main(int argc, char **argv)
 {
     size_t n = 0;
     double t_end = 0.0, dt = 0.0;
-    int sweeps = 0, quick = 0;
+    int sweeps = 0, quick = 0, gas = 1;
     const char *variant = "full";
     for (int k = 1; k < argc; k++) {
         if (strcmp(argv[k], "--quick") == 0) quick = 1;
@@ -435,11 +437,15 @@ int main(int argc, char **argv)
         else if (k + 1 < argc && strcmp(argv[k], "--margin") == 0) margin = atof(argv[++k]);
         else if (k + 1 < argc && strcmp(argv[k], "--accelerate-after") == 0)
             accelerate_after = atof(argv[++k]);
+        else if (k + 1 < argc && strcmp(argv[k], "--accelerate-steps") == 0)
+            accelerate_steps = atof(argv[++k]);
         else if (k + 1 < argc && strcmp(argv[k], "--skin") == 0) skin = atof(argv[++k]);
+        else if (strcmp(argv[k], "--no-gas") == 0) gas = 0;
         else {
             fprintf(stderr, "usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] "
                             "[--passes P] [--slop S] [--skin S] [--margin M] [--tolerance T] "
-                            "[--accelerate-after K] [--variant full|frictionless|no_target]\n");
+                            "[--accelerate-after K] [--accelerate-steps K] [--no-gas] "
+                            "[--variant full|frictionless|no_target]\n");
             return 2;
         }
     }
@@ -448,7 +454,7 @@ int main(int argc, char **argv)
          "cold_restarts,mean_contacts,mean_sweeps,mean_passes,list_builds,gas_energy_error,gas_Z_error");
     if (n > 0 || dt > 0.0 || sweeps > 0) { /* one row */
         row(n ? n : 20000, dt > 0 ? dt : 0.02, sweeps ? sweeps : 10, variant,
-            t_end > 0 ? t_end : 2.0, 1);
+            t_end > 0 ? t_end : 2.0, gas);
         return 0;
     }
     if (quick) {
