@@ -20,7 +20,12 @@
  *
  * usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] [--passes P]
  *                  [--slop S] [--skin S] [--margin M] [--tolerance T]
- *                  [--accelerate-after K] [--accelerate-steps K] [--no-gas] [--variant V]
+ *                  [--accelerate-after K] [--accelerate-steps K] [--no-gas]
+ *                  [--report-every T] [--variant V]
+ * --report-every T also prints, on stderr, a CSV line per T time units of
+ * the run (its ms per step, simulated time per second, largest end-of-step
+ * overlap over all pairs, mean contacts and correction passes): the
+ * column's hot start apart from the impact that follows.
  * GJ_BENCH_NOISE_SEED in the environment picks another realisation of the
  * velocity noise (the spread of the overlap over realisations).
  * (default: the full table, about 8 minutes on the machine of
@@ -161,6 +166,7 @@ static int passes = 20;     /* position-correction passes (the stepper's default
 static double tolerance = 1e-3; /* the solve's relative tolerance */
 static double accelerate_after = -1.0; /* < 0: the stepper's default */
 static double accelerate_steps = -1.0; /* < 0: the stepper's default */
+static double report_every = 0.0; /* > 0: a line per interval of this many time units on stderr */
 static double margin = -1.0;           /* < 0: the stepper's default */
 static double slop = 5e-3;  /* overlap the correction leaves (the stepper's default) */
 static double skin = -1.0;  /* pair-list skin; < 0: the stepper's default */
@@ -234,6 +240,14 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
     CHECK(gj_stepper_get(s, "margin", &res->margin));
     CHECK(gj_stepper_get(s, "accelerate_after", &res->accelerate_after));
     double wall = 0.0, mean_sum = 0.0;
+    /* The interval report (--report-every): the run's cost and error per
+     * stretch of simulated time, which show the column's hot start apart
+     * from the impact that follows. */
+    const long every = report_every > 0.0 ? lround(report_every / dt) : 0;
+    double wall_mark = 0.0, worst_interval = 0.0, contacts_interval = 0.0, passes_interval = 0.0;
+    if (every > 0)
+        fprintf(stderr, "interval,N,variant,dt,t_start,t_end,ms_per_step,sim_time_per_wall_s,"
+                        "max_overlap_all,mean_contacts,mean_passes\n");
     overlap_check oc;
     memset(&oc, 0, sizeof oc);
     gj_cells_init(&oc.cells);
@@ -250,19 +264,33 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
         mean_sum += v;
         CHECK(gj_stepper_diagnostic(s, "max_overlap_end", &v));
         res->max_overlap_end = fmax(res->max_overlap_end, v);
-        res->max_overlap_all = fmax(res->max_overlap_all, overlap_everywhere(&oc, g, no_target ? NULL : t));
+        const double worst_now = overlap_everywhere(&oc, g, no_target ? NULL : t);
+        res->max_overlap_all = fmax(res->max_overlap_all, worst_now);
+        worst_interval = fmax(worst_interval, worst_now);
         CHECK(gj_stepper_diagnostic(s, "residual", &v));
         res->residual = fmax(res->residual, v);
         CHECK(gj_stepper_diagnostic(s, "cold_restarts", &v));
         res->cold_restarts += v;
         CHECK(gj_stepper_diagnostic(s, "contacts", &v));
         res->mean_contacts += v / (double)steps;
+        contacts_interval += v;
         CHECK(gj_stepper_diagnostic(s, "sweeps", &v));
         res->mean_sweeps += v / (double)steps;
         CHECK(gj_stepper_diagnostic(s, "list_built", &v));
         res->list_builds += v;
         CHECK(gj_stepper_diagnostic(s, "passes", &v));
         res->mean_passes += v / (double)steps;
+        passes_interval += v;
+        if (every > 0 && ((k + 1) % every == 0 || k + 1 == steps)) {
+            const long done = (k % every) + 1; /* steps in this interval */
+            const double spent = wall - wall_mark;
+            fprintf(stderr, "interval,%zu,%s,%g,%g,%g,%.3f,%.3f,%.4f,%.0f,%.1f\n", n, variant, dt,
+                    dt * (double)(k + 1 - done), dt * (double)(k + 1), 1e3 * spent / (double)done,
+                    dt * (double)done / spent, worst_interval, contacts_interval / (double)done,
+                    passes_interval / (double)done);
+            wall_mark = wall;
+            worst_interval = contacts_interval = passes_interval = 0.0;
+        }
     }
     gj_cells_free(&oc.cells);
     gj_cell_pairs_free(&oc.pairs);
@@ -441,10 +469,12 @@ int main(int argc, char **argv)
             accelerate_steps = atof(argv[++k]);
         else if (k + 1 < argc && strcmp(argv[k], "--skin") == 0) skin = atof(argv[++k]);
         else if (strcmp(argv[k], "--no-gas") == 0) gas = 0;
+        else if (k + 1 < argc && strcmp(argv[k], "--report-every") == 0)
+            report_every = atof(argv[++k]);
         else {
             fprintf(stderr, "usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] "
                             "[--passes P] [--slop S] [--skin S] [--margin M] [--tolerance T] "
-                            "[--accelerate-after K] [--accelerate-steps K] [--no-gas] "
+                            "[--accelerate-after K] [--accelerate-steps K] [--no-gas] [--report-every T] "
                             "[--variant full|frictionless|no_target]\n");
             return 2;
         }
