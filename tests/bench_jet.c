@@ -28,8 +28,9 @@
  * column's hot start apart from the impact that follows.
  * GJ_BENCH_NOISE_SEED in the environment picks another realisation of the
  * velocity noise (the spread of the overlap over realisations).
- * (default: the full table, about 8 minutes on the machine of
- * doc/performance.md). The 20,000-grain packing (about 15 s to make) is
+ * (default: the full table, about 3 minutes on the machine of
+ * doc/performance.md, its last row the 140,000-grain impact over 48 time
+ * units). The 20,000-grain packing (about 15 s to make) is
  * cached in bench_jet_pack_20000.bin in the working directory. Prints CSV. */
 #include <granjet/granjet.h>
 
@@ -505,5 +506,15 @@ int main(int argc, char **argv)
     row(140000, 0.01, 10, "full", 2.0, 0);
     row(140000, 0.02, 10, "full", 2.0, 0);
     longer_rows(140000, 2.0, 0);
+    /* Past the column's hot start: the impact over 48 time units, at the
+     * settings that kept every pair under 1 % there in every noise
+     * realisation tried (doc/performance.md), with the interval report on
+     * stderr. */
+    passes = 100;
+    margin = 0.3;
+    skin = 0.6;
+    accelerate_after = 10.0;
+    report_every = 8.0;
+    row(140000, 0.04, 10, "full", 48.0, 0);
     return 0;
 }
