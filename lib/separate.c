@@ -198,16 +198,15 @@ static inline double accel_point(const gj_sep_row *q, int restart, double beta)
 }
 
 /* The displacements M^-1 J^T v of the working set, v being each row's
- * extrapolated point (point != 0) or its l. */
-static void accel_displace(gj_separate_accel *a, size_t nl, size_t nr, int point, int restart,
-                           double beta)
+ * extrapolated point (restart: its l). */
+static void accel_displace(gj_separate_accel *a, size_t nl, size_t nr, int restart, double beta)
 {
     const gj_sep_row *row = a->row;
     gj_sep_local *g = a->grain;
     for (size_t k = 0; k < nl; k++) g[k].dx = g[k].dy = 0.0;
     for (size_t k = 0; k < nr; k++) {
         const gj_sep_row *q = &row[k];
-        const double v = point ? accel_point(q, restart, beta) : q->l;
+        const double v = accel_point(q, restart, beta);
         if (v == 0.0) continue;
         gj_sep_local *gi = &g[q->i];
         gi->dx -= gi->w * v * q->ux;
@@ -272,17 +271,15 @@ static void accelerate(const gj_cell_pair *pairs, size_t npairs, gj_sep_body *b,
     gj_sep_local *lg = a->grain;
     gj_sep_row *row = a->row;
     /* Step 1 / L with L >= the largest eigenvalue of W: a row's absolute
-     * sum is at most w_i deg_i + w_j deg_j (|u_k . u_l| <= 1). The degrees
-     * are counted in dx. */
-    for (size_t g = 0; g < nl; g++) lg[g].dx = 0.0;
+     * sum is at most w_i deg_i + w_j deg_j (|u_k . u_l| <= 1). */
     for (size_t k = 0; k < nr; k++) {
-        lg[row[k].i].dx += 1.0;
-        if (row[k].j != GJ_SEP_WALL) lg[row[k].j].dx += 1.0;
+        lg[row[k].i].deg += 1.0;
+        if (row[k].j != GJ_SEP_WALL) lg[row[k].j].deg += 1.0;
     }
     double lipschitz = 0.0;
     for (size_t k = 0; k < nr; k++) {
         const gj_sep_row *q = &row[k];
-        double v = lg[q->i].w * lg[q->i].dx + (q->j != GJ_SEP_WALL ? lg[q->j].w * lg[q->j].dx : 0.0);
+        double v = lg[q->i].w * lg[q->i].deg + (q->j != GJ_SEP_WALL ? lg[q->j].w * lg[q->j].deg : 0.0);
         lipschitz = v > lipschitz ? v : lipschitz;
     }
     size_t steps = 0;
@@ -293,7 +290,7 @@ static void accelerate(const gj_cell_pair *pairs, size_t npairs, gj_sep_body *b,
         while (steps < a->iterations) {
             /* One gradient step from the extrapolated point: the rows'
              * displacements, then each row's projected step, in one pass. */
-            accel_displace(a, nl, nr, 1, restart, beta);
+            accel_displace(a, nl, nr, restart, beta);
             double dot = 0.0;
             for (size_t k = 0; k < nr; k++) {
                 gj_sep_row *q = &row[k];
@@ -315,12 +312,12 @@ static void accelerate(const gj_cell_pair *pairs, size_t npairs, gj_sep_body *b,
             }
             if (steps % 10 != 0) continue;
             /* Converged when every row is within its tolerance of the aim. */
-            accel_displace(a, nl, nr, 0, 0, 0.0);
+            accel_displace(a, nl, nr, 1, 0.0); /* of l */
             size_t k = 0;
             while (k < nr && row[k].c - accel_gain(&row[k], lg) <= a->tol[k]) k++;
             if (k == nr) break;
         }
-        accel_displace(a, nl, nr, 0, 0, 0.0);
+        accel_displace(a, nl, nr, 1, 0.0);
     } else
         for (size_t g = 0; g < nl; g++) lg[g].dx = lg[g].dy = 0.0;
     for (size_t g = 0; g < nl; g++) {

@@ -102,11 +102,14 @@ typedef struct {
     double l, l_prev; /* push magnitude now and at the previous step */
 } gj_sep_row;
 
+_Static_assert(sizeof(gj_sep_row) == 48, "a row is 48 bytes");
+
 #define GJ_SEP_WALL UINT32_MAX
 
-/* Per working-set grain: its displacement M^-1 J^T v and inverse mass. */
+/* Per working-set grain: its displacement M^-1 J^T v, inverse mass and
+ * number of rows (for the step's bound). */
 typedef struct {
-    double dx, dy, w, spare_;
+    double dx, dy, w, deg;
 } gj_sep_local;
 
 typedef struct {
