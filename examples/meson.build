@@ -19,7 +19,7 @@ if cairo_dep.found()
     jet_args += ['-DGJ_HAVE_FONTCONFIG']
   endif
 endif
-granjet_jet = executable('granjet-jet', 'granjet-jet.c',
+granjet_jet = executable('granjet-jet', 'granjet-jet.c', 'jet_pictures.c',
   c_args : jet_args,
   dependencies : [granjet_dep, m_dep, cairo_dep, fontconfig_dep],
   install : true)
@@ -34,3 +34,9 @@ if py_inst.found()
           'python/granjet/_handles.py', 'python/granjet/_lib.py'),
     subdir : 'granjet', pure : true)
 endif
+
+# The experiment in a few lines of C (also compiled against the installed
+# library by tests/install_consume.sh); run as a smoke test.
+impact_example = executable('impact', 'impact.c',
+  dependencies : [granjet_dep],
+  install : false)

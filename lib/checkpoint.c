@@ -14,6 +14,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "afile.h"
 #include "checkpoint_internal.h"
 #include "ckpt.h"
 #include "object.h"
@@ -22,17 +23,8 @@
 
 /* ---- The kinds of handles ------------------------------------------------ */
 
-typedef struct {
-    uint32_t tag;
-    const char *name;
-    uint32_t version;
-    void (*save)(const void *h, gj_ckw *w);
-    gj_status (*load)(gj_ckr *r, void **out);
-    void (*swap)(void *live, void *staged);
-    void (*destroy)(void *h);
-} ck_kind;
 
-/* Adapters from the typed module entry points (ckpt.h) to ck_kind's. */
+/* Adapters from the typed module entry points (ckpt.h) to gj_ckpt_kind's. */
 #define CK_ADAPT(prefix, type)                                                \
     static void prefix##_save_any(const void *h, gj_ckw *w)                   \
     { prefix##_ckpt_save((const type *)h, w); }                               \
@@ -56,14 +48,16 @@ CK_ADAPT(gj_field, gj_field)
 CK_ADAPT(gj_corr, gj_corr)
 CK_ADAPT(gj_bhist, gj_bhist)
 CK_ADAPT(gj_cone, gj_cone)
+CK_ADAPT(gj_pvd, gj_pvd)
 
 #define CK_KIND(prefix, tag, label)                                           \
     {tag, label, prefix##_CKPT_VERSION, prefix##_save_any, prefix##_load_any, \
      prefix##_swap_any, prefix##_destroy_any}
 
-enum { K_GRAINS, K_STEPPER, K_TARGET, K_BOUNDARY, K_JET, K_FIELD, K_CORR, K_BHIST, K_CONE, NKINDS };
+enum { K_GRAINS, K_STEPPER, K_TARGET, K_BOUNDARY, K_JET, K_FIELD, K_CORR, K_BHIST, K_CONE, K_PVD,
+       NKINDS };
 
-static const ck_kind kinds[NKINDS] = {
+static const gj_ckpt_kind kinds[NKINDS] = {
     CK_KIND(gj_grains, GJ_CKPT_GRAINS, "grains"),
     CK_KIND(gj_stepper, GJ_CKPT_STEPPER, "stepper"),
     CK_KIND(gj_target, GJ_CKPT_TARGET, "target"),
@@ -73,27 +67,21 @@ static const ck_kind kinds[NKINDS] = {
     CK_KIND(gj_corr, GJ_CKPT_CORR, "corr"),
     CK_KIND(gj_bhist, GJ_CKPT_BHIST, "bhist"),
     CK_KIND(gj_cone, GJ_CKPT_CONE, "cone"),
+    CK_KIND(gj_pvd, GJ_CKPT_PVD, "pvd"),
 };
 
-/* The kind of a section tag, or -1 (the user section is not a kind). */
-static int kind_of_tag(uint32_t tag)
-{
-    for (int k = 0; k < NKINDS; k++)
-        if (kinds[k].tag == tag) return k;
-    return -1;
-}
 
 /* ---- The handle ---------------------------------------------------------- */
 
 typedef struct {
-    int kind;
+    const gj_ckpt_kind *kind;
     void *handle; /* borrowed */
     char name[GJ_CKPT_NAME_MAX + 1];
 } ck_entry;
 
 struct gj_checkpoint {
     gj_object base;
-    double sync;
+    double sync, partial;
     size_t count;
     ck_entry entry[CK_MAX_HANDLES];
     unsigned char *user;
@@ -103,6 +91,9 @@ struct gj_checkpoint {
 static const gj_param_desc checkpoint_params[] = {
     {"sync", "1: fsync the file before the rename and its directory after (0: faster, not durable)",
      GJ_PARAM_INT, 0.0, 1.0, 0, 0, 1.0, offsetof(gj_checkpoint, sync), NULL},
+    {"partial", "1: a load skips the sections of handles not registered (part of a file); 0: "
+                "the file must hold exactly the registered handles",
+     GJ_PARAM_INT, 0.0, 1.0, 0, 0, 0.0, offsetof(gj_checkpoint, partial), NULL},
 };
 static const gj_param_table checkpoint_table = {
     checkpoint_params, sizeof checkpoint_params / sizeof checkpoint_params[0]};
@@ -128,11 +119,31 @@ GJ_API void gj_checkpoint_destroy(gj_checkpoint *ck)
 
 GJ_DEFINE_OBJECT_API(gj_checkpoint, gj_checkpoint)
 
-static gj_status add(gj_checkpoint *ck, int kind, void *handle, const char *name)
+const gj_ckpt_kind *gj_checkpoint_kind(uint32_t tag)
+{
+    for (int k = 0; k < NKINDS; k++)
+        if (kinds[k].tag == tag) return &kinds[k];
+    return NULL;
+}
+
+/* The kind of a section tag: one of the library's, or one a module outside
+ * this layer registered a handle of (gj_checkpoint_add_kind()); NULL for
+ * the user section or an unknown tag. */
+static const gj_ckpt_kind *kind_of_tag(const gj_checkpoint *ck, uint32_t tag)
+{
+    const gj_ckpt_kind *k = gj_checkpoint_kind(tag);
+    if (k != NULL) return k;
+    for (size_t e = 0; e < ck->count; e++)
+        if (ck->entry[e].kind->tag == tag) return ck->entry[e].kind;
+    return NULL;
+}
+
+gj_status gj_checkpoint_add_kind(gj_checkpoint *ck, const gj_ckpt_kind *kind, void *handle,
+                                 const char *name)
 {
     GJ_CHECK_HANDLE(ck);
     if (handle == NULL)
-        return gj_fail(&ck->base, GJ_ERR_NULL, "the %s handle must not be NULL", kinds[kind].name);
+        return gj_fail(&ck->base, GJ_ERR_NULL, "the %s handle must not be NULL", kind->name);
     if (name == NULL) name = "";
     size_t len = strlen(name);
     if (len > GJ_CKPT_NAME_MAX)
@@ -142,11 +153,11 @@ static gj_status add(gj_checkpoint *ck, int kind, void *handle, const char *name
         const ck_entry *e = &ck->entry[i];
         if (e->handle == handle)
             return gj_fail(&ck->base, GJ_ERR_STATE, "this handle is already registered as %s '%s'",
-                           kinds[e->kind].name, e->name);
+                           e->kind->name, e->name);
         if (e->kind == kind && strcmp(e->name, name) == 0)
             return gj_fail(&ck->base, GJ_ERR_STATE,
                            "a %s named '%s' is already registered: give each a distinct name",
-                           kinds[kind].name, name);
+                           kind->name, name);
     }
     if (ck->count == CK_MAX_HANDLES)
         return gj_fail(&ck->base, GJ_ERR_SIZE, "at most %d handles can be registered",
@@ -160,49 +171,54 @@ static gj_status add(gj_checkpoint *ck, int kind, void *handle, const char *name
 
 GJ_API gj_status gj_checkpoint_add_grains(gj_checkpoint *ck, gj_grains *grains, const char *name)
 {
-    return add(ck, K_GRAINS, grains, name);
+    return gj_checkpoint_add_kind(ck, &kinds[K_GRAINS], grains, name);
 }
 
 GJ_API gj_status gj_checkpoint_add_stepper(gj_checkpoint *ck, gj_stepper *stepper,
                                            const char *name)
 {
-    return add(ck, K_STEPPER, stepper, name);
+    return gj_checkpoint_add_kind(ck, &kinds[K_STEPPER], stepper, name);
 }
 
 GJ_API gj_status gj_checkpoint_add_target(gj_checkpoint *ck, gj_target *target, const char *name)
 {
-    return add(ck, K_TARGET, target, name);
+    return gj_checkpoint_add_kind(ck, &kinds[K_TARGET], target, name);
 }
 
 GJ_API gj_status gj_checkpoint_add_boundary(gj_checkpoint *ck, gj_boundary *boundary,
                                             const char *name)
 {
-    return add(ck, K_BOUNDARY, boundary, name);
+    return gj_checkpoint_add_kind(ck, &kinds[K_BOUNDARY], boundary, name);
 }
 
 GJ_API gj_status gj_checkpoint_add_jet(gj_checkpoint *ck, gj_jet *jet, const char *name)
 {
-    return add(ck, K_JET, jet, name);
+    return gj_checkpoint_add_kind(ck, &kinds[K_JET], jet, name);
 }
 
 GJ_API gj_status gj_checkpoint_add_field(gj_checkpoint *ck, gj_field *field, const char *name)
 {
-    return add(ck, K_FIELD, field, name);
+    return gj_checkpoint_add_kind(ck, &kinds[K_FIELD], field, name);
 }
 
 GJ_API gj_status gj_checkpoint_add_corr(gj_checkpoint *ck, gj_corr *corr, const char *name)
 {
-    return add(ck, K_CORR, corr, name);
+    return gj_checkpoint_add_kind(ck, &kinds[K_CORR], corr, name);
 }
 
 GJ_API gj_status gj_checkpoint_add_bhist(gj_checkpoint *ck, gj_bhist *bhist, const char *name)
 {
-    return add(ck, K_BHIST, bhist, name);
+    return gj_checkpoint_add_kind(ck, &kinds[K_BHIST], bhist, name);
 }
 
 GJ_API gj_status gj_checkpoint_add_cone(gj_checkpoint *ck, gj_cone *cone, const char *name)
 {
-    return add(ck, K_CONE, cone, name);
+    return gj_checkpoint_add_kind(ck, &kinds[K_CONE], cone, name);
+}
+
+GJ_API gj_status gj_checkpoint_add_pvd(gj_checkpoint *ck, gj_pvd *pvd, const char *name)
+{
+    return gj_checkpoint_add_kind(ck, &kinds[K_PVD], pvd, name);
 }
 
 GJ_API gj_status gj_checkpoint_clear(gj_checkpoint *ck)
@@ -290,7 +306,7 @@ gj_status gj_checkpoint_build(gj_checkpoint *ck, gj_ckw *w)
     uint64_t sections = 0;
     for (size_t i = 0; i < ck->count; i++) {
         const ck_entry *e = &ck->entry[i];
-        const ck_kind *k = &kinds[e->kind];
+        const gj_ckpt_kind *k = e->kind;
         size_t at = section_begin(w, k->tag, k->version, e->name);
         k->save(e->handle, w);
         section_end(w, at, e->name);
@@ -331,109 +347,7 @@ gj_status gj_checkpoint_build(gj_checkpoint *ck, gj_ckw *w)
     return GJ_OK;
 }
 
-/* ---- Atomic write -------------------------------------------------------- */
-
-/* errno's text, thread-safely (the XSI strerror_r of _DEFAULT_SOURCE). */
-static const char *reason(int err, char *buf, size_t size)
-{
-    if (strerror_r(err, buf, size) != 0) snprintf(buf, size, "error %d", err);
-    return buf;
-}
-
-static gj_status io_fail(gj_checkpoint *ck, const char *what, const char *path, int err)
-{
-    char text[96];
-    return gj_fail(&ck->base, GJ_ERR_IO, "%s '%s': %s", what, path, reason(err, text, sizeof text));
-}
-
-static int write_all(int fd, const unsigned char *p, size_t n)
-{
-    while (n > 0) {
-        ssize_t k = write(fd, p, n);
-        if (k < 0) {
-            if (errno == EINTR) continue;
-            return -1;
-        }
-        if (k == 0) { /* no progress and no error: call it a full disc */
-            errno = ENOSPC;
-            return -1;
-        }
-        p += k;
-        n -= (size_t)k;
-    }
-    return 0;
-}
-
-/* Syncs the directory holding path, so that the rename itself is durable.
- * Where the directory cannot be opened for reading, or the file system
- * cannot sync directories, there is nothing more to do. */
-static gj_status sync_directory(gj_checkpoint *ck, const char *path, char *dir)
-{
-    const char *slash = strrchr(path, '/');
-    if (slash == NULL) {
-        strcpy(dir, ".");
-    } else if (slash == path) {
-        strcpy(dir, "/");
-    } else {
-        memcpy(dir, path, (size_t)(slash - path));
-        dir[slash - path] = '\0';
-    }
-    int fd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (fd < 0) return GJ_OK;
-    int rc = fsync(fd), err = errno;
-    close(fd);
-    if (rc != 0 && err != EINVAL && err != ENOTSUP && err != EROFS)
-        return io_fail(ck, "saved, but cannot sync the directory of", path, err);
-    return GJ_OK;
-}
-
-static gj_status write_atomic(gj_checkpoint *ck, const char *path, const unsigned char *data,
-                              size_t size)
-{
-    /* The temporary file: same directory (a rename cannot cross file
-     * systems), a name of this process that no other writer uses (O_EXCL
-     * makes sure). */
-    const size_t plen = strlen(path);
-    char *tmp = malloc(plen + 64);
-    if (tmp == NULL) return gj_fail(&ck->base, GJ_ERR_NOMEM, "out of memory for a file name");
-    int fd = -1, err = 0;
-    for (int attempt = 0; attempt < 1000 && fd < 0; attempt++) {
-        snprintf(tmp, plen + 64, "%s.tmp-%ld-%d", path, (long)getpid(), attempt);
-        fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-        err = errno;
-        if (fd < 0 && err != EEXIST) break;
-    }
-    gj_status st = GJ_OK;
-    if (fd < 0) {
-        st = io_fail(ck, "cannot create the temporary file", tmp, err);
-        free(tmp);
-        return st;
-    }
-    const char *failed = NULL;
-    if (write_all(fd, data, size) != 0) failed = "cannot write";
-    else if (ck->sync != 0.0 && fsync(fd) != 0) failed = "cannot sync";
-    err = errno;
-    if (close(fd) != 0 && failed == NULL) {
-        failed = "cannot close";
-        err = errno;
-    }
-    if (failed == NULL && rename(tmp, path) != 0) {
-        err = errno;
-        st = gj_fail(&ck->base, GJ_ERR_IO, "cannot rename '%s' to '%s': %s", tmp, path,
-                     reason(err, (char[96]){0}, 96));
-    } else if (failed != NULL) {
-        st = io_fail(ck, failed, tmp, err);
-    }
-    if (st != GJ_OK) {
-        unlink(tmp); /* the previous checkpoint at path is untouched */
-        free(tmp);
-        return st;
-    }
-    /* tmp has room for the directory's name (it is a prefix of path). */
-    if (ck->sync != 0.0) st = sync_directory(ck, path, tmp);
-    free(tmp);
-    return st;
-}
+/* ---- Saving -------------------------------------------------------------- */
 
 GJ_API gj_status gj_checkpoint_save(gj_checkpoint *ck, const char *path)
 {
@@ -443,16 +357,28 @@ GJ_API gj_status gj_checkpoint_save(gj_checkpoint *ck, const char *path)
     gj_ckw w;
     gj_status st = gj_checkpoint_build(ck, &w);
     if (st != GJ_OK) return st;
-    st = write_atomic(ck, path, w.buf, w.len);
+    gj_afile out;
+    st = gj_afile_open(&out, &ck->base, path);
+    if (st == GJ_OK) {
+        gj_afile_write(&out, w.buf, w.len);
+        st = gj_afile_commit(&out, ck->sync != 0.0);
+    }
     gj_ckw_free(&w);
     return st;
+}
+
+static gj_status io_fail(gj_checkpoint *ck, const char *what, const char *path, int err)
+{
+    char text[96];
+    return gj_fail(&ck->base, GJ_ERR_IO, "%s '%s': %s", what, path,
+                   gj_afile_reason(err, text, sizeof text));
 }
 
 /* ---- Loading ------------------------------------------------------------- */
 
 typedef struct {
     uint32_t tag, version;
-    int kind;                /* -1: the user section */
+    const gj_ckpt_kind *kind; /* NULL: the user section */
     char name[GJ_CKPT_NAME_MAX + 1];
     const unsigned char *body;
     size_t size;
@@ -538,10 +464,20 @@ static gj_status split(gj_checkpoint *ck, const char *origin, const unsigned cha
         s->body = data + pos;
         s->size = (size_t)blen;
         pos += s->size;
-        s->kind = kind_of_tag(s->tag);
-        const char *label = s->kind >= 0 ? kinds[s->kind].name : "user";
-        uint32_t known = s->kind >= 0 ? kinds[s->kind].version : 1;
-        if (s->kind < 0 && s->tag != GJ_CKPT_USER)
+        s->kind = kind_of_tag(ck, s->tag);
+        s->entry = 0;
+        const char *label = s->kind != NULL ? s->kind->name : "user";
+        uint32_t known = s->kind != NULL ? s->kind->version : 1;
+        if (s->kind == NULL && s->tag != GJ_CKPT_USER && ck->partial != 0.0) {
+            s->entry = SIZE_MAX; /* a kind nothing is registered for: skipped */
+            continue;
+        }
+        if (s->kind == NULL && s->tag == GJ_CKPT_IMPACT)
+            return gj_fail(&ck->base, GJ_ERR_STATE,
+                           "%s holds an impact named '%s', but no such handle is registered "
+                           "(gj_checkpoint_add_impact)",
+                           origin, s->name);
+        if (s->kind == NULL && s->tag != GJ_CKPT_USER)
             return gj_fail(&ck->base, GJ_ERR_PARSE,
                            "%s: section %zu ('%s') has unknown type %u (written by a newer "
                            "library?)",
@@ -551,7 +487,7 @@ static gj_status split(gj_checkpoint *ck, const char *origin, const unsigned cha
                            "%s: section %zu (%s '%s') has version %u; this library reads version "
                            "%u",
                            origin, i, label, s->name, (unsigned)s->version, (unsigned)known);
-        if (s->kind < 0 && nlen != 0)
+        if (s->kind == NULL && nlen != 0)
             return gj_fail(&ck->base, GJ_ERR_PARSE, "%s: the user section has a name ('%s')",
                            origin, s->name);
         for (size_t j = 0; j < i; j++)
@@ -571,28 +507,32 @@ static gj_status match(gj_checkpoint *ck, const char *origin, ck_section *sec, s
 {
     size_t matched = 0;
     for (size_t i = 0; i < nsec; i++) {
-        if (sec[i].kind < 0) continue;
+        if (sec[i].kind == NULL) continue;
         size_t e = 0;
         while (e < ck->count &&
                !(ck->entry[e].kind == sec[i].kind && strcmp(ck->entry[e].name, sec[i].name) == 0))
             e++;
+        if (e == ck->count && ck->partial != 0.0) {
+            sec[i].entry = SIZE_MAX; /* not loaded */
+            continue;
+        }
         if (e == ck->count)
             return gj_fail(&ck->base, GJ_ERR_STATE,
                            "%s holds a %s named '%s', but no such handle is registered "
                            "(gj_checkpoint_add_%s)",
-                           origin, kinds[sec[i].kind].name, sec[i].name, kinds[sec[i].kind].name);
+                           origin, sec[i].kind->name, sec[i].name, sec[i].kind->name);
         sec[i].entry = e;
         matched++;
     }
     if (matched == ck->count) return GJ_OK;
     for (size_t e = 0; e < ck->count; e++) {
         size_t i = 0;
-        while (i < nsec && !(sec[i].kind >= 0 && sec[i].entry == e)) i++;
+        while (i < nsec && !(sec[i].kind != NULL && sec[i].entry == e)) i++;
         if (i == nsec)
             return gj_fail(&ck->base, GJ_ERR_STATE,
                            "the registered %s '%s' is not in %s: the file holds another set of "
                            "handles",
-                           kinds[ck->entry[e].kind].name, ck->entry[e].name, origin);
+                           ck->entry[e].kind->name, ck->entry[e].name, origin);
     }
     return GJ_OK; /* not reached: the counts differ only if some entry is unmatched */
 }
@@ -632,7 +572,8 @@ gj_status gj_checkpoint_load_buffer(gj_checkpoint *ck, const void *buffer, size_
         const ck_section *s = &sec[i];
         char where[200];
         gj_ckr r = {s->body, s->size, 0, where, ck->base.errmsg, sizeof ck->base.errmsg, s->version};
-        if (s->kind < 0) {
+        if (s->entry == SIZE_MAX) continue; /* partial: no handle for it */
+        if (s->kind == NULL) {
             snprintf(where, sizeof where, "%.100s: the user section", origin);
             size_t n;
             st = gj_ckr_count(&r, "user bytes", 1, &n);
@@ -648,13 +589,13 @@ gj_status gj_checkpoint_load_buffer(gj_checkpoint *ck, const void *buffer, size_
             if (st == GJ_OK) st = gj_ckr_end(&r);
             continue;
         }
-        snprintf(where, sizeof where, "%.100s: %s '%s'", origin, kinds[s->kind].name, s->name);
-        st = kinds[s->kind].load(&r, &staged[s->entry]);
+        snprintf(where, sizeof where, "%.100s: %s '%s'", origin, s->kind->name, s->name);
+        st = s->kind->load(&r, &staged[s->entry]);
     }
     if (st != GJ_OK) goto out;
     /* Everything is valid: commit. Nothing below can fail. */
     for (size_t e = 0; e < ck->count; e++) {
-        const ck_kind *k = &kinds[ck->entry[e].kind];
+        const gj_ckpt_kind *k = ck->entry[e].kind;
         k->swap(ck->entry[e].handle, staged[e]);
         k->destroy(staged[e]); /* now holds the old state */
         staged[e] = NULL;
@@ -666,7 +607,7 @@ gj_status gj_checkpoint_load_buffer(gj_checkpoint *ck, const void *buffer, size_
 out:
     if (staged != NULL)
         for (size_t e = 0; e < ck->count; e++)
-            if (staged[e] != NULL) kinds[ck->entry[e].kind].destroy(staged[e]);
+            if (staged[e] != NULL) ck->entry[e].kind->destroy(staged[e]);
     free(staged);
     free(sec);
     free(user);

@@ -4,9 +4,32 @@
 #define GJ_LIB_CHECKPOINT_INTERNAL_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "granjet/checkpoint.h"
 #include "ckpt.h"
+
+/* A kind of section: its tag (ckpt.h), its name in messages, the version
+ * it writes (and the newest it reads), and the entry points of ckpt.h's
+ * GJ_DECLARE_CKPT taking the handle as a void pointer. */
+typedef struct gj_ckpt_kind {
+    uint32_t tag;
+    const char *name;
+    uint32_t version;
+    void (*save)(const void *h, gj_ckw *w);
+    gj_status (*load)(gj_ckr *r, void **out);
+    void (*swap)(void *live, void *staged);
+    void (*destroy)(void *h);
+} gj_ckpt_kind;
+
+/* The library's kind of section `tag` (ckpt.h: grains to pvd), or NULL. */
+const gj_ckpt_kind *gj_checkpoint_kind(uint32_t tag);
+
+/* Registers a handle of `kind` (a static object) under `name`: how a module
+ * of a later layer (the experiment) adds its own section without this layer
+ * knowing it. The rules of the gj_checkpoint_add_* functions. */
+gj_status gj_checkpoint_add_kind(gj_checkpoint *ck, const gj_ckpt_kind *kind, void *handle,
+                                 const char *name);
 
 /* The file gj_checkpoint_save() would write, built into w (freed by the
  * caller with gj_ckw_free(); nothing to free on failure). */

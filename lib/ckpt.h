@@ -47,7 +47,9 @@ enum {
     GJ_CKPT_CORR = 7,
     GJ_CKPT_BHIST = 8,
     GJ_CKPT_CONE = 9,
-    GJ_CKPT_USER = 10
+    GJ_CKPT_USER = 10,
+    GJ_CKPT_IMPACT = 11,
+    GJ_CKPT_PVD = 12
 };
 
 /* CRC-64/XZ (ECMA-182 polynomial, reflected, init and final xor ~0): the
@@ -149,14 +151,16 @@ struct gj_field;
 struct gj_corr;
 struct gj_bhist;
 struct gj_cone;
+struct gj_pvd;
 GJ_DECLARE_CKPT(gj_grains, struct gj_grains, 1)
 GJ_DECLARE_CKPT(gj_stepper, struct gj_stepper, 3)
 GJ_DECLARE_CKPT(gj_target, struct gj_target, 1)
 GJ_DECLARE_CKPT(gj_boundary, struct gj_boundary, 1)
-GJ_DECLARE_CKPT(gj_jet, struct gj_jet, 1)
+GJ_DECLARE_CKPT(gj_jet, struct gj_jet, 2)
 GJ_DECLARE_CKPT(gj_field, struct gj_field, 1)
 GJ_DECLARE_CKPT(gj_corr, struct gj_corr, 1)
 GJ_DECLARE_CKPT(gj_bhist, struct gj_bhist, 1)
 GJ_DECLARE_CKPT(gj_cone, struct gj_cone, 1)
+GJ_DECLARE_CKPT(gj_pvd, struct gj_pvd, 1)
 
 #endif

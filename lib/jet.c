@@ -5,11 +5,13 @@
 #include "granjet/jet.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cells.h"
+#include "grow.h"
 #include "grains_internal.h"
 #include "mathconst.h"
 #include "object.h"
@@ -44,9 +46,23 @@ typedef struct {
  * the domain were moved step by step, the injected ones in one product. */
 #define JET_CHECK_SLACK 1e-9
 
+/* A grain of the jet still in its nozzle: on free flight at x = x0,
+ * y = c - u0 t (c = its y at entry + u0 times the clock then). */
+typedef struct {
+    uint64_t id;
+    double x0, c;
+} jet_nozzle_entry;
+
+/* A grain the nozzle moved in this call, as it was (to undo the move if
+ * the call fails). */
+typedef struct {
+    size_t index;
+    double x, y, vx, vy, w;
+} jet_nozzle_saved;
+
 struct gj_jet {
     gj_object base;
-    double width, u0, phi, p, seed, centre_x, y_inject, block_length, relax_tol;
+    double width, u0, phi, p, seed, centre_x, y_inject, block_length, relax_tol, nozzle;
 
     /* state since creation or the last reset */
     double time;       /* the jet's clock */
@@ -57,6 +73,13 @@ struct gj_jet {
     double area_made;  /* pi r^2 summed over the final and the top grains */
     double max_overlap;
     uint64_t rounds;
+
+    /* the grains injected whose free flight is still in the nozzle, in
+     * order of entry */
+    jet_nozzle_entry *nz;
+    size_t nnz, nz_cap;
+    jet_nozzle_saved *nz_saved;
+    size_t nz_saved_cap;
 
     /* final, not yet injected: queue[head .. head + pending), sorted by (s, seq) */
     jet_grain *queue;
@@ -76,6 +99,7 @@ struct gj_jet {
     size_t made_cap;
     /* scratch of an injection: the due grains, and the entrance check */
     double *ix, *iy, *ivx, *ivy, *ir;
+    uint64_t *iid;
     size_t inject_cap;
     double *cx, *cy, *cr;
     size_t *cidx; /* index in the grains handle, or SIZE_MAX for a new grain */
@@ -103,6 +127,9 @@ static const gj_param_desc jet_params[] = {
      GJ_PARAM_REAL, 24.0, INFINITY, 0, 1, 40.0, offsetof(gj_jet, block_length), NULL},
     {"relax_tol", "largest overlap left by the packing, over the smaller radius", GJ_PARAM_REAL,
      1e-9, 0.01, 0, 0, 1e-3, offsetof(gj_jet, relax_tol), NULL},
+    {"nozzle", "nozzle length below y_inject, in jet widths: grains whose free flight is in it "
+               "fly at (0, -u0) exactly (0: none)",
+     GJ_PARAM_REAL, 0.0, 100.0, 0, 0, 0.25, offsetof(gj_jet, nozzle), NULL},
 };
 static const gj_param_table jet_table = {jet_params, sizeof jet_params / sizeof jet_params[0]};
 
@@ -194,6 +221,7 @@ static void drop_state(gj_jet *j)
     j->rounds = 0;
     j->head = j->pending = 0;
     j->nslab = 0;
+    j->nnz = 0;
 }
 
 GJ_API void gj_jet_destroy(gj_jet *j)
@@ -212,6 +240,9 @@ GJ_API void gj_jet_destroy(gj_jet *j)
     free(j->ivx);
     free(j->ivy);
     free(j->ir);
+    free(j->iid);
+    free(j->nz);
+    free(j->nz_saved);
     free(j->cx);
     free(j->cy);
     free(j->cr);
@@ -233,36 +264,27 @@ GJ_API gj_status gj_jet_reset(gj_jet *j)
 
 static gj_status check_frozen(gj_jet *j, const char *name, double value)
 {
-    if (!started(j)) return GJ_OK;
-    double current;
-    gj_status st = gj_object_get(&j->base, name, &current);
-    if (st != GJ_OK || value == current) return st;
-    return gj_fail(&j->base, GJ_ERR_STATE,
-                   "%s cannot change once the jet has started (%s = %s, %zu blocks made, time "
-                   "%s): call gj_jet_reset() before setting it to %s",
-                   name, name, GJ_NUM(current), j->blocks, GJ_NUM(j->time), GJ_NUM(value));
+    char state[160];
+    snprintf(state, sizeof state, "the jet has started (%zu blocks made, time %s)", j->blocks,
+             GJ_NUM(j->time));
+    return gj_object_check_frozen(&j->base, name, value, started(j), state,
+                                  "call gj_jet_reset() before setting it to");
 }
 
 GJ_API gj_status gj_jet_set(gj_jet *j, const char *name, double value)
 {
     GJ_CHECK_HANDLE(j);
-    /* NaN and unknown names get the generic messages. */
-    if (name != NULL && !isnan(value)) {
-        gj_status st = check_frozen(j, name, value);
-        if (st != GJ_OK && st != GJ_ERR_UNKNOWN_PARAM) return st;
-    }
-    return gj_object_set(&j->base, name, value);
+    gj_status st = check_frozen(j, name, value);
+    return st != GJ_OK ? st : gj_object_set(&j->base, name, value);
 }
 
 GJ_API gj_status gj_jet_set_text(gj_jet *j, const char *name, const char *text)
 {
     GJ_CHECK_HANDLE(j);
     double value;
-    if (name != NULL && text != NULL && gj_parse_real(text, &value) == 0) {
-        gj_status st = check_frozen(j, name, value);
-        if (st != GJ_OK && st != GJ_ERR_UNKNOWN_PARAM) return st;
-    }
-    return gj_object_set_text(&j->base, name, text);
+    gj_status st = gj_object_text_value(&j->base, name, text, &value);
+    if (st == GJ_OK) st = check_frozen(j, name, value);
+    return st != GJ_OK ? st : gj_object_set_text(&j->base, name, text);
 }
 
 GJ_DEFINE_OBJECT_QUERIES(gj_jet, gj_jet)
@@ -556,6 +578,75 @@ static gj_status check_entrance(gj_jet *j, gj_grains *g, size_t nnew)
     return GJ_OK;
 }
 
+/* ---- The nozzle ------------------------------------------------------------ */
+
+/* A dense jet carries the deceleration at the target far upstream through
+ * its near-contacts (about 1 % of U0 still at 2.5 D_j, doc/jet.md), and the
+ * entrance check refuses grains onto a disturbed entrance. So the jet
+ * leaves a nozzle, the `nozzle` D_j below y_inject: every grain whose free
+ * flight is still in it is put back on it at each feed, at (0, -u0)
+ * without spin, before the entrance check. */
+static double nozzle_exit(const gj_jet *j) { return j->y_inject - j->nozzle * j->width; }
+
+/* Puts the grains of the record whose free flight at time t is in the
+ * nozzle back on it, keeping what it changes in nz_saved (*nsaved). */
+static gj_status nozzle_apply(gj_jet *j, gj_grains *g, double t, size_t *nsaved)
+{
+    *nsaved = 0;
+    if (j->nnz == 0) return GJ_OK;
+    if (gj_grow((void **)&j->nz_saved, &j->nz_saved_cap, j->nnz, sizeof *j->nz_saved) != 0)
+        return gj_fail(&j->base, GJ_ERR_NOMEM, "out of memory for the nozzle's %zu grains",
+                       j->nnz);
+    const double y_exit = nozzle_exit(j);
+    size_t n = 0;
+    for (size_t k = 0; k < j->nnz; k++) {
+        const jet_nozzle_entry *e = &j->nz[k];
+        const double yf = e->c - j->u0 * t;
+        if (!(yf > y_exit)) continue;
+        size_t slot = gj_grains_map_find(g, e->id);
+        if (slot == GJ_GRAINS_EMPTY) continue; /* removed by the caller */
+        size_t i = g->map[slot].index;
+        if (g->flags[i] & GJ_GRAIN_FROZEN) continue;
+        j->nz_saved[n++] = (jet_nozzle_saved){i, g->x[i], g->y[i], g->vx[i], g->vy[i], g->w[i]};
+        g->x[i] = e->x0;
+        g->y[i] = yf;
+        g->vx[i] = 0.0;
+        g->vy[i] = -j->u0;
+        g->w[i] = 0.0;
+    }
+    *nsaved = n;
+    return GJ_OK;
+}
+
+/* Undoes nozzle_apply(): the call failed. */
+static void nozzle_undo(gj_jet *j, gj_grains *g, size_t nsaved)
+{
+    for (size_t k = 0; k < nsaved; k++) {
+        const jet_nozzle_saved *v = &j->nz_saved[k];
+        g->x[v->index] = v->x;
+        g->y[v->index] = v->y;
+        g->vx[v->index] = v->vx;
+        g->vy[v->index] = v->vy;
+        g->w[v->index] = v->w;
+    }
+}
+
+/* Keeps the entries still in the nozzle at time t, then records the
+ * `due` grains just injected (ids iid, at ix, iy) that are in it; room was
+ * made before the grains were added, so nothing here can fail. */
+static void nozzle_update(gj_jet *j, double t, size_t due)
+{
+    const double y_exit = nozzle_exit(j);
+    size_t kept = 0;
+    for (size_t k = 0; k < j->nnz; k++)
+        if (j->nz[k].c - j->u0 * t > y_exit) j->nz[kept++] = j->nz[k];
+    j->nnz = kept;
+    for (size_t k = 0; k < due; k++) {
+        const double c = j->iy[k] + j->u0 * t;
+        if (c - j->u0 * t > y_exit) j->nz[j->nnz++] = (jet_nozzle_entry){j->iid[k], j->ix[k], c};
+    }
+}
+
 GJ_API gj_status gj_jet_feed(gj_jet *j, gj_grains *g, double dt)
 {
     GJ_CHECK_HANDLE(j);
@@ -585,18 +676,26 @@ GJ_API gj_status gj_jet_feed(gj_jet *j, gj_grains *g, double dt)
     }
     size_t due = 0;
     while (due < j->pending && j->queue[j->head + due].s < travel) due++;
+    /* Room for everything that follows the additions, which cannot be undone. */
+    if (due > j->inject_cap) {
+        size_t c = new_cap(j->inject_cap, due, sizeof(double));
+        int ok = c > 0;
+        JET_RESIZE(j->ix, c, ok);
+        JET_RESIZE(j->iy, c, ok);
+        JET_RESIZE(j->ivx, c, ok);
+        JET_RESIZE(j->ivy, c, ok);
+        JET_RESIZE(j->ir, c, ok);
+        JET_RESIZE(j->iid, c, ok);
+        if (!ok) return gj_fail(&j->base, GJ_ERR_NOMEM, "out of memory injecting %zu grains", due);
+        j->inject_cap = c;
+    }
+    if (j->nnz > SIZE_MAX - due ||
+        gj_grow((void **)&j->nz, &j->nz_cap, j->nnz + due, sizeof *j->nz) != 0)
+        return gj_fail(&j->base, GJ_ERR_NOMEM, "out of memory for the nozzle's record");
+    size_t nsaved;
+    gj_status st = nozzle_apply(j, g, t, &nsaved);
+    if (st != GJ_OK) return st;
     if (due > 0) {
-        if (due > j->inject_cap) {
-            size_t c = new_cap(j->inject_cap, due, sizeof(double));
-            int ok = c > 0;
-            JET_RESIZE(j->ix, c, ok);
-            JET_RESIZE(j->iy, c, ok);
-            JET_RESIZE(j->ivx, c, ok);
-            JET_RESIZE(j->ivy, c, ok);
-            JET_RESIZE(j->ir, c, ok);
-            if (!ok) return gj_fail(&j->base, GJ_ERR_NOMEM, "out of memory injecting %zu grains", due);
-            j->inject_cap = c;
-        }
         const double left = j->centre_x - 0.5 * j->width;
         for (size_t k = 0; k < due; k++) {
             const jet_grain *q = &j->queue[j->head + k];
@@ -608,15 +707,21 @@ GJ_API gj_status gj_jet_feed(gj_jet *j, gj_grains *g, double dt)
             j->ivy[k] = -j->u0;
             j->ir[k] = q->r;
         }
-        gj_status st = check_entrance(j, g, due);
-        if (st != GJ_OK) return st;
-        st = gj_grains_add(g, due, j->ix, j->iy, j->ivx, j->ivy, NULL, j->ir, NULL);
-        if (st != GJ_OK)
-            return gj_fail(&j->base, st, "adding %zu grains failed: %s", due, gj_grains_errmsg(g));
+        st = check_entrance(j, g, due);
+        if (st == GJ_OK) {
+            st = gj_grains_add(g, due, j->ix, j->iy, j->ivx, j->ivy, NULL, j->ir, j->iid);
+            if (st != GJ_OK)
+                st = gj_fail(&j->base, st, "adding %zu grains failed: %s", due, gj_grains_errmsg(g));
+        }
+        if (st != GJ_OK) {
+            nozzle_undo(j, g, nsaved);
+            return st;
+        }
         j->head += due;
         j->pending -= due;
         j->injected += due;
     }
+    nozzle_update(j, t, due);
     j->time = t;
     return GJ_OK;
 }
@@ -657,10 +762,11 @@ GJ_API gj_status gj_jet_diagnostic(gj_jet *j, const char *name, double *value)
     else if (strcmp(name, "made_to") == 0) v = fmax(horizon(j), 0.0);
     else if (strcmp(name, "max_overlap") == 0) v = j->max_overlap;
     else if (strcmp(name, "rounds") == 0) v = (double)j->rounds;
+    else if (strcmp(name, "in_nozzle") == 0) v = (double)j->nnz;
     else
         return gj_fail(&j->base, GJ_ERR_UNKNOWN_PARAM,
                        "no jet diagnostic named '%s' (time, front_y, injected, pending, made, "
-                       "blocks, made_to, max_overlap, rounds)",
+                       "blocks, made_to, max_overlap, rounds, in_nozzle)",
                        name);
     *value = v;
     return GJ_OK;
@@ -710,6 +816,13 @@ void gj_jet_ckpt_save(const gj_jet *j, gj_ckw *w)
     /* (A jet that has made nothing has no queue: no pointer to offset.) */
     save_grains(w, j->pending > 0 ? j->queue + j->head : NULL, j->pending);
     save_grains(w, j->slab, j->nslab);
+    /* version 2: the nozzle's record */
+    gj_ckw_u64(w, j->nnz);
+    for (size_t k = 0; k < j->nnz; k++) {
+        gj_ckw_u64(w, j->nz[k].id);
+        gj_ckw_f64(w, j->nz[k].x0);
+        gj_ckw_f64(w, j->nz[k].c);
+    }
     /* The scratch and rng_saved (a copy taken at the start of each block)
      * hold nothing between calls. */
     gj_ckw_u32(w, j->rng != NULL);
@@ -770,9 +883,37 @@ static gj_status check_column(gj_ckr *r, const gj_jet *j)
     return GJ_OK;
 }
 
+/* The nozzle's record (version 2): distinct ids, finite positions. */
+static gj_status load_nozzle(gj_ckr *r, gj_jet *j)
+{
+    size_t n;
+    gj_status st = gj_ckr_count(r, "nozzle grains", 24, &n);
+    if (st != GJ_OK || n == 0) return st;
+    if (gj_grow((void **)&j->nz, &j->nz_cap, n, sizeof *j->nz) != 0)
+        return gj_ckr_nomem(r, "the nozzle's record");
+    for (size_t k = 0; k < n; k++) {
+        jet_nozzle_entry *e = &j->nz[k];
+        st = gj_ckr_u64(r, "nozzle grain id", &e->id);
+        if (st == GJ_OK) st = gj_ckr_finite(r, "nozzle grain x", &e->x0);
+        if (st == GJ_OK) st = gj_ckr_finite(r, "nozzle grain c", &e->c);
+        if (st != GJ_OK) return st;
+        /* in order of entry: the ids a grains handle gives only grow */
+        if (k > 0 && !(e->id > j->nz[k - 1].id))
+            return gj_ckr_fail(r, GJ_ERR_PARSE, "nozzle grain %zu: id %llu after id %llu", k,
+                               (unsigned long long)e->id, (unsigned long long)j->nz[k - 1].id);
+    }
+    if (n > j->injected)
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "%zu grains in the nozzle, %llu injected", n,
+                           (unsigned long long)j->injected);
+    j->nnz = n;
+    return GJ_OK;
+}
+
 static gj_status load_state(gj_ckr *r, gj_jet *j)
 {
     gj_status st = gj_ckr_params(r, &j->base);
+    /* version 1 had no nozzle (its default would add one) */
+    if (st == GJ_OK && r->version < 2) j->nozzle = 0.0;
     if (st == GJ_OK) st = gj_ckr_nonneg(r, "time", &j->time);
     if (st == GJ_OK) st = gj_ckr_u64(r, "injected", &j->injected);
     if (st == GJ_OK) st = gj_ckr_size(r, "blocks", &j->blocks);
@@ -813,6 +954,10 @@ static gj_status load_state(gj_ckr *r, gj_jet *j)
         st = load_grains(r, "top grain", j->slab, nslab);
         if (st != GJ_OK) return st;
         j->nslab = nslab;
+    }
+    if (r->version >= 2) {
+        st = load_nozzle(r, j);
+        if (st != GJ_OK) return st;
     }
     st = check_column(r, j);
     if (st != GJ_OK) return st;

@@ -1,5 +1,6 @@
 gj_sources = files(
   'common.c',
+  'afile.c',
   'bhist.c',
   'active.c',
   'boundary.c',
@@ -15,7 +16,11 @@ gj_sources = files(
   'fit.c',
   'field.c',
   'fit_stats.c',
+  'file.c',
   'grains.c',
+  'impact.c',
+  'impact_ckpt.c',
+  'impact_output.c',
   'jet.c',
   'object.c',
   'pack.c',

@@ -299,3 +299,32 @@ gj_status gj_object_param_choice(gj_object *obj, const char *name, size_t index,
     *choice = d->choices[index];
     return GJ_OK;
 }
+
+gj_status gj_object_text_value(gj_object *obj, const char *name, const char *text, double *value)
+{
+    const gj_param_desc *d;
+    gj_status st = lookup(obj, name, &d);
+    if (st != GJ_OK) return st;
+    GJ_CHECK_PTR(obj, text);
+    if (d->kind == GJ_PARAM_CHOICE) {
+        for (size_t i = 0; d->choices[i] != NULL; i++)
+            if (strcmp(d->choices[i], text) == 0) {
+                *value = (double)i;
+                return GJ_OK;
+            }
+        return gj_object_set_text(obj, name, text); /* its message for an unknown choice */
+    }
+    if (gj_parse_real(text, value) != 0) return gj_object_set_text(obj, name, text);
+    return GJ_OK;
+}
+
+gj_status gj_object_check_frozen(gj_object *obj, const char *name, double value, int frozen,
+                                 const char *state, const char *remedy)
+{
+    double current = 0.0;
+    if (!frozen || name == NULL || isnan(value) || find_param(obj, name) == NULL) return GJ_OK;
+    gj_object_get(obj, name, &current);
+    if (value == current) return GJ_OK;
+    return gj_fail(obj, GJ_ERR_STATE, "%s cannot change once %s (%s = %s): %s %s", name, state,
+                   name, GJ_NUM(current), remedy, GJ_NUM(value));
+}

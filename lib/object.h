@@ -58,6 +58,17 @@ gj_status gj_object_param_info(gj_object *obj, const char *name, int *kind, int 
 gj_status gj_object_param_choice(gj_object *obj, const char *name, size_t index,
                                  const char **choice);
 
+/* For handles whose parameters freeze once a run has started. The value
+ * that set_text(name, text) would store, into *value (a choice by name, a
+ * number); the parse's status and message otherwise. */
+gj_status gj_object_text_value(gj_object *obj, const char *name, const char *text, double *value);
+/* GJ_ERR_STATE when `frozen` and parameter name would change to value
+ * ("<name> cannot change once <state> (<name> = <now>): <remedy> <value>");
+ * GJ_OK otherwise, also for names and values the setter itself refuses (its
+ * messages are the ones to give). */
+gj_status gj_object_check_frozen(gj_object *obj, const char *name, double value, int frozen,
+                                 const char *state, const char *remedy);
+
 /* Writes the shortest decimal form of v that reads back to the same double
  * ("0.6", not "0.59999999999999998"), or inf/-inf/nan, into buf[32] and
  * returns buf. GJ_NUM(v) gives a temporary buffer valid for the enclosing

@@ -18,6 +18,9 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "afile.h"
+#include "ckpt.h"
+#include "grow.h"
 #include "grains_internal.h"
 #include "object.h"
 
@@ -82,142 +85,11 @@ static int fmt_double(char *buf, double v)
     return n;
 }
 
-/* ---- Files replaced atomically --------------------------------------------- */
-
-typedef struct {
-    gj_object *obj; /* where the error goes */
-    const char *path;
-    char *tmp;
-    FILE *f;
-    int err;          /* errno of the first failure, 0 while all is well */
-    const char *step; /* what failed */
-} ofile;
-
-/* The system's reason for errno e, thread-safely. */
-static const char *reason(int e, char *buf, size_t size)
-{
-    if (strerror_r(e, buf, size) != 0) snprintf(buf, size, "error %d", e);
-    return buf;
-}
-
-static gj_status io_error(gj_object *obj, const char *path, int e, const char *step)
-{
-    char why[96];
-    return gj_fail(obj, GJ_ERR_IO, "cannot write '%.150s': %s (%s)", path,
-                   reason(e, why, sizeof why), step);
-}
-
 /* Checks the path arguments shared by every writer. */
 static gj_status check_path(gj_object *obj, const char *path)
 {
     GJ_CHECK_PTR(obj, path);
     if (path[0] == '\0') return gj_fail(obj, GJ_ERR_INVALID, "path must not be empty");
-    return GJ_OK;
-}
-
-/* Creates a new temporary file beside `path`: <path>.<pid>-<k>.tmp, created
- * exclusively (an existing file of that name, e.g. left by a crash, is
- * skipped, never overwritten). */
-static gj_status ofile_open(ofile *o, gj_object *obj, const char *path)
-{
-    memset(o, 0, sizeof *o);
-    o->obj = obj;
-    o->path = path;
-    size_t len = strlen(path), size = len + 48;
-    o->tmp = malloc(size);
-    if (o->tmp == NULL)
-        return gj_fail(obj, GJ_ERR_NOMEM, "out of memory for the temporary name of '%.150s'",
-                       path);
-    const long pid = (long)getpid();
-    for (int k = 0; k < 1000; k++) {
-        snprintf(o->tmp, size, "%s.%ld-%d.tmp", path, pid, k);
-        errno = 0;
-        o->f = fopen(o->tmp, "wbx");
-        if (o->f != NULL) return GJ_OK;
-        if (errno != EEXIST) break;
-    }
-    int e = errno ? errno : EEXIST;
-    free(o->tmp);
-    o->tmp = NULL;
-    return io_error(obj, path, e, "creating a temporary file beside it");
-}
-
-static void ofile_write(ofile *o, const void *p, size_t n)
-{
-    if (o->err || n == 0) return;
-    errno = 0;
-    if (fwrite(p, 1, n, o->f) != n) {
-        o->err = errno ? errno : EIO;
-        o->step = "writing";
-    }
-}
-
-static void ofile_puts(ofile *o, const char *s)
-{
-    ofile_write(o, s, strlen(s));
-}
-
-static void ofile_printf(ofile *o, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
-
-static void ofile_printf(ofile *o, const char *fmt, ...)
-{
-    char line[512];
-    va_list ap;
-    va_start(ap, fmt);
-    int n = vsnprintf(line, sizeof line, fmt, ap);
-    va_end(ap);
-    /* Every caller's line is far shorter than the buffer. */
-    if (n > 0) ofile_write(o, line, (size_t)n < sizeof line ? (size_t)n : sizeof line - 1);
-}
-
-/* Discards the temporary file. */
-static void ofile_abort(ofile *o)
-{
-    if (o->f != NULL) fclose(o->f);
-    o->f = NULL;
-    if (o->tmp != NULL) remove(o->tmp);
-    free(o->tmp);
-    o->tmp = NULL;
-}
-
-/* Flushes, optionally syncs, closes and renames the temporary file into
- * place; on any failure removes it and reports the first error. */
-static gj_status ofile_commit(ofile *o, int sync)
-{
-    if (!o->err) {
-        errno = 0;
-        if (fflush(o->f) != 0) {
-            o->err = errno ? errno : EIO;
-            o->step = "flushing";
-        }
-    }
-    if (!o->err && sync && fsync(fileno(o->f)) != 0) {
-        o->err = errno;
-        o->step = "syncing to the disc";
-    }
-    errno = 0;
-    int closed = fclose(o->f);
-    o->f = NULL;
-    if (closed != 0 && !o->err) {
-        o->err = errno ? errno : EIO;
-        o->step = "closing";
-    }
-    if (!o->err && rename(o->tmp, o->path) != 0) {
-        o->err = errno;
-        o->step = "renaming the complete temporary file into place";
-    }
-    if (o->err) {
-        int e = o->err;
-        const char *step = o->step;
-        ofile_abort(o);
-        return io_error(o->obj, o->path, e, step);
-    }
-    free(o->tmp);
-    o->tmp = NULL;
     return GJ_OK;
 }
 
@@ -308,7 +180,7 @@ static size_t array_bytes(const array_spec *s)
 
 typedef struct {
     gj_vtk *w;
-    ofile *o;
+    gj_afile *o;
     int ascii, base64;
     gj_field *field; /* for SRC_FIELD* */
     double *fbuf;    /* 2 ncells doubles for SRC_FIELD* */
@@ -318,7 +190,7 @@ typedef struct {
     size_t npend, used;
 } writer;
 
-static writer writer_make(gj_vtk *w, ofile *o, gj_field *field, double *fbuf)
+static writer writer_make(gj_vtk *w, gj_afile *o, gj_field *field, double *fbuf)
 {
     writer wr;
     memset(&wr, 0, sizeof wr);
@@ -373,7 +245,7 @@ static void write_ascii_values(writer *wr, const array_spec *s)
             else
                 len = fmt_double(num, value_at(s, i, c));
             if (used + (size_t)len + 2 > cap) {
-                ofile_write(wr->o, text, used);
+                gj_afile_write(wr->o, text, used);
                 used = 0;
             }
             memcpy(text + used, num, (size_t)len);
@@ -382,7 +254,7 @@ static void write_ascii_values(writer *wr, const array_spec *s)
         }
     }
     if (used > 0 && text[used - 1] == ' ') text[used - 1] = '\n';
-    ofile_write(wr->o, text, used);
+    gj_afile_write(wr->o, text, used);
 }
 
 /* ---- Base64 (RFC 4648, with padding, no line breaks) ------------------------ */
@@ -392,7 +264,7 @@ static const char b64_digits[] =
 
 static void b64_flush(writer *wr)
 {
-    ofile_write(wr->o, wr->w->b64, wr->used);
+    gj_afile_write(wr->o, wr->w->b64, wr->used);
     wr->used = 0;
 }
 
@@ -457,7 +329,7 @@ static void put_bytes(writer *wr, const void *p, size_t n)
     if (wr->base64)
         b64_put(wr, p, n);
     else
-        ofile_write(wr->o, p, n);
+        gj_afile_write(wr->o, p, n);
 }
 
 /* The values in binary: the UInt64 byte count, then the native bytes. In
@@ -507,25 +379,25 @@ static void write_binary_values(writer *wr, const array_spec *s)
  * base64; a file without <AppendedData> is plain XML parsed to its end. */
 static void write_array_element(writer *wr, array_spec *s, const char *indent, uint64_t *offset)
 {
-    ofile *o = wr->o;
-    ofile_printf(o, "%s<DataArray type=\"%s\" Name=\"%s\" NumberOfComponents=\"%d\"", indent,
+    gj_afile *o = wr->o;
+    gj_afile_printf(o, "%s<DataArray type=\"%s\" Name=\"%s\" NumberOfComponents=\"%d\"", indent,
                  s->type, s->name, s->ncomp);
-    if (s->field_data) ofile_printf(o, " NumberOfTuples=\"%zu\"", s->n);
+    if (s->field_data) gj_afile_printf(o, " NumberOfTuples=\"%zu\"", s->n);
     if (!wr->ascii && !wr->base64) {
-        ofile_printf(o, " format=\"appended\" offset=\"%llu\"/>\n", (unsigned long long)*offset);
+        gj_afile_printf(o, " format=\"appended\" offset=\"%llu\"/>\n", (unsigned long long)*offset);
         *offset += sizeof(uint64_t) + (uint64_t)array_bytes(s);
         return;
     }
     fetch_field(wr, s);
     if (wr->base64) {
-        ofile_printf(o, " format=\"binary\">\n%s  ", indent);
+        gj_afile_printf(o, " format=\"binary\">\n%s  ", indent);
         write_binary_values(wr, s);
-        ofile_printf(o, "\n%s</DataArray>\n", indent);
+        gj_afile_printf(o, "\n%s</DataArray>\n", indent);
         return;
     }
-    ofile_puts(o, " format=\"ascii\">\n");
+    gj_afile_puts(o, " format=\"ascii\">\n");
     write_ascii_values(wr, s);
-    ofile_printf(o, "%s</DataArray>\n", indent);
+    gj_afile_printf(o, "%s</DataArray>\n", indent);
 }
 
 /* The <AppendedData> block of the binary encoding: every array, in the
@@ -534,18 +406,18 @@ static void write_array_element(writer *wr, array_spec *s, const char *indent, u
 static void write_appended(writer *wr, array_spec *specs, size_t n)
 {
     if (wr->ascii || wr->base64) return;
-    ofile_puts(wr->o, "  <AppendedData encoding=\"raw\">\n   _");
+    gj_afile_puts(wr->o, "  <AppendedData encoding=\"raw\">\n   _");
     for (size_t k = 0; k < n; k++) {
         fetch_field(wr, &specs[k]);
         write_binary_values(wr, &specs[k]);
     }
-    ofile_puts(wr->o, "\n  </AppendedData>\n");
+    gj_afile_puts(wr->o, "\n  </AppendedData>\n");
 }
 
 static void write_header(writer *wr, const char *type, const char *byte_order)
 {
-    ofile_puts(wr->o, "<?xml version=\"1.0\"?>\n");
-    ofile_printf(wr->o, "<VTKFile type=\"%s\" version=\"1.0\" byte_order=\"%s\"%s>\n", type,
+    gj_afile_puts(wr->o, "<?xml version=\"1.0\"?>\n");
+    gj_afile_printf(wr->o, "<VTKFile type=\"%s\" version=\"1.0\" byte_order=\"%s\"%s>\n", type,
                  byte_order, wr->ascii ? "" : " header_type=\"UInt64\"");
 }
 
@@ -578,8 +450,8 @@ GJ_API gj_status gj_vtk_write_grains(gj_vtk *vtk, const gj_grains *grains, const
     c_numeric loc = {(locale_t)0, (locale_t)0};
     gj_status st = begin(vtk, grains, "grains", path, &order, &loc);
     if (st != GJ_OK) return st;
-    ofile o;
-    st = ofile_open(&o, &vtk->base, path);
+    gj_afile o;
+    st = gj_afile_open(&o, &vtk->base, path);
     if (st != GJ_OK) {
         c_numeric_leave(&loc);
         return st;
@@ -601,22 +473,22 @@ GJ_API gj_status gj_vtk_write_grains(gj_vtk *vtk, const gj_grains *grains, const
     writer wr = writer_make(vtk, &o, NULL, NULL);
     uint64_t offset = 0;
     write_header(&wr, "PolyData", order);
-    ofile_puts(&o, "  <PolyData>\n");
-    ofile_printf(&o,
+    gj_afile_puts(&o, "  <PolyData>\n");
+    gj_afile_printf(&o,
                  "    <Piece NumberOfPoints=\"%zu\" NumberOfVerts=\"%zu\" NumberOfLines=\"0\" "
                  "NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n",
                  n, n);
-    ofile_puts(&o, "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n");
+    gj_afile_puts(&o, "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n");
     for (size_t k = 0; k < 6; k++) write_array_element(&wr, &specs[k], "        ", &offset);
-    ofile_puts(&o, "      </PointData>\n      <Points>\n");
+    gj_afile_puts(&o, "      </PointData>\n      <Points>\n");
     write_array_element(&wr, &specs[6], "        ", &offset);
-    ofile_puts(&o, "      </Points>\n      <Verts>\n");
+    gj_afile_puts(&o, "      </Points>\n      <Verts>\n");
     for (size_t k = 7; k < 9; k++) write_array_element(&wr, &specs[k], "        ", &offset);
-    ofile_puts(&o, "      </Verts>\n    </Piece>\n  </PolyData>\n");
+    gj_afile_puts(&o, "      </Verts>\n    </Piece>\n  </PolyData>\n");
     write_appended(&wr, specs, nspecs);
-    ofile_puts(&o, "</VTKFile>\n");
+    gj_afile_puts(&o, "</VTKFile>\n");
     c_numeric_leave(&loc);
-    return ofile_commit(&o, vtk->fsync != 0.0);
+    return gj_afile_commit(&o, vtk->fsync != 0.0);
 }
 
 /* ---- Fields: ImageData ---------------------------------------------------------- */
@@ -652,8 +524,8 @@ GJ_API gj_status gj_vtk_write_field(gj_vtk *vtk, gj_field *field, const char *pa
         return gj_fail(&vtk->base, GJ_ERR_NOMEM,
                        "out of memory for 2 x %zu doubles of field values", ncells);
     }
-    ofile o;
-    st = ofile_open(&o, &vtk->base, path);
+    gj_afile o;
+    st = gj_afile_open(&o, &vtk->base, path);
     if (st != GJ_OK) {
         free(fbuf);
         c_numeric_leave(&loc);
@@ -677,20 +549,20 @@ GJ_API gj_status gj_vtk_write_field(gj_vtk *vtk, gj_field *field, const char *pa
     fmt_double(dx, (x1 - x0) / nxd); /* the cell size exactly as gj_field computes it */
     fmt_double(dy, (y1 - y0) / nyd);
     write_header(&wr, "ImageData", order);
-    ofile_printf(&o, "  <ImageData WholeExtent=\"0 %zu 0 %zu 0 0\" Origin=\"%s %s 0\" "
+    gj_afile_printf(&o, "  <ImageData WholeExtent=\"0 %zu 0 %zu 0 0\" Origin=\"%s %s 0\" "
                      "Spacing=\"%s %s 1\">\n",
                  nx, ny, ox, oy, dx, dy);
-    ofile_puts(&o, "    <FieldData>\n");
+    gj_afile_puts(&o, "    <FieldData>\n");
     write_array_element(&wr, &specs[0], "      ", &offset);
-    ofile_puts(&o, "    </FieldData>\n");
-    ofile_printf(&o, "    <Piece Extent=\"0 %zu 0 %zu 0 0\">\n", nx, ny);
-    ofile_puts(&o, "      <CellData Scalars=\"phi\" Vectors=\"velocity\">\n");
+    gj_afile_puts(&o, "    </FieldData>\n");
+    gj_afile_printf(&o, "    <Piece Extent=\"0 %zu 0 %zu 0 0\">\n", nx, ny);
+    gj_afile_puts(&o, "      <CellData Scalars=\"phi\" Vectors=\"velocity\">\n");
     for (size_t k = 1; k < nspecs; k++) write_array_element(&wr, &specs[k], "        ", &offset);
-    ofile_puts(&o, "      </CellData>\n    </Piece>\n  </ImageData>\n");
+    gj_afile_puts(&o, "      </CellData>\n    </Piece>\n  </ImageData>\n");
     write_appended(&wr, specs, nspecs);
-    ofile_puts(&o, "</VTKFile>\n");
+    gj_afile_puts(&o, "</VTKFile>\n");
     c_numeric_leave(&loc);
-    st = ofile_commit(&o, vtk->fsync != 0.0);
+    st = gj_afile_commit(&o, vtk->fsync != 0.0);
     free(fbuf);
     return st;
 }
@@ -704,6 +576,12 @@ struct gj_pvd {
     char *text;        /* the <DataSet> lines, len bytes (not NUL-terminated) */
     size_t len, cap;
     size_t count;
+    /* the entries as given, for the checkpoint: count times, and the files
+     * one after another, each with its NUL */
+    double *times;
+    size_t times_cap;
+    char *files;
+    size_t files_len, files_cap;
 };
 
 static const gj_param_desc pvd_params[] = {
@@ -729,6 +607,8 @@ GJ_API void gj_pvd_destroy(gj_pvd *pvd)
     if (pvd == NULL) return;
     free(pvd->path);
     free(pvd->text);
+    free(pvd->times);
+    free(pvd->files);
     free(pvd);
 }
 
@@ -737,22 +617,23 @@ GJ_DEFINE_OBJECT_API(gj_pvd, gj_pvd)
 /* Writes the collection with `len` bytes of entries to `path`, atomically. */
 static gj_status pvd_write(gj_pvd *p, const char *path, const char *text, size_t len)
 {
-    ofile o;
-    gj_status st = ofile_open(&o, &p->base, path);
+    gj_afile o;
+    gj_status st = gj_afile_open(&o, &p->base, path);
     if (st != GJ_OK) return st;
     const char *order = host_byte_order();
-    ofile_puts(&o, "<?xml version=\"1.0\"?>\n");
-    ofile_printf(&o, "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"%s\">\n",
+    gj_afile_puts(&o, "<?xml version=\"1.0\"?>\n");
+    gj_afile_printf(&o, "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"%s\">\n",
                  order ? order : "LittleEndian");
-    ofile_puts(&o, "  <Collection>\n");
-    ofile_write(&o, text, len);
-    ofile_puts(&o, "  </Collection>\n</VTKFile>\n");
-    return ofile_commit(&o, p->fsync != 0.0);
+    gj_afile_puts(&o, "  <Collection>\n");
+    gj_afile_write(&o, text, len);
+    gj_afile_puts(&o, "  </Collection>\n</VTKFile>\n");
+    return gj_afile_commit(&o, p->fsync != 0.0);
 }
 
-GJ_API gj_status gj_pvd_open(gj_pvd *pvd, const char *path)
+/* Writes the collection, with the entries it holds (keep = 1) or none, at
+ * path, which it writes from now on. */
+static gj_status pvd_start(gj_pvd *pvd, const char *path, int keep)
 {
-    GJ_CHECK_HANDLE(pvd);
     gj_status st = check_path(&pvd->base, path);
     if (st != GJ_OK) return st;
     size_t n = strlen(path) + 1;
@@ -760,16 +641,31 @@ GJ_API gj_status gj_pvd_open(gj_pvd *pvd, const char *path)
     if (copy == NULL)
         return gj_fail(&pvd->base, GJ_ERR_NOMEM, "out of memory copying the path '%.150s'", path);
     memcpy(copy, path, n);
-    st = pvd_write(pvd, copy, NULL, 0);
+    st = pvd_write(pvd, copy, pvd->text, keep ? pvd->len : 0);
     if (st != GJ_OK) {
         free(copy);
         return st;
     }
     free(pvd->path);
     pvd->path = copy;
-    pvd->len = 0;
-    pvd->count = 0;
+    if (!keep) {
+        pvd->len = 0;
+        pvd->count = 0;
+        pvd->files_len = 0;
+    }
     return GJ_OK;
+}
+
+GJ_API gj_status gj_pvd_open(gj_pvd *pvd, const char *path)
+{
+    GJ_CHECK_HANDLE(pvd);
+    return pvd_start(pvd, path, 0);
+}
+
+GJ_API gj_status gj_pvd_reopen(gj_pvd *pvd, const char *path)
+{
+    GJ_CHECK_HANDLE(pvd);
+    return pvd_start(pvd, path, 1);
 }
 
 /* 0 if s is well-formed UTF-8 without control characters, else the
@@ -830,20 +726,27 @@ static void append_escaped(gj_pvd *p, const char *s)
     }
 }
 
-GJ_API gj_status gj_pvd_add(gj_pvd *pvd, double time, const char *file)
+/* Why (time, file) cannot be an entry, or NULL. */
+static const char *bad_entry(double time, const char *file, char *why, size_t size)
 {
-    GJ_CHECK_HANDLE(pvd);
-    GJ_CHECK_PTR(&pvd->base, file);
-    if (pvd->path == NULL)
-        return gj_fail(&pvd->base, GJ_ERR_STATE, "no collection is open (gj_pvd_open())");
-    if (!isfinite(time))
-        return gj_fail(&pvd->base, GJ_ERR_INVALID, "time must be finite, got %s", GJ_NUM(time));
-    if (file[0] == '\0') return gj_fail(&pvd->base, GJ_ERR_INVALID, "file must not be empty");
+    if (!isfinite(time)) {
+        snprintf(why, size, "time must be finite, got %s", GJ_NUM(time));
+        return why;
+    }
+    if (file[0] == '\0') return "file must not be empty";
     size_t bad = bad_name_byte(file);
-    if (bad != 0)
-        return gj_fail(&pvd->base, GJ_ERR_INVALID,
-                       "file '%.100s' has a control character or is not valid UTF-8 at byte %zu",
-                       file, bad);
+    if (bad != 0) {
+        snprintf(why, size, "file '%.100s' has a control character or is not valid UTF-8 at byte %zu",
+                 file, bad);
+        return why;
+    }
+    return NULL;
+}
+
+/* Appends the entry (valid) to the text and the lists; the file is not
+ * written. GJ_ERR_NOMEM and GJ_ERR_SIZE change nothing. */
+static gj_status append_entry(gj_pvd *pvd, double time, const char *file)
+{
     c_numeric loc = {(locale_t)0, (locale_t)0};
     gj_status st = c_numeric_enter(&pvd->base, &loc);
     if (st != GJ_OK) return st;
@@ -853,20 +756,16 @@ GJ_API gj_status gj_pvd_add(gj_pvd *pvd, double time, const char *file)
     static const char head[] = "    <DataSet timestep=\"", mid[] = "\" group=\"\" part=\"0\" file=\"",
                       tail[] = "\"/>\n";
     const size_t flen = strlen(file);
-    if (flen > (SIZE_MAX - 256 - pvd->len) / 6)
+    if (flen > (SIZE_MAX - 256 - pvd->len - pvd->files_len) / 6)
         return gj_fail(&pvd->base, GJ_ERR_SIZE, "file name of %zu bytes is too long", flen);
     size_t need = pvd->len + sizeof head + strlen(t) + sizeof mid + 6 * flen + sizeof tail;
-    if (need > pvd->cap) {
-        size_t cap = pvd->cap ? pvd->cap : 1024;
-        while (cap < need) cap = cap > SIZE_MAX / 2 ? need : 2 * cap;
-        char *grown = realloc(pvd->text, cap);
-        if (grown == NULL)
-            return gj_fail(&pvd->base, GJ_ERR_NOMEM,
-                           "out of memory growing the collection's entries to %zu bytes", cap);
-        pvd->text = grown;
-        pvd->cap = cap;
-    }
-    const size_t old_len = pvd->len;
+    /* bytes grow from 1 kB: a few entries' worth */
+    if (gj_grow((void **)&pvd->text, &pvd->cap, need < 1024 ? 1024 : need, 1) != 0 ||
+        gj_grow((void **)&pvd->times, &pvd->times_cap, pvd->count + 1, sizeof *pvd->times) != 0 ||
+        gj_grow((void **)&pvd->files, &pvd->files_cap,
+                pvd->files_len + flen + 1 < 1024 ? 1024 : pvd->files_len + flen + 1, 1) != 0)
+        return gj_fail(&pvd->base, GJ_ERR_NOMEM,
+                       "out of memory growing the collection's entries to %zu bytes", need);
     memcpy(pvd->text + pvd->len, head, sizeof head - 1);
     pvd->len += sizeof head - 1;
     memcpy(pvd->text + pvd->len, t, strlen(t));
@@ -876,13 +775,55 @@ GJ_API gj_status gj_pvd_add(gj_pvd *pvd, double time, const char *file)
     append_escaped(pvd, file);
     memcpy(pvd->text + pvd->len, tail, sizeof tail - 1);
     pvd->len += sizeof tail - 1;
-    st = pvd_write(pvd, pvd->path, pvd->text, pvd->len);
-    if (st != GJ_OK) {
-        pvd->len = old_len; /* the entry is not added */
-        return st;
-    }
-    pvd->count++;
+    pvd->times[pvd->count++] = time;
+    memcpy(pvd->files + pvd->files_len, file, flen + 1);
+    pvd->files_len += flen + 1;
     return GJ_OK;
+}
+
+GJ_API gj_status gj_pvd_add(gj_pvd *pvd, double time, const char *file)
+{
+    GJ_CHECK_HANDLE(pvd);
+    GJ_CHECK_PTR(&pvd->base, file);
+    if (pvd->path == NULL)
+        return gj_fail(&pvd->base, GJ_ERR_STATE, "no collection is open (gj_pvd_open())");
+    char why[200];
+    const char *bad = bad_entry(time, file, why, sizeof why);
+    if (bad != NULL) return gj_fail(&pvd->base, GJ_ERR_INVALID, "%s", bad);
+    const size_t old_len = pvd->len, old_files = pvd->files_len;
+    gj_status st = append_entry(pvd, time, file);
+    if (st == GJ_OK) st = pvd_write(pvd, pvd->path, pvd->text, pvd->len);
+    if (st != GJ_OK && pvd->files_len != old_files) { /* written or not, the entry is not added */
+        pvd->len = old_len;
+        pvd->files_len = old_files;
+        pvd->count--;
+    }
+    return st;
+}
+
+GJ_API gj_status gj_pvd_add_grains(gj_pvd *pvd, gj_vtk *vtk, gj_grains *grains, double time,
+                                   const char *file)
+{
+    GJ_CHECK_HANDLE(pvd);
+    GJ_CHECK_PTR(&pvd->base, vtk);
+    GJ_CHECK_PTR(&pvd->base, grains);
+    GJ_CHECK_PTR(&pvd->base, file);
+    if (pvd->path == NULL)
+        return gj_fail(&pvd->base, GJ_ERR_STATE, "no collection is open (gj_pvd_open())");
+    char why[200];
+    const char *bad = bad_entry(time, file, why, sizeof why);
+    if (bad != NULL) return gj_fail(&pvd->base, GJ_ERR_INVALID, "%s", bad);
+    /* beside the collection, as ParaView looks for it */
+    const char *slash = strrchr(pvd->path, '/');
+    size_t dir = file[0] == '/' || slash == NULL ? 0 : (size_t)(slash - pvd->path) + 1;
+    char *path = malloc(dir + strlen(file) + 1);
+    if (path == NULL) return gj_fail(&pvd->base, GJ_ERR_NOMEM, "out of memory for a file name");
+    memcpy(path, pvd->path, dir);
+    strcpy(path + dir, file);
+    gj_status st = gj_vtk_write_grains(vtk, grains, path);
+    free(path);
+    if (st != GJ_OK) return gj_fail(&pvd->base, st, "%s", gj_vtk_errmsg(vtk));
+    return gj_pvd_add(pvd, time, file);
 }
 
 GJ_API gj_status gj_pvd_count(gj_pvd *pvd, size_t *count)
@@ -891,4 +832,93 @@ GJ_API gj_status gj_pvd_count(gj_pvd *pvd, size_t *count)
     GJ_CHECK_PTR(&pvd->base, count);
     *count = pvd->path != NULL ? pvd->count : 0;
     return GJ_OK;
+}
+
+/* ---- Checkpoint of a collection (ckpt.h) --------------------------------------- */
+
+/* Its path (or none) and its entries as given: a load rebuilds the text
+ * with the same code as gj_pvd_add(), so a file cannot inject markup. The
+ * .pvd on disc is written again at the next gj_pvd_add(). */
+void gj_pvd_ckpt_save(const gj_pvd *p, gj_ckw *w)
+{
+    gj_ckw_params(w, &p->base);
+    gj_ckw_u32(w, p->path != NULL);
+    if (p->path == NULL) return;
+    gj_ckw_u64(w, strlen(p->path));
+    gj_ckw_bytes(w, p->path, strlen(p->path));
+    gj_ckw_u64(w, p->count);
+    const char *f = p->files;
+    for (size_t k = 0; k < p->count; k++) {
+        const size_t n = strlen(f);
+        gj_ckw_f64(w, p->times[k]);
+        gj_ckw_u64(w, n);
+        gj_ckw_bytes(w, f, n);
+        f += n + 1;
+    }
+}
+
+/* A string of the body (no NUL inside) into a malloc'ed copy. */
+static gj_status read_text(gj_ckr *r, const char *what, char **out)
+{
+    size_t n;
+    gj_status st = gj_ckr_count(r, what, 1, &n);
+    if (st != GJ_OK) return st;
+    if (memchr(r->p + r->pos, '\0', n) != NULL)
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "%s holds a NUL byte", what);
+    *out = malloc(n + 1);
+    if (*out == NULL) return gj_ckr_nomem(r, what);
+    memcpy(*out, r->p + r->pos, n);
+    (*out)[n] = '\0';
+    r->pos += n;
+    return GJ_OK;
+}
+
+static gj_status pvd_load(gj_ckr *r, gj_pvd *p)
+{
+    gj_status st = gj_ckr_params(r, &p->base);
+    uint32_t open;
+    if (st == GJ_OK) st = gj_ckr_u32(r, "open", &open);
+    if (st != GJ_OK) return st;
+    if (open > 1) return gj_ckr_fail(r, GJ_ERR_PARSE, "open must be 0 or 1, got %u", (unsigned)open);
+    if (!open) return gj_ckr_end(r);
+    st = read_text(r, "the path", &p->path);
+    if (st != GJ_OK) return st;
+    if (p->path[0] == '\0') return gj_ckr_fail(r, GJ_ERR_PARSE, "the path is empty");
+    size_t n;
+    st = gj_ckr_count(r, "the entries", 16, &n);
+    for (size_t k = 0; k < n && st == GJ_OK; k++) {
+        double time;
+        char *file = NULL, why[200];
+        st = gj_ckr_f64(r, "an entry's time", &time);
+        if (st == GJ_OK) st = read_text(r, "an entry's file", &file);
+        if (st == GJ_OK) {
+            const char *bad = bad_entry(time, file, why, sizeof why);
+            if (bad != NULL) st = gj_ckr_fail(r, GJ_ERR_PARSE, "entry %zu: %s", k, bad);
+        }
+        if (st == GJ_OK && append_entry(p, time, file) != GJ_OK)
+            st = gj_ckr_nomem(r, "the entries");
+        free(file);
+    }
+    return st == GJ_OK ? gj_ckr_end(r) : st;
+}
+
+gj_status gj_pvd_ckpt_load(gj_ckr *r, gj_pvd **out)
+{
+    *out = NULL;
+    gj_pvd *p;
+    if (gj_pvd_create(&p) != GJ_OK) return gj_ckr_nomem(r, "a collection");
+    gj_status st = pvd_load(r, p);
+    if (st != GJ_OK) {
+        gj_pvd_destroy(p);
+        return st;
+    }
+    *out = p;
+    return GJ_OK;
+}
+
+void gj_pvd_ckpt_swap(gj_pvd *live, gj_pvd *staged)
+{
+    gj_pvd t = *live;
+    *live = *staged;
+    *staged = t;
 }

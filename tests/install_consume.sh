@@ -20,8 +20,15 @@ pc="pkg-config --define-variable=prefix=$prefix"
 if grep -rl 'gsl/' "$prefix/include/granjet" >/dev/null; then echo "a public header includes GSL"; exit 1; fi
 cc -std=c11 -Wall -Wextra -Wpedantic -Werror "$src/consumer.c" -o "$tmp/c_consumer" $($pc --cflags --libs granjet)
 c++ -std=c++11 -Wall -Wextra -Wpedantic -Werror "$src/consumer.cpp" -o "$tmp/cpp_consumer" $($pc --cflags --libs granjet)
+# the experiment's example, as a user builds it against the installed library
+cc -std=c11 -Wall -Wextra -Wpedantic -Werror "$src/../../examples/impact.c" -o "$tmp/impact" $($pc --cflags --libs granjet)
 libdir=$($pc --variable=libdir granjet)
 LD_LIBRARY_PATH="$libdir" "$tmp/c_consumer"
+impact_out=$(cd "$tmp" && LD_LIBRARY_PATH="$libdir" "$tmp/impact" "$tmp")
+case "$impact_out" in
+  "Psi0 = "*) [ -f "$tmp/results.json" ] || { echo "examples/impact.c wrote no results.json"; exit 1; } ;;
+  *) echo "examples/impact.c, installed: $impact_out"; exit 1 ;;
+esac
 LD_LIBRARY_PATH="$libdir" "$tmp/cpp_consumer"
 # The soname carries the ABI major.
 dynamic=$(readelf -d "$libdir/libgranjet.so")

@@ -44,6 +44,7 @@ gj_unit_tests = {
   'test_engine_internal': [files('test_engine_internal.c'),
     ['grains_layout', 'grains_random', 'target_kernels'], [granjet_internal_dep]],
   'test_vtk': [files('test_vtk.c'), ['grains', 'field', 'pvd', 'errors']],
+  'test_impact': [files('test_impact.c'), ['api', 'guard', 'restart']],
 }
 foreach name, spec : gj_unit_tests
   extra = spec.length() > 2 ? spec[2] : []
@@ -121,6 +122,16 @@ foreach group : ['stick', 'slip', 'kill', 'errors', 'hostile']
     args : [files('test_jet_resume.py'), granjet_jet, group],
     suite : 'examples', timeout : 300)
 endforeach
+
+# The experiment's C and Python examples against granjet-jet (the Python one
+# needs the module: not in a static build).
+if get_option('default_library') != 'static'
+  gj_ex_env = environment()
+  gj_ex_env.set('GRANJET_LIBRARY', libgranjet.full_path())
+  gj_ex_env.set('PYTHONPATH', meson.project_source_root() / 'examples' / 'python')
+  test('examples-impact', python3, args : [files('test_examples.py'), impact_example, granjet_jet],
+    env : gj_ex_env, depends : [libgranjet], suite : 'examples', timeout : 300)
+endif
 
 # D(mu) against an independent 30-digit mpmath quadrature (through ctypes,
 # so not in the sanitized run: a sanitized library cannot be dlopen'ed by a

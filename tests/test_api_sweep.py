@@ -99,6 +99,11 @@ def populate(module, h):
         y = (ctypes.c_double * n)(*[0.0] * n)
         r = (ctypes.c_double * n)(*[1.0] * n)
         lib.gj_grains_add(h, n, x, y, None, None, None, r, None)
+    if module == "impact":
+        # a small experiment, given up early: a run ends in a fraction of a
+        # second whatever the sweep asks
+        lib.gj_impact_set(h, b"dj", 8.0)
+        lib.gj_impact_set(h, b"max_time", 1.0)
 
 
 # Names that make sense for the char * argument of each function (the
@@ -149,7 +154,7 @@ def baseline(fname, argtypes, handles):
         elif t is ctypes.c_void_p:
             args.append(None)
         elif t is ctypes.POINTER(ctypes.c_char):
-            args.append(ctypes.create_string_buffer(256))
+            args.append(ctypes.create_string_buffer(BUF))  # as large as any size the sweep says
         elif t in OUT_HANDLE:  # gj_X_create(out): a fresh out-pointer
             args.append(Out(OUT_HANDLE[t]))
         else:

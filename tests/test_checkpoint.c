@@ -753,7 +753,7 @@ static void failed_saves_keep_the_old_file(void **state)
     char nodir[340];
     snprintf(nodir, sizeof nodir, "%s/missing/ck.gjk", dir);
     gj_assert_fails(gj_checkpoint_save(ck, nodir), GJ_ERR_IO, gj_checkpoint_errmsg(ck),
-                    "cannot create the temporary file");
+                    "creating a temporary file beside it");
     assert_non_null(strstr(gj_checkpoint_errmsg(ck), nodir));
     assert_non_null(strstr(gj_checkpoint_errmsg(ck), "No such file or directory"));
 
@@ -785,7 +785,7 @@ static void failed_saves_keep_the_old_file(void **state)
     snprintf(inner, sizeof inner, "%s/keep", isdir);
     write_file(inner, (const unsigned char *)"x", 1);
     gj_assert_fails(gj_checkpoint_save(ck, isdir), GJ_ERR_IO, gj_checkpoint_errmsg(ck),
-                    "cannot rename");
+                    "renaming the complete temporary file into place");
     assert_non_null(strstr(gj_checkpoint_errmsg(ck), isdir));
     assert_int_equal(count_files(dir), 2); /* ck.gjk and sub: the temporary is gone */
 
@@ -1134,7 +1134,16 @@ static void hostile_files(void **state)
     put_double(b + jq + 8 + 16, 0.0); /* its radius */
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "queued grain 0: radius must be > 0, got 0");
     size_t slab = jq + 8 + 32 * pending, nslab = (size_t)le64(file + slab);
-    size_t rng = slab + 8 + 32 * nslab;
+    size_t noz = slab + 8 + 32 * nslab, nnoz = (size_t)le64(file + noz);
+    size_t rng = noz + 8 + 24 * nnoz;
+    /* the nozzle's record (version 2): grains in the top quarter jet width */
+    assert_true(nnoz >= 2);
+    FRESH();
+    put_double(b + noz + 8 + 8, NAN); /* entry 0's x */
+    expect_rejected(&ts, b, n, GJ_ERR_PARSE, "nozzle grain x must be finite, got nan");
+    FRESH();
+    put64(b + noz + 8 + 24, le64(file + noz + 8)); /* entry 1's id: entry 0's */
+    expect_rejected(&ts, b, n, GJ_ERR_PARSE, "nozzle grain 1: id");
     assert_int_equal(le32(file + rng), 1);
     FRESH();
     put32(b + rng + 4, 625);

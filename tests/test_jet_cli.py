@@ -53,21 +53,21 @@ if GROUP == "errors":
         (["--chi", "abc"], "cannot read 'abc'"),
         (["--dj", "3"], "--dj"),
         (["--rule", "sideways"], "--rule"),
-        (["--target", "triangle"], "choose one of square rectangle disc"),
-        (["--threads", "2"], "single-threaded"),
+        (["--target", "triangle"], "must be one of square, rectangle, disc"),
+        (["--threads", "2"], "threads must be in [1, 1]"),
         (["--u0", "1e-6", "--dt", "5e-20"], "more than 1e9 steps"),
         (["--vtk-encoding", "binary"], "no effect without --vtk-every"),
         (["--out", "d" * 4000], "longer than 3900 bytes"),
         (["--windows", "1"], "--windows"),
-        (["--seed", "1.5"], "whole number"),
+        (["--seed", "1.5"], "seed must be an integer"),
         (["--mu"], "needs a value"),
         (["--bogus", "1"], "--bogus: unknown option"),
-        (["--aspect", "0.5"], "only applies to --target rectangle"),
-        (["--mu-t", "0.1"], "only apply to --rule frictional"),
+        (["--aspect", "0.5"], "aspect only applies to target rectangle"),
+        (["--mu-t", "0.1"], "eps_t and mu_t only apply to rule frictional"),
         (["stray"], "unexpected argument"),
         (["--vtk-every", "2.5"], "whole number"),
         (["--vtk-every", "-1"], "--vtk-every"),
-        (["--vtk-encoding", "raw"], "choose one of binary ascii base64"),
+        (["--vtk-encoding", "raw"], "must be one of binary, ascii, base64"),
         (["--vtk-encoding"], "needs a value"),
     ]
     for args, needle in cases:
@@ -131,7 +131,8 @@ elif GROUP == "stick":
                          ("bhist.csv", "b_lo,b_hi,count,density,density_theory")]:
         path = os.path.join(out, name)
         check(os.path.exists(path) and csv_header(path) == header, f"{name} header")
-    check(d["run"]["pictures"] is CAIRO, f"pictures {d['run']['pictures']} with cairo {CAIRO}")
+    check(d["run"]["finished"] is True, "the run is finished")
+    check(("PNG)" in p.stdout) is CAIRO, f"the summary says PNG with cairo {CAIRO}")
     for name in ("snapshot.png", "l1_map.png"):
         path = os.path.join(out, name)
         if CAIRO:
@@ -163,8 +164,7 @@ elif GROUP == "slip":
     check(p.returncode == 0 and "snapshots every 250 steps" in p.stdout,
           f"slip run with --vtk-every failed: {p.returncode} {p.stderr}")
     dv = load(vtk_out)
-    check(dv["parameters"]["vtk_every"] == K, "vtk_every recorded")
-    check(dv["parameters"]["vtk_encoding"] == "binary", "vtk_encoding binary recorded")
+    check("(binary)" in p.stdout, "the binary encoding said")
     check(dv["cone"] == d["cone"] and dv["grains"] == d["grains"],
           "writing snapshots changes no result")
     steps = int(dv["run"]["steps"])
@@ -192,7 +192,6 @@ elif GROUP == "slip":
     p = run("--dj", "10", "--rule", "slip", "--vtk-every", str(K), "--out", b64_out)
     check(p.returncode == 0 and "(base64)" in p.stdout, f"base64 run: {p.returncode} {p.stderr}")
     db = load(b64_out)
-    check(db["parameters"]["vtk_encoding"] == "base64", "base64 is the default encoding")
     check(db["cone"] == d["cone"] and db["grains"] == d["grains"], "base64 changes no result")
     vtk_files = sorted(n for n in os.listdir(vtk_out) if n.endswith((".vtp", ".vti", ".pvd")))
     check(vtk_files == sorted(n for n in os.listdir(b64_out) if n.endswith((".vtp", ".vti", ".pvd"))),

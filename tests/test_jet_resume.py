@@ -14,9 +14,11 @@ encoding, a scene option, must come back from the checkpoint. kill: the same
 with SIGKILL, twice (the second time
 the resumed process), at whatever step the kill lands. errors: missing
 directory or checkpoint, truncated and flipped files, conflicting options.
-hostile: checkpoints whose library part is valid (the CRC fixed up) but whose
-user bytes, granjet-jet's own, are cut short or hold out-of-range counts and
-indices; and user bytes of version 1 (before --vtk-encoding) still resume."""
+hostile: checkpoints whose CRC is valid (fixed up) but whose experiment
+section (gj_impact's: its parameters, the loop's state, its handles) is cut
+short or holds out-of-range counts, clocks and indices, or parameters its
+handles contradict, and whose user bytes (granjet-jet's session) are not
+granjet-jet's."""
 import os
 import shutil
 import json
@@ -133,79 +135,84 @@ def join_file(header, secs):
     return body + struct.pack("<Q", crc64(body))
 
 
-def with_user_bytes(data, user):
-    """The checkpoint with granjet-jet's user bytes replaced and the CRC fixed."""
+def with_section(data, tag, body):
+    """The checkpoint with the body of the section `tag` replaced (a user
+    section's given whole, its length included) and the CRC fixed."""
     header, secs = split_file(data)
-    secs = [(t, v, n, struct.pack("<Q", len(user)) + user if t == 10 else b)
-            for t, v, n, b in secs]
-    return join_file(header, secs)
+    return join_file(header, [(t, v, n, body if t == tag else b) for t, v, n, b in secs])
+
+
+def section(data, tag):
+    return [b for t, _, _, b in split_file(data)[1] if t == tag][0]
 
 
 def user_bytes(data):
-    body = [b for t, _, _, b in split_file(data)[1] if t == 10][0]
+    body = section(data, 10)
     return body[8:8 + struct.unpack_from("<Q", body, 0)[0]]
 
 
-class User:
-    """granjet-jet's user bytes (doc/jet.md, "Checkpoints and --resume"),
+IMPACT = 11
+
+
+class Impact:
+    """The experiment's section (doc/reliability.md, "The experiment"),
     decoded into named fields and offsets, so that a test can alter one."""
 
     def __init__(self, raw):
         self.raw, self.pos, self.at, self.value = raw, 0, {}, {}
-        self.magic = self.take(8)
-        self.u64("version")
-        nopt = self.u64("nopt")
-        self.options = {}
-        for k in range(nopt):
-            n = self.u64(f"optlen{k}")
-            name = self.take(n).decode()
-            self.at["opt:" + name] = self.pos
-            self.options[name] = self.f64(None)
-        self.u64("cmdline_len")
-        self.cmdline = self.take(self.value["cmdline_len"]).decode()
-        self.f64("checkpoint_every")
+        n = self.u32("nparams")
+        for _ in range(n):
+            ln = self.u32(None)
+            name = self.take(ln).decode()
+            self.f64("param:" + name)
+        self.u32("started")
         for name in ("steps", "t", "collisions", "max_end", "max_end_measure", "t_steady",
                      "next_quarter", "q0", "q1", "q2", "q3", "q_n", "q_frames", "n_sum_win",
                      "next_window", "frames_measured"):
             self.f64(name)
-        for name in ("measuring", "steady", "book_ok", "q_valid", "quarter", "win_done",
-                     "max_grains", "b_sampled", "nwin"):
+        for name in ("measuring", "steady", "book_ok", "q_valid", "finished"):
+            self.u32(name)
+        for name in ("quarter", "win_done", "max_grains", "b_sampled", "nwin"):
             self.u64(name)
         self.take(32 * self.value["nwin"])
         self.u64("nprobes")
-        self.take(40 * self.value["nprobes"])
-        self.u64("nvtk")
-        self.take(8 * self.value["nvtk"])
-        self.u64("nrec")
-        self.u64("nnozzle")
-        self.at["nozzle"] = self.pos
-        self.take(16 * self.value["nnozzle"])
-        check(self.pos == len(raw), f"user bytes used up exactly ({self.pos} of {len(raw)})")
+        self.take(36 * self.value["nprobes"])
+        self.handles = {}
+        for name in ("grains", "jet", "target", "boundary", "stepper", "probe", "cone", "field",
+                     "corr", "bhist"):
+            self.u32("version:" + name)
+            n = self.u64("length:" + name)
+            self.handles[name] = (self.pos, n)
+            self.take(n)
+        check(self.pos == len(raw), f"the experiment's section used up ({self.pos} of {len(raw)})")
 
     def take(self, n):
         b = self.raw[self.pos:self.pos + n]
         self.pos += n
         return b
 
-    def _num(self, name, fmt):
-        if name:
-            self.at[name] = self.pos
+    def _num(self, name, fmt, size):
         v = struct.unpack_from(fmt, self.raw, self.pos)[0]
-        self.pos += 8
         if name:
+            self.at[name] = (self.pos, fmt)
             self.value[name] = v
+        self.pos += size
         return v
 
+    def u32(self, name):
+        return self._num(name, "<I", 4)
+
     def u64(self, name):
-        return self._num(name, "<Q")
+        return self._num(name, "<Q", 8)
 
     def f64(self, name):
-        return self._num(name, "<d")
+        return self._num(name, "<d", 8)
 
-    def patch(self, name, value, fmt="<Q"):
-        """The raw bytes with field `name` (an offset key) set to value."""
+    def patch(self, name, value):
+        """The raw bytes with field `name` set to value (in its own format)."""
         b = bytearray(self.raw)
-        struct.pack_into(fmt, b, self.at[name], value)
+        pos, fmt = self.at[name]
+        struct.pack_into(fmt, b, pos, value)
         return bytes(b)
 
 
@@ -261,16 +268,18 @@ try:
               "--resume" in p.stderr, f"first part: {p.returncode} {p.stderr!r}")
         check("results.json" not in files(out), "a stopped run writes no results")
         size = os.path.getsize(os.path.join(out, CK))
-        u = User(user_bytes(read(os.path.join(out, CK))))
+        u = Impact(section(read(os.path.join(out, CK)), IMPACT))
         every = int(args[args.index("--checkpoint-every") + 1])
         check(u.value["steps"] == stops[0] // every * every,
               f"the checkpoint is at step {u.value['steps']}")
-        check(u.cmdline == "granjet-jet " + " ".join(a for a in args if a not in
-                                                     ("--checkpoint-every", str(every))),
-              f"the scene's command line recorded: {u.cmdline!r}")
+        vtk = args[args.index("--vtk-every") + 1]
+        enc = args[args.index("--vtk-encoding") + 1] if "--vtk-encoding" in args else "base64"
+        session = user_bytes(read(os.path.join(out, CK))).decode()
+        check(session == f"granjet-jet session 1: --vtk-every {vtk} --vtk-encoding {enc} "
+                         f"--checkpoint-every {every}", f"the session recorded: {session!r}")
         p = run("--resume", out, "--stop-after-steps", str(stops[1]))
         check(p.returncode == 3, f"second part: {p.returncode} {p.stderr!r}")
-        u2 = User(user_bytes(read(os.path.join(out, CK))))
+        u2 = Impact(section(read(os.path.join(out, CK)), IMPACT))
         check(u2.value["measuring"] == 1 and u2.value["win_done"] >= 1,
               f"the second stop is in the measurement: {u2.value['measuring']} "
               f"{u2.value['win_done']}")
@@ -289,7 +298,7 @@ try:
         check(tm["resumed_from_step"] == stops[1] // every * every,
               f"resumed_from_step {tm['resumed_from_step']}")
         print(f"{GROUP}: {steps} steps, checkpoint of {size} bytes at step {u.value['steps']:.0f}, "
-              f"{1e3 * timing(ref)['checkpoint_save_s']:.2f} ms per save, last part {wall:.2f} s")
+              f"last part {wall:.2f} s")
 
     elif GROUP == "kill":
         # SIGKILL at an unplanned step, twice: in the first process, and in
@@ -317,12 +326,12 @@ try:
 
         killed = start_and_kill([PROG, "--quiet", *args, "--out", out])
         check(killed, "the first run was killed while running (the scene ran out first?)")
-        at1 = User(user_bytes(read(ckp))).value["steps"]
+        at1 = Impact(section(read(ckp), IMPACT)).value["steps"]
         # leftovers of a process killed mid-write: removed on resume (a pid
         # that has just exited stands for the dead writer)
         dead = subprocess.Popen(["true"])
         dead.wait()
-        stale = [f"{CK}.tmp-{dead.pid}-0", f"results.json.{dead.pid}.tmp",
+        stale = [f"{CK}.{dead.pid}-0.tmp", f"results.json.{dead.pid}-3.tmp",
                  f"snapshot_000000.vtp.{dead.pid}-0.tmp"]
         keep = f"notes.{dead.pid}.tmp"  # a user's file that only looks like ours
         for name in stale + [keep]:
@@ -330,7 +339,7 @@ try:
         killed = start_and_kill([PROG, "--quiet", "--resume", out],
                                 after_new_checkpoint_of=os.stat(ckp).st_ino, delay=0.1)
         check(killed, "the resumed run was killed while running")
-        at2 = User(user_bytes(read(ckp))).value["steps"]
+        at2 = Impact(section(read(ckp), IMPACT)).value["steps"]
         check(at2 > at1, f"the resumed run saved checkpoints of its own ({at1} then {at2})")
         check(not [n for n in files(out) if n in stale], "stale temporary files removed")
         check(keep in files(out), "a file not of this program's outputs is left alone")
@@ -391,8 +400,7 @@ try:
                            (["--vtk-every", "100"], "--vtk-every"), (["--dj", "12"], "--dj"),
                            (["--vtk-encoding", "binary"], "--vtk-encoding")]:
             p = refused(["--resume", out, *args], "differs from the checkpoint's", args)
-            check(p.stderr.startswith(f"granjet-jet: {flag}:") and
-                  "granjet-jet --dj 10" in p.stderr, f"{args}: names the flag and the scene")
+            check(p.stderr.startswith(f"granjet-jet: {flag}:"), f"{args}: names the flag")
         refused(["--resume", out, "--out", empty], "--out", "--out elsewhere")
         check(files(out) == before, "refused resumes wrote nothing")
         # repeating the scene's values, the same --out, and session options are fine
@@ -417,20 +425,20 @@ try:
         shutil.rmtree(ref)
         stop = 400 * int(0.9 * total / 400)
         out, good = stopped_run(tmp, 400, stop)
-        u = User(user_bytes(good))
+        u = Impact(section(good, IMPACT))
         check(u.value["measuring"] == 1, "the checkpoint is in the measurement")
         d = os.path.join(tmp, "hostile")
         os.mkdir(d)
         ck = os.path.join(d, CK)
         with open(ck, "wb") as f:
-            f.write(with_user_bytes(good, u.raw))
-        p = run("--resume", d, "--stop-after-steps", "4001")
+            f.write(with_section(good, IMPACT, u.raw))
+        p = run("--resume", d, "--stop-after-steps", str(stop + 1))
         check(p.returncode == 3, f"the rewritten file itself resumes: {p.returncode} {p.stderr!r}")
 
-        def refused(user, needle, what):
+        def refused(body, needle, what, tag=IMPACT):
             with open(ck, "wb") as f:
-                f.write(with_user_bytes(good, user))
-            p = run("--resume", d, "--stop-after-steps", "4001")
+                f.write(with_section(good, tag, body))
+            p = run("--resume", d, "--stop-after-steps", str(stop + 1))
             check(p.returncode == 2 and "cannot resume from" in p.stderr and needle in p.stderr,
                   f"{what}: rc {p.returncode}, stderr {p.stderr!r}")
 
@@ -439,101 +447,59 @@ try:
         clock, clock_says = (("next_window", "window ends") if u.value["measuring"] else
                              ("next_quarter", "probe quarter"))
         cases = [
-            (b"", "not granjet-jet's", "no user bytes"),
-            (b"x" + raw[1:], "not granjet-jet's", "another magic"),
-            (u.patch("version", 3), "version 3", "user data version 3"),
-            (u.patch("version", 0), "version 0", "user data version 0"),
-            (u.patch("opt:vtk-encoding", 3.0, "<d"), "--vtk-encoding", "encoding number 3"),
-            (u.patch("opt:vtk-encoding", 0.5, "<d"), "--vtk-encoding", "encoding number 0.5"),
-            (u.patch("nopt", 1 << 60), "entries", "2^60 options"),
-            (u.patch("cmdline_len", 1 << 62), "entries", "a command line of 2^62 bytes"),
-            (u.patch("opt:dj", -1.0, "<d"), "--dj", "dj = -1"),
-            (u.patch("opt:rule", 7.0, "<d"), "--rule", "rule number 7"),
-            (u.patch("opt:windows", 1e9, "<d"), "--windows", "10^9 windows"),
-            (u.patch("opt:dt", float("nan"), "<d"), "--dt", "dt NaN"),
-            (u.patch("checkpoint_every", 0.5, "<d"), "--checkpoint-every", "K = 0.5"),
-            (u.patch("steps", float("inf"), "<d"), "step count", "steps inf"),
-            (u.patch("steps", 123.0, "<d"), "stepper at", "steps disagree with the stepper"),
+            (u.patch("param:dj", -1.0), "dj must be in", "dj = -1"),
+            (u.patch("param:rule", 7.0), "rule must be a choice index", "rule number 7"),
+            (u.patch("param:windows", 1e9), "windows must be in", "10^9 windows"),
+            (u.patch("param:dt", float("nan")), "dt must be a number", "dt NaN"),
+            (u.patch("param:mu_t", 0.1), "do not go together", "mu_t without rule frictional"),
+            (u.patch("param:mu", 0.25), "the stepper's mu is 0.5", "parameters the handles contradict"),
+            (u.patch("param:chi", 0.75), "its handles disagree with its parameters",
+             "a scene the parameters do not give"),
+            (u.patch("started", 2), "0 or 1", "started = 2"),
+            (u.patch("steps", float("inf")), "step count", "steps inf"),
+            (u.patch("steps", 123.0), "stepper at", "steps disagree with the stepper"),
             (u.patch("measuring", 2), "0 or 1", "measuring = 2"),
+            (u.patch("finished", 1), "", "finished while the loop waits for a window"),
             (u.patch("quarter", 4), "quarter 4", "quarter 4 of 4"),
             (u.patch("win_done", u.value["nwin"]), "windows done", "every window done"),
             (u.patch("win_done", 1 << 63), "windows done", "win_done 2^63"),
             (u.patch("nwin", 3), "windows for", "3 windows for 4"),
-            (u.patch("nwin", 1 << 61), "entries", "2^61 windows"),
-            (u.patch("nprobes", 1 << 59), "entries", "2^59 probe windows"),
-            (u.patch("nvtk", 5), "snapshot times", "snapshot times without --vtk-every"),
-            (u.patch("nrec", 1 << 40), "the jet injected", "a nozzle record of 2^40 ids"),
-            (u.patch("nrec", 3), "invalid", "grain ids past the nozzle record"),
-            (u.patch("nnozzle", u.value["nnozzle"] - 1), "after the end", "one grain less"),
-            (u.patch("nnozzle", 1 << 60), "entries", "2^60 nozzle grains"),
-            (u.patch("nozzle", float("nan"), "<d"), "invalid", "a NaN in the nozzle"),
-            (raw + b"\0", "after the end", "a byte too many"),
+            (u.patch("nwin", 1 << 61), "cannot fit", "2^61 windows"),
+            (u.patch("nprobes", 1 << 59), "cannot fit", "2^59 probe windows"),
+            (u.patch("version:grains", 99), "the grains has version 99", "a grains section of version 99"),
+            (u.patch("length:corr", 1 << 62), "past the end", "a corr section of 2^62 bytes"),
+            (u.patch("length:bhist", u.value["length:bhist"] - 1), "", "a bhist section one byte short"),
+            (raw + b"\0", "bytes", "a byte too many"),
             # the loop's clocks and sums: a run could not have saved these, and
             # a NaN or far-off quarter end would never close (the run would
             # never end)
-            (u.patch(clock, float("nan"), "<d"), clock_says, f"{clock} NaN"),
-            (u.patch(clock, 1e300, "<d"), clock_says, f"{clock} 1e300"),
-            (u.patch(clock, -1.0, "<d"), clock_says, f"{clock} in the past"),
-            (u.patch("q_n", -1.0, "<d"), "count or sum", "a negative count"),
-            (u.patch("opt:mu", 0.25, "<d"), "loaded handles", "options that the handles contradict"),
-            (u.patch("n_sum_win", float("inf"), "<d"), "count or sum", "an infinite sum"),
+            (u.patch(clock, float("nan")), clock_says, f"{clock} NaN"),
+            (u.patch(clock, 1e300), clock_says, f"{clock} 1e300"),
+            (u.patch(clock, -1.0), clock_says, f"{clock} in the past"),
+            (u.patch("q_n", -1.0), "count or sum", "a negative count"),
+            (u.patch("n_sum_win", float("inf")), "count or sum", "an infinite sum"),
         ]
-        for user, needle, what in cases:
-            refused(user, needle, what)
-        # A record as long as a hostile jet section's injected count (2^61,
-        # with made moved along so that the jet's own check holds) asks for
-        # no memory: only the grains present are recorded (an overflow of
-        # the record's size before).
+        for body, needle, what in cases:
+            refused(body, needle, what)
+        # granjet-jet's session: another program's bytes, a foreign option
+        for text, what in ((b"abc", "another program's user bytes"),
+                           (b"granjet-jet session 1: --vtk-every 1.5", "a session option out of bounds"),
+                           (b"granjet-jet session 1: --dj 12", "a scene option in the session")):
+            refused(struct.pack("<Q", len(text)) + text, "not granjet-jet's", what, tag=10)
         header, secs = split_file(good)
-        patched = []
-        for t, v, n, b in secs:
-            if t == 5:  # jet: parameters, then f64 time, u64 injected, u64 blocks, u64 made
-                pos = 4
-                for _ in range(struct.unpack_from("<I", b, 0)[0]):
-                    pos += 4 + struct.unpack_from("<I", b, pos)[0] + 8
-                _, inj, _, made = struct.unpack_from("<dQQQ", b, pos)
-                b = bytearray(b)
-                struct.pack_into("<Q", b, pos + 8, 1 << 61)
-                struct.pack_into("<Q", b, pos + 24, (1 << 61) + made - inj)
-                b = bytes(b)
-            if t == 10:
-                b = struct.pack("<Q", len(raw)) + u.patch("nrec", 1 << 61)
-            patched.append((t, v, n, b))
         with open(ck, "wb") as f:
-            f.write(join_file(header, patched))
-        p = run("--resume", d, "--stop-after-steps", str(stop + 400))
-        check(p.returncode in (2, 3) and "AddressSanitizer" not in p.stderr,
-              f"a record of 2^61 ids with a jet of 2^61 injected: {p.returncode} {p.stderr!r}")
-        # version 1, written before --vtk-encoding existed: the same bytes
-        # without that option resume (binary snapshots, the default then); version
-        # 2 without it is refused
-        at = u.at["opt:vtk-encoding"]
-        name = b"vtk-encoding"
-        start = at - len(name) - 8
-        check(raw[start:start + 8] == struct.pack("<Q", len(name)) and
-              raw[start + 8:at] == name, "the option's entry found")
-        v2_without = (raw[:start] + raw[at + 8:])
-        nopt_at = u.at["nopt"]
-        v2_without = (v2_without[:nopt_at] + struct.pack("<Q", u.value["nopt"] - 1) +
-                      v2_without[nopt_at + 8:])
-        refused(v2_without, "no value for --vtk-encoding", "version 2 without --vtk-encoding")
-        v1 = (v2_without[:u.at["version"]] + struct.pack("<Q", 1) +
-              v2_without[u.at["version"] + 8:])
-        with open(ck, "wb") as f:
-            f.write(with_user_bytes(good, v1))
-        p = run("--resume", d, "--stop-after-steps", "4001")
-        check(p.returncode == 3, f"user bytes of version 1 resume: {p.returncode} {p.stderr!r}")
-        p = run("--resume", d, "--vtk-encoding", "base64", "--stop-after-steps", "4001")
-        check(p.returncode == 2 and "--vtk-encoding" in p.stderr and "binary" in p.stderr,
-              f"version 1 is binary: --vtk-encoding base64 refused: {p.returncode} {p.stderr!r}")
-        # every prefix (in steps of 7 bytes, which lands at every offset within
-        # the 8-byte fields) up to the nozzle's array, and a few within it
-        cuts = list(range(0, u.at["nozzle"], 7)) + [u.at["nozzle"] + 5, len(raw) - 1]
+            f.write(join_file(header, [x for x in secs if x[0] != 10]))
+        p = run("--resume", d, "--stop-after-steps", str(stop + 1))
+        check(p.returncode == 2 and "not granjet-jet's" in p.stderr, f"no user bytes: {p.stderr!r}")
+        # every prefix of the experiment's section (in steps of 7 bytes, which
+        # lands at every offset within the 8-byte fields) up to its handles,
+        # and a few within them
+        cuts = list(range(0, u.handles["grains"][0], 7)) + \
+            [u.handles[n][0] + 5 for n in u.handles] + [len(raw) - 1]
         for n in cuts:
-            refused(raw[:n], "", f"user bytes cut at {n} of {len(raw)}")
+            refused(raw[:n], "", f"the experiment's section cut at {n} of {len(raw)}")
         check(files(d) == [CK], f"nothing written by the refused resumes: {files(d)}")
-        print(f"hostile: {len(cases) + 1} crafted user sections and {len(cuts)} prefixes refused, "
-              "version 1 resumed")
+        print(f"hostile: {len(cases) + 3} crafted sections and {len(cuts)} prefixes refused")
     else:
         sys.exit(f"unknown group {GROUP}")
 finally:

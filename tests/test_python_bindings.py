@@ -646,7 +646,7 @@ elif GROUP == "checkpoint":
         expect_error(lambda: ck2.load(path), granjet.ERR_PARSE, "corrupted", "a flipped byte")
         check(state(b) == before, "a failed load changes nothing")
         expect_error(lambda: ck2.save(os.path.join(d, "no", "dir.gjk")), granjet.ERR_IO,
-                     "cannot create the temporary file", "save into a missing directory")
+                     "creating a temporary file beside it", "save into a missing directory")
         try:
             ck2.add(granjet.Pb())
             check(False, "a Pb cannot be registered")

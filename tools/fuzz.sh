@@ -4,7 +4,7 @@
 # directory, and runs each for a fixed time or number of executions.
 #
 # usage: tools/fuzz.sh [--time SECONDS | --runs N] [--build-dir DIR] [TARGET...]
-#   TARGET: checkpoint, params (default: both)
+#   TARGET: checkpoint, params, impact (default: all)
 #   --time 20      each target runs this many seconds (the default)
 #   --runs N       each target runs N inputs instead
 #   --build-dir D  default build-fuzz
@@ -25,11 +25,11 @@ while [ $# -gt 0 ]; do
     --runs) runs="$2"; shift 2 ;;
     --build-dir) dir="$2"; shift 2 ;;
     -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
-    checkpoint|params) targets+=("$1"); shift ;;
+    checkpoint|params|impact) targets+=("$1"); shift ;;
     *) echo "fuzz.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
-[ ${#targets[@]} -gt 0 ] || targets=(checkpoint params)
+[ ${#targets[@]} -gt 0 ] || targets=(checkpoint params impact)
 
 cc=""
 for c in clang-14 clang; do

@@ -65,6 +65,7 @@
  * | name | meaning                                                        | default | bounds |
  * |------|----------------------------------------------------------------|---------|--------|
  * | sync | 1: fsync the file before the rename and the directory after it | 1       | [0, 1] |
+ * | partial | 1: a load skips the file's sections that no registered handle takes (loading part of a file: the experiment of granjet-jet's checkpoint, say); 0: the file must hold exactly the registered handles | 0 | [0, 1] |
  *
  * **Limits.** At most 64 handles per checkpoint; names up to 63 bytes.
  *
@@ -87,6 +88,7 @@
 #include "granjet/jet.h"
 #include "granjet/stepper.h"
 #include "granjet/target.h"
+#include "granjet/vtk.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -164,6 +166,10 @@ GJ_API gj_status gj_checkpoint_add_corr(gj_checkpoint *ck, gj_corr *corr, const 
 GJ_API gj_status gj_checkpoint_add_bhist(gj_checkpoint *ck, gj_bhist *bhist, const char *name);
 /** Registers a cone estimator. */
 GJ_API gj_status gj_checkpoint_add_cone(gj_checkpoint *ck, gj_cone *cone, const char *name);
+/** Registers a VTK time series (vtk.h): its path and entries, so that a
+ *  resumed run goes on adding to the same collection. The .pvd file itself
+ *  is written again at the next gj_pvd_add(). */
+GJ_API gj_status gj_checkpoint_add_pvd(gj_checkpoint *ck, gj_pvd *pvd, const char *name);
 /** Forgets every registration (the user bytes stay). */
 GJ_API gj_status gj_checkpoint_clear(gj_checkpoint *ck);
 /** Number of registered handles into *count. */

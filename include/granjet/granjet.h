@@ -26,6 +26,8 @@
 #include "granjet/jet.h"
 #include "granjet/target.h"
 #include "granjet/vtk.h"
+#include "granjet/file.h"
 #include "granjet/checkpoint.h"
+#include "granjet/impact.h"
 
 #endif

@@ -25,5 +25,7 @@ gj_public_headers = files(
   'jet.h',
   'target.h',
   'vtk.h',
+  'file.h',
+  'impact.h',
 )
 install_headers(gj_public_headers, subdir : 'granjet')

@@ -272,6 +272,14 @@ GJ_API gj_status gj_pvd_param_choice(gj_pvd *pvd, const char *name, size_t index
  */
 GJ_API gj_status gj_pvd_open(gj_pvd *pvd, const char *path);
 /**
+ * Continues the collection at `path`: writes it there at once with every
+ * entry it holds, and adds there from now on (after a checkpoint load, say,
+ * for a run whose directory is spelled differently this time). On failure
+ * the collection stays where it was.
+ * @return as gj_pvd_open().
+ */
+GJ_API gj_status gj_pvd_reopen(gj_pvd *pvd, const char *path);
+/**
  * Appends the entry (time, file) and rewrites the collection atomically, so
  * that the file on disc is a complete, valid .pvd after every call (a run
  * interrupted at any point still opens in ParaView with the entries added
@@ -291,6 +299,17 @@ GJ_API gj_status gj_pvd_open(gj_pvd *pvd, const char *path);
  */
 GJ_API gj_status gj_pvd_add(gj_pvd *pvd, double time, const char *file);
 /** Number of entries of the open collection (0 if none is open), into *count. */
+/**
+ * A snapshot of the grains in the series: writes `grains` with the writer
+ * `vtk` into `file` (relative to the collection's directory, or absolute),
+ * then adds (time, file) as gj_pvd_add() does.
+ * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_STATE if no collection is open;
+ *         #GJ_ERR_INVALID for a bad time or file name; the writer's errors
+ *         (its message copied here); as gj_pvd_add(). Nothing is added if
+ *         the snapshot cannot be written.
+ */
+GJ_API gj_status gj_pvd_add_grains(gj_pvd *pvd, gj_vtk *vtk, gj_grains *grains, double time,
+                                   const char *file);
 GJ_API gj_status gj_pvd_count(gj_pvd *pvd, size_t *count);
 /** @} */
 

@@ -17,31 +17,10 @@
  *   and their results (only bounded work: the fuzzer must stay fast).
  * Anything else aborts, which libFuzzer reports as a crash. */
 #include <math.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
 
-#include "checkpoint_internal.h"
 #include "ckpt_scene.h"
+#include "fuzz_load.h"
 #include "grains_internal.h"
-
-#define FUZZ_CHECK(cond, ...)                                                 \
-    do {                                                                      \
-        if (!(cond)) {                                                        \
-            fprintf(stderr, "fuzz_checkpoint: " __VA_ARGS__);                 \
-            fprintf(stderr, "\n");                                            \
-            abort();                                                          \
-        }                                                                     \
-    } while (0)
-
-static unsigned char *state_bytes(gj_checkpoint *ck, size_t *size)
-{
-    gj_ckw w;
-    gj_status st = gj_checkpoint_build(ck, &w);
-    FUZZ_CHECK(st == GJ_OK, "build failed: %s", gj_checkpoint_errmsg(ck));
-    *size = w.len;
-    return w.buf;
-}
 
 static double param(gj_status (*get)(void *, const char *, double *), void *h, const char *name)
 {
@@ -153,50 +132,17 @@ int LLVMFuzzerTestOneInput(const unsigned char *data, size_t size);
 
 int LLVMFuzzerTestOneInput(const unsigned char *data, size_t size)
 {
-    if (size == 0) return 0;
-    const int fix = data[0] & 1;
-    data++;
-    size--;
-    unsigned char *file = malloc(size ? size : 1);
-    FUZZ_CHECK(file != NULL, "out of memory");
-    if (size > 0) memcpy(file, data, size);
-    if (fix && size >= GJ_CKPT_HEADER_SIZE + GJ_CKPT_TRAILER_SIZE) {
-        gj_put_u64(file + 16, size - GJ_CKPT_HEADER_SIZE - GJ_CKPT_TRAILER_SIZE);
-        gj_crc64 c;
-        gj_crc64_init(&c);
-        gj_crc64_update(&c, file, size - GJ_CKPT_TRAILER_SIZE);
-        gj_put_u64(file + size - GJ_CKPT_TRAILER_SIZE, gj_crc64_final(&c));
-    }
+    unsigned char *file = fuzz_file(data, &size);
+    if (file == NULL) return 0;
     scene sc;
     gj_checkpoint *ck = NULL;
     FUZZ_CHECK(scene_create(&sc, SCENE_TINY, 0) == GJ_OK, "scene");
     FUZZ_CHECK(gj_checkpoint_create(&ck) == GJ_OK && scene_register(ck, &sc) == GJ_OK, "register");
-    size_t n0;
-    unsigned char *before = state_bytes(ck, &n0);
-    gj_status st = gj_checkpoint_load_buffer(ck, file, size, "'fuzz'");
-    if (st != GJ_OK) {
-        FUZZ_CHECK(st == GJ_ERR_PARSE || st == GJ_ERR_STATE || st == GJ_ERR_NOMEM,
-                   "load returned %d: %s", st, gj_checkpoint_errmsg(ck));
-        FUZZ_CHECK(gj_checkpoint_errmsg(ck)[0] != '\0', "a failure without a message");
-        size_t n1;
-        unsigned char *after = state_bytes(ck, &n1);
-        FUZZ_CHECK(n0 == n1 && memcmp(before, after, n0) == 0, "a failed load changed a handle");
-        free(after);
-    } else {
+    if (fuzz_load(ck, file, size)) {
         FUZZ_CHECK(gj_grains_check(sc.g) == GJ_OK, "loaded grains break an invariant: %s",
                    gj_grains_errmsg(sc.g));
-        /* save(load(x)) is a fixed point of load-then-save. */
-        size_t n1, n2;
-        unsigned char *saved = state_bytes(ck, &n1);
-        st = gj_checkpoint_load_buffer(ck, saved, n1, "'resaved'");
-        FUZZ_CHECK(st == GJ_OK, "a saved state does not load: %s", gj_checkpoint_errmsg(ck));
-        unsigned char *again = state_bytes(ck, &n2);
-        FUZZ_CHECK(n1 == n2 && memcmp(saved, again, n1) == 0, "save(load(save(x))) != save(x)");
-        free(saved);
-        free(again);
         exercise(&sc);
     }
-    free(before);
     gj_checkpoint_destroy(ck);
     scene_free(&sc);
     free(file);

@@ -1,12 +1,15 @@
 /* Writes the fuzzers' seed corpus (tests/fuzz/corpus), or checks it.
  *
- *   fuzz_make_corpus write DIR    DIR/checkpoint/NAME.bin and DIR/params/NAME.txt
+ *   fuzz_make_corpus write DIR    DIR/checkpoint/NAME.bin, DIR/impact/NAME.bin and
+ *                                 DIR/params/NAME.txt
  *   fuzz_make_corpus check DIR    every checkpoint seed loads into the
  *                                 fuzzer's handles (meson test fuzz-seeds)
  *
  * Checkpoint seeds: the tiny scene of tests/ckpt_scene.h right after its
  * start, after 12 steps and after 45 (a cone window closed), each behind
- * the fuzzer's mode byte (1: fix the checksum up, 0: as is). Parameter
+ * the fuzzer's mode byte (1: fix the checksum up, 0: as is); experiment
+ * seeds: D_j = 8 before it starts, after 300 steps and 40 steps into its
+ * measurement (mode 1). Parameter
  * seeds: for each handle type, every parameter with its default as text,
  * and the odd spellings the parser must handle. The seeds change with the
  * engine's bits; regenerate them with a normal build after such a change
@@ -18,6 +21,7 @@
 
 #include "checkpoint_internal.h"
 #include "ckpt_scene.h"
+#include "granjet/impact.h"
 
 static int fail(const char *what)
 {
@@ -55,6 +59,42 @@ static int checkpoint_seed(const char *dir, const char *name, uint64_t steps, un
     memcpy(b + 1, w.buf, w.len);
     char path[4096];
     snprintf(path, sizeof path, "%s/checkpoint/%s", dir, name);
+    int rc = write_bytes(path, b, w.len + 1);
+    free(b);
+    gj_ckw_free(&w);
+    return rc;
+}
+
+/* A small experiment (D_j = 8 grain diameters) checkpointed: not started
+ * (steps < 0), after `steps` steps, or (measuring) that many steps into its
+ * measurement. */
+static int impact_seed(const char *dir, const char *name, long steps, int measuring)
+{
+    gj_impact *imp = NULL;
+    gj_checkpoint *ck = NULL;
+    gj_status st = gj_impact_create(&imp);
+    if (st == GJ_OK) st = gj_impact_set(imp, "dj", 8);
+    int done = 0;
+    double steady = 0;
+    if (st == GJ_OK && measuring)
+        while (st == GJ_OK && !done && !steady) {
+            st = gj_impact_advance(imp, 1, &done);
+            if (st == GJ_OK) st = gj_impact_result(imp, "steady_reached", &steady);
+        }
+    if (st == GJ_OK && steps >= 0) st = gj_impact_advance(imp, (uint64_t)steps, &done);
+    if (st == GJ_OK) st = gj_checkpoint_create(&ck);
+    if (st == GJ_OK) st = gj_checkpoint_add_impact(ck, imp, NULL);
+    gj_ckw w;
+    if (st == GJ_OK) st = gj_checkpoint_build(ck, &w);
+    gj_checkpoint_destroy(ck);
+    gj_impact_destroy(imp);
+    if (st != GJ_OK || done) return fail("building an experiment seed");
+    unsigned char *b = malloc(w.len + 1);
+    if (b == NULL) return fail("out of memory");
+    b[0] = 1;
+    memcpy(b + 1, w.buf, w.len);
+    char path[4096];
+    snprintf(path, sizeof path, "%s/impact/%s", dir, name);
     int rc = write_bytes(path, b, w.len + 1);
     free(b);
     gj_ckw_free(&w);
@@ -129,7 +169,11 @@ static int write_corpus(const char *dir)
     mkdir(path, 0755);
     snprintf(path, sizeof path, "%s/params", dir);
     mkdir(path, 0755);
+    snprintf(path, sizeof path, "%s/impact", dir);
+    mkdir(path, 0755);
     int rc = checkpoint_seed(dir, "tiny-start.bin", 0, 1);
+    rc |= impact_seed(dir, "new.bin", -1, 0) | impact_seed(dir, "settling.bin", 300, 0);
+    rc |= impact_seed(dir, "measuring.bin", 40, 1);
     rc |= checkpoint_seed(dir, "tiny-12.bin", 12, 1);
     rc |= checkpoint_seed(dir, "tiny-45.bin", 45, 0);
     rc |= seed_grains(dir) | seed_target(dir) | seed_boundary(dir) | seed_stepper(dir);
@@ -139,38 +183,67 @@ static int write_corpus(const char *dir)
     return rc;
 }
 
-/* Each checkpoint seed must load into blank handles of the tiny scene. */
-static int check_corpus(const char *dir)
+/* Loaders of one seed: 0, or -1 with the reason on stderr. */
+static int load_scene_seed(const unsigned char *data, size_t n, const char *path)
 {
-    static const char *const seeds[] = {"tiny-start.bin", "tiny-12.bin", "tiny-45.bin"};
+    scene sc;
+    gj_checkpoint *ck = NULL;
+    gj_status st = scene_create(&sc, SCENE_TINY, 0);
+    if (st == GJ_OK) st = gj_checkpoint_create(&ck);
+    if (st == GJ_OK) st = scene_register(ck, &sc);
+    if (st == GJ_OK) st = gj_checkpoint_load_buffer(ck, data, n, path);
+    if (st != GJ_OK) fprintf(stderr, "%s: %s\n", path, ck ? gj_checkpoint_errmsg(ck) : "no handle");
+    gj_checkpoint_destroy(ck);
+    scene_free(&sc);
+    return st == GJ_OK ? 0 : -1;
+}
+
+static int load_impact_seed(const unsigned char *data, size_t n, const char *path)
+{
+    gj_impact *imp = NULL;
+    gj_checkpoint *ck = NULL;
+    gj_status st = gj_impact_create(&imp);
+    if (st == GJ_OK) st = gj_checkpoint_create(&ck);
+    if (st == GJ_OK) st = gj_checkpoint_add_impact(ck, imp, NULL);
+    if (st == GJ_OK) st = gj_checkpoint_load_buffer(ck, data, n, path);
+    if (st != GJ_OK) fprintf(stderr, "%s: %s\n", path, ck ? gj_checkpoint_errmsg(ck) : "no handle");
+    gj_checkpoint_destroy(ck);
+    gj_impact_destroy(imp);
+    return st == GJ_OK ? 0 : -1;
+}
+
+/* Each seed DIR/SUB/NAME (behind its mode byte) must load. */
+static int check_seeds(const char *dir, const char *sub, const char *const *names, size_t count,
+                       int (*load)(const unsigned char *, size_t, const char *))
+{
     int rc = 0;
-    for (size_t k = 0; k < sizeof seeds / sizeof seeds[0]; k++) {
+    for (size_t k = 0; k < count; k++) {
         char path[4096];
-        snprintf(path, sizeof path, "%s/checkpoint/%s", dir, seeds[k]);
+        snprintf(path, sizeof path, "%s/%s/%s", dir, sub, names[k]);
         FILE *f = fopen(path, "rb");
         if (f == NULL) {
             rc |= fail(path);
             continue;
         }
-        static unsigned char buf[1 << 20];
+        static unsigned char buf[1 << 21];
         size_t n = fread(buf, 1, sizeof buf, f);
         fclose(f);
-        scene sc;
-        gj_checkpoint *ck = NULL;
-        gj_status st = scene_create(&sc, SCENE_TINY, 0);
-        if (st == GJ_OK) st = gj_checkpoint_create(&ck);
-        if (st == GJ_OK) st = scene_register(ck, &sc);
-        if (st == GJ_OK && n > 1) st = gj_checkpoint_load_buffer(ck, buf + 1, n - 1, path);
-        if (st != GJ_OK || n <= 1) {
-            fprintf(stderr, "%s: %s\n", path, ck ? gj_checkpoint_errmsg(ck) : "no handle");
+        if (n <= 1 || load(buf + 1, n - 1, path) != 0)
             rc = 1;
-        } else {
+        else
             printf("%s: %zu bytes, loads\n", path, n);
-        }
-        gj_checkpoint_destroy(ck);
-        scene_free(&sc);
     }
     return rc;
+}
+
+/* Each checkpoint seed must load into blank handles of the tiny scene, each
+ * experiment seed into a new experiment. */
+static int check_corpus(const char *dir)
+{
+    static const char *const tiny[] = {"tiny-start.bin", "tiny-12.bin", "tiny-45.bin"};
+    static const char *const impact[] = {"new.bin", "settling.bin", "measuring.bin"};
+    return check_seeds(dir, "checkpoint", tiny, 3, load_scene_seed) |
+           check_seeds(dir, "impact", impact, 3, load_impact_seed);
 }
 
 int main(int argc, char **argv)

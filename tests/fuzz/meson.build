@@ -7,7 +7,7 @@ if cc.get_id() != 'clang'
   error('-Dfuzz=true needs clang (CC=clang meson setup ...; tools/fuzz.sh does it)')
 endif
 gj_fuzz_link = ['-fsanitize=fuzzer']
-foreach name : ['fuzz_checkpoint', 'fuzz_params']
+foreach name : ['fuzz_checkpoint', 'fuzz_params', 'fuzz_impact']
   executable(name, name + '.c',
     c_args : ['-D_DEFAULT_SOURCE'],
     include_directories : include_directories('..'),

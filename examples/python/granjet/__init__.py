@@ -4,9 +4,15 @@
     with granjet.Dissipation(eps=0.9) as d:
         D, err, bstar = d.integral(0.5)
 
-Every handle type of the C API is a class (Grains, Target, Boundary,
-Stepper, Jet, Cone, Field, Corr, Bhist, Pb, Dissipation, Euler, Fit, Vtk,
-Pvd, Checkpoint) with
+The experiment in a few lines (impact.h):
+
+    imp = granjet.Impact(dj=20, chi=0.5, rule="stick", mu=0.5, seed=1)
+    res = imp.run()                          # the content of results.json
+    print(res["cone"]["psi0_deg_mean"])
+
+Every handle type of the C API is a class (Impact, Grains, Target,
+Boundary, Stepper, Jet, Cone, Field, Corr, Bhist, Pb, Dissipation, Euler,
+Fit, Vtk, Pvd, Checkpoint, File) with
 close(), `with` support and parameters by name (set(**kw), get(name),
 params(), param_info(name)). A failed call raises granjet.Error with .code,
 .name and the handle's .message; a call on a closed handle raises
@@ -24,7 +30,8 @@ from ._core import (Error, ClosedHandleError, Handle, HAVE_NUMPY, lib, library_p
                     OK, ERR_NULL, ERR_INVALID, ERR_NOMEM, ERR_SIZE, ERR_UNKNOWN_PARAM,
                     ERR_STATE, ERR_NUMERIC, ERR_RANGE, ERR_PARSE, ERR_IO)
 from ._handles import (Grains, Target, Boundary, Stepper, Jet, Cone, Field, Corr, Bhist, Pb,
-                       Dissipation, Euler, Fit, Vtk, Pvd, Checkpoint, HANDLE_CLASSES, FIELDS,
+                       Dissipation, Euler, Fit, Vtk, Pvd, Checkpoint, File, Impact,
+                       HANDLE_CLASSES, FIELDS,
                        GRAIN_FROZEN,
                        UINT64_MAX)
 from ._lib import LibraryNotFound, VersionMismatch, EXPECTED_MAJOR, SIGNATURES
@@ -36,7 +43,7 @@ __version__ = version()
 
 __all__ = ["Error", "ClosedHandleError", "LibraryNotFound", "VersionMismatch", "Grains",
            "Target", "Boundary", "Stepper", "Jet", "Cone", "Field", "Corr", "Bhist", "Pb",
-           "Dissipation", "Euler", "Fit", "Vtk", "Pvd", "Checkpoint", "strerror", "status_name", "version",
+           "Dissipation", "Euler", "Fit", "Vtk", "Pvd", "Checkpoint", "File", "Impact", "strerror", "status_name", "version",
            "version_number", "lib", "library_path", "HAVE_NUMPY", "DECLARED", "Handle",
            "HANDLE_CLASSES", "FIELDS", "GRAIN_FROZEN", "UINT64_MAX", "EXPECTED_MAJOR",
            "SIGNATURES", "OK", "ERR_NULL", "ERR_INVALID", "ERR_NOMEM", "ERR_SIZE",

@@ -157,6 +157,7 @@ class Handle:
     param_info(name), set_text / get_text.
     """
     _module = None  # "grains", ...
+    _owner = None   # for a handle lent by another (Impact.grains, ...): that one
 
     def __init__(self, **params):
         self._h = None
@@ -170,6 +171,21 @@ class Handle:
         self._fn = {}
         if params:
             self.set(**params)
+
+    @classmethod
+    def _borrow(cls, ptr, owner):
+        """A wrapper of a handle that `owner` owns and frees: closing it only
+        makes it unusable, and closing the owner closes it."""
+        obj = cls.__new__(cls)
+        obj._h = ptr
+        obj._fn = {}
+        obj._owner = owner
+        obj._fresh()
+        return obj
+
+    def _fresh(self):
+        """Sets the attributes a subclass keeps besides the handle (for
+        _borrow, which does not call __init__)."""
 
     # -- lifetime
     @property
@@ -195,7 +211,7 @@ class Handle:
         finally:
             self._h = None
             destroy = getattr(lib, "gj_%s_destroy" % self._module, None) if lib else None
-            if destroy is not None:
+            if destroy is not None and self._owner is None:
                 destroy(h)
 
     def __enter__(self):
@@ -213,7 +229,9 @@ class Handle:
             pass
 
     def __repr__(self):
-        return "<granjet.%s %s>" % (type(self).__name__, "closed" if self.closed else "open")
+        return "<granjet.%s %s%s>" % (type(self).__name__, "closed" if self.closed else "open",
+                                      "" if self._owner is None else
+                                      ", lent by its %s" % type(self._owner).__name__)
 
     # -- calling
     def _call(self, fname, *args):

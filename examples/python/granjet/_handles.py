@@ -7,7 +7,7 @@ from ctypes import byref, c_double, c_int, c_size_t, c_uint32, c_uint64
 
 from ._core import (ClosedHandleError, Handle, _In, _Out, _Users, _in, _ptr, _same_length,
                     lib)
-from ._lib import PROGRESS_FN
+from ._lib import HANDLE, PROGRESS_FN
 
 FIELDS = {"x": 0, "y": 1, "vx": 2, "vy": 3, "w": 4, "r": 5, "m": 6, "I": 7}
 GRAIN_FROZEN = 1
@@ -17,6 +17,55 @@ UINT64_MAX = 2 ** 64 - 1
 def _path(path):
     """A file name for C: str, bytes or os.PathLike, as the OS spells it."""
     return os.fsencode(path)
+
+
+def _with_progress(progress, every, call):
+    """Runs call(callback) with a C progress callback that calls
+    progress(done, total) every `every` steps and after the last (a truthy
+    return stops the run); returns what call returns.
+
+    Ctrl-C (or any exception in progress) stops the run between two steps
+    too, and is raised once the C call has returned, so the handles stay
+    valid and usable. A C call cannot see Ctrl-C, and Python's own handler
+    would raise it inside the callback at any bytecode, where ctypes
+    swallows it; so, from the main thread, SIGINT is handled here for the
+    call's duration by a handler that only records it, the callback (run
+    after every step: microseconds against a step's milliseconds) stops the
+    run, and KeyboardInterrupt is raised after the call."""
+    raised = []
+    interrupted = []
+
+    def relay(_user, done, total):
+        if interrupted:
+            return 1
+        try:
+            if progress is not None and (done % every == 0 or done == total):
+                return 1 if progress(done, total) else 0
+            return 0
+        except BaseException as e:  # stop cleanly, raise after the call
+            raised.append(e)
+            return 1
+
+    callback = PROGRESS_FN(relay)  # kept alive by this frame during the call
+    installed = False
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.getsignal(signal.SIGINT)
+        if previous is not None:  # None: set outside Python, could not be restored
+            try:
+                signal.signal(signal.SIGINT, lambda *_: interrupted.append(1))
+                installed = True
+            except (ValueError, TypeError, OSError):
+                pass
+    try:
+        result = call(callback)
+    finally:
+        if installed:
+            signal.signal(signal.SIGINT, previous)
+    if raised:
+        raise raised[0]
+    if interrupted:
+        raise KeyboardInterrupt
+    return result
 
 
 def _field_index(field):
@@ -139,6 +188,9 @@ class _Borrowed(Handle):
         self._users = _Users()
         super().__init__(**params)
 
+    def _fresh(self):
+        self._users = _Users()
+
     def _before_close(self):
         for s in self._users:
             s._detach_quietly()
@@ -183,6 +235,9 @@ class Stepper(Handle):
         self._boundary = None
         super().__init__(**params)
 
+    def _fresh(self):
+        self._target = self._boundary = None
+
     def advance(self, grains, steps=1, progress=None, every=1):
         """Advances by `steps` timesteps; returns the steps done.
 
@@ -190,52 +245,14 @@ class Stepper(Handle):
         steps and after the last; a truthy return stops the run there (the
         state is a complete step). Ctrl-C (or any exception in progress)
         stops the run between two steps too, and is raised once the C call
-        has returned, so the grains and the stepper stay valid and usable.
-
-        A C call cannot see Ctrl-C, and Python's own handler would raise it
-        inside the callback at any bytecode, where ctypes swallows it; so,
-        from the main thread, SIGINT is handled here for the call's
-        duration by a handler that only records it, the callback (run after
-        every step: microseconds against a step's milliseconds) stops the
-        run, and KeyboardInterrupt is raised after the call."""
+        has returned, so the grains and the stepper stay valid and usable."""
         steps = int(steps)
         every = int(every)
         if progress is not None and every < 1:
             raise ValueError("every must be >= 1, got %d" % every)
-        raised = []
-        interrupted = []
-
-        def relay(_user, done, total):
-            if interrupted:
-                return 1
-            try:
-                if progress is not None and (done % every == 0 or done == total):
-                    return 1 if progress(done, total) else 0
-                return 0
-            except BaseException as e:  # stop cleanly, raise after the call
-                raised.append(e)
-                return 1
-
-        callback = PROGRESS_FN(relay)  # kept alive by this frame during the call
         done = c_uint64(0)
-        installed = False
-        if threading.current_thread() is threading.main_thread():
-            previous = signal.getsignal(signal.SIGINT)
-            if previous is not None:  # None: set outside Python, could not be restored
-                try:
-                    signal.signal(signal.SIGINT, lambda *_: interrupted.append(1))
-                    installed = True
-                except (ValueError, TypeError, OSError):
-                    pass
-        try:
-            self._call("run", grains._handle(), steps, 1, callback, None, byref(done))
-        finally:
-            if installed:
-                signal.signal(signal.SIGINT, previous)
-        if raised:
-            raise raised[0]
-        if interrupted:
-            raise KeyboardInterrupt
+        _with_progress(progress, every, lambda cb: self._call(
+            "run", grains._handle(), steps, 1, cb, None, byref(done)))
         return done.value
 
     def diagnostic(self, name):
@@ -244,6 +261,9 @@ class Stepper(Handle):
     def attach(self, target=None, boundary=None):
         """Attaches a target and boundary (borrowed: kept alive by this
         object; closing either detaches it); attach() detaches."""
+        if self._owner is not None:
+            raise ValueError("this stepper is lent by its %s, which keeps its target and "
+                             "boundary" % type(self._owner).__name__)
         t = target._handle() if target is not None else None
         b = boundary._handle() if boundary is not None else None
         self._call("attach", t, b)
@@ -666,6 +686,11 @@ class Pvd(Handle):
         to the .pvd's directory or absolute. Rewrites the .pvd atomically."""
         self._call("add", float(time), _path(file))
 
+    def add_grains(self, vtk, grains, time, file):
+        """Writes `grains` with the Vtk writer `vtk` into `file` (relative to
+        the collection's directory) and adds (time, file)."""
+        self._call("add_grains", vtk._handle(), grains._handle(), float(time), _path(file))
+
     def count(self):
         return self._size("count")
 
@@ -689,7 +714,7 @@ class Checkpoint(Handle):
     handle would be gone)."""
     _module = "checkpoint"
     _KINDS = ("grains", "stepper", "target", "boundary", "jet", "field", "corr", "bhist",
-              "cone")
+              "cone", "pvd", "impact")
 
     def __init__(self, **params):
         self._registered = []
@@ -697,8 +722,14 @@ class Checkpoint(Handle):
 
     def add(self, handle, name=None):
         """Registers a Grains, Stepper, Target, Boundary, Jet, Field, Corr,
-        Bhist or Cone under `name` (None: ""); returns self."""
+        Bhist, Cone, Pvd or Impact under `name` (None: ""); returns self.
+        A handle lent by an Impact is saved with it: register the Impact."""
         kind = getattr(handle, "_module", None)
+        if getattr(handle, "_owner", None) is not None:
+            raise ValueError("this %s is lent by its %s, whose checkpoint section holds it: "
+                             "register the %s" % (type(handle).__name__,
+                                                  type(handle._owner).__name__,
+                                                  type(handle._owner).__name__))
         if kind not in self._KINDS:
             raise TypeError("a checkpoint holds %s handles, not %r"
                             % (", ".join(self._KINDS), type(handle).__name__))
@@ -742,5 +773,180 @@ class Checkpoint(Handle):
         self._call("set_user_data", data if data else None, len(data))
 
 
+class File(Handle):
+    """gj_file: an output file that appears complete or not at all (file.h).
+
+        with granjet.File() as f:
+            f.open("out/table.csv")
+            f.write(b"a,b\n1,2\n")
+            f.commit()          # renamed into place; f.abort() drops it
+
+    Parameter fsync (1: force the file and its directory to the disc)."""
+    _module = "file"
+
+    def open(self, path):
+        """Starts a new version of `path` (written to a temporary beside it)."""
+        self._call("open", _path(path))
+        return self
+
+    def write(self, data):
+        """Appends bytes (or a str, as UTF-8)."""
+        data = data.encode() if isinstance(data, str) else bytes(data)
+        self._call("write", data if data else None, len(data))
+
+    def commit(self):
+        """Completes the file: renamed over its path (granjet.Error with
+        ERR_IO, naming the path, if any write failed; the path is then
+        untouched)."""
+        self._call("commit")
+
+    def abort(self):
+        """Drops the file being written; the path is untouched."""
+        self._call("abort")
+
+    def remove_stale(self, directory):
+        """Removes the temporaries that killed processes left in
+        `directory`; returns how many."""
+        n = c_size_t()
+        self._call("remove_stale", _path(directory), byref(n))
+        return n.value
+
+
+class Impact(Handle):
+    """gj_impact: the granular jet impact experiment (impact.h).
+
+        imp = granjet.Impact(dj=20, chi=0.5, rule="stick", mu=0.5, seed=1)
+        res = imp.run()                  # the content of results.json
+        print(res["cone"]["psi0_deg_mean"], imp.result("a_minus_b_mean"))
+        imp.grains.write_vtp("end.vtp")  # the handles it owns, lent
+        imp.write_results("out")         # results.json and the CSV files
+
+    Parameters by name, as granjet-jet's options ('_' for '-'): dj, chi,
+    target, aspect, rule, eps_t, mu_t, mu, eps, beta0, p, phi, u0, seed,
+    threads, upstream, nozzle, dt, sweeps, tolerance, passes, cut, windows,
+    window, frame_every, max_time (params(), param_info(name)); frozen once
+    the run has started. The handles it owns (grains, jet, target,
+    boundary, stepper, cone, field, corr, bhist) are lent for reading: they
+    are closed with the experiment, and changing them makes the next
+    advance raise (the experiment checks them)."""
+    _module = "impact"
+    _LENT = {"grains": Grains, "jet": Jet, "target": Target, "boundary": Boundary,
+             "stepper": Stepper, "cone": Cone, "field": Field, "corr": Corr, "bhist": Bhist}
+
+    def __init__(self, **params):
+        self._lent = {}
+        self._busy = False
+        super().__init__(**params)
+
+    def _before_close(self):
+        if self._busy:
+            raise RuntimeError("the Impact is running (closed from its progress callback?)")
+        for h in self._lent.values():
+            h.close()
+        self._lent.clear()
+
+    def _lend(self, what):
+        h = self._lent.get(what)
+        if h is None or h.closed:
+            out = HANDLE[what]()
+            self._call(what, byref(out))
+            h = self._lent[what] = self._LENT[what]._borrow(out, self)
+        return h
+
+    def _running(self, call):
+        if self._busy:
+            raise RuntimeError("the Impact is running already (called from its progress "
+                               "callback?)")
+        self._busy = True
+        try:
+            return call()
+        finally:
+            self._busy = False
+
+    def start(self):
+        """Checks the parameters together and sets the scene up (advance()
+        and run() do it when needed)."""
+        self._running(lambda: self._call("start"))
+        return self
+
+    def advance(self, steps=1):
+        """Runs at most `steps` steps; True once the run is finished
+        (steady and measured, or no steady state before max_time)."""
+        done = c_int(0)
+        self._running(lambda: self._call("advance", int(steps), byref(done)))
+        return bool(done.value)
+
+    def run(self, progress=None, every=1):
+        """Runs to the end and returns results() (a dict: the content of
+        results.json). progress(done, total), if given, is called every
+        `every` steps (total: the steps the run is estimated to take); a
+        truthy return stops the run there, and run() returns None (advance()
+        or run() go on later). Ctrl-C stops between two steps and raises
+        KeyboardInterrupt with the experiment valid."""
+        every = int(every)
+        if every < 1:
+            raise ValueError("every must be >= 1, got %d" % every)
+        stopped = []
+
+        def relay(done, total):
+            if progress is not None and progress(done, total):
+                stopped.append(1)
+                return 1
+            return 0
+
+        self._running(lambda: _with_progress(relay, every,
+                                             lambda cb: self._call("run", cb, None)))
+        return None if stopped else self.results()
+
+    def result(self, name):
+        """One result by name (impact.h lists them); granjet.Error with
+        ERR_STATE for one not available yet."""
+        return self._d("result", name.encode())
+
+    def results(self):
+        """Every result: the content of results.json as a dict ("out" is
+        None, "timing" this process's)."""
+        import json
+        n = c_size_t()
+        self._call("results_json", None, 0, byref(n))
+        buf = ctypes.create_string_buffer(n.value + 1)
+        self._call("results_json", buf, n.value + 1, byref(n))
+        return json.loads(buf.value.decode())
+
+    def write_results(self, directory):
+        """Writes results.json and the CSV files into the existing
+        `directory`, each atomically (doc/output.md)."""
+        self._call("write_results", _path(directory))
+
+    def save(self, path):
+        """Checkpoints the whole experiment to `path` (atomically)."""
+        with Checkpoint() as ck:
+            ck.add(self).save(path)
+
+    @classmethod
+    def load(cls, path):
+        """A new experiment from a checkpoint that save() (or granjet-jet)
+        wrote: it goes on to the same bits as the run without interruption.
+        Other handles the file holds (granjet-jet's VTK series) are skipped."""
+        imp = cls()
+        try:
+            with Checkpoint(partial=1) as ck:
+                ck.add(imp).load(path)
+        except BaseException:
+            imp.close()
+            raise
+        return imp
+
+    grains = property(lambda self: self._lend("grains"), doc="the grains (lent)")
+    jet = property(lambda self: self._lend("jet"), doc="the jet source (lent)")
+    target = property(lambda self: self._lend("target"), doc="the target (lent)")
+    boundary = property(lambda self: self._lend("boundary"), doc="the boundary rules (lent)")
+    stepper = property(lambda self: self._lend("stepper"), doc="the stepper (lent)")
+    cone = property(lambda self: self._lend("cone"), doc="the measurement's cone (lent)")
+    field = property(lambda self: self._lend("field"), doc="the time-averaged fields (lent)")
+    corr = property(lambda self: self._lend("corr"), doc="C(r) of the incoming jet (lent)")
+    bhist = property(lambda self: self._lend("bhist"), doc="the b histogram (lent)")
+
+
 HANDLE_CLASSES = (Grains, Target, Boundary, Stepper, Jet, Cone, Field, Corr, Bhist, Pb,
-                  Dissipation, Euler, Fit, Vtk, Pvd, Checkpoint)
+                  Dissipation, Euler, Fit, Vtk, Pvd, Checkpoint, File, Impact)

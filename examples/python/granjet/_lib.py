@@ -38,7 +38,8 @@ class VersionMismatch(ImportError):
 # is the handle, and ctypes refuses a handle of the wrong kind (a gj_pb* where
 # a gj_grains* is expected) with an ArgumentError instead of a crash.
 MODULES = ("grains", "target", "boundary", "stepper", "jet", "cone", "field", "corr",
-           "bhist", "pb", "dissipation", "euler", "fit", "vtk", "pvd", "checkpoint")
+           "bhist", "pb", "dissipation", "euler", "fit", "vtk", "pvd", "checkpoint", "file",
+           "impact")
 HANDLE_TYPES = {}
 for _m in MODULES:
     HANDLE_TYPES[_m] = type("gj_" + _m, (ctypes.Structure,), {"__doc__": "opaque gj_%s" % _m})
@@ -82,6 +83,7 @@ _CO, _FI, _CR, _BH = (HANDLE[m] for m in ("cone", "field", "corr", "bhist"))
 _PB, _DI, _EU, _FT = (HANDLE[m] for m in ("pb", "dissipation", "euler", "fit"))
 _VT, _PV = HANDLE["vtk"], HANDLE["pvd"]
 _CK = HANDLE["checkpoint"]
+_FL, _IM = HANDLE["file"], HANDLE["impact"]
 
 #: name -> (restype, argtypes) for every GJ_API function of the public headers.
 SIGNATURES = {
@@ -195,8 +197,10 @@ SIGNATURES = {
     "gj_vtk_write_grains": (gj_status, [_VT, _G, c_char_p]),
     "gj_vtk_write_field": (gj_status, [_VT, _FI, c_char_p]),
     "gj_pvd_open": (gj_status, [_PV, c_char_p]),
+    "gj_pvd_reopen": (gj_status, [_PV, c_char_p]),
     "gj_pvd_add": (gj_status, [_PV, c_double, c_char_p]),
     "gj_pvd_count": (gj_status, [_PV, _sz]),
+    "gj_pvd_add_grains": (gj_status, [_PV, _VT, _G, c_double, c_char_p]),
     # checkpoint.h
     "gj_checkpoint_add_grains": (gj_status, [_CK, _G, c_char_p]),
     "gj_checkpoint_add_stepper": (gj_status, [_CK, _S, c_char_p]),
@@ -207,6 +211,8 @@ SIGNATURES = {
     "gj_checkpoint_add_corr": (gj_status, [_CK, _CR, c_char_p]),
     "gj_checkpoint_add_bhist": (gj_status, [_CK, _BH, c_char_p]),
     "gj_checkpoint_add_cone": (gj_status, [_CK, _CO, c_char_p]),
+    "gj_checkpoint_add_pvd": (gj_status, [_CK, _PV, c_char_p]),
+    "gj_checkpoint_add_impact": (gj_status, [_CK, _IM, c_char_p]),
     "gj_checkpoint_clear": (gj_status, [_CK]),
     "gj_checkpoint_count": (gj_status, [_CK, _sz]),
     "gj_checkpoint_set_user_data": (gj_status, [_CK, ctypes.c_void_p, c_size_t]),
@@ -214,6 +220,28 @@ SIGNATURES = {
     "gj_checkpoint_user_data": (gj_status, [_CK, ctypes.c_void_p, c_size_t]),
     "gj_checkpoint_save": (gj_status, [_CK, c_char_p]),
     "gj_checkpoint_load": (gj_status, [_CK, c_char_p]),
+    # file.h
+    "gj_file_open": (gj_status, [_FL, c_char_p]),
+    "gj_file_write": (gj_status, [_FL, ctypes.c_void_p, c_size_t]),
+    "gj_file_commit": (gj_status, [_FL]),
+    "gj_file_abort": (gj_status, [_FL]),
+    "gj_file_remove_stale": (gj_status, [_FL, c_char_p, _sz]),
+    # impact.h
+    "gj_impact_start": (gj_status, [_IM]),
+    "gj_impact_advance": (gj_status, [_IM, c_uint64, _i]),
+    "gj_impact_run": (gj_status, [_IM, PROGRESS_FN, ctypes.c_void_p]),
+    "gj_impact_result": (gj_status, [_IM, c_char_p, _d]),
+    "gj_impact_results_json": (gj_status, [_IM, POINTER(c_char), c_size_t, _sz]),
+    "gj_impact_write_results": (gj_status, [_IM, c_char_p]),
+    "gj_impact_grains": (gj_status, [_IM, POINTER(_G)]),
+    "gj_impact_jet": (gj_status, [_IM, POINTER(_J)]),
+    "gj_impact_target": (gj_status, [_IM, POINTER(_T)]),
+    "gj_impact_boundary": (gj_status, [_IM, POINTER(_B)]),
+    "gj_impact_stepper": (gj_status, [_IM, POINTER(_S)]),
+    "gj_impact_cone": (gj_status, [_IM, POINTER(_CO)]),
+    "gj_impact_field": (gj_status, [_IM, POINTER(_FI)]),
+    "gj_impact_corr": (gj_status, [_IM, POINTER(_CR)]),
+    "gj_impact_bhist": (gj_status, [_IM, POINTER(_BH)]),
 }
 for _m in MODULES:
     SIGNATURES.update(_common(_m))
