@@ -164,6 +164,8 @@ if get_option('default_library') != 'static'
     test('python-vtk-' + group, python3, args : [files('test_python_vtk.py'), group],
       env : gj_py_env, depends : [libgranjet], suite : 'python', timeout : 300)
   endforeach
+  test('python-impact', python3, args : [files('test_python_bindings.py'), 'impact', granjet_jet],
+    env : gj_py_env, depends : [libgranjet, granjet_jet], suite : 'python', timeout : 300)
   test('api-sweep', python3, args : [files('test_api_sweep.py')], env : gj_py_env,
     depends : [libgranjet], suite : 'python', timeout : 600)
   gj_py_env_nonumpy = environment()

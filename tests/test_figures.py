@@ -5,9 +5,9 @@ usage: test_figures.py GROUP BUILD_DIR
   theory  fig5_pb.py and fig6_gamma.py in --quick mode: PNGs written, the
           plotted numbers in their JSON equal the C library's (bit for bit),
           P(b) normalised, gamma's limits, --replot redraws from the JSON
-  jet     fig2_cone.py in --quick mode (two tiny granjet-jet runs): PNG, the
-          theory curves equal gj_euler / gj_cone, the points are granjet-jet's
-          results.json values, Psi0 within sane bounds, the cache is reused
+  jet     fig2_cone.py in --quick mode (two tiny runs through granjet.Impact):
+          PNG, the theory curves equal gj_euler / gj_cone, the points are the
+          runs' results.json values, Psi0 within sane bounds, the cache is reused
 The library comes from GRANJET_LIBRARY, the module from PYTHONPATH (meson sets
 both). Exit status: 0 pass, 1 fail, 77 skipped (no matplotlib or numpy)."""
 import json

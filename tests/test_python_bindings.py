@@ -20,6 +20,11 @@ module from PYTHONPATH. Groups:
             goes on with the same bits; user bytes; mismatched sets, missing and
             corrupted files, closed handles raise
   loading   library lookup order and the major-version check
+  impact    granjet.Impact against granjet-jet (GRANJET-JET as the second
+            argument): the same results.json content to the last bit, also
+            for a run the CLI stopped and Python resumed from its checkpoint,
+            and for one Python saved and loaded; bad input, wrong states,
+            lent handles, misuse that must raise (closing while it runs)
 Exit status: 0 pass, 1 fail, 77 skipped (meson's SKIP)."""
 import ctypes
 import gc
@@ -699,6 +704,138 @@ elif GROUP == "loading":
     r = py("import granjet._lib as L; L.EXPECTED_MAJOR = 99; L.load()")
     check(r.returncode != 0 and "VersionMismatch" in r.stderr and "99" in r.stderr
           and granjet.version() in r.stderr, "version mismatch: %r" % r.stderr[-300:])
+    done()
+
+elif GROUP == "impact":
+    import json
+    import shutil
+    import tempfile
+    cli = sys.argv[2]
+    tmp = tempfile.mkdtemp(prefix="gj-py-impact-")
+
+    def cli_run(*args):
+        r = subprocess.run([cli, "--quiet", *args], capture_output=True, text=True, timeout=300)
+        return r.returncode
+
+    def plain(d):
+        """results.json's content without what belongs to a process or a directory."""
+        d = dict(d)
+        d.pop("timing")
+        d["parameters"] = dict(d["parameters"], out=None)
+        return d
+
+    try:
+        out = os.path.join(tmp, "cli")
+        check(cli_run("--dj", "20", "--out", out) == 0, "granjet-jet --dj 20")
+        with open(os.path.join(out, "results.json")) as f:
+            ref = json.load(f)
+        imp = granjet.Impact(dj=20, chi=0.5, rule="stick", mu=0.5, seed=1)
+        res = imp.run()
+        check(plain(res) == plain(ref), "Impact(dj=20, ...).run() is granjet-jet's results.json")
+        for name, key in (("psi0_deg_mean", "psi0_deg_mean"), ("psi0_deg_std", "psi0_deg_std"),
+                          ("a_minus_b_mean", "a_minus_b_mean"), ("a_minus_b_std", "a_minus_b_std")):
+            check(imp.result(name) == ref["cone"][key], "%s to the last bit" % name)
+        expect_error(lambda: imp.advance(1), granjet.ERR_STATE, "the run is finished",
+                     "advance after the end")
+        imp.write_results(os.path.join(tmp))
+        with open(os.path.join(tmp, "results.json")) as f:
+            check(plain(json.load(f)) == plain(ref), "write_results writes the same results")
+        # resumed: the CLI stopped at step 3000 with a checkpoint, Python goes on
+        stopped = os.path.join(tmp, "stopped")
+        check(cli_run("--dj", "20", "--checkpoint-every", "1000", "--vtk-every", "2000",
+                      "--stop-after-steps", "3000", "--out", stopped) == 3, "a stopped CLI run")
+        half = granjet.Impact.load(os.path.join(stopped, "checkpoint.gjk"))
+        check(half.result("steps") == 3000, "loaded at step %s" % half.result("steps"))
+        check(plain(half.run()) == plain(ref), "the CLI's checkpoint, run on from Python")
+        # saved and loaded by Python, with a progress callback that stops it
+        a = granjet.Impact(dj=20)
+        calls = []
+        check(a.run(progress=lambda done, total: calls.append((done, total)) or done >= 1234,
+                    every=100) is None, "a stopped run() returns None")
+        check(a.result("steps") == 1300 and [d for d, _ in calls] == list(range(100, 1301, 100))
+              and all(d <= t for d, t in calls), "progress every 100 steps: %s" % calls[-2:])
+        path = os.path.join(tmp, "py.gjk")
+        a.save(path)
+        b = granjet.Impact.load(path)
+        while not b.advance(1000):
+            pass
+        check(plain(b.results()) == plain(ref), "saved at step 1300 and loaded: the same results")
+        check(b.params()[0] == "dj" and b.get("dj") == 20, "the parameters come from the file")
+        # bad input and wrong states
+        expect_error(lambda: granjet.Impact(dj=5), granjet.ERR_INVALID, "dj must be in",
+                     "dj out of bounds")
+        expect_error(lambda: granjet.Impact(rule="sideways"), granjet.ERR_PARSE, "sideways",
+                     "an unknown rule")
+        expect_error(lambda: granjet.Impact(chi=float("nan")), granjet.ERR_INVALID, "nan",
+                     "chi NaN")
+        c = granjet.Impact(dj=8)
+        expect_error(lambda: c.result("psi0_deg_mean"), granjet.ERR_STATE, "not steady yet",
+                     "a result before the steady state")
+        expect_error(lambda: c.result("bogus"), granjet.ERR_UNKNOWN_PARAM, "no result named",
+                     "an unknown result")
+        expect_error(lambda: c.write_results(tmp), granjet.ERR_STATE, "has not started",
+                     "results before the start")
+        expect_error(lambda: granjet.Impact(mu_t=0.1).start(), granjet.ERR_INVALID,
+                     "only apply to rule frictional", "mu_t without the frictional rule")
+        c.advance(10)
+        expect_error(lambda: c.set(dj=9), granjet.ERR_STATE, "cannot change", "a parameter after the start")
+        expect_error(lambda: granjet.Impact.load(os.path.join(tmp, "missing.gjk")), granjet.ERR_IO,
+                     "missing.gjk", "load of a missing file")
+        # the lent handles: read, guarded, closed with the experiment
+        g, stp = c.grains, c.stepper
+        check(g is c.grains and len(g) > 0 and "lent" in repr(g), "lent grains %r" % g)
+        try:
+            stp.attach(None, None)
+            check(False, "attach on the lent stepper raised nothing")
+        except ValueError:
+            pass
+        try:
+            granjet.Checkpoint().add(g)
+            check(False, "registering a lent handle raised nothing")
+        except ValueError:
+            pass
+        stp.set(slop=0.01)
+        expect_error(lambda: c.advance(1), granjet.ERR_STATE, "the stepper's slop is 0.01",
+                     "a changed lent handle")
+        stp.set(slop=0.005)
+        check(c.advance(1) is False, "undone, it goes on")
+        g.close()
+        check(len(c.grains) > 0, "a closed lent wrapper is lent anew")
+        g = c.grains
+        c.close()
+        check(g.closed, "closing the experiment closes its lent handles")
+        try:
+            len(g)
+            check(False, "a lent handle of a closed experiment answered")
+        except granjet.ClosedHandleError:
+            pass
+        # misuse from the progress callback: refused, never a crash
+        d = granjet.Impact(dj=8)
+        seen = []
+
+        def bad_callback(done, total):
+            for call in (d.close, lambda: d.advance(1), lambda: d.run()):
+                try:
+                    call()
+                except RuntimeError as e:
+                    seen.append(str(e))
+            return done >= 5
+
+        d.run(progress=bad_callback)
+        check(len(seen) == 15 and not d.closed and d.result("steps") == 5,
+              "close, advance and run from the callback raise: %s" % seen[:3])
+        d.close()
+        # the file handle
+        with granjet.File() as f:
+            f.open(os.path.join(tmp, "note.txt"))
+            f.write("text")
+            f.commit()
+            expect_error(f.commit, granjet.ERR_STATE, "no file is open", "commit twice")
+            check(f.remove_stale(tmp) == 0, "nothing stale")
+        with open(os.path.join(tmp, "note.txt")) as fh:
+            check(fh.read() == "text", "File wrote its file")
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
     done()
 
 else:

@@ -366,10 +366,10 @@ static void million_step_jet(void **state)
     assert_int_equal(gj_jet_create(&jet), GJ_OK);
     assert_int_equal(gj_jet_set(jet, "width", 16.0), GJ_OK);
     assert_int_equal(gj_jet_set(jet, "phi", 0.6), GJ_OK);
-    /* The inlet 7.5 jet widths above the target: the library's jet source
-     * has no nozzle (granjet-jet adds one), so the rebounds off the pile
-     * must not reach it within the run (at 3.75 widths they did, after
-     * 6848 steps). */
+    /* The inlet 7.5 jet widths above the target, with the jet's default
+     * nozzle (the top quarter width on free flight): the rebounds off the
+     * pile must not disturb the entrance within the run (at 3.75 widths
+     * without a nozzle they did, after 6848 steps). */
     assert_int_equal(gj_jet_set(jet, "y_inject", 120.0), GJ_OK);
     assert_int_equal(gj_jet_set(jet, "block_length", 24.0), GJ_OK);
     assert_int_equal(gj_target_set(t, "width", 8.0), GJ_OK);

@@ -859,6 +859,66 @@ static void pvd_after_every_call(void **state)
     rm_dir(dir);
 }
 
+/* A series: snapshots written and listed in one call, carried through a
+ * checkpoint and continued at another path; bad arguments refused with
+ * nothing added. */
+static void pvd_series_and_checkpoint(void **state)
+{
+    (void)state;
+    char *dir = make_dir(), *path = join(dir, "jet.pvd"), *moved = join(dir, "moved.pvd");
+    char *ck_path = join(dir, "series.gjk"), *vtp = join(dir, "s1.vtp");
+    gj_pvd *p = NULL, *q = NULL;
+    gj_vtk *w = NULL;
+    gj_grains *g = two_grains();
+    gj_checkpoint *ck = NULL;
+    size_t n;
+    assert_int_equal(gj_pvd_create(&p), GJ_OK);
+    assert_int_equal(gj_vtk_create(&w), GJ_OK);
+    assert_int_equal(gj_pvd_add_grains(p, w, g, 0.0, "s0.vtp"), GJ_ERR_STATE);
+    assert_int_equal(gj_pvd_open(p, path), GJ_OK);
+    assert_int_equal(gj_pvd_add_grains(NULL, w, g, 0.0, "s0.vtp"), GJ_ERR_NULL);
+    assert_int_equal(gj_pvd_add_grains(p, NULL, g, 0.0, "s0.vtp"), GJ_ERR_NULL);
+    assert_int_equal(gj_pvd_add_grains(p, w, NULL, 0.0, "s0.vtp"), GJ_ERR_NULL);
+    assert_int_equal(gj_pvd_add_grains(p, w, g, NAN, "s0.vtp"), GJ_ERR_INVALID);
+    assert_int_equal(gj_pvd_add_grains(p, w, g, 0.0, ""), GJ_ERR_INVALID);
+    assert_int_equal(gj_pvd_add_grains(p, w, g, 0.0, "no/such/dir.vtp"), GJ_ERR_IO);
+    assert_non_null(strstr(gj_pvd_errmsg(p), "no/such/dir.vtp"));
+    assert_int_equal(gj_pvd_count(p, &n), GJ_OK);
+    assert_int_equal(n, 0); /* nothing added by a failure */
+    assert_int_equal(gj_pvd_add_grains(p, w, g, 0.5, "s1.vtp"), GJ_OK);
+    assert_true(exists(vtp)); /* beside the collection */
+    check_pvd(path, "    <DataSet timestep=\"0.5\" group=\"\" part=\"0\" file=\"s1.vtp\"/>\n");
+    /* through a checkpoint into a new collection, continued elsewhere */
+    assert_int_equal(gj_checkpoint_create(&ck), GJ_OK);
+    assert_int_equal(gj_checkpoint_add_pvd(ck, NULL, NULL), GJ_ERR_NULL);
+    assert_int_equal(gj_checkpoint_add_pvd(ck, p, NULL), GJ_OK);
+    assert_int_equal(gj_checkpoint_save(ck, ck_path), GJ_OK);
+    gj_checkpoint_destroy(ck);
+    assert_int_equal(gj_pvd_create(&q), GJ_OK);
+    assert_int_equal(gj_checkpoint_create(&ck), GJ_OK);
+    assert_int_equal(gj_checkpoint_add_pvd(ck, q, NULL), GJ_OK);
+    assert_int_equal(gj_checkpoint_load(ck, ck_path), GJ_OK);
+    gj_checkpoint_destroy(ck);
+    assert_int_equal(gj_pvd_count(q, &n), GJ_OK);
+    assert_int_equal(n, 1);
+    assert_int_equal(gj_pvd_reopen(NULL, moved), GJ_ERR_NULL);
+    assert_int_equal(gj_pvd_reopen(q, ""), GJ_ERR_INVALID);
+    assert_int_equal(gj_pvd_reopen(q, moved), GJ_OK);
+    check_pvd(moved, "    <DataSet timestep=\"0.5\" group=\"\" part=\"0\" file=\"s1.vtp\"/>\n");
+    assert_int_equal(gj_pvd_add(q, 1.5, "s2.vtp"), GJ_OK);
+    check_pvd(moved, "    <DataSet timestep=\"0.5\" group=\"\" part=\"0\" file=\"s1.vtp\"/>\n"
+                     "    <DataSet timestep=\"1.5\" group=\"\" part=\"0\" file=\"s2.vtp\"/>\n");
+    gj_pvd_destroy(p);
+    gj_pvd_destroy(q);
+    gj_vtk_destroy(w);
+    gj_grains_destroy(g);
+    free(path);
+    free(moved);
+    free(ck_path);
+    free(vtp);
+    rm_dir(dir);
+}
+
 /* ---- Errors ---------------------------------------------------------------------- */
 
 static void errors_arguments(void **state)
@@ -1179,6 +1239,7 @@ static const struct CMUnitTest field_tests[] = {
 };
 static const struct CMUnitTest pvd_tests[] = {
     cmocka_unit_test(pvd_after_every_call),
+    cmocka_unit_test(pvd_series_and_checkpoint),
 };
 static const struct CMUnitTest error_tests[] = {
     cmocka_unit_test(errors_arguments),

@@ -5,7 +5,7 @@
 # (tools/abi-check.sh), clang and libclang-rt-14-dev (tools/fuzz.sh: clang's
 # libFuzzer and sanitizer runtimes); .ci/run asks for all four.
 set -euo pipefail
-pkgs=(meson ninja-build pkg-config gcc g++ libgsl-dev libcmocka-dev libcairo2-dev python3 python3-mpmath python3-numpy locales "$@")
+pkgs=(meson ninja-build pkg-config gcc g++ libgsl-dev libcmocka-dev libcairo2-dev python3 python3-mpmath python3-numpy python3-matplotlib locales "$@")
 # VTK's readers for the test of the .vtp/.vti/.pvd output (python-vtk-*; about 50 s and 58
 # packages on a fresh machine). python3-paraview provides the same vtkmodules and conflicts
 # with python3-vtk9: where it is installed, it is used and kept.

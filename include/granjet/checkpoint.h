@@ -2,7 +2,7 @@
  * @file checkpoint.h
  * @brief Checkpoint and restart: save the complete state of a run to a file
  *        and load it back, so that run(2N) and run(N) + save + load + run(N)
- *        give the same bits (issue 6, section 2).
+ *        give the same bits (doc/reliability.md).
  *
  * A checkpoint handle holds a list of registered handles (borrowed, each
  * under a kind and a name) and optional user bytes. gj_checkpoint_save()
@@ -30,7 +30,9 @@
  * start); the jet (clock, counters, the queue of grains made and not yet
  * injected, the column's top, and the exact state of its random stream);
  * every accumulator of field, corr, bhist and cone; target and boundary
- * parameters. Not restored: scratch memory (it regrows) and capacities (a
+ * parameters; a VTK collection's path and entries (gj_checkpoint_add_pvd());
+ * a whole experiment (gj_checkpoint_add_impact(), impact.h: its
+ * parameters, its loop's state and every handle it owns). Not restored: scratch memory (it regrows) and capacities (a
  * loaded grains handle has capacity = count; gj_grains_reserve() again if
  * the headroom matters), neither of which changes a result.
  *

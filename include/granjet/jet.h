@@ -1,7 +1,7 @@
 /**
  * @file jet.h
  * @brief The jet source: continuous inflow of a dense, overlap-free random
- *        jet of discs (PHYSICS.md "The jet protocol").
+ *        jet of discs (doc/jet-source.md), leaving a nozzle.
  *
  * The jet has width D_j ("width"), moves at (0, -u0) and has packing
  * fraction phi; radii are uniform on [1 - p/2, 1 + p/2] (mean 1, so lengths
@@ -35,6 +35,17 @@
  * step covered (the stepper's "dt" diagnostic). Grains enter with velocity
  * (0, -u0) and spin 0: no random velocity is added.
  *
+ * **The nozzle.** A dense jet carries the deceleration at a target far
+ * upstream through its near-contacts (about 1 % of u0 still 2.5 widths up,
+ * doc/jet.md), and the entrance check below refuses grains onto a disturbed
+ * entrance. So the jet leaves a nozzle, the `nozzle` widths below y_inject:
+ * at every feed, each grain the jet injected whose free flight is still in
+ * the nozzle is put back on it (position, velocity (0, -u0), spin 0) before
+ * the entrance check. The documented loop (advance, feed) then works with a
+ * target attached; nozzle = 0 turns it off. The grains it moves are found
+ * by their ids (a grain removed meanwhile is skipped; a frozen one is left
+ * alone).
+ *
  * **Parameters** (by name, see common.h; lengths in mean radii). All are
  * frozen once the jet has started (a block made or the clock moved):
  * changing one is #GJ_ERR_STATE until gj_jet_reset().
@@ -49,6 +60,7 @@
  * | y_inject     | y where grains enter (the upstream end of the domain)       | 400     | (-inf, inf)   |
  * | block_length | L_b, length of each block packed at once                    | 40      | [24, inf)     |
  * | relax_tol    | largest overlap the packing leaves, over the smaller radius | 1e-3    | [1e-9, 0.01]  |
+ * | nozzle       | nozzle length below y_inject, in jet widths (0: none)       | 0.25    | [0, 100]      |
  *
  * The lower bounds of width and block_length keep the packing's periodic
  * box at least three contact cells wide at p = 1.9. A block holds about
@@ -143,7 +155,8 @@ GJ_API gj_status gj_jet_param_choice(gj_jet *jet, const char *name, size_t index
  * (0, -u0), spin 0, and mass and inertia from the grains handle's
  * parameters (new ids, in order of entry). Makes the blocks it needs.
  *
- * Before adding, the grains of `grains` near the entrance are checked: if
+ * First the grains in the nozzle are put back on their free flight (see
+ * above). Before adding, the grains of `grains` near the entrance are checked: if
  * an entering grain would overlap one of them by more than relax_tol of the
  * smaller radius (the flow near y_inject was disturbed, e.g. by a splash
  * reaching it), nothing is added and the call fails. Keep the target and
@@ -158,9 +171,10 @@ GJ_API gj_status gj_jet_param_choice(gj_jet *jet, const char *name, size_t index
  *         #GJ_ERR_NUMERIC if a block does not relax to relax_tol (phi too
  *         close to jamming for the tolerance); #GJ_ERR_SIZE for a dt that would bring in more
  *         than 5e7 grains at once, or for a block
- *         too large; #GJ_ERR_NOMEM. On error no grain is added and the
- *         clock and the injected count are unchanged (blocks already made
- *         are kept: they are the same whatever happens later).
+ *         too large; #GJ_ERR_NOMEM. On error no grain is added, the
+ *         clock and the injected count are unchanged and the nozzle's
+ *         grains are where they were (blocks already made are kept: they
+ *         are the same whatever happens later).
  */
 GJ_API gj_status gj_jet_feed(gj_jet *jet, gj_grains *grains, double dt);
 /**
@@ -189,7 +203,7 @@ GJ_API gj_status gj_jet_injected(gj_jet *jet, uint64_t *count);
  * "made" (grains made), "blocks" (blocks made), "made_to" (length of jet
  * made, from the front), "max_overlap" (largest overlap any block's packing
  * left, over the smaller radius), "rounds" (pair-list rebuilds the packings
- * took: their cost).
+ * took: their cost), "in_nozzle" (grains the nozzle holds on free flight).
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_UNKNOWN_PARAM for another name
  *         (the message lists the names).
  */

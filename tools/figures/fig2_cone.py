@@ -3,7 +3,7 @@
 targets at grain friction mu = 0 and 1, with the A - B = 0.35 curve
 (Psi0 = acos(1 - 0.35 chi), and its small-chi form sqrt(0.7 chi)) and the
 ideal-fluid (2D Euler, flat plate) angle. The curves are exact (the library's
-gj_cone and gj_euler); the points are granjet-jet runs (square target,
+gj_cone and gj_euler); the points are runs of the experiment (granjet.Impact) (square target,
 eps = 0.9, p = 0.4, phi = 0.82, seed 1, dt = 0.04; chi >= 2: the cone takes
 the grains at least one D_j beside the target, PHYSICS.md). Error bars: the
 sample std of granjet-jet's 4 measurement windows (the paper's).

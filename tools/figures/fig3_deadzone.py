@@ -10,7 +10,7 @@
   linear and logarithmic axes, with granjet-jet's deadzone fits (exponential
   creep s = A exp(h/ell) or linear s = a h, over its fit range).
 
-Runs: granjet-jet, square target, chi = 0.5, eps = 0.9, p = 0.4, seed 1,
+Runs (granjet.Impact): square target, chi = 0.5, eps = 0.9, p = 0.4, seed 1,
 dt = 0.04, rule in {slip, stick} x mu in {0.01, 1}: 4 runs. The fields are
 granjet-jet's (cells of one grain diameter, averaged over its 4 measurement
 windows after the steady state; doc/jet.md, doc/analysis.md).

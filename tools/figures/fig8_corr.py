@@ -4,7 +4,7 @@ the incoming jet, for polydispersity p = 0 and p = 0.4, and the decay length
 of its peaks against p (the paper: at most 3.5 radii for p = 0, 2.8 for
 p = 0.3).
 
-Runs: granjet-jet, stick, mu = 1, chi = 0.5 (the paper's polydispersity
+Runs (granjet.Impact): stick, mu = 1, chi = 0.5 (the paper's polydispersity
 runs), eps = 0.9, seed 1, dt = 0.04, p in {0, 0.1, 0.2, 0.3, 0.4}. C(r), g(r)
 and the decay length are granjet-jet's (gj_corr: measured in the upper 40 % of
 the free jet below the nozzle, over the 4 measurement windows; the decay fit

@@ -2,7 +2,7 @@
 """Paper Fig. 9: A - B against the system size D_j/d_g for polydispersity
 p = 0, 0.2 and 0.4 (stick target, mu = 1, chi = 0.5).
 
-Runs: granjet-jet (square target, eps = 0.9, phi = 0.82, seed 1, dt = 0.04);
+Runs (granjet.Impact; square target, eps = 0.9, phi = 0.82, seed 1, dt = 0.04);
 error bars: the sample std of the 4 measurement windows (the paper's).
 Seed 1; where the jet source cannot pack a monodisperse block (p = 0, seen
 at D_j = 40 with seed 1) the next seed is used, and the plot says so.

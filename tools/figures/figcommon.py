@@ -7,16 +7,15 @@ Each figure script does three things:
   main: parses the common flags, computes (or, with --replot, reads the
         figure's JSON from --out), writes the JSON beside the PNGs, plots.
 
-Jet figures run build/examples/granjet-jet, one run at a time (one process),
-with seed 1; if the jet source cannot pack a block (seen with monodisperse
-grains, p = 0, at phi = 0.82) the next seed is tried, at most RETRIES times,
-and the seed used and the failed attempts are recorded in the figure's JSON.
-Every run is cached under --cache (default BUILD/figures-cache) in a directory
-named by a hash of the run's parameters and of the granjet-jet and
-libgranjet.so files: the same parameters with the same binaries give the same
-bits (granjet-jet is deterministic), so a cached run is reused; a rebuilt
-library with any change runs again. Theory figures call the library through
-the ctypes module examples/python/granjet.
+Jet figures run the experiment through the Python module
+(granjet.Impact: the same results as granjet-jet's, bit for bit), one run at a
+time, with seed 1; a run that fails is retried with the next seed, at most
+RETRIES times, and the seed used and the failed attempts are recorded in the
+figure's JSON. Every run is cached under --cache (default BUILD/figures-cache)
+in a directory named by a hash of the run's parameters and of libgranjet.so:
+the same parameters with the same library give the same bits, so a cached run
+is reused; a rebuilt library with any change runs again. Theory figures call
+the library through the same module (examples/python/granjet).
 
 Needs /usr/bin/python3 with Debian's python3-matplotlib (and numpy).
 """
@@ -40,7 +39,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 PAPER_DJ = 100
 PAPER_AB = 0.35          # the paper's reference line A - B = 0.35
 
-# granjet-jet's own defaults, written out so that every run records them.
+# The experiment's defaults (granjet.Impact, granjet-jet's), written out so
+# that every run records them.
 JET_DEFAULTS = {"chi": 0.5, "rule": "stick", "mu": 0.5, "eps": 0.9, "p": 0.4, "phi": 0.82,
                 "seed": 1, "dt": 0.04, "target": "square"}
 
@@ -54,8 +54,7 @@ def parser(description, jet=True):
     p.add_argument("--out", default=os.path.join(ROOT, "doc", "figures"),
                    help="directory for the PNG and the figure's JSON (default doc/figures)")
     p.add_argument("--build", default=os.path.join(ROOT, "build"),
-                   help="meson build directory with lib/libgranjet.so and "
-                        "examples/granjet-jet (default build)")
+                   help="meson build directory with lib/libgranjet.so (default build)")
     p.add_argument("--quick", action="store_true",
                    help="a tiny version for tests (seconds): not physics")
     p.add_argument("--replot", action="store_true",
@@ -227,42 +226,30 @@ def run_main(name, compute, plot, args):
 # ---- jet runs ------------------------------------------------------------------
 
 class JetRunner:
-    """Runs granjet-jet one run at a time, with a cache of finished runs."""
+    """Runs the experiment (granjet.Impact) one run at a time, with a cache
+    of finished runs."""
 
     def __init__(self, args):
         self.args = args
-        self.prog = os.path.join(args.build, "examples", "granjet-jet")
-        lib = library_path(args.build)
-        for f in (self.prog, lib):
-            if not os.path.exists(f):
-                sys.exit("%s: not found (build first: meson compile -C %s)" % (f, args.build))
-        self.binaries = _sha256(self.prog)[:16] + "-" + _sha256(os.path.realpath(lib))[:16]
+        self.g = granjet(args)
+        lib = self.g.library_path
+        if not os.path.exists(lib):
+            sys.exit("%s: not found (build first: meson compile -C %s)" % (lib, args.build))
+        self.binaries = _sha256(os.path.realpath(lib))[:16]
         self.used = []           # every run this figure used, in order
         self.failed = []         # attempts whose jet source failed (retried with the next seed)
         os.makedirs(args.cache, exist_ok=True)
-
-    @staticmethod
-    def argv(params):
-        a = []
-        for k in sorted(params):
-            v = params[k]
-            a += ["--" + k.replace("_", "-"), repr(float(v)) if isinstance(v, float) else str(v)]
-        return a
 
     def key(self, params):
         text = json.dumps({"params": {k: params[k] for k in sorted(params)},
                            "binaries": self.binaries}, sort_keys=True)
         return hashlib.sha1(text.encode()).hexdigest()[:16]
 
-    # The jet source can fail to pack a block (GJ_ERR_NUMERIC: "did not relax"),
-    # seen with monodisperse grains (p = 0) at phi = 0.82: then the next seed
-    # is tried, at most `retries` times, and the attempt is recorded.
-    JET_SOURCE_FAILURE = "did not relax"
-
     def run(self, retries=0, **params):
-        """One granjet-jet run; returns a dict: params (with the seed used),
-        results (results.json), dir, wall_s and cpu_s (of the run when it was
-        made), cached, steady, failed_seeds (seeds whose jet did not pack)."""
+        """One run; returns a dict: params (with the seed used), results
+        (results.json's content), dir (its files), wall_s and cpu_s (of the
+        run when it was made), cached, steady, failed_seeds (seeds whose run
+        failed)."""
         full = dict(JET_DEFAULTS)
         full.update(params)
         failed = []
@@ -272,8 +259,7 @@ class JetRunner:
                 break
             failed.append(full["seed"] + attempt)
         else:
-            sys.exit("granjet-jet: the jet source failed for seeds %s (%s); see %s"
-                     % (failed, self.JET_SOURCE_FAILURE, self.args.cache))
+            sys.exit("the experiment failed for seeds %s; see %s" % (failed, self.args.cache))
         r["failed_seeds"] = failed
         if all(u["dir"] != r["dir"] for u in self.used):     # a run asked twice counts once
             self.used.append(r)
@@ -290,27 +276,19 @@ class JetRunner:
             print("[run %d] %s ..." % (n, label), end=" ", flush=True)
             shutil.rmtree(d, ignore_errors=True)
             tmp = tempfile.mkdtemp(prefix="run-", dir=self.args.cache)
-            argv = [self.prog, "--quiet", *self.argv(full), "--out", tmp]
             t0 = time.monotonic()
-            u0 = _children_cpu()
-            p = subprocess.run(argv, capture_output=True, text=True)
-            wall = time.monotonic() - t0
-            cpu = _children_cpu() - u0
-            meta = {"params": full, "argv": argv[1:-2], "exit": p.returncode, "wall_s": wall,
-                    "cpu_s": cpu, "binaries": self.binaries,
-                    "load_average": list(os.getloadavg()),
-                    "created_utc": datetime.datetime.now(datetime.timezone.utc)
-                    .strftime("%Y-%m-%d %H:%M:%S")}
-            ok = p.returncode in (0, 1) and os.path.exists(os.path.join(tmp, "results.json"))
-            if not ok and self.JET_SOURCE_FAILURE in p.stderr:
-                meta["failed"] = p.stderr.strip()   # cached too: the same seed fails again
-            elif not ok:
-                shutil.rmtree(tmp, ignore_errors=True)
-                sys.exit("granjet-jet failed (exit %d): %s\n%s"
-                         % (p.returncode, " ".join(argv), p.stderr))
-            for png in ("snapshot.png", "l1_map.png"):      # not needed; keep the cache small
-                if os.path.exists(os.path.join(tmp, png)):
-                    os.remove(os.path.join(tmp, png))
+            u0 = _self_cpu()
+            meta = {"params": full, "binaries": self.binaries}
+            try:
+                with self.g.Impact(**full) as imp:
+                    imp.run()
+                    imp.write_results(tmp)
+            except self.g.Error as e:   # cached too: the same seed fails again
+                meta["failed"] = str(e)
+            meta.update({"wall_s": time.monotonic() - t0, "cpu_s": _self_cpu() - u0,
+                         "load_average": list(os.getloadavg()),
+                         "created_utc": datetime.datetime.now(datetime.timezone.utc)
+                         .strftime("%Y-%m-%d %H:%M:%S")})
             with open(os.path.join(tmp, "run.json"), "w") as f:
                 json.dump(meta, f, indent=1)
             os.replace(tmp, d)
@@ -320,8 +298,8 @@ class JetRunner:
             if all(f["params"] != full for f in self.failed):
                 self.failed.append({"params": full, "wall_s": meta["wall_s"],
                                     "cpu_s": meta.get("cpu_s"), "error": meta["failed"]})
-            print("%sjet source FAILED (%s)" % ("[run %d] %s (cached): " % (n, label)
-                                                 if cached else "", meta["failed"][-160:]))
+            print("%sFAILED (%s)" % ("[run %d] %s (cached): " % (n, label)
+                                      if cached else "", meta["failed"][-160:]))
             return None
         with open(os.path.join(d, "results.json")) as f:
             res = json.load(f)
@@ -365,12 +343,12 @@ class JetRunner:
         return None if any(v is None for v in c) else sum(c)
 
 
-def _children_cpu():
-    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+def _self_cpu():
+    ru = resource.getrusage(resource.RUSAGE_SELF)
     return ru.ru_utime + ru.ru_stime
 
 
-RETRIES = 3     # seeds tried after the requested one if the jet source fails
+RETRIES = 3     # seeds tried after the requested one if a run fails
 
 
 def cone(r):

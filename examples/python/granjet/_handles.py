@@ -838,9 +838,16 @@ class Impact(Handle):
         self._busy = False
         super().__init__(**params)
 
+    def close(self):
+        """Frees the experiment and the handles it owns (its lent wrappers
+        are closed too). RuntimeError while it runs (from its progress
+        callback)."""
+        if getattr(self, "_busy", False):
+            raise RuntimeError("the Impact is running: it cannot be closed from its progress "
+                               "callback")
+        super().close()
+
     def _before_close(self):
-        if self._busy:
-            raise RuntimeError("the Impact is running (closed from its progress callback?)")
         for h in self._lent.values():
             h.close()
         self._lent.clear()
