@@ -438,6 +438,7 @@ gj_status gj_impact_make_ref(gj_impact *imp)
 {
     gj_impact_owned fresh;
     gj_status st = create_owned(&fresh);
+    if (st != GJ_OK) st = gj_fail(&imp->base, st, "out of memory creating the handles");
     if (st == GJ_OK) st = gj_impact_configure(imp, &fresh);
     if (st == GJ_OK) {
         imp->nref = 0;

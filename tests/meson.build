@@ -79,7 +79,7 @@ if cc.has_multi_link_arguments(gj_wrap_args)
     dependencies : [granjet_internal_dep, cmocka_dep, m_dep],
     build_by_default : true)
   foreach group : ['cone', 'theory', 'grains', 'cells', 'field', 'corr', 'bhist', 'jet', 'vtk',
-                   'checkpoint', 'step']
+                   'checkpoint', 'step', 'impact']
     test('nomem-' + group, nomem_exe, args : [group],
       suite : gj_slow_under_valgrind.contains('nomem-' + group) ? ['unit', 'slow'] : 'unit',
       timeout : 120)
@@ -124,13 +124,14 @@ foreach group : ['stick', 'slip', 'kill', 'errors', 'hostile']
 endforeach
 
 # The experiment's C and Python examples against granjet-jet (the Python one
-# needs the module: not in a static build).
+# needs the module: not in a static build, nor in a sanitized one, whose
+# library a plain interpreter cannot load: suite python).
 if get_option('default_library') != 'static'
   gj_ex_env = environment()
   gj_ex_env.set('GRANJET_LIBRARY', libgranjet.full_path())
   gj_ex_env.set('PYTHONPATH', meson.project_source_root() / 'examples' / 'python')
   test('examples-impact', python3, args : [files('test_examples.py'), impact_example, granjet_jet],
-    env : gj_ex_env, depends : [libgranjet], suite : 'examples', timeout : 300)
+    env : gj_ex_env, depends : [libgranjet], suite : ['examples', 'python'], timeout : 300)
 endif
 
 # D(mu) against an independent 30-digit mpmath quadrature (through ctypes,

@@ -897,6 +897,115 @@ static void checkpoint_allocations_fail(void **state)
 
 static const struct CMUnitTest checkpoint_tests[] = {cmocka_unit_test(checkpoint_allocations_fail)};
 
+/* ---- impact --------------------------------------------------------------- */
+
+/* The experiment: its creation, its start (the scene set up and the jet
+ * filled), its results and files, and a load, each with each allocation
+ * failing in turn: GJ_ERR_NOMEM with a message and nothing leaked; a start
+ * that fails before it fills the jet leaves the experiment startable, one
+ * that fails in the fill leaves it failed (GJ_ERR_STATE afterwards); a
+ * failed write leaves no file. */
+static void impact_allocations_fail(void **state)
+{
+    (void)state;
+    int faults = 0;
+    gj_impact *imp = NULL;
+    for (int k = 0;; k++) {
+        malloc_budget = k;
+        gj_status st = gj_impact_create(&imp);
+        malloc_budget = -1;
+        if (st == GJ_OK) break;
+        faults++;
+        assert_int_equal(st, GJ_ERR_NOMEM);
+        assert_null(imp);
+        assert_true(k < 100);
+    }
+    gj_impact_destroy(imp);
+    int *budget[2] = {&malloc_budget, &realloc_budget};
+    for (int which = 0; which < 2; which++)
+        for (int k = 0;; k++) {
+            assert_int_equal(gj_impact_create(&imp), GJ_OK);
+            assert_int_equal(gj_impact_set(imp, "dj", 8), GJ_OK);
+            *budget[which] = k;
+            gj_status st = gj_impact_start(imp);
+            *budget[which] = -1;
+            if (st == GJ_OK) {
+                int done;
+                assert_int_equal(gj_impact_advance(imp, 20, &done), GJ_OK);
+                gj_impact_destroy(imp);
+                break;
+            }
+            faults++;
+            gj_assert_fails(st, GJ_ERR_NOMEM, gj_impact_errmsg(imp), "memory");
+            st = gj_impact_start(imp); /* startable again, or failed for good */
+            if (st != GJ_OK) gj_assert_fails(st, GJ_ERR_STATE, gj_impact_errmsg(imp), "failed");
+            gj_impact_destroy(imp);
+            assert_true(k < 2000);
+        }
+    /* results and files of a run under way */
+    char dir[] = "/tmp/gj-nomem-impact-XXXXXX", path[64];
+    assert_non_null(mkdtemp(dir));
+    assert_int_equal(gj_impact_create(&imp), GJ_OK);
+    assert_int_equal(gj_impact_set(imp, "dj", 8), GJ_OK);
+    int done;
+    assert_int_equal(gj_impact_advance(imp, 50, &done), GJ_OK);
+    for (int k = 0;; k++) {
+        size_t n;
+        malloc_budget = k;
+        gj_status st = gj_impact_results_json(imp, NULL, 0, &n);
+        if (st == GJ_OK) st = gj_impact_write_results(imp, dir);
+        malloc_budget = -1;
+        if (st == GJ_OK) break;
+        faults++;
+        gj_assert_fails(st, GJ_ERR_NOMEM, gj_impact_errmsg(imp), "memory");
+        assert_true(k < 200);
+    }
+    for (int k = 0;; k++) { /* the JSON's text grows by realloc */
+        realloc_budget = k;
+        gj_status st = gj_impact_write_results(imp, dir);
+        realloc_budget = -1;
+        if (st == GJ_OK) break;
+        faults++;
+        gj_assert_fails(st, GJ_ERR_NOMEM, gj_impact_errmsg(imp), "memory");
+        assert_true(k < 200);
+    }
+    assert_int_equal(entries_in(dir), 3); /* results.json, cone_windows.csv, steady.csv */
+    /* a checkpoint, loaded with each allocation failing */
+    snprintf(path, sizeof path, "%s/ck.gjk", dir);
+    gj_checkpoint *ck;
+    assert_int_equal(gj_checkpoint_create(&ck), GJ_OK);
+    assert_int_equal(gj_checkpoint_add_impact(ck, imp, NULL), GJ_OK);
+    assert_int_equal(gj_checkpoint_save(ck, path), GJ_OK);
+    gj_checkpoint_destroy(ck);
+    gj_impact_destroy(imp);
+    for (int k = 0;; k++) {
+        assert_int_equal(gj_impact_create(&imp), GJ_OK);
+        assert_int_equal(gj_checkpoint_create(&ck), GJ_OK);
+        assert_int_equal(gj_checkpoint_add_impact(ck, imp, NULL), GJ_OK);
+        malloc_budget = k;
+        gj_status st = gj_checkpoint_load(ck, path);
+        malloc_budget = -1;
+        double steps = -1;
+        assert_int_equal(gj_impact_result(imp, "steps", &steps), GJ_OK);
+        gj_checkpoint_destroy(ck);
+        gj_impact_destroy(imp);
+        if (st == GJ_OK) {
+            assert_true(steps == 50);
+            break;
+        }
+        faults++;
+        assert_int_equal(st, GJ_ERR_NOMEM);
+        assert_true(steps == 0); /* unchanged */
+        assert_true(k < 400);
+    }
+    print_message("impact: %d allocation failures injected\n", faults);
+    char cmd[128];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
+static const struct CMUnitTest impact_tests[] = {cmocka_unit_test(impact_allocations_fail)};
+
 /* ---- step --------------------------------------------------------------- */
 
 /* A closed box: grains bouncing off reflecting walls (whose reflections
@@ -1039,4 +1148,4 @@ GJ_TEST_MAIN(GJ_GROUP("cone", cone_tests), GJ_GROUP("theory", theory_tests),
              GJ_GROUP("field", field_tests), GJ_GROUP("corr", corr_tests),
              GJ_GROUP("bhist", bhist_tests), GJ_GROUP("jet", jet_tests),
              GJ_GROUP("vtk", vtk_tests),
-             GJ_GROUP("checkpoint", checkpoint_tests), GJ_GROUP("step", step_tests))
+             GJ_GROUP("checkpoint", checkpoint_tests), GJ_GROUP("impact", impact_tests), GJ_GROUP("step", step_tests))
