@@ -168,22 +168,7 @@ static gj_status check_frozen(gj_impact *imp, const char *name, double value)
                                   "create a new experiment for");
 }
 
-GJ_API gj_status gj_impact_set(gj_impact *imp, const char *name, double value)
-{
-    GJ_CHECK_HANDLE(imp);
-    gj_status st = check_frozen(imp, name, value);
-    return st != GJ_OK ? st : gj_object_set(&imp->base, name, value);
-}
-
-GJ_API gj_status gj_impact_set_text(gj_impact *imp, const char *name, const char *text)
-{
-    GJ_CHECK_HANDLE(imp);
-    double value;
-    gj_status st = gj_object_text_value(&imp->base, name, text, &value);
-    if (st == GJ_OK) st = check_frozen(imp, name, value);
-    return st != GJ_OK ? st : gj_object_set_text(&imp->base, name, text);
-}
-
+GJ_DEFINE_FROZEN_SETTERS(gj_impact, gj_impact, check_frozen)
 GJ_DEFINE_OBJECT_QUERIES(gj_impact, gj_impact)
 
 /* ---- The scene ----------------------------------------------------------- */

@@ -271,22 +271,7 @@ static gj_status check_frozen(gj_jet *j, const char *name, double value)
                                   "call gj_jet_reset() before setting it to");
 }
 
-GJ_API gj_status gj_jet_set(gj_jet *j, const char *name, double value)
-{
-    GJ_CHECK_HANDLE(j);
-    gj_status st = check_frozen(j, name, value);
-    return st != GJ_OK ? st : gj_object_set(&j->base, name, value);
-}
-
-GJ_API gj_status gj_jet_set_text(gj_jet *j, const char *name, const char *text)
-{
-    GJ_CHECK_HANDLE(j);
-    double value;
-    gj_status st = gj_object_text_value(&j->base, name, text, &value);
-    if (st == GJ_OK) st = check_frozen(j, name, value);
-    return st != GJ_OK ? st : gj_object_set_text(&j->base, name, text);
-}
-
+GJ_DEFINE_FROZEN_SETTERS(gj_jet, gj_jet, check_frozen)
 GJ_DEFINE_OBJECT_QUERIES(gj_jet, gj_jet)
 
 /* ---- Making a block ------------------------------------------------------ */

@@ -140,6 +140,24 @@ int gj_parse_real(const char *text, double *out);
     GJ_API gj_status prefix##_set_text(type *h, const char *name, const char *text) \
     { GJ_CHECK_HANDLE(h); return gj_object_set_text(&h->base, name, text); }
 
+/* The two setters of a handle whose parameters freeze once it has started:
+ * check(h, name, value) says whether the change is allowed (gj_object_check_frozen()). */
+#define GJ_DEFINE_FROZEN_SETTERS(prefix, type, check)                         \
+    GJ_API gj_status prefix##_set(type *h, const char *name, double value)    \
+    {                                                                         \
+        GJ_CHECK_HANDLE(h);                                                   \
+        gj_status st_ = check(h, name, value);                                \
+        return st_ != GJ_OK ? st_ : gj_object_set(&h->base, name, value);     \
+    }                                                                         \
+    GJ_API gj_status prefix##_set_text(type *h, const char *name, const char *text) \
+    {                                                                         \
+        GJ_CHECK_HANDLE(h);                                                   \
+        double v_;                                                            \
+        gj_status st_ = gj_object_text_value(&h->base, name, text, &v_);      \
+        if (st_ == GJ_OK) st_ = check(h, name, v_);                           \
+        return st_ != GJ_OK ? st_ : gj_object_set_text(&h->base, name, text); \
+    }
+
 /* Shorthand for the parameter value stored at desc->offset in obj. */
 #define GJ_PARAM_SLOT(obj, desc) ((double *)((char *)(obj) + (desc)->offset))
 

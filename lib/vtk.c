@@ -781,17 +781,24 @@ static gj_status append_entry(gj_pvd *pvd, double time, const char *file)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_pvd_add(gj_pvd *pvd, double time, const char *file)
+/* An entry the open collection can take, or the status and message. */
+static gj_status check_entry(gj_pvd *pvd, double time, const char *file)
 {
-    GJ_CHECK_HANDLE(pvd);
     GJ_CHECK_PTR(&pvd->base, file);
     if (pvd->path == NULL)
         return gj_fail(&pvd->base, GJ_ERR_STATE, "no collection is open (gj_pvd_open())");
     char why[200];
     const char *bad = bad_entry(time, file, why, sizeof why);
-    if (bad != NULL) return gj_fail(&pvd->base, GJ_ERR_INVALID, "%s", bad);
+    return bad != NULL ? gj_fail(&pvd->base, GJ_ERR_INVALID, "%s", bad) : GJ_OK;
+}
+
+GJ_API gj_status gj_pvd_add(gj_pvd *pvd, double time, const char *file)
+{
+    GJ_CHECK_HANDLE(pvd);
+    gj_status st = check_entry(pvd, time, file);
+    if (st != GJ_OK) return st;
     const size_t old_len = pvd->len, old_files = pvd->files_len;
-    gj_status st = append_entry(pvd, time, file);
+    st = append_entry(pvd, time, file);
     if (st == GJ_OK) st = pvd_write(pvd, pvd->path, pvd->text, pvd->len);
     if (st != GJ_OK && pvd->files_len != old_files) { /* written or not, the entry is not added */
         pvd->len = old_len;
@@ -807,12 +814,8 @@ GJ_API gj_status gj_pvd_add_grains(gj_pvd *pvd, gj_vtk *vtk, gj_grains *grains, 
     GJ_CHECK_HANDLE(pvd);
     GJ_CHECK_PTR(&pvd->base, vtk);
     GJ_CHECK_PTR(&pvd->base, grains);
-    GJ_CHECK_PTR(&pvd->base, file);
-    if (pvd->path == NULL)
-        return gj_fail(&pvd->base, GJ_ERR_STATE, "no collection is open (gj_pvd_open())");
-    char why[200];
-    const char *bad = bad_entry(time, file, why, sizeof why);
-    if (bad != NULL) return gj_fail(&pvd->base, GJ_ERR_INVALID, "%s", bad);
+    gj_status st = check_entry(pvd, time, file);
+    if (st != GJ_OK) return st;
     /* beside the collection, as ParaView looks for it */
     const char *slash = strrchr(pvd->path, '/');
     size_t dir = file[0] == '/' || slash == NULL ? 0 : (size_t)(slash - pvd->path) + 1;
@@ -820,7 +823,7 @@ GJ_API gj_status gj_pvd_add_grains(gj_pvd *pvd, gj_vtk *vtk, gj_grains *grains, 
     if (path == NULL) return gj_fail(&pvd->base, GJ_ERR_NOMEM, "out of memory for a file name");
     memcpy(path, pvd->path, dir);
     strcpy(path + dir, file);
-    gj_status st = gj_vtk_write_grains(vtk, grains, path);
+    st = gj_vtk_write_grains(vtk, grains, path);
     free(path);
     if (st != GJ_OK) return gj_fail(&pvd->base, st, "%s", gj_vtk_errmsg(vtk));
     return gj_pvd_add(pvd, time, file);
