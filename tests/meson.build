@@ -7,12 +7,13 @@ gj_test_c_args = ['-D_DEFAULT_SOURCE',
   '-DGJ_TEST_PROJECT_VERSION="' + meson.project_version() + '"']
 # Tests the valgrind run of .ci/run leaves out (suite 'slow' too; they run
 # under ASan): those that take minutes there (measured: nomem-jet 885 s,
-# step-physics 393 s, jet-determinism 86 s, jet-flight 75 s), and
+# step-physics 393 s, nomem-impact over 700 s, jet-determinism 86 s,
+# impact-restart 80 s, jet-flight 75 s), and
 # checkpoint-atomic, whose forked child (it drops root to meet an
 # unwritable directory) exits holding the parent's heap, which valgrind
 # reports as the child's leaks and turns into its exit status.
 gj_slow_under_valgrind = ['nomem-jet', 'step-physics', 'jet-determinism', 'jet-flight',
-                          'checkpoint-atomic']
+                          'checkpoint-atomic', 'nomem-impact', 'impact-restart']
 gj_unit_tests = {
   'test_base': [files('test_base.c'), ['status', 'params']],
   'test_pb': [files('test_pb.c'), ['density', 'montecarlo', 'errors']],
