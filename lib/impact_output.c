@@ -108,7 +108,7 @@ GJ_API gj_status gj_impact_result(gj_impact *imp, const char *name, double *valu
     static const char *const grains_level[] = {"grains_frozen", "bookkeeping_exact", NULL};
     static const char *const counts_level[] = {
         "steps", "time", "grains_in_domain", "grains_injected", "grains_deleted", "collisions",
-        "max_overlap_end", "max_overlap_end_measured", "steady_reached", "finished",
+        "max_overlap_end", "max_overlap_end_measured", "started", "steady_reached", "finished",
         "windows_done", "probes", "transit_time", "window_time", "jet_width", "target_width",
         "target_height", "target_top_y", "y_inject", "y_exit", "xmin", "xmax", "ymin", "ymax",
         "cone_mode_lateral", "cut_y", "cut_dx", "field_x_min", "field_x_max", "field_y_min",
@@ -143,6 +143,7 @@ GJ_API gj_status gj_impact_result(gj_impact *imp, const char *name, double *valu
         {"collisions", ANY, rs->collisions},
         {"max_overlap_end", ANY, rs->max_end},
         {"max_overlap_end_measured", ANY, rs->max_end_measure},
+        {"started", ANY, imp->started},
         {"steady_reached", ANY, rs->steady},
         {"finished", ANY, rs->finished},
         {"windows_done", ANY, (double)rs->win_done},

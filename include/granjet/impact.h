@@ -103,7 +103,7 @@
  * "grains_in_domain", "grains_injected", "grains_deleted", "collisions",
  * "max_overlap_end" (the largest overlap, over the smaller radius, any step
  * left at its end), "max_overlap_end_measured" (the same over the
- * measurement windows), "steady_reached" (0 or 1), "finished" (0 or 1),
+ * measurement windows), "started", "steady_reached", "finished" (0 or 1),
  * "windows_done", "probes", "transit_time" (D_j / U0), "window_time",
  * "jet_width" and "target_width" (radii), "dt" and "frame_every" (as used),
  * "ideal_fluid_psi0_deg" and "ideal_fluid_a" (the 2D Euler solution at

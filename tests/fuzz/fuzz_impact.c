@@ -36,9 +36,15 @@ static void exercise(gj_impact *imp)
     gj_impact_get(imp, "dj", &dj);
     gj_impact_result(imp, "grains_in_domain", &grains);
     if (dj <= 12 && grains <= 3000) {
+        /* An experiment saved before its start holds parameters only, which
+         * need not go together until it starts (as a user's need not):
+         * GJ_ERR_INVALID is its start's answer then, and only then. */
+        double started = 1;
         int done;
+        gj_impact_result(imp, "started", &started);
         gj_status st = gj_impact_advance(imp, 3, &done);
-        FUZZ_CHECK(st == GJ_OK || st == GJ_ERR_STATE || st == GJ_ERR_NUMERIC || st == GJ_ERR_NOMEM,
+        FUZZ_CHECK(st == GJ_OK || st == GJ_ERR_STATE || st == GJ_ERR_NUMERIC || st == GJ_ERR_NOMEM ||
+                       (st == GJ_ERR_INVALID && started == 0),
                    "advance returned %d: %s", st, gj_impact_errmsg(imp));
     }
 }
