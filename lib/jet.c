@@ -24,20 +24,33 @@ typedef struct {
     uint64_t seq; /* order of making: breaks ties in s deterministically */
 } jet_grain;
 
-/* Radius growth: start at 0.6 of the radii (phi 0.30 at 0.82) in 8 stages. */
-#define JET_PACK_S0 0.6
-#define JET_PACK_STAGES 8
-#define JET_PACK_MAX_ROUNDS 20000
-/* Draws allowed for one new centre to land clear of the fixed slab (the
- * slab covers well under half of the box: a handful is the norm). */
+/* The packing (pack.h): fresh grains at full size, relaxed by gradient
+ * steps (at most JET_PACK_MAX_STEPS an attempt; a jammed attempt stops in
+ * some hundreds). A block that does not relax is drawn again from the same
+ * stream (attempt 0 is the first): new centres for the fresh grains
+ * (attempts 1 to JET_PACK_ATTEMPTS - 1), then for the movable top as well (it is not
+ * final; a jam that the top and the fixed layer make between them outlasts
+ * any draw of the fresh grains), and from attempt 2 JET_PACK_ATTEMPTS on
+ * the block is packed looser: each attempt leaves out twice as many of the
+ * grains drawn last (1, 2, 4, ...), whose area the jet does without. */
+#define JET_PACK_MAX_STEPS 3000
+#define JET_PACK_ATTEMPTS 4
+/* Draws allowed for one new centre to land clear of the discs there (a
+ * handful is the norm; pack.h says what happens past it). */
 #define JET_MAX_TRIES 100000
-/* A fresh centre must clear the movable discs by this fraction of its
- * radius (the fixed ones by all of it): it may land in the loose layer a
- * packing leaves against the fixed layer's far face, and grows there,
- * pushing the movable grains aside. Measured (doc/jet-source.md): 1 leaves
- * that layer loose (phi 0.78 at the seams), 0.3 makes phi flat along the
- * jet to the noise, 0 (anywhere) packs more slowly and can jam. */
-#define JET_FIT_SCALE 0.3
+/* A fresh centre must clear the fixed discs, and the movable ones within a
+ * diameter of the fixed layer, by all of its radius, the other movable ones
+ * by JET_FIT_MOVABLE of it, and the fresh ones placed before by
+ * JET_FIT_FRESH of both radii. 0.3 lets fresh grains land in the loose
+ * layer that each packing leaves against the fixed layer's far face (the
+ * next block's top re-packs it); a movable grain in the fixed layer's face
+ * that a fresh grain overlaps from the start is pressed hard enough to be
+ * squeezed between two fixed discs, and stays caged there whatever is drawn
+ * next; 0.7 starts the relaxation from overlaps of at most 0.3 of the radii
+ * between fresh grains, and still leaves room to draw them (measured:
+ * doc/jet-source.md). */
+#define JET_FIT_MOVABLE 0.3
+#define JET_FIT_FRESH 0.7
 /* Largest expected number of grains in one block (memory guard). */
 #define JET_MAX_BLOCK_GRAINS 50000000.0
 /* Rounding allowed on top of relax_tol by the entrance check: positions in
@@ -57,6 +70,11 @@ struct gj_jet {
     double area_made;  /* pi r^2 summed over the final and the top grains */
     double max_overlap;
     uint64_t rounds;
+    uint64_t steps;      /* gradient steps of the packings */
+    uint64_t redraws;    /* packing attempts drawn again (jammed, or a grain pushed too deep) */
+    uint64_t retopped;   /* blocks whose movable top was drawn again */
+    uint64_t dropped;    /* grains left out by looser packings */
+    double area_dropped; /* their area, which the column does without */
 
     /* final, not yet injected: queue[head .. head + pending), sorted by (s, seq) */
     jet_grain *queue;
@@ -68,8 +86,9 @@ struct gj_jet {
 
     gsl_rng *rng, *rng_saved; /* created at the first block; saved: restored on failure */
 
-    /* scratch of a packing: x, y, r and kind of the top, then the new grains */
-    double *px, *py, *pr;
+    /* scratch of a packing: x, y, r and kind of the top, then the new grains;
+     * the clearance a fresh grain needs from each grain of the top */
+    double *px, *py, *pr, *pfit;
     unsigned char *pkind;
     size_t pack_cap;
     jet_grain *made_scratch;
@@ -192,6 +211,8 @@ static void drop_state(gj_jet *j)
     j->area_made = 0.0;
     j->max_overlap = 0.0;
     j->rounds = 0;
+    j->steps = j->redraws = j->retopped = j->dropped = 0;
+    j->area_dropped = 0.0;
     j->head = j->pending = 0;
     j->nslab = 0;
 }
@@ -205,6 +226,7 @@ GJ_API void gj_jet_destroy(gj_jet *j)
     free(j->px);
     free(j->py);
     free(j->pr);
+    free(j->pfit);
     free(j->pkind);
     free(j->made_scratch);
     free(j->ix);
@@ -269,22 +291,49 @@ GJ_DEFINE_OBJECT_QUERIES(gj_jet, gj_jet)
 
 /* ---- Making a block ------------------------------------------------------ */
 
-/* 1 if a fresh grain of radius r at (x, y) clears the first nold discs of
- * the packing scratch (minimum image in the periodic box D x P): all of r
- * from a fixed disc, JET_FIT_SCALE r from a movable one. */
-static int fits(const gj_jet *j, size_t nold, double x, double y, double r, double D, double P)
+static double jet_uniform(void *rng) { return gsl_rng_uniform(rng); }
+
+/* The column's top into the packing scratch, in the box's coordinates
+ * (local y = s - base, wrapped into [0, P)): the fixed layer (below
+ * E - h_m) first, then the movable top; and the clearance fresh grains need
+ * from each (JET_FIT_*). Returns the count of fixed grains. */
+static size_t load_top(gj_jet *j, double base, double P, double hm, double hf)
 {
-    for (size_t k = 0; k < nold; k++) {
-        double dy = y - j->py[k];
-        if (dy > 0.5 * P) dy -= P;
-        else if (dy < -0.5 * P) dy += P;
-        const double reach = (j->pkind[k] == GJ_PACK_FIXED ? r : JET_FIT_SCALE * r) + j->pr[k];
-        if (fabs(dy) >= reach) continue;
-        double dx = x - j->px[k];
-        if (dx > 0.5 * D) dx -= D;
-        else if (dx < -0.5 * D) dx += D;
-        if (dx * dx + dy * dy < reach * reach) return 0;
-    }
+    const double face = hf + 2.0 * rmax_of(j);
+    size_t n = 0, nfixed = 0;
+    for (int movable = 0; movable < 2; movable++)
+        for (size_t k = 0; k < j->nslab; k++) {
+            if ((j->slab[k].s >= j->made_to - hm) != movable) continue;
+            double y = j->slab[k].s - base;
+            y -= P * floor(y / P);
+            if (y >= P) y = 0.0;
+            j->px[n] = j->slab[k].x;
+            j->py[n] = y;
+            j->pr[n] = j->slab[k].r;
+            j->pkind[n] = movable ? GJ_PACK_FULL : GJ_PACK_FIXED;
+            j->pfit[n++] = !movable || y < face ? 1.0 : JET_FIT_MOVABLE;
+            nfixed += !movable;
+        }
+    return nfixed;
+}
+
+/* The jet-frame s of packed grain q: grains that settled into the fixed
+ * layer's far face (across the periodic end: y < h_f / 2) belong to the
+ * top. */
+static double packed_s(const gj_jet *j, size_t q, double base, double P, double hf)
+{
+    return j->blocks == 0 ? j->py[q] : base + j->py[q] + (j->py[q] < 0.5 * hf ? P : 0.0);
+}
+
+/* 1 if no packed grain but the nfixed fixed ones (first) lies below the
+ * grains already free to enter (only a grain pushed through the fixed
+ * layer could). */
+static int packed_above(const gj_jet *j, size_t n, size_t nfixed, double base, double P,
+                        double hf)
+{
+    const double h_min = horizon(j);
+    for (size_t q = nfixed; q < n; q++)
+        if (packed_s(j, q, base, P, hf) < h_min) return 0;
     return 1;
 }
 
@@ -294,10 +343,12 @@ static int fits(const gj_jet *j, size_t nold, double x, double y, double r, doub
  * it with period P. Block 0 fills P = L_b alone. Block k > 0 takes the
  * column's top: with base = E - h_m - h_f, the fixed layer at local
  * y = s - base in [0, h_f), the movable top above it, and fresh grains
- * inserted at random over [h_f, P), P = h_f + h_m + L_b, wherever their
- * full size clears the discs already there. Afterwards the grains below
- * E + L_b - h_m are final (appended to the queue) and the grains above
- * E + L_b - h_m - h_f are the next block's top. */
+ * inserted at random over [h_f, P), P = h_f + h_m + L_b, where they clear
+ * the discs already there (JET_FIT_*), then relaxed at full size (pack.h);
+ * a jammed attempt is drawn again, then packed looser (JET_PACK_*; the
+ * stream goes on, so the retries are part of the jet). Afterwards the
+ * grains below E + L_b - h_m are final (merged into the queue) and the
+ * grains above E + L_b - h_m - h_f are the next block's top. */
 static gj_status make_block(gj_jet *j)
 {
     const double D = j->width, Lb = j->block_length, hm = top_depth(j), hf = fixed_depth(j);
@@ -307,8 +358,9 @@ static gj_status make_block(gj_jet *j)
     const double base = j->made_to - hm - hf; /* s at local y = 0 (block k > 0) */
     const double end = j->made_to + Lb;
     /* Grain area to add: the column up to E + L_b holds phi D (E + L_b) in
-     * all, to within half a grain, whatever the earlier blocks drew. */
-    const double target = j->phi * D * end - j->area_made;
+     * all, less what looser packings left out, to within half a grain,
+     * whatever the earlier blocks drew. */
+    const double target = j->phi * D * end - j->area_made - j->area_dropped;
     const double mean_area = GJ_PI * (1.0 + j->p * j->p / 12.0);
     if (target / (GJ_PI * a * a) > JET_MAX_BLOCK_GRAINS)
         return gj_fail(&j->base, GJ_ERR_SIZE,
@@ -337,6 +389,7 @@ static gj_status make_block(gj_jet *j)
         JET_RESIZE(j->px, c, ok);
         JET_RESIZE(j->py, c, ok);
         JET_RESIZE(j->pr, c, ok);
+        JET_RESIZE(j->pfit, c, ok);
         JET_RESIZE(j->pkind, c, ok);
         if (ok) j->pack_cap = c;
     }
@@ -364,19 +417,10 @@ static gj_status make_block(gj_jet *j)
     /* Keep the stream's state: restored if anything below fails. */
     memcpy(j->rng_saved->state, j->rng->state, j->rng->type->size);
 
-    /* The column's top: fixed below E - h_m, movable above. */
-    size_t n = 0;
-    for (size_t k = 0; k < j->nslab; k++, n++) {
-        double y = j->slab[k].s - base;
-        y -= P * floor(y / P);
-        if (y >= P) y = 0.0;
-        j->px[n] = j->slab[k].x;
-        j->py[n] = y;
-        j->pr[n] = j->slab[k].r;
-        j->pkind[n] = j->slab[k].s < j->made_to - hm ? GJ_PACK_FIXED : GJ_PACK_FULL;
-    }
-    const size_t nold = n;
-    /* Radii drawn until the area is closest to the target. */
+    /* Radii drawn (after the top's slots) until the area is closest to the
+     * target. */
+    const size_t nold = j->nslab;
+    size_t n = nold;
     double area = 0.0;
     while (n < cap_all && target > 0.0) {
         double r = a + (b - a) * gsl_rng_uniform(j->rng);
@@ -391,59 +435,57 @@ static gj_status make_block(gj_jet *j)
         j->pr[n++] = r;
         area = next;
     }
-    /* Fresh centres uniform over the room left by the discs already there
-     * (which keep their full size): a grain that starts where its full size
-     * clears the fixed ones cannot be caged by them, and one may start in
-     * a hole of the movable top and grow there. A draw that lands on an old
-     * disc is drawn again (from the same stream). */
-    for (size_t k = nold; k < n; k++) {
-        double x, y;
-        size_t tries = 0;
-        for (;;) {
-            x = D * gsl_rng_uniform(j->rng);
-            y = y0 + (P - y0) * gsl_rng_uniform(j->rng);
-            if (fits(j, nold, x, y, j->pr[k], D, P)) break;
-            if (++tries == JET_MAX_TRIES) {
-                memcpy(j->rng->state, j->rng_saved->state, j->rng->type->size);
-                return gj_fail(&j->base, GJ_ERR_NUMERIC,
-                               "no room found for a grain of block %zu after %d draws", j->blocks,
-                               JET_MAX_TRIES);
-            }
-        }
-        j->px[k] = x;
-        j->py[k] = y;
-        j->pkind[k] = GJ_PACK_GROW;
-    }
+    /* Fresh centres uniform over the box where they clear the discs there
+     * (pack.h, gj_pack_insert; JET_FIT_*), then the relaxation; an attempt
+     * that does not relax is drawn again, and then packed looser. */
+    const size_t nfresh = n - nold;
+    size_t attempt = 0, dropped = 0;
+    uint64_t rounds = 0, steps = 0;
     gj_pack_stats ps;
-    gj_status st = gj_pack_grow_kinds(n, j->px, j->py, j->pr, j->pkind, D, P, JET_PACK_S0,
-                                      JET_PACK_STAGES, j->relax_tol, JET_PACK_MAX_ROUNDS, &ps);
-    if (st != GJ_OK) {
-        memcpy(j->rng->state, j->rng_saved->state, j->rng->type->size);
-        if (st == GJ_ERR_NOMEM)
-            return gj_fail(&j->base, st, "out of memory packing block %zu (%zu grains)",
-                           j->blocks, n - nold);
-        return gj_fail(&j->base, st,
-                       "block %zu (%zu grains) did not relax to relax_tol = %s: largest overlap "
-                       "%s after %zu rounds; raise relax_tol or lower phi (%s)",
-                       j->blocks, n - nold, GJ_NUM(j->relax_tol), GJ_NUM(ps.max_overlap),
-                       ps.rounds, GJ_NUM(j->phi));
-    }
-
-    /* Back to the jet frame. Grains that settled into the fixed layer's far
-     * face (across the periodic end: y < h_f / 2) belong to the top. */
-    const double h_min = horizon(j);
-    size_t nm = 0;
-    for (size_t q = 0; q < n; q++) {
-        if (q < nold && j->pkind[q] == GJ_PACK_FIXED) continue;
-        double s = first ? j->py[q] : base + j->py[q] + (j->py[q] < 0.5 * hf ? P : 0.0);
-        if (s < h_min) { /* cannot happen past a layer h_f deep; never inject twice */
+    for (;; attempt++) {
+        if (attempt >= 2 * JET_PACK_ATTEMPTS) {
+            const size_t k = attempt - 2 * JET_PACK_ATTEMPTS;
+            const size_t want = k < 63 && ((size_t)1 << k) < nfresh ? (size_t)1 << k : nfresh;
+            for (; dropped < want; dropped++, n--) area -= GJ_PI * j->pr[n - 1] * j->pr[n - 1];
+        }
+        const size_t nfixed = load_top(j, base, P, hm, hf);
+        /* From attempt JET_PACK_ATTEMPTS on, the movable top is drawn
+         * again with the fresh grains. */
+        const size_t keep = attempt < JET_PACK_ATTEMPTS ? nold : nfixed;
+        for (size_t k = keep; k < n; k++) j->pkind[k] = GJ_PACK_GROW;
+        gj_status st = gj_pack_insert(n, keep, j->px, j->py, j->pr, j->pfit, JET_FIT_FRESH, D,
+                                      P, y0, JET_MAX_TRIES, jet_uniform, j->rng, NULL);
+        if (st == GJ_ERR_NUMERIC) {
+            memcpy(j->rng->state, j->rng_saved->state, j->rng->type->size);
+            return gj_fail(&j->base, st, "no room found for a grain of block %zu after %d draws",
+                           j->blocks, 2 * JET_MAX_TRIES);
+        }
+        if (st == GJ_OK)
+            st = gj_pack_relax(n, j->px, j->py, j->pr, j->pkind, D, P, j->relax_tol,
+                               JET_PACK_MAX_STEPS, &ps);
+        if (st != GJ_OK && st != GJ_ERR_NUMERIC) {
+            memcpy(j->rng->state, j->rng_saved->state, j->rng->type->size);
+            return gj_fail(&j->base, st, "%s packing block %zu (%zu grains)",
+                           st == GJ_ERR_NOMEM ? "out of memory" : gj_strerror(st), j->blocks,
+                           n - nold);
+        }
+        rounds += ps.rounds;
+        steps += ps.iterations;
+        if (st == GJ_OK && packed_above(j, n, nfixed, base, P, hf)) break;
+        if (n == nold && keep == nfixed) { /* the top alone, drawn anew: cannot happen */
             memcpy(j->rng->state, j->rng_saved->state, j->rng->type->size);
             return gj_fail(&j->base, GJ_ERR_NUMERIC,
-                           "block %zu moved a grain to s = %s, below the grains already free "
-                           "to enter (s < %s)",
-                           j->blocks, GJ_NUM(s), GJ_NUM(h_min));
+                           "block %zu did not relax to relax_tol = %s even without fresh grains: "
+                           "largest overlap %s",
+                           j->blocks, GJ_NUM(j->relax_tol), GJ_NUM(ps.max_overlap));
         }
-        j->made_scratch[nm++] = (jet_grain){s, j->px[q], j->pr[q], q};
+    }
+
+    /* Back to the jet frame (packed_s). */
+    size_t nm = 0;
+    for (size_t q = 0; q < n; q++) {
+        if (j->pkind[q] == GJ_PACK_FIXED) continue;
+        j->made_scratch[nm++] = (jet_grain){packed_s(j, q, base, P, hf), j->px[q], j->pr[q], q};
     }
     /* Sorted (ties by pack index), so that the final grains get their
      * sequence numbers, the queue's tie-break, in one deterministic order.
@@ -456,25 +498,35 @@ static gj_status make_block(gj_jet *j)
     }
     const double final_to = end - hm, top_from = end - hm - hf;
     size_t nfinal = 0, ns = 0;
-    jet_grain *queue_end = j->queue + j->pending;
     /* The old fixed layer is final already and lies below top_from
-     * (L_b >= h_f); the new top is taken from the moved and new grains. */
+     * (L_b >= h_f); the new top is taken from the moved and new grains.
+     * The final ones, in order, move to the front of the scratch. */
     for (size_t k = 0; k < nm; k++) {
         jet_grain gr = j->made_scratch[k];
         if (gr.s < final_to) {
             gr.seq = j->made + nfinal;
-            queue_end[nfinal++] = gr;
+            j->made_scratch[nfinal++] = gr;
         }
         if (gr.s >= top_from) j->slab[ns++] = gr;
     }
+    /* Both the queue and the final grains are sorted: merged from the end
+     * (the order of a sort of all, since no two grains compare equal). */
+    for (size_t q = j->pending, k = nfinal, out = j->pending + nfinal; k > 0;)
+        j->queue[--out] = q > 0 && cmp_grain(&j->queue[q - 1], &j->made_scratch[k - 1]) > 0
+                              ? j->queue[--q]
+                              : j->made_scratch[--k];
     j->pending += nfinal;
-    qsort(j->queue, j->pending, sizeof *j->queue, cmp_grain);
     j->nslab = ns;
     j->made += nfinal;
     j->area_made += area;
     j->made_to = end;
     j->blocks++;
-    j->rounds += ps.rounds;
+    j->rounds += rounds;
+    j->steps += steps;
+    j->redraws += attempt;
+    j->retopped += attempt >= JET_PACK_ATTEMPTS;
+    j->dropped += dropped;
+    for (size_t k = n; k < nold + nfresh; k++) j->area_dropped += GJ_PI * j->pr[k] * j->pr[k];
     j->max_overlap = fmax(j->max_overlap, ps.max_overlap);
     return GJ_OK;
 }
@@ -657,10 +709,16 @@ GJ_API gj_status gj_jet_diagnostic(gj_jet *j, const char *name, double *value)
     else if (strcmp(name, "made_to") == 0) v = fmax(horizon(j), 0.0);
     else if (strcmp(name, "max_overlap") == 0) v = j->max_overlap;
     else if (strcmp(name, "rounds") == 0) v = (double)j->rounds;
+    else if (strcmp(name, "steps") == 0) v = (double)j->steps;
+    else if (strcmp(name, "redraws") == 0) v = (double)j->redraws;
+    else if (strcmp(name, "retopped") == 0) v = (double)j->retopped;
+    else if (strcmp(name, "dropped") == 0) v = (double)j->dropped;
+    else if (strcmp(name, "area_dropped") == 0) v = j->area_dropped;
     else
         return gj_fail(&j->base, GJ_ERR_UNKNOWN_PARAM,
                        "no jet diagnostic named '%s' (time, front_y, injected, pending, made, "
-                       "blocks, made_to, max_overlap, rounds)",
+                       "blocks, made_to, max_overlap, rounds, steps, redraws, retopped, "
+                       "dropped, area_dropped)",
                        name);
     *value = v;
     return GJ_OK;
@@ -713,14 +771,22 @@ void gj_jet_ckpt_save(const gj_jet *j, gj_ckw *w)
     /* The scratch and rng_saved (a copy taken at the start of each block)
      * hold nothing between calls. */
     gj_ckw_u32(w, j->rng != NULL);
-    if (j->rng == NULL) return;
-    if (!mt_layout_ok(j->rng)) {
-        w->error = "the jet's random stream is not GSL's mt19937 of the expected layout";
-        return;
+    if (j->rng != NULL) {
+        if (!mt_layout_ok(j->rng)) {
+            w->error = "the jet's random stream is not GSL's mt19937 of the expected layout";
+            return;
+        }
+        const jet_mt_state *m = j->rng->state;
+        gj_ckw_u32(w, (uint32_t)m->mti);
+        for (int k = 0; k < JET_MT_N; k++) gj_ckw_u32(w, (uint32_t)m->mt[k]);
     }
-    const jet_mt_state *m = j->rng->state;
-    gj_ckw_u32(w, (uint32_t)m->mti);
-    for (int k = 0; k < JET_MT_N; k++) gj_ckw_u32(w, (uint32_t)m->mt[k]);
+    /* Version 2: the packings' counts, at the end (a version-1 body is
+     * read with them 0). */
+    gj_ckw_u64(w, j->steps);
+    gj_ckw_u64(w, j->redraws);
+    gj_ckw_u64(w, j->retopped);
+    gj_ckw_u64(w, j->dropped);
+    gj_ckw_f64(w, j->area_dropped);
 }
 
 /* n grains (read before) into a, each finite with r > 0. */
@@ -753,10 +819,16 @@ static gj_status check_column(gj_ckr *r, const gj_jet *j)
                        : !(fabs(j->made_to - length) <= 1e-9 * length))
         return gj_ckr_fail(r, GJ_ERR_PARSE, "made_to = %s, but %zu blocks of block_length %s make %s",
                            GJ_NUM(j->made_to), j->blocks, GJ_NUM(j->block_length), GJ_NUM(length));
-    const double b = rmax_of(j), expected = j->phi * j->width * j->made_to;
-    if (!(fabs(expected - j->area_made) <= GJ_PI * b * b + 1e-9 * expected))
+    const double b = rmax_of(j), column = j->phi * j->width * j->made_to;
+    if (!(j->area_dropped <= column))
         return gj_ckr_fail(r, GJ_ERR_PARSE,
-                           "area_made = %s, but phi * width * made_to = %s: more than a grain apart",
+                           "area_dropped = %s, but the column holds phi * width * made_to = %s",
+                           GJ_NUM(j->area_dropped), GJ_NUM(column));
+    const double expected = column - j->area_dropped;
+    if (!(fabs(expected - j->area_made) <= GJ_PI * b * b + 1e-9 * column))
+        return gj_ckr_fail(r, GJ_ERR_PARSE,
+                           "area_made = %s, but phi * width * made_to - area_dropped = %s: more "
+                           "than a grain apart",
                            GJ_NUM(j->area_made), GJ_NUM(expected));
     const double travel = j->u0 * j->time;
     if (travel > 0.0 && !(travel <= horizon(j)))
@@ -767,6 +839,33 @@ static gj_status check_column(gj_ckr *r, const gj_jet *j)
         return gj_ckr_fail(r, GJ_ERR_PARSE,
                            "queued grain 0 at s = %s should have entered (travel %s)",
                            GJ_NUM(j->queue[0].s), GJ_NUM(travel));
+    return GJ_OK;
+}
+
+/* The MT19937 state (after its flag) into a new stream and its copy. */
+static gj_status load_stream(gj_ckr *r, gj_jet *j)
+{
+    j->rng = gj_rng_new((uint64_t)j->seed);
+    j->rng_saved = gj_rng_new((uint64_t)j->seed);
+    if (j->rng == NULL || j->rng_saved == NULL) return gj_ckr_nomem(r, "the jet's random stream");
+    if (!mt_layout_ok(j->rng))
+        return gj_ckr_fail(r, GJ_ERR_STATE,
+                           "this library's GSL mt19937 state has an unexpected layout");
+    jet_mt_state *m = j->rng->state;
+    uint32_t mti;
+    gj_status st = gj_ckr_u32(r, "random stream position", &mti);
+    if (st != GJ_OK) return st;
+    if (mti > JET_MT_N)
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "random stream position %u is past %d",
+                           (unsigned)mti, JET_MT_N);
+    m->mti = (int)mti;
+    for (int k = 0; k < JET_MT_N; k++) {
+        uint32_t v;
+        st = gj_ckr_u32(r, "random stream word", &v);
+        if (st != GJ_OK) return st;
+        m->mt[k] = v;
+    }
+    memcpy(j->rng_saved->state, j->rng->state, j->rng->type->size);
     return GJ_OK;
 }
 
@@ -814,44 +913,31 @@ static gj_status load_state(gj_ckr *r, gj_jet *j)
         if (st != GJ_OK) return st;
         j->nslab = nslab;
     }
-    st = check_column(r, j);
-    if (st != GJ_OK) return st;
-    if (j->blocks == 0 && (j->made > 0 || nslab > 0))
-        return gj_ckr_fail(r, GJ_ERR_PARSE, "no block made, but %llu grains made and %zu on top",
-                           (unsigned long long)j->made, nslab);
     uint32_t has_rng;
     st = gj_ckr_u32(r, "random stream flag", &has_rng);
     if (st != GJ_OK) return st;
     if (has_rng > 1)
         return gj_ckr_fail(r, GJ_ERR_PARSE, "random stream flag must be 0 or 1, got %u",
                            (unsigned)has_rng);
-    if (has_rng == 0) {
-        if (j->blocks > 0)
-            return gj_ckr_fail(r, GJ_ERR_PARSE, "%zu blocks made, but no random stream",
-                               j->blocks);
-        return gj_ckr_end(r);
-    }
-    j->rng = gj_rng_new((uint64_t)j->seed);
-    j->rng_saved = gj_rng_new((uint64_t)j->seed);
-    if (j->rng == NULL || j->rng_saved == NULL) return gj_ckr_nomem(r, "the jet's random stream");
-    if (!mt_layout_ok(j->rng))
-        return gj_ckr_fail(r, GJ_ERR_STATE,
-                           "this library's GSL mt19937 state has an unexpected layout");
-    jet_mt_state *m = j->rng->state;
-    uint32_t mti;
-    st = gj_ckr_u32(r, "random stream position", &mti);
-    if (st != GJ_OK) return st;
-    if (mti > JET_MT_N)
-        return gj_ckr_fail(r, GJ_ERR_PARSE, "random stream position %u is past %d",
-                           (unsigned)mti, JET_MT_N);
-    m->mti = (int)mti;
-    for (int k = 0; k < JET_MT_N; k++) {
-        uint32_t v;
-        st = gj_ckr_u32(r, "random stream word", &v);
+    if (has_rng == 1) {
+        st = load_stream(r, j);
         if (st != GJ_OK) return st;
-        m->mt[k] = v;
     }
-    memcpy(j->rng_saved->state, j->rng->state, j->rng->type->size);
+    if (r->version >= 2) {
+        st = gj_ckr_u64(r, "steps", &j->steps);
+        if (st == GJ_OK) st = gj_ckr_u64(r, "redraws", &j->redraws);
+        if (st == GJ_OK) st = gj_ckr_u64(r, "retopped", &j->retopped);
+        if (st == GJ_OK) st = gj_ckr_u64(r, "dropped", &j->dropped);
+        if (st == GJ_OK) st = gj_ckr_nonneg(r, "area_dropped", &j->area_dropped);
+        if (st != GJ_OK) return st;
+    }
+    st = check_column(r, j);
+    if (st != GJ_OK) return st;
+    if (j->blocks == 0 && (j->made > 0 || nslab > 0))
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "no block made, but %llu grains made and %zu on top",
+                           (unsigned long long)j->made, nslab);
+    if (j->blocks > 0 && has_rng == 0)
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "%zu blocks made, but no random stream", j->blocks);
     return gj_ckr_end(r);
 }
 

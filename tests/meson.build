@@ -62,6 +62,11 @@ foreach name, spec : gj_unit_tests
     # sanitized run (minutes there; the engine group covers the same code).
     test('stress-jet-1e6-steps', exe, args : ['jet'], suite : 'stress', timeout : 900)
   endif
+  if name == 'test_jet'
+    # 10^5 jet blocks over widths and seeds, none failing, each column's
+    # phi and largest overlap checked (about 3 minutes on one core).
+    test('stress-jet-1e5-blocks', exe, args : ['blocks'], suite : 'stress', timeout : 900)
+  endif
   if name in ['test_base', 'test_vtk']
     test(name.substring(5) + '-locale', find_program('with_comma_locale.sh'),
       args : [exe, 'locale'], suite : 'unit')

@@ -1,7 +1,9 @@
 /* The jet source through the public API: a jet 40 radii wide (20
  * diameters) moved in free flight by the real stepper, with the measured
  * packing fraction across it, the overlaps, the mass flux, the bookkeeping
- * against the boundary's deletions; determinism; no block repeated; errors. */
+ * against the boundary's deletions; determinism; no block repeated; errors;
+ * and (group blocks) 10^5 blocks over widths and seeds, none failing, with
+ * the packing fraction and the largest overlap of each column. */
 #include "gj_test.h"
 #include <granjet/granjet.h>
 
@@ -226,6 +228,41 @@ static void determinism(void **state)
     for (int k = 0; k < 4; k++) drop(&s[k]);
 }
 
+/* Past what the packing reaches (phi 0.86 jams most blocks at this width):
+ * the attempts drawn again, the tops drawn again and the grains left out
+ * make the same jet twice, bit for bit, overlap-free to relax_tol, with
+ * the same counts. */
+static void jammed_determinism(void **state)
+{
+    (void)state;
+    snapshot s[2];
+    double counts[2][4];
+    static const char *names[] = {"redraws", "retopped", "dropped", "area_dropped"};
+    for (int k = 0; k < 2; k++) {
+        gj_jet *j = make_jet(5.0);
+        gj_grains *g;
+        assert_int_equal(gj_jet_set(j, "width", 16.0), GJ_OK);
+        assert_int_equal(gj_jet_set(j, "phi", 0.86), GJ_OK);
+        assert_int_equal(gj_grains_create(&g), GJ_OK);
+        assert_int_equal(gj_jet_fill(j, g, -480.0), GJ_OK);
+        s[k] = take(g);
+        for (int q = 0; q < 4; q++)
+            assert_int_equal(gj_jet_diagnostic(j, names[q], &counts[k][q]), GJ_OK);
+        gj_grains_destroy(g);
+        gj_jet_destroy(j);
+    }
+    print_message("phi 0.86: %.0f redraws, %.0f tops drawn again, %.0f grains (area %.1f) left out\n",
+                  counts[0][0], counts[0][1], counts[0][2], counts[0][3]);
+    assert_true(counts[0][1] > 0.0 && counts[0][2] > 0.0);
+    assert_memory_equal(counts[0], counts[1], sizeof counts[0]);
+    assert_true(s[0].n == s[1].n && s[0].n > 1000);
+    assert_memory_equal(s[0].x, s[1].x, s[0].n * sizeof(double));
+    assert_memory_equal(s[0].y, s[1].y, s[0].n * sizeof(double));
+    assert_memory_equal(s[0].r, s[1].r, s[0].n * sizeof(double));
+    assert_true(max_overlap(&s[0]) <= 1e-3 + 1e-9);
+    for (int k = 0; k < 2; k++) drop(&s[k]);
+}
+
 /* No block repeats another: no radius of the grains of one block length
  * (40) occurs in the next (radii are drawn afresh: a copied or translated
  * block would repeat them all), and no grain of the second is the first's
@@ -331,13 +368,173 @@ static void errors(void **state)
     assert_int_equal(gj_jet_create(NULL), GJ_ERR_NULL);
 }
 
+
+/* ---- 10^5 blocks (group blocks, suite stress) ----------------------------- */
+
+/* One column, fed one block length at a time and measured as it enters
+ * (doc/jet-source.md, "Measured"): centre-binned grain areas over
+ * s in [20, L - 20] (s: distance behind the front, L: the column's length)
+ * globally, in bins of 4 radii across x (the edge bins included) and along
+ * the jet folded on the block length (the seams); the largest overlap over
+ * the smaller radius among all pairs (open across x, as in the domain). */
+enum { SEAM_BINS = 10, X_BINS_MAX = 20 };
+
+typedef struct {
+    double phi, seam[SEAM_BINS], across[X_BINS_MAX], max_overlap;
+    size_t x_bins;
+    double redraws, retopped, dropped, steps, blocks;
+    double packed; /* the jet's own max_overlap diagnostic */
+} column;
+
+/* The pairs of buf[0 .. n) (sorted by s) with at least one grain at index
+ * >= from, within reach 2 rmax in s: the largest overlap. */
+static double batch_overlap(const double *s, const double *x, const double *r, size_t n,
+                            size_t from, double reach)
+{
+    double worst = 0.0;
+    for (size_t i = 0; i < n; i++)
+        for (size_t k = i + 1 > from ? i + 1 : from; k < n && s[k] - s[i] < reach; k++) {
+            const double dx = x[k] - x[i], ds = s[k] - s[i], d = sqrt(dx * dx + ds * ds);
+            worst = fmax(worst, (r[i] + r[k] - d) / fmin(r[i], r[k]));
+        }
+    return worst;
+}
+
+static column run_column(double width, double p, double seed, size_t blocks)
+{
+    const double lb = 40.0, travel = lb * (double)blocks, reach = 2.0 * (1.0 + 0.5 * p);
+    column c;
+    memset(&c, 0, sizeof c);
+    c.x_bins = (size_t)(width / 4.0);
+    assert_true(c.x_bins <= X_BINS_MAX);
+    gj_jet *j = NULL;
+    gj_grains *g = NULL;
+    assert_int_equal(gj_jet_create(&j), GJ_OK);
+    assert_int_equal(gj_grains_create(&g), GJ_OK);
+    assert_int_equal(gj_jet_set(j, "width", width), GJ_OK);
+    assert_int_equal(gj_jet_set(j, "p", p), GJ_OK);
+    assert_int_equal(gj_jet_set(j, "seed", seed), GJ_OK);
+    assert_int_equal(gj_jet_set(j, "y_inject", 0.0), GJ_OK);
+    /* The last batch and this one, end to end and sorted by s (grains enter
+     * in order of s). */
+    size_t cap = 0, nprev = 0;
+    double *s = NULL, *x = NULL, *r = NULL, *y = NULL, area = 0.0;
+    for (size_t b = 0; b < blocks; b++) {
+        gj_status st = gj_jet_feed(j, g, lb);
+        if (st != GJ_OK) print_message("width %g seed %g block %zu: %s\n", width, seed, b, gj_jet_errmsg(j));
+        assert_int_equal(st, GJ_OK);
+        size_t m;
+        assert_int_equal(gj_grains_count(g, &m), GJ_OK);
+        if (nprev + m > cap) {
+            cap = 2 * (nprev + m);
+            s = realloc(s, cap * sizeof *s);
+            x = realloc(x, cap * sizeof *x);
+            r = realloc(r, cap * sizeof *r);
+            y = realloc(y, cap * sizeof *y);
+            assert_true(s && x && r && y);
+        }
+        assert_int_equal(gj_grains_get_field(g, GJ_FIELD_X, m, x + nprev), GJ_OK);
+        assert_int_equal(gj_grains_get_field(g, GJ_FIELD_Y, m, y), GJ_OK);
+        assert_int_equal(gj_grains_get_field(g, GJ_FIELD_R, m, r + nprev), GJ_OK);
+        const double now = lb * (double)(b + 1); /* y_inject 0: s = y + travel */
+        for (size_t k = 0; k < m; k++) {
+            const double sk = y[k] + now, a = PI_ * r[nprev + k] * r[nprev + k];
+            s[nprev + k] = sk;
+            x[nprev + k] += 0.5 * width;
+            if (k > 0) assert_true(sk >= s[nprev + k - 1]);
+            if (sk < 20.0 || sk >= travel - 20.0) continue;
+            area += a;
+            c.seam[(size_t)(fmod(sk, lb) / 4.0) % SEAM_BINS] += a;
+            const size_t bx = (size_t)(x[nprev + k] / 4.0);
+            c.across[bx < c.x_bins ? bx : c.x_bins - 1] += a;
+        }
+        c.max_overlap = fmax(c.max_overlap, batch_overlap(s, x, r, nprev + m, nprev, reach));
+        /* Keep this batch as the next one's predecessor. */
+        memmove(s, s + nprev, m * sizeof *s);
+        memmove(x, x + nprev, m * sizeof *x);
+        memmove(r, r + nprev, m * sizeof *r);
+        nprev = m;
+        assert_int_equal(gj_grains_clear(g), GJ_OK);
+    }
+    const double len = travel - 40.0;
+    c.phi = area / (width * len);
+    for (size_t k = 0; k < SEAM_BINS; k++) c.seam[k] /= width * len / SEAM_BINS;
+    for (size_t k = 0; k < c.x_bins; k++) c.across[k] /= width / (double)c.x_bins * len;
+    const char *names[] = {"redraws", "retopped", "dropped", "steps", "blocks", "max_overlap"};
+    double *values[] = {&c.redraws, &c.retopped, &c.dropped, &c.steps, &c.blocks, &c.packed};
+    for (size_t k = 0; k < sizeof names / sizeof names[0]; k++)
+        assert_int_equal(gj_jet_diagnostic(j, names[k], values[k]), GJ_OK);
+    free(s);
+    free(x);
+    free(r);
+    free(y);
+    gj_grains_destroy(g);
+    gj_jet_destroy(j);
+    return c;
+}
+
+/* Every column at phi 0.82 within 0.01: globally, in every seam bin and
+ * every bin across; no overlap beyond relax_tol = 1e-3 (the entrance check
+ * relies on it). */
+static void check_column(double width, double p, double seed, size_t blocks)
+{
+    const column c = run_column(width, p, seed, blocks);
+    double lo = 1.0, hi = 0.0, xlo = 1.0, xhi = 0.0;
+    for (size_t k = 0; k < SEAM_BINS; k++) {
+        lo = fmin(lo, c.seam[k]);
+        hi = fmax(hi, c.seam[k]);
+    }
+    for (size_t k = 0; k < c.x_bins; k++) {
+        xlo = fmin(xlo, c.across[k]);
+        xhi = fmax(xhi, c.across[k]);
+    }
+    print_message("width %g p %g seed %g, %.0f blocks: phi %.4f, seams %.4f - %.4f, across %.4f - "
+                  "%.4f, largest overlap %.3g; %.1f steps a block, %.0f redraws, %.0f with the "
+                  "top drawn again, %.0f grains dropped\n",
+                  width, p, seed, c.blocks, c.phi, lo, hi, xlo, xhi, c.max_overlap,
+                  c.steps / c.blocks, c.redraws, c.retopped, c.dropped);
+    assert_true(fabs(c.phi - 0.82) <= 0.01);
+    assert_true(lo >= 0.81 && hi <= 0.83);
+    assert_true(xlo >= 0.81 && xhi <= 0.83);
+    assert_true(c.max_overlap <= 1e-3 + 1e-9 && c.packed <= 1e-3);
+}
+
+/* 10^5 blocks in all at the defaults (phi 0.82, p 0.4, relax_tol 1e-3):
+ * most of them narrow, where the packing is cheap and jams most often. */
+static void many_blocks(void **state)
+{
+    (void)state;
+    static const struct {
+        double width;
+        size_t seeds, blocks;
+    } runs[] = {{16.0, 5, 17000}, {40.0, 2, 5000}, {80.0, 2, 2500}};
+    size_t total = 0;
+    for (size_t k = 0; k < sizeof runs / sizeof runs[0]; k++)
+        for (size_t q = 0; q < runs[k].seeds; q++) {
+            check_column(runs[k].width, 0.4, (double)(q + 1), runs[k].blocks);
+            total += runs[k].blocks;
+        }
+    assert_true(total == 100000);
+}
+
+/* Monodisperse grains (they order more readily and jammed the old packer
+ * at this width). */
+static void monodisperse_blocks(void **state)
+{
+    (void)state;
+    check_column(80.0, 0.0, 2.0, 300);
+}
+
 int main(int argc, char **argv)
 {
     static const struct CMUnitTest flight[] = {cmocka_unit_test(free_flight)};
     static const struct CMUnitTest det[] = {cmocka_unit_test(determinism),
+                                            cmocka_unit_test(jammed_determinism),
                                             cmocka_unit_test(no_repetition)};
     static const struct CMUnitTest err[] = {cmocka_unit_test(errors)};
+    static const struct CMUnitTest many[] = {cmocka_unit_test(many_blocks),
+                                             cmocka_unit_test(monodisperse_blocks)};
     static const gj_test_group groups[] = {GJ_GROUP("flight", flight), GJ_GROUP("determinism", det),
-                                           GJ_GROUP("errors", err)};
+                                           GJ_GROUP("errors", err), GJ_GROUP("blocks", many)};
     return gj_test_main(argc, argv, groups, sizeof groups / sizeof groups[0]);
 }

@@ -13,13 +13,15 @@
  * figures). The column is made block by block, in the jet's own frame
  * (every grain flies with the same velocity, so only relative positions
  * matter): fresh grains are inserted at random centres above the column's
- * top and relaxed by radius growth with position-level overlap removal
- * until no overlap exceeds relax_tol, the paper's random insertion relaxed
- * in flight. Each block re-packs the top 8 (1 + p/2) of the column (still
+ * top and relaxed at full size (the overlap energy minimised) until no
+ * overlap exceeds relax_tol, the paper's random insertion relaxed in
+ * flight; a block that jams is drawn again from the stream, and after
+ * three such draws packed with fewer grains. Each block re-packs the top 8 (1 + p/2) of the column (still
  * movable: not final) together with the fresh grains, over a fixed layer
  * 4 (1 + p/2) deep below it; grains below the re-packed top are final and
  * never move again. The column up to each block's end holds grain area
- * phi D_j times its length, to within half a grain. The box is periodic
+ * phi D_j times its length, less what such looser packings left out
+ * ("area_dropped"), to within half a grain. The box is periodic
  * across the jet with period D_j, then cut open: grain centres lie in
  * [centre_x - D_j/2, centre_x + D_j/2), discs stick out by up to a radius
  * (rough free sides), and the density of centres is uniform right up to
@@ -155,8 +157,9 @@ GJ_API gj_status gj_jet_param_choice(gj_jet *jet, const char *name, size_t index
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_INVALID for a bad dt;
  *         #GJ_ERR_STATE if an entering grain would overlap (the message
  *         names the grain in the domain by id and the overlap);
- *         #GJ_ERR_NUMERIC if a block does not relax to relax_tol (phi too
- *         close to jamming for the tolerance); #GJ_ERR_SIZE for a dt that would bring in more
+ *         #GJ_ERR_NUMERIC if no room is found to draw a fresh grain (a
+ *         block that does not relax is drawn again or packed looser, not
+ *         an error); #GJ_ERR_SIZE for a dt that would bring in more
  *         than 5e7 grains at once, or for a block
  *         too large; #GJ_ERR_NOMEM. On error no grain is added and the
  *         clock and the injected count are unchanged (blocks already made
@@ -188,8 +191,10 @@ GJ_API gj_status gj_jet_injected(gj_jet *jet, uint64_t *count);
  * (y_inject - u0 time), "injected", "pending" (made, not yet injected),
  * "made" (grains made), "blocks" (blocks made), "made_to" (length of jet
  * made, from the front), "max_overlap" (largest overlap any block's packing
- * left, over the smaller radius), "rounds" (pair-list rebuilds the packings
- * took: their cost).
+ * left, over the smaller radius), "rounds" (pair lists the packings found),
+ * "steps" (their gradient steps: the cost), "redraws" (packing attempts
+ * drawn again because the last jammed), "dropped" (grains left out by
+ * looser packings), "area_dropped" (their area).
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_UNKNOWN_PARAM for another name
  *         (the message lists the names).
  */
