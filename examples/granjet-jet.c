@@ -136,7 +136,7 @@ static int parse_args(int argc, char **argv, gj_impact *imp, session *s)
             s->quiet = 1;
             continue;
         }
-        const char *value = eq ? eq + 1 : i + 1 < argc ? argv[++i] : NULL;
+        const char *value = eq ? eq + 1 : i + 1 < argc && strncmp(argv[i + 1], "--", 2) ? argv[++i] : NULL;
         if (!value) return bad(flag, "needs a value");
         int rc = session_option(s, flag, value);
         if (rc > 1) return rc;
@@ -188,9 +188,8 @@ static double now(void)
 
 static double result(gj_impact *imp, const char *name)
 {
-    double v = NAN;
-    gj_impact_result(imp, name, &v);
-    return v;
+    double v; /* NaN when not available */
+    return gj_impact_result(imp, name, &v), v;
 }
 
 /* ---- Progress on stderr: a bar on a terminal, plain lines otherwise ------ */
@@ -359,9 +358,10 @@ static int read_session(gj_checkpoint *ck, session *saved)
     if (n >= sizeof text || gj_checkpoint_user_data(ck, text, sizeof text) != GJ_OK ||
         strncmp(text, SESSION_TAG, strlen(SESSION_TAG)) != 0)
         return -1;
-    for (flag = strtok_r(text + strlen(SESSION_TAG), " ", &save); flag;
-         flag = strtok_r(NULL, " ", &save))
-        if (!(value = strtok_r(NULL, " ", &save)) || session_option(saved, flag, value) != 0) return -1;
+    for (flag = strtok_r(text + strlen(SESSION_TAG), " ", &save); flag; flag = strtok_r(NULL, " ", &save))
+        if (!(value = strtok_r(NULL, " ", &save)) || !strstr(" --vtk-every --vtk-encoding --checkpoint-every", flag) ||
+            session_option(saved, flag, value) != 0)
+            return -1; /* (only the run's own options) */
     return 0;
 }
 
@@ -405,9 +405,12 @@ static int resume(gj_checkpoint *ck, gj_impact *imp, gj_impact *cli, session *s,
         char flag[64], a[64], b[64];
         const char *eq = strchr(s->given[k], '=');
         snprintf(flag, sizeof flag, "%.*s", eq ? (int)(eq - s->given[k]) : 63, s->given[k]);
+        char name[64], pa[64] = "", pb[64] = "-";
         option_text(cli, s, flag, a, sizeof a);
         option_text(imp, &saved, flag, b, sizeof b);
-        if (strcmp(a, b) == 0) continue;
+        param_of(flag, name, sizeof name); /* dt 0 again is the same parameter */
+        gj_impact_get_text(cli, name, pa, sizeof pa), gj_impact_get_text(imp, name, pb, sizeof pb);
+        if (strcmp(a, b) == 0 || strcmp(pa, pb) == 0) continue;
         snprintf(msg, sizeof msg,
                  "%s differs from the checkpoint's %s: a resumed run keeps the scene it was "
                  "started with; drop %s, or start a new run",

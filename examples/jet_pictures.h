@@ -1,14 +1,12 @@
-/* granjet-jet's pictures (cairo, optional): snapshot.png, the grains at the
- * end of the run coloured by speed, and l1_map.png, the time-averaged L1
- * speed around the target with the deadzone's top. */
+/* granjet-jet's pictures (cairo, optional): snapshot.png (the grains at the
+ * end) and l1_map.png (the time-averaged L1 speed, the deadzone's top). */
 #ifndef JET_PICTURES_H
 #define JET_PICTURES_H
 
 #include <granjet/granjet.h>
 
-/* Writes the pictures of the experiment into dir (l1_map.png only once it
- * was steady), each atomically; 1 if written, 0 if built without cairo, -1
- * on failure (the message printed on stderr). */
+/* Writes them into dir (l1_map.png once steady), atomically: 1 if written,
+ * 0 if built without cairo, -1 on failure (the message on stderr). */
 int jet_pictures(gj_impact *imp, const char *dir, const char *title);
 
 /* dir/name, malloc'ed (NULL when out of memory). */

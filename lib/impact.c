@@ -3,6 +3,8 @@
  * include/granjet/impact.h, doc/jet.md; the files: impact_output.c. */
 #include "granjet/impact.h"
 
+#include "granjet/field.h"
+
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -256,6 +258,11 @@ gj_status gj_impact_check(gj_impact *imp, const gj_impact_scene *s)
                        "dt = %s with u0 = %s gives more than 1e9 steps per 0.5 radii of jet "
                        "travel: raise dt or set frame_every",
                        GJ_NUM(s->dt), GJ_NUM(imp->u0));
+    if (s->fnx > 65536 || s->fny > 65536 || (double)s->fnx * s->fny > GJ_FIELD_MAX_CELLS)
+        return gj_fail(&imp->base, GJ_ERR_INVALID,
+                       "dj = %s with chi = %s needs a field grid of %d x %d cells of one grain "
+                       "diameter: more than %d cells (or 65536 a side); lower dj or chi",
+                       GJ_NUM(imp->dj), GJ_NUM(imp->chi), s->fnx, s->fny, GJ_FIELD_MAX_CELLS);
     if (s->t_window < 4 * s->frame_every * s->dt)
         return gj_fail(&imp->base, GJ_ERR_INVALID,
                        "window = %s D_j/U0 (%s time units) is shorter than 4 frames of %s steps "
@@ -314,8 +321,8 @@ static gj_status put(gj_impact *imp, const gj_impact_owned *h, int kind, const c
     const gj_impact_kind *k = &gj_impact_kinds[kind];
     gj_status st = k->set(handle_of(h, k), name, value);
     if (st != GJ_OK)
-        return gj_fail(&imp->base, st, "setting the %s's %s to %s failed", k->name, name,
-                       GJ_NUM(value));
+        return gj_fail(&imp->base, st, "setting the %s's %s to %s failed (parameters dj %s, chi %s)",
+                       k->name, name, GJ_NUM(value), GJ_NUM(imp->dj), GJ_NUM(imp->chi));
     return GJ_OK;
 }
 
@@ -623,11 +630,14 @@ static gj_status step(gj_impact *imp)
 
     if (!rs->measuring && rs->t >= rs->next_quarter - 1e-9 * quarter_len) {
         /* close a quarter of the probe window */
-        if (gj_cone_close_window(h->probe) == GJ_OK) {
+        gj_status cst = gj_cone_close_window(h->probe);
+        if (cst == GJ_OK) {
             double ab;
             gj_cone_window(h->probe, 0, &rs->q_psi[rs->quarter], &ab);
+        } else if (cst == GJ_ERR_NOMEM) {
+            RUN(cst, gj_cone_errmsg(h->probe));
         } else {
-            rs->q_valid = 0; /* no grain past the cut yet */
+            rs->q_valid = 0; /* no grain past the cut yet (or no angle of them) */
         }
         gj_cone_reset(h->probe);
         rs->quarter++;
@@ -787,6 +797,13 @@ GJ_API gj_status gj_impact_run(gj_impact *imp, gj_progress_fn progress, void *us
             int stop = progress(user, (uint64_t)imp->rs.steps, total_steps(imp));
             t0 = now();
             if (stop) break;
+            /* The callback must not change the experiment (impact.h); one
+             * that loaded a checkpoint into it, say, is caught here. */
+            if (imp->failed) return failed_state(imp);
+            if (!imp->started)
+                return gj_fail(&imp->base, GJ_ERR_STATE,
+                               "the experiment was replaced by one not started from inside the "
+                               "progress callback");
         }
     }
     imp->wall += now() - t0;

@@ -24,6 +24,13 @@ void gj_impact_ckpt_save(const gj_impact *imp, gj_ckw *w)
         w->error = "the experiment has failed: its state is not one a run can continue from";
         return;
     }
+    /* A file whose handles disagree with its parameters would be refused
+     * on loading: it is not written (the guard's check, with its message
+     * on the experiment). */
+    if (imp->started && gj_impact_compare((gj_impact *)imp, &imp->h, "an owned handle was changed") != GJ_OK) {
+        w->error = "an owned handle of the experiment was changed (gj_impact_errmsg() names it)";
+        return;
+    }
     gj_ckw_params(w, &imp->base);
     gj_ckw_u32(w, (uint32_t)imp->started);
     if (!imp->started) return;
@@ -109,8 +116,12 @@ static gj_status load_run(gj_ckr *r, gj_impact *imp)
                                GJ_NUM(counts[k]));
     if (!(rs->steps >= 0 && rs->steps <= 9007199254740992.0 && rs->steps == floor(rs->steps)))
         return gj_ckr_fail(r, GJ_ERR_PARSE, "a step count of %s", GJ_NUM(rs->steps));
-    if (!(isfinite(rs->t) && rs->t >= 0))
-        return gj_ckr_fail(r, GJ_ERR_PARSE, "a time of %s", GJ_NUM(rs->t));
+    /* a time the run can reach (given up past max_time at the end of a probe
+     * window, then the windows), where a step still moves the clock */
+    const double t_end = sc->t_cap + ((double)imp->windows + 2) * sc->t_window;
+    if (!(isfinite(rs->t) && rs->t >= 0 && rs->t <= t_end && rs->t + sc->dt > rs->t))
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "a time of %s (a run ends by %s)", GJ_NUM(rs->t),
+                           GJ_NUM(t_end));
     if (quarter > 3) return gj_ckr_fail(r, GJ_ERR_PARSE, "quarter %llu of 4", (unsigned long long)quarter);
     if (win_done > nwin || (win_done == nwin && !rs->finished))
         return gj_ckr_fail(r, GJ_ERR_PARSE, "%llu of %zu windows done", (unsigned long long)win_done,
@@ -208,7 +219,9 @@ static gj_status load_impact(gj_ckr *r, gj_impact *imp)
                            imp->base.errmsg);
     st = gj_impact_make_ref(imp);
     if (st == GJ_OK) st = gj_impact_run_init(imp);
-    if (st != GJ_OK) return gj_ckr_nomem(r, "the experiment");
+    if (st == GJ_ERR_NOMEM) return gj_ckr_nomem(r, "the experiment");
+    if (st != GJ_OK)
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "its parameters give no scene: %s", imp->base.errmsg);
     st = load_run(r, imp);
     if (st == GJ_OK) st = load_nested(r, &imp->h);
     if (st == GJ_OK) st = gj_ckr_end(r);
@@ -217,11 +230,15 @@ static gj_status load_impact(gj_ckr *r, gj_impact *imp)
      * two disagree would run one scene and report another. */
     if (gj_impact_compare(imp, &imp->h, "its handles disagree with its parameters") != GJ_OK)
         return gj_ckr_fail(r, GJ_ERR_PARSE, "%s", imp->base.errmsg);
-    double steps = -1;
+    double steps = -1, time = -1;
     gj_stepper_diagnostic(imp->h.stepper, "steps", &steps);
+    gj_stepper_diagnostic(imp->h.stepper, "time", &time);
     if (steps != imp->rs.steps)
         return gj_ckr_fail(r, GJ_ERR_PARSE, "its loop is at step %s, its stepper at %s",
                            GJ_NUM(imp->rs.steps), GJ_NUM(steps));
+    if (time != imp->rs.t) /* the two sum the same steps */
+        return gj_ckr_fail(r, GJ_ERR_PARSE, "its loop is at time %s, its stepper at %s",
+                           GJ_NUM(imp->rs.t), GJ_NUM(time));
     imp->started = 1;
     return GJ_OK;
 }

@@ -101,9 +101,9 @@ enum { ANY, STEADY, MEASURED, CORR_FIT, BHIST_FIT };
 
 GJ_API gj_status gj_impact_result(gj_impact *imp, const char *name, double *value)
 {
+    if (value != NULL) *value = NAN;
     GJ_CHECK_HANDLE(imp);
     GJ_CHECK_PTR(&imp->base, value);
-    *value = NAN;
     GJ_CHECK_PTR(&imp->base, name);
     static const char *const grains_level[] = {"grains_frozen", "bookkeeping_exact", NULL};
     static const char *const counts_level[] = {
@@ -186,15 +186,12 @@ GJ_API gj_status gj_impact_result(gj_impact *imp, const char *name, double *valu
     const size_t n = sizeof table / sizeof table[0];
     size_t k = 0;
     while (k < n && strcmp(table[k].name, name) != 0) k++;
-    if (k == n) {
-        char list[900];
-        size_t used = 0;
-        for (size_t q = 0; q < n && used < sizeof list; q++)
-            used += (size_t)snprintf(list + used, sizeof list - used, "%s%s", q ? ", " : "",
-                                     table[q].name);
-        return gj_fail(&imp->base, GJ_ERR_UNKNOWN_PARAM, "no result named '%.40s' (%s)", name,
-                       list);
-    }
+    if (k == n)
+        return gj_fail(&imp->base, GJ_ERR_UNKNOWN_PARAM,
+                       "no result named '%.40s' (impact.h lists all %zu: psi0_deg_mean, "
+                       "psi0_deg_std, a_minus_b_mean, a_minus_b_std, steady_time, steps, time, "
+                       "...)",
+                       name, n);
     const int needs = table[k].needs;
     if (needs == STEADY && !rs->steady)
         return gj_fail(&imp->base, GJ_ERR_STATE, "%s: %s", name,
@@ -633,7 +630,9 @@ GJ_API gj_status gj_impact_write_results(gj_impact *imp, const char *dir)
                        "the run has not started: nothing to write (gj_impact_advance())");
     gj_afile_remove_stale(dir);
     gj_status st = GJ_OK;
-    if (imp->rs.steady) {
+    size_t frames = 0;
+    gj_field_frames(imp->h.field, &frames);
+    if (imp->rs.steady && frames > 0) { /* the measured files, once there is a frame */
         const gj_impact_scene *sc = &imp->sc;
         const size_t nx = (size_t)sc->fnx, ny = (size_t)sc->fny;
         double *buf = malloc((8 * nx * ny + 3 * ny) * sizeof *buf);

@@ -75,6 +75,7 @@ static void null_handles(void **state)
     assert_int_equal(gj_impact_advance(NULL, 1, &done), GJ_ERR_NULL);
     assert_int_equal(gj_impact_run(NULL, NULL, NULL), GJ_ERR_NULL);
     assert_int_equal(gj_impact_result(NULL, "steps", &v), GJ_ERR_NULL);
+    assert_true(isnan(v));
     assert_int_equal(gj_impact_results_json(NULL, NULL, 0, &n), GJ_ERR_NULL);
     assert_int_equal(gj_impact_write_results(NULL, tmpdir), GJ_ERR_NULL);
     assert_int_equal(gj_impact_grains(NULL, &g), GJ_ERR_NULL);
@@ -166,6 +167,14 @@ static void parameters(void **state)
     assert_int_equal(gj_impact_set(imp, "dt", 0), GJ_OK);
     assert_int_equal(gj_impact_set(imp, "window", 1e-3), GJ_OK);
     fails_with(gj_impact_start(imp), GJ_ERR_INVALID, gj_impact_errmsg(imp), "shorter than 4 frames");
+    assert_int_equal(gj_impact_set(imp, "window", 0.5), GJ_OK);
+    /* scenes whose field grid the field cannot hold: refused at the start */
+    assert_int_equal(gj_impact_set(imp, "dj", 150), GJ_OK);
+    assert_int_equal(gj_impact_set(imp, "chi", 10), GJ_OK);
+    fails_with(gj_impact_start(imp), GJ_ERR_INVALID, gj_impact_errmsg(imp), "field grid");
+    assert_int_equal(gj_impact_set(imp, "dj", 1e5), GJ_OK);
+    assert_int_equal(gj_impact_set(imp, "chi", 0.5), GJ_OK);
+    fails_with(gj_impact_start(imp), GJ_ERR_INVALID, gj_impact_errmsg(imp), "lower dj or chi");
     double steps;
     assert_int_equal(gj_impact_result(imp, "steps", &steps), GJ_OK);
     assert_true(steps == 0);
@@ -213,6 +222,14 @@ static void states(void **state)
     fails_with(gj_impact_results_json(imp, small_buf, sizeof small_buf, &n), GJ_ERR_SIZE,
                gj_impact_errmsg(imp), "too small");
     assert_true(n > 1000);
+    /* the results of the step that found the steady state, before any
+     * measured frame */
+    double steady = 0;
+    while (!steady) {
+        assert_int_equal(gj_impact_advance(imp, 1, &done), GJ_OK);
+        assert_int_equal(gj_impact_result(imp, "steady_reached", &steady), GJ_OK);
+    }
+    assert_int_equal(gj_impact_write_results(imp, path), GJ_OK);
     /* to the end */
     while (!done) assert_int_equal(gj_impact_advance(imp, 1000, &done), GJ_OK);
     assert_int_equal(gj_impact_result(imp, "steady_reached", &v), GJ_OK);
@@ -282,7 +299,53 @@ static void owned_handles_guarded(void **state)
     assert_int_equal(gj_impact_advance(imp, 1, &done), GJ_OK);
     assert_int_equal(gj_cone_set(c, "cut_y", 1), GJ_OK);
     fails_with(gj_impact_run(imp, NULL, NULL), GJ_ERR_STATE, gj_impact_errmsg(imp), "cone's cut_y");
+    /* a checkpoint of it is refused too (it could not be loaded) */
+    char path[400];
+    snprintf(path, sizeof path, "%s/changed.gjk", tmpdir);
+    gj_checkpoint *ck;
+    assert_int_equal(gj_checkpoint_create(&ck), GJ_OK);
+    assert_int_equal(gj_checkpoint_add_impact(ck, imp, NULL), GJ_OK);
+    fails_with(gj_checkpoint_save(ck, path), GJ_ERR_STATE, gj_checkpoint_errmsg(ck),
+               "an owned handle of the experiment was changed");
+    assert_int_equal(access(path, F_OK), -1);
+    gj_checkpoint_destroy(ck);
     gj_impact_destroy(imp);
+}
+
+/* A progress callback that loads a checkpoint of an experiment not started
+ * into the running one: the run stops with GJ_ERR_STATE. */
+typedef struct {
+    gj_checkpoint *ck;
+    const char *path;
+} loader;
+
+static int load_at_step_3(void *user, uint64_t done, uint64_t total)
+{
+    (void)total;
+    const loader *l = user;
+    if (done == 3) assert_int_equal(gj_checkpoint_load(l->ck, l->path), GJ_OK);
+    return done >= 10;
+}
+
+static void replaced_while_running(void **state)
+{
+    (void)state;
+    char path[400];
+    snprintf(path, sizeof path, "%s/unstarted.gjk", tmpdir);
+    gj_impact *fresh = small(), *imp = small();
+    gj_checkpoint *ck;
+    assert_int_equal(gj_checkpoint_create(&ck), GJ_OK);
+    assert_int_equal(gj_checkpoint_add_impact(ck, fresh, NULL), GJ_OK);
+    assert_int_equal(gj_checkpoint_save(ck, path), GJ_OK);
+    gj_checkpoint_destroy(ck);
+    assert_int_equal(gj_checkpoint_create(&ck), GJ_OK);
+    assert_int_equal(gj_checkpoint_add_impact(ck, imp, NULL), GJ_OK);
+    loader l = {ck, path};
+    fails_with(gj_impact_run(imp, load_at_step_3, &l), GJ_ERR_STATE, gj_impact_errmsg(imp),
+               "replaced by one not started");
+    gj_checkpoint_destroy(ck);
+    gj_impact_destroy(imp);
+    gj_impact_destroy(fresh);
 }
 
 static int stop_at(void *user, uint64_t done, uint64_t total)
@@ -429,7 +492,8 @@ static const struct CMUnitTest api_tests[] = {
     cmocka_unit_test(not_steady),   cmocka_unit_test(atomic_file),
 };
 static const struct CMUnitTest guard_tests[] = {cmocka_unit_test(owned_handles_guarded),
-                                                cmocka_unit_test(load_mismatch)};
+                                                cmocka_unit_test(load_mismatch),
+                                                cmocka_unit_test(replaced_while_running)};
 static const struct CMUnitTest restart_tests[] = {
     cmocka_unit_test(same_bits_through_checkpoints)};
 

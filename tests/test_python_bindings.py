@@ -821,9 +821,25 @@ elif GROUP == "impact":
                     seen.append(str(e))
             return done >= 5
 
+        ck_path = os.path.join(tmp, "d.gjk")
+        ck = granjet.Checkpoint().add(d)
+
+        def ck_callback(done, total):
+            for call in (lambda: ck.save(ck_path), lambda: ck.load(ck_path)):
+                try:
+                    call()
+                except RuntimeError as e:
+                    seen.append(str(e))
+            return 0
+
         d.run(progress=bad_callback)
         check(len(seen) == 15 and not d.closed and d.result("steps") == 5,
               "close, advance and run from the callback raise: %s" % seen[:3])
+        del seen[:]
+        d.run(progress=lambda done, total: ck_callback(done, total) or done >= 8)
+        check(len(seen) == 6 and d.result("steps") == 8 and "running" in seen[0],
+              "a checkpoint save and load from the callback raise: %s" % seen[:2])
+        ck.close()
         d.close()
         # the file handle
         with granjet.File() as f:

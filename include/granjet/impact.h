@@ -119,20 +119,24 @@
  * **The handles it owns** are lent through gj_impact_grains(),
  * gj_impact_jet(), ... for reading during and after the run: their queries,
  * diagnostics and the VTK writers (gj_vtk_write_grains()) are safe between
- * calls on the experiment. Changing them (parameters, grains, resets) would
- * run another experiment than the one the parameters describe: each
- * gj_impact_advance() checks every parameter of every owned handle against
- * the experiment's and refuses to go on (#GJ_ERR_STATE, naming the first
- * that differs). They live as long as the experiment; a checkpoint load
- * keeps the same pointers (their contents are replaced).
+ * calls on the experiment. Changing them would run another experiment than
+ * the one the parameters describe: each gj_impact_advance(),
+ * gj_impact_run() and checkpoint save checks every
+ * parameter of every owned handle against the experiment's and refuses to
+ * go on (#GJ_ERR_STATE, naming the first that differs). Other changes
+ * (grains added or removed, a reset) are not detected: do not make them.
+ * They live as long as the experiment; a checkpoint load keeps the same
+ * pointers (their contents are replaced).
  *
  * **Checkpoints.** gj_checkpoint_add_impact() registers the experiment
  * with a gj_checkpoint: one section holds its parameters, the loop's state
  * and every owned handle, so that a load into a new experiment (another
  * process, say) continues to the same bits as the run without interruption
  * (tests/test_impact.c). A load checks that every handle agrees with the
- * experiment's parameters and refuses the file otherwise. Checkpoint
- * between calls, never from inside a progress callback.
+ * experiment's parameters and refuses the file otherwise. A save may be made
+ * from inside gj_impact_run()'s progress callback (the experiment is then
+ * between two steps); a load into the running experiment may not (the run
+ * stops with #GJ_ERR_STATE if it finds it replaced).
  *
  * **Determinism.** The same parameters give the same bits, whatever the
  * number and size of the advance calls and checkpoints in between.
@@ -236,8 +240,8 @@ GJ_API gj_status gj_impact_advance(gj_impact *imp, uint64_t steps, int *done);
  * grows while the flow settles; done <= total); a nonzero return stops the
  * run there, between two steps (not an error: gj_impact_advance() or
  * gj_impact_run() go on from there). The callback may read the experiment
- * and its handles (results, diagnostics, VTK); it must not change or
- * destroy them, nor save a checkpoint.
+ * and its handles (results, diagnostics, VTK) and save a checkpoint; it
+ * must not change or destroy them, nor load a checkpoint into them.
  * @return as gj_impact_advance().
  */
 GJ_API gj_status gj_impact_run(gj_impact *imp, gj_progress_fn progress, void *user);

@@ -298,7 +298,6 @@ GJ_API gj_status gj_pvd_reopen(gj_pvd *pvd, const char *path);
  *         the file on disc keeps the previous entries); #GJ_ERR_NOMEM.
  */
 GJ_API gj_status gj_pvd_add(gj_pvd *pvd, double time, const char *file);
-/** Number of entries of the open collection (0 if none is open), into *count. */
 /**
  * A snapshot of the grains in the series: writes `grains` with the writer
  * `vtk` into `file` (relative to the collection's directory, or absolute),
@@ -310,6 +309,7 @@ GJ_API gj_status gj_pvd_add(gj_pvd *pvd, double time, const char *file);
  */
 GJ_API gj_status gj_pvd_add_grains(gj_pvd *pvd, gj_vtk *vtk, gj_grains *grains, double time,
                                    const char *file);
+/** Number of entries of the open collection (0 if none is open), into *count. */
 GJ_API gj_status gj_pvd_count(gj_pvd *pvd, size_t *count);
 /** @} */
 

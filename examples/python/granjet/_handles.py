@@ -681,6 +681,12 @@ class Pvd(Handle):
         self._call("open", _path(path))
         return self
 
+    def reopen(self, path):
+        """Continues the collection at `path`: written there at once with its
+        entries (after a checkpoint load, say)."""
+        self._call("reopen", _path(path))
+        return self
+
     def add(self, time, file):
         """Appends (time, file): `file` as ParaView should find it, relative
         to the .pvd's directory or absolute. Rewrites the .pvd atomically."""
@@ -750,6 +756,9 @@ class Checkpoint(Handle):
             if h.closed:
                 raise ClosedHandleError("a registered %s was closed: clear() and register "
                                         "open handles" % type(h).__name__)
+            if getattr(h, "_busy", False):
+                raise RuntimeError("a registered %s is running (saved or loaded from its "
+                                   "progress callback?)" % type(h).__name__)
 
     def save(self, path):
         self._check_open()
