@@ -406,6 +406,16 @@ gj_status gj_impact_json(gj_impact *imp, const char *out_dir, char **out, size_t
             "\"frozen\": %zu, \"bookkeeping_exact\": %s, \"max_in_domain\": %zu},\n",
             (unsigned long long)r.injected, r.in_domain, r.deleted, r.frozen,
             rs->book_ok && r.book_end ? "true" : "false", rs->max_grains);
+    /* the jet source's diagnostics: how often a packing was drawn again or loosened */
+    static const char *const jn[] = {"blocks", "redraws", "retopped", "dropped", "area_dropped",
+                                     "max_overlap"};
+    for (size_t k = 0; k < sizeof jn / sizeof jn[0]; k++) {
+        double v = NAN;
+        gj_jet_diagnostic(imp->h.jet, jn[k], &v);
+        tprintf(&t, k ? ", \"%s\": " : "  \"jet_source\": {\"%s\": ", jn[k]);
+        json_num(&t, v);
+    }
+    tprintf(&t, "},\n");
     tprintf(&t, "  \"run\": {\"time\": ");
     json_num(&t, rs->t);
     tprintf(&t, ", \"steps\": %.0f, \"collisions\": %.0f, \"max_overlap_end\": ", rs->steps,

@@ -112,8 +112,8 @@ test('gas-cli', python3, args : [files('test_gas_cli.py'), granjet_gas],
   suite : 'examples', timeout : 120)
 
 # The main job: argument errors, a small stick jet to a steady cone, slip,
-# determinism (each group its own test, so that they run in parallel).
-foreach group : ['errors', 'stick', 'slip', 'determinism']
+# determinism, a long run (each group its own test, so that they run in parallel).
+foreach group : ['errors', 'stick', 'slip', 'determinism', 'long']
   test('jet-cli-' + group, python3,
     args : [files('test_jet_cli.py'), granjet_jet, group, cairo_dep.found() ? '1' : '0'],
     suite : 'examples', timeout : 600)

@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """granjet-jet, the main job: argument errors, a small stick jet reaching a
-steady cone, slip, determinism, the not-steady exit.
+steady cone, slip, determinism, the not-steady exit, a long run (30 windows).
 
 usage: test_jet_cli.py PATH/TO/granjet-jet GROUP CAIRO
-GROUP: errors | stick | slip | determinism; CAIRO: 1 if built with cairo."""
+GROUP: errors | stick | slip | determinism | long; CAIRO: 1 if built with cairo."""
 import atexit
 import json
 import os
@@ -117,6 +117,10 @@ elif GROUP == "stick":
     check(gr["injected"] == gr["in_domain"] + gr["deleted"] and gr["bookkeeping_exact"] is True,
           f"bookkeeping {gr}")
     check(gr["frozen"] > 0, f"stick freezes grains on the target: {gr['frozen']}")
+    js = d["jet_source"]
+    check(js["blocks"] >= 1 and js["redraws"] >= 0 and js["dropped"] >= 0
+          and js["max_overlap"] is not None and js["max_overlap"] <= 1e-3 + 1e-12,
+          f"jet source diagnostics {js}")
     check(d["deadzone"]["height"] is not None and d["deadzone"]["height"] > 0,
           f"deadzone height {d['deadzone']['height']}")
     check(d["run"]["collisions"] > 0, "collisions happen")
@@ -237,6 +241,24 @@ elif GROUP == "determinism":
         res.append(d)
     check(res[0] == res[1], "same seed, same results.json (apart from timing and --out)")
     check(res[0]["parameters"]["seed"] == 3, "seed recorded")
+elif GROUP == "long":
+    # A long run at the smallest jet: 30 windows of 5 transits at D_j = 8 d
+    # run past t = 2,900 (76 blocks of the jet source). Before the source
+    # drew jammed packings again this run died at block 51 (t = 2,000).
+    out = os.path.join(tmp, "long")
+    p = run("--dj", "8", "--seed", "2", "--window", "5", "--windows", "30",
+            "--max-time", "400", "--out", out)
+    check(p.returncode == 0, f"long run failed: {p.stderr}")
+    d = load(out)
+    check(d["steady_state"]["reached"] is True and d["run"]["finished"] is True,
+          "steady and finished")
+    check(len(d["cone"]["windows"]) == 30, f"{len(d['cone']['windows'])} windows")
+    check(d["run"]["time"] > 2000, f"ran to t = {d['run']['time']}")
+    gr = d["grains"]
+    check(gr["bookkeeping_exact"] is True and gr["injected"] == gr["in_domain"] + gr["deleted"],
+          f"bookkeeping {gr}")
+    js = d["jet_source"]
+    check(js["blocks"] > 51 and js["max_overlap"] <= 1e-3 + 1e-12, f"jet source {js}")
 else:
     sys.exit(f"unknown group {GROUP}")
 

@@ -38,6 +38,24 @@ static int write_bytes(const char *path, const void *data, size_t n)
     return bad ? fail(path) : 0;
 }
 
+/* DIR/SUB/NAME: the fuzzer's mode byte, then the checkpoint w (freed). */
+static int write_seed(const char *dir, const char *sub, const char *name, unsigned char mode,
+                      gj_ckw *w)
+{
+    unsigned char *b = malloc(w->len + 1);
+    int rc = b == NULL ? fail("out of memory") : 0;
+    if (b != NULL) {
+        b[0] = mode;
+        memcpy(b + 1, w->buf, w->len);
+        char path[4096];
+        snprintf(path, sizeof path, "%s/%s/%s", dir, sub, name);
+        rc = write_bytes(path, b, w->len + 1);
+        free(b);
+    }
+    gj_ckw_free(w);
+    return rc;
+}
+
 static int checkpoint_seed(const char *dir, const char *name, uint64_t steps, unsigned char mode)
 {
     scene sc;
@@ -53,16 +71,7 @@ static int checkpoint_seed(const char *dir, const char *name, uint64_t steps, un
     gj_checkpoint_destroy(ck);
     scene_free(&sc);
     if (st != GJ_OK) return fail("building a checkpoint seed");
-    unsigned char *b = malloc(w.len + 1);
-    if (b == NULL) return fail("out of memory");
-    b[0] = mode;
-    memcpy(b + 1, w.buf, w.len);
-    char path[4096];
-    snprintf(path, sizeof path, "%s/checkpoint/%s", dir, name);
-    int rc = write_bytes(path, b, w.len + 1);
-    free(b);
-    gj_ckw_free(&w);
-    return rc;
+    return write_seed(dir, "checkpoint", name, mode, &w);
 }
 
 /* A small experiment (D_j = 8 grain diameters) checkpointed: not started
@@ -89,16 +98,7 @@ static int impact_seed(const char *dir, const char *name, long steps, int measur
     gj_checkpoint_destroy(ck);
     gj_impact_destroy(imp);
     if (st != GJ_OK || done) return fail("building an experiment seed");
-    unsigned char *b = malloc(w.len + 1);
-    if (b == NULL) return fail("out of memory");
-    b[0] = 1;
-    memcpy(b + 1, w.buf, w.len);
-    char path[4096];
-    snprintf(path, sizeof path, "%s/impact/%s", dir, name);
-    int rc = write_bytes(path, b, w.len + 1);
-    free(b);
-    gj_ckw_free(&w);
-    return rc;
+    return write_seed(dir, "impact", name, 1, &w);
 }
 
 /* The parameter names and default texts of one handle type, as pairs. */
