@@ -1,8 +1,8 @@
 /* Checkpoint and restart: the handle, the file's framing (header, sections,
  * CRC-64), atomic writes and all-or-nothing loads. Definitions:
  * include/granjet/checkpoint.h; the format: doc/reliability.md; the bytes
- * of each module's section: its own .c file (ckpt.h). POSIX I/O (open,
- * write, fsync, rename): stdio cannot sync a file to disk. */
+ * of each module's section: its own .c file (ckpt.h). Written through the
+ * one atomic writer (afile.h); read with POSIX I/O (open, read). */
 #include "granjet/checkpoint.h"
 
 #include <errno.h>
@@ -23,22 +23,6 @@
 
 /* ---- The kinds of handles ------------------------------------------------ */
 
-
-/* Adapters from the typed module entry points (ckpt.h) to gj_ckpt_kind's. */
-#define CK_ADAPT(prefix, type)                                                \
-    static void prefix##_save_any(const void *h, gj_ckw *w)                   \
-    { prefix##_ckpt_save((const type *)h, w); }                               \
-    static gj_status prefix##_load_any(gj_ckr *r, void **out)                 \
-    {                                                                         \
-        type *h = NULL;                                                       \
-        gj_status st = prefix##_ckpt_load(r, &h);                             \
-        *out = h;                                                             \
-        return st;                                                            \
-    }                                                                         \
-    static void prefix##_swap_any(void *live, void *staged)                   \
-    { prefix##_ckpt_swap((type *)live, (type *)staged); }                     \
-    static void prefix##_destroy_any(void *h) { prefix##_destroy((type *)h); }
-
 CK_ADAPT(gj_grains, gj_grains)
 CK_ADAPT(gj_stepper, gj_stepper)
 CK_ADAPT(gj_target, gj_target)
@@ -49,10 +33,6 @@ CK_ADAPT(gj_corr, gj_corr)
 CK_ADAPT(gj_bhist, gj_bhist)
 CK_ADAPT(gj_cone, gj_cone)
 CK_ADAPT(gj_pvd, gj_pvd)
-
-#define CK_KIND(prefix, tag, label)                                           \
-    {tag, label, prefix##_CKPT_VERSION, prefix##_save_any, prefix##_load_any, \
-     prefix##_swap_any, prefix##_destroy_any}
 
 enum { K_GRAINS, K_STEPPER, K_TARGET, K_BOUNDARY, K_JET, K_FIELD, K_CORR, K_BHIST, K_CONE, K_PVD,
        NKINDS };
@@ -421,6 +401,16 @@ static gj_status check_header(gj_checkpoint *ck, const char *origin, const unsig
     return GJ_OK;
 }
 
+/* A section of `type` named `name` that no registered handle takes. */
+static gj_status unregistered(gj_checkpoint *ck, const char *origin, const char *type,
+                              const char *name)
+{
+    return gj_fail(&ck->base, GJ_ERR_STATE,
+                   "%s holds %s %s named '%s', but no such handle is registered "
+                   "(gj_checkpoint_add_%s)",
+                   origin, strchr("aeiou", type[0]) ? "an" : "a", type, name, type);
+}
+
 /* Splits the payload into sections (framing only; bodies are parsed later). */
 static gj_status split(gj_checkpoint *ck, const char *origin, const unsigned char *data,
                        size_t size, ck_section *sec, size_t nsec)
@@ -472,11 +462,11 @@ static gj_status split(gj_checkpoint *ck, const char *origin, const unsigned cha
             s->entry = SIZE_MAX; /* a kind nothing is registered for: skipped */
             continue;
         }
-        if (s->kind == NULL && s->tag == GJ_CKPT_IMPACT)
-            return gj_fail(&ck->base, GJ_ERR_STATE,
-                           "%s holds an impact named '%s', but no such handle is registered "
-                           "(gj_checkpoint_add_impact)",
-                           origin, s->name);
+        /* a section of a later layer's type (the experiment's) that nothing
+         * registered: the file holds other handles, as in match() */
+        const char *type = gj_ckpt_tag_name(s->tag);
+        if (s->kind == NULL && s->tag != GJ_CKPT_USER && type != NULL)
+            return unregistered(ck, origin, type, s->name);
         if (s->kind == NULL && s->tag != GJ_CKPT_USER)
             return gj_fail(&ck->base, GJ_ERR_PARSE,
                            "%s: section %zu ('%s') has unknown type %u (written by a newer "
@@ -516,11 +506,7 @@ static gj_status match(gj_checkpoint *ck, const char *origin, ck_section *sec, s
             sec[i].entry = SIZE_MAX; /* not loaded */
             continue;
         }
-        if (e == ck->count)
-            return gj_fail(&ck->base, GJ_ERR_STATE,
-                           "%s holds a %s named '%s', but no such handle is registered "
-                           "(gj_checkpoint_add_%s)",
-                           origin, sec[i].kind->name, sec[i].name, sec[i].kind->name);
+        if (e == ck->count) return unregistered(ck, origin, sec[i].kind->name, sec[i].name);
         sec[i].entry = e;
         matched++;
     }

@@ -22,6 +22,26 @@ typedef struct gj_ckpt_kind {
     void (*destroy)(void *h);
 } gj_ckpt_kind;
 
+/* Adapters from a module's typed entry points (ckpt.h's GJ_DECLARE_CKPT) to
+ * gj_ckpt_kind's, and the kind built from them. */
+#define CK_ADAPT(prefix, type)                                                \
+    static void prefix##_save_any(const void *h, gj_ckw *w)                   \
+    { prefix##_ckpt_save((const type *)h, w); }                               \
+    static gj_status prefix##_load_any(gj_ckr *r, void **out)                 \
+    {                                                                         \
+        type *h = NULL;                                                       \
+        gj_status st = prefix##_ckpt_load(r, &h);                             \
+        *out = h;                                                             \
+        return st;                                                            \
+    }                                                                         \
+    static void prefix##_swap_any(void *live, void *staged)                   \
+    { prefix##_ckpt_swap((type *)live, (type *)staged); }                     \
+    static void prefix##_destroy_any(void *h) { prefix##_destroy((type *)h); }
+
+#define CK_KIND(prefix, tag, label)                                           \
+    {tag, label, prefix##_CKPT_VERSION, prefix##_save_any, prefix##_load_any, \
+     prefix##_swap_any, prefix##_destroy_any}
+
 /* The library's kind of section `tag` (ckpt.h: grains to pvd), or NULL. */
 const gj_ckpt_kind *gj_checkpoint_kind(uint32_t tag);
 

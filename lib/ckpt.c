@@ -163,6 +163,14 @@ void gj_ckw_params(gj_ckw *w, const gj_object *obj)
 
 /* ---- Reader -------------------------------------------------------------- */
 
+const char *gj_ckpt_tag_name(uint32_t tag)
+{
+    static const char *const names[] = {NULL,    "grains", "stepper", "target", "boundary",
+                                        "jet",   "field",  "corr",    "bhist",  "cone",
+                                        "user",  "impact", "pvd"};
+    return tag < sizeof names / sizeof names[0] ? names[tag] : NULL;
+}
+
 gj_status gj_ckr_fail(gj_ckr *r, gj_status status, const char *fmt, ...)
 {
     if (r->msg == NULL || r->msg_size == 0) return status;

@@ -52,6 +52,11 @@ enum {
     GJ_CKPT_PVD = 12
 };
 
+/* The name of section tag `tag` in messages ("grains", ..., "user",
+ * "impact", "pvd"), whichever layer reads it; NULL for a tag this library
+ * does not know (a newer library's). */
+const char *gj_ckpt_tag_name(uint32_t tag);
+
 /* CRC-64/XZ (ECMA-182 polynomial, reflected, init and final xor ~0): the
  * table lives in the caller's state, so there is no global to initialise. */
 typedef struct {

@@ -288,20 +288,9 @@ void gj_impact_ckpt_swap(gj_impact *live, gj_impact *staged)
 
 /* ---- Registration (impact.h) ------------------------------------------------- */
 
-static void impact_save_any(const void *h, gj_ckw *w) { gj_impact_ckpt_save(h, w); }
-static gj_status impact_load_any(gj_ckr *r, void **out)
-{
-    gj_impact *imp = NULL;
-    gj_status st = gj_impact_ckpt_load(r, &imp);
-    *out = imp;
-    return st;
-}
-static void impact_swap_any(void *live, void *staged) { gj_impact_ckpt_swap(live, staged); }
-static void impact_destroy_any(void *h) { gj_impact_destroy(h); }
+CK_ADAPT(gj_impact, gj_impact)
 
-static const gj_ckpt_kind impact_kind = {GJ_CKPT_IMPACT, "impact", gj_impact_CKPT_VERSION,
-                                         impact_save_any, impact_load_any, impact_swap_any,
-                                         impact_destroy_any};
+static const gj_ckpt_kind impact_kind = CK_KIND(gj_impact, GJ_CKPT_IMPACT, "impact");
 
 GJ_API gj_status gj_checkpoint_add_impact(gj_checkpoint *ck, gj_impact *imp, const char *name)
 {
