@@ -143,9 +143,7 @@ static void free_scratch(gj_impact *imp)
     free(f->y);
     free(f->vx);
     free(f->vy);
-    free(f->r);
     free(f->m);
-    free(f->flags);
     free(imp->cid_b);
     free(imp->cb);
     free(imp->bvals);
@@ -507,24 +505,24 @@ static gj_status frame_read(gj_impact *imp)
     gj_grains_count(g, &n);
     if (n > f->cap) {
         size_t cap = f->cap;
-        const gj_grow_array arrays[] = {{(void **)&f->x, sizeof *f->x},   {(void **)&f->y, sizeof *f->y},
-                                        {(void **)&f->vx, sizeof *f->vx}, {(void **)&f->vy, sizeof *f->vy},
-                                        {(void **)&f->r, sizeof *f->r},   {(void **)&f->m, sizeof *f->m},
-                                        {(void **)&f->flags, sizeof *f->flags}};
+        const gj_grow_array arrays[] = {{(void **)&f->x, sizeof *f->x},
+                                        {(void **)&f->y, sizeof *f->y},
+                                        {(void **)&f->vx, sizeof *f->vx},
+                                        {(void **)&f->vy, sizeof *f->vy},
+                                        {(void **)&f->m, sizeof *f->m}};
         if (gj_grow_together(arrays, sizeof arrays / sizeof arrays[0], &cap, n) != 0)
             return gj_fail(&imp->base, GJ_ERR_NOMEM, "out of memory reading %zu grains", n);
         f->cap = cap;
     }
     f->n = n;
     if (n == 0) return GJ_OK;
-    const int fields[] = {GJ_FIELD_X, GJ_FIELD_Y, GJ_FIELD_VX, GJ_FIELD_VY, GJ_FIELD_R, GJ_FIELD_M};
-    double *outs[] = {f->x, f->y, f->vx, f->vy, f->r, f->m};
-    for (size_t k = 0; k < 6; k++) {
+    const int fields[] = {GJ_FIELD_X, GJ_FIELD_Y, GJ_FIELD_VX, GJ_FIELD_VY, GJ_FIELD_M};
+    double *outs[] = {f->x, f->y, f->vx, f->vy, f->m};
+    for (size_t k = 0; k < sizeof fields / sizeof fields[0]; k++) {
         gj_status st = gj_grains_get_field(g, fields[k], f->cap, outs[k]);
         if (st != GJ_OK) return gj_fail(&imp->base, st, "%s", gj_grains_errmsg(g));
     }
-    gj_status st = gj_grains_get_flags(g, f->cap, f->flags);
-    return st == GJ_OK ? GJ_OK : gj_fail(&imp->base, st, "%s", gj_grains_errmsg(g));
+    return GJ_OK;
 }
 
 static void mean_sd(const double *v, size_t n, double *mean, double *sd)
@@ -565,7 +563,118 @@ static gj_status record_b(gj_impact *imp)
         gj_status st = gj_bhist_add(imp->h.bhist, nb, imp->bvals);
         if (st != GJ_OK) return gj_fail(&imp->base, st, "%s", gj_bhist_errmsg(imp->h.bhist));
     }
-    imp->rs.b_sampled += nb;
+    return GJ_OK;
+}
+
+/* A measured frame: the bookkeeping, then the probe cone while settling,
+ * or the cone, field, C(r) and the b of the step's collisions while
+ * measuring. */
+static gj_status measure_frame(gj_impact *imp)
+{
+    gj_impact_run_state *rs = &imp->rs;
+    gj_impact_owned *h = &imp->h;
+    gj_impact_frame *fr = &imp->frame;
+    gj_status st = frame_read(imp);
+    if (st != GJ_OK) return fail_run(imp, st);
+    if (fr->n > rs->max_grains) rs->max_grains = fr->n;
+    /* bookkeeping: the jet is the only source, the exits the only sink */
+    uint64_t inj;
+    double del;
+    gj_jet_injected(h->jet, &inj);
+    gj_stepper_diagnostic(h->stepper, "deleted_total", &del);
+    if (inj != (uint64_t)fr->n + (uint64_t)del) rs->book_ok = 0;
+    if (!rs->steady) {
+        RUN(gj_cone_accumulate(h->probe, fr->n, fr->x, fr->y, fr->vx, fr->vy, fr->m),
+            gj_cone_errmsg(h->probe));
+        rs->q_n += (double)fr->n;
+        rs->q_frames += 1;
+        return GJ_OK;
+    }
+    RUN(gj_cone_accumulate(h->cone, fr->n, fr->x, fr->y, fr->vx, fr->vy, fr->m),
+        gj_cone_errmsg(h->cone));
+    RUN(gj_field_accumulate(h->field, h->grains), gj_field_errmsg(h->field));
+    RUN(gj_corr_accumulate(h->corr, h->grains), gj_corr_errmsg(h->corr));
+    rs->frames_measured += 1;
+    RUN(gj_stepper_set(h->stepper, "record_collisions", 0), gj_stepper_errmsg(h->stepper));
+    st = record_b(imp);
+    return st == GJ_OK ? GJ_OK : fail_run(imp, st);
+}
+
+/* The steady-state rule (impact.h) on the last two probe windows: steady
+ * starts the measurement. */
+static void test_steady(gj_impact *imp)
+{
+    gj_impact_run_state *rs = &imp->rs;
+    if (rs->nprobes < 2) return;
+    const gj_impact_probe *a = &rs->probes[rs->nprobes - 2], *b = &rs->probes[rs->nprobes - 1];
+    if (!(a->valid && b->valid &&
+          fabs(b->psi0 - a->psi0) <= 2 * sqrt(a->psi0_se * a->psi0_se + b->psi0_se * b->psi0_se) &&
+          fabs(b->grains - a->grains) <= 0.02 * b->grains))
+        return;
+    rs->steady = 1;
+    rs->t_steady = rs->t;
+    rs->next_window = rs->t + imp->sc.t_window;
+    rs->win[2 * (size_t)imp->windows] = rs->t; /* t_start of window 0 */
+    gj_cone_reset(imp->h.cone);
+}
+
+/* The end of a quarter of a probe window: its Psi0; after the fourth, the
+ * probe window's mean and standard error, the steady-state rule, and the
+ * end of a run that found no steady state by max_time. */
+static gj_status close_quarter(gj_impact *imp)
+{
+    gj_impact_run_state *rs = &imp->rs;
+    gj_cone *probe = imp->h.probe;
+    gj_status cst = gj_cone_close_window(probe);
+    if (cst == GJ_OK) {
+        double ab;
+        gj_cone_window(probe, 0, &rs->q_psi[rs->quarter], &ab);
+    } else if (cst == GJ_ERR_NOMEM) {
+        RUN(cst, gj_cone_errmsg(probe));
+    } else {
+        rs->q_valid = 0; /* no grain past the cut yet (or no angle of them) */
+    }
+    gj_cone_reset(probe);
+    rs->quarter++;
+    rs->next_quarter += imp->sc.t_window / 4;
+    if (rs->quarter < 4) return GJ_OK;
+    if (rs->nprobes == rs->probe_cap &&
+        gj_grow((void **)&rs->probes, &rs->probe_cap, rs->nprobes + 1, sizeof *rs->probes) != 0)
+        return fail_run(imp, gj_fail(&imp->base, GJ_ERR_NOMEM, "out of memory"));
+    gj_impact_probe *pk = &rs->probes[rs->nprobes++];
+    pk->t_end = rs->t;
+    pk->valid = rs->q_valid;
+    pk->grains = rs->q_frames > 0 ? rs->q_n / rs->q_frames : 0;
+    pk->psi0 = pk->psi0_se = NAN;
+    if (rs->q_valid) {
+        double sd;
+        mean_sd(rs->q_psi, 4, &pk->psi0, &sd);
+        pk->psi0_se = sd / 2;
+    }
+    rs->quarter = 0;
+    rs->q_valid = 1;
+    rs->q_n = rs->q_frames = 0;
+    test_steady(imp);
+    if (!rs->steady && rs->t >= imp->sc.t_cap) rs->finished = 1;
+    return GJ_OK;
+}
+
+/* The end of a measurement window: its Psi0 and A - B; the run is
+ * finished after the last. */
+static gj_status close_window(gj_impact *imp)
+{
+    gj_impact_run_state *rs = &imp->rs;
+    const size_t nwin = (size_t)imp->windows, k = rs->win_done;
+    RUN(gj_cone_close_window(imp->h.cone), gj_cone_errmsg(imp->h.cone));
+    gj_cone_window(imp->h.cone, k, &rs->win[k], &rs->win[nwin + k]);
+    rs->win[3 * nwin + k] = rs->t;
+    rs->win_done++;
+    if (rs->win_done == nwin) {
+        rs->finished = 1;
+        return GJ_OK;
+    }
+    rs->win[2 * nwin + rs->win_done] = rs->t;
+    rs->next_window += imp->sc.t_window;
     return GJ_OK;
 }
 
@@ -575,129 +684,35 @@ static gj_status step(gj_impact *imp)
 {
     gj_impact_run_state *rs = &imp->rs;
     const gj_impact_scene *sc = &imp->sc;
-    gj_impact_owned *h = &imp->h;
-    gj_stepper *stp = h->stepper;
-    gj_grains *g = h->grains;
-    const uint64_t K = (uint64_t)sc->frame_every;
-    const size_t nwin = (size_t)imp->windows;
-    const double quarter_len = sc->t_window / 4;
+    gj_stepper *stp = imp->h.stepper;
+    gj_grains *g = imp->h.grains;
 
-    const int frame_step = ((uint64_t)rs->steps + 1) % K == 0;
-    if (rs->measuring && frame_step)
+    const int frame_step = ((uint64_t)rs->steps + 1) % (uint64_t)sc->frame_every == 0;
+    if (rs->steady && frame_step)
         RUN(gj_stepper_set(stp, "record_collisions", 1), gj_stepper_errmsg(stp));
     RUN(gj_stepper_advance(stp, g, 1), gj_stepper_errmsg(stp));
     double dt, v;
     gj_stepper_diagnostic(stp, "dt", &dt);
-    RUN(gj_jet_feed(h->jet, g, dt), gj_jet_errmsg(h->jet));
+    RUN(gj_jet_feed(imp->h.jet, g, dt), gj_jet_errmsg(imp->h.jet));
     rs->t += dt;
     rs->steps += 1;
     gj_stepper_diagnostic(stp, "collisions", &v);
     rs->collisions += v;
     gj_stepper_diagnostic(stp, "max_overlap_end", &v);
     rs->max_end = fmax(rs->max_end, v);
-    if (rs->measuring) rs->max_end_measure = fmax(rs->max_end_measure, v);
+    if (rs->steady) rs->max_end_measure = fmax(rs->max_end_measure, v);
     if ((uint64_t)rs->steps % 20 == 0)
         RUN(gj_grains_sort_spatial(g, 2 * sc->rmax_grain), gj_grains_errmsg(g));
 
-    if (frame_step) {
-        gj_impact_frame *fr = &imp->frame;
-        gj_status st = frame_read(imp);
-        if (st != GJ_OK) return fail_run(imp, st);
-        if (fr->n > rs->max_grains) rs->max_grains = fr->n;
-        /* bookkeeping: the jet is the only source, the exits the only sink */
-        uint64_t inj;
-        double del;
-        gj_jet_injected(h->jet, &inj);
-        gj_stepper_diagnostic(stp, "deleted_total", &del);
-        if (inj != (uint64_t)fr->n + (uint64_t)del) rs->book_ok = 0;
-        if (!rs->measuring) {
-            RUN(gj_cone_accumulate(h->probe, fr->n, fr->x, fr->y, fr->vx, fr->vy, fr->m),
-                gj_cone_errmsg(h->probe));
-            rs->q_n += (double)fr->n;
-            rs->q_frames += 1;
-        } else {
-            RUN(gj_cone_accumulate(h->cone, fr->n, fr->x, fr->y, fr->vx, fr->vy, fr->m),
-                gj_cone_errmsg(h->cone));
-            RUN(gj_field_accumulate(h->field, g), gj_field_errmsg(h->field));
-            RUN(gj_corr_accumulate(h->corr, g), gj_corr_errmsg(h->corr));
-            rs->frames_measured += 1;
-            rs->n_sum_win += (double)fr->n;
-            RUN(gj_stepper_set(stp, "record_collisions", 0), gj_stepper_errmsg(stp));
-            st = record_b(imp);
-            if (st != GJ_OK) return fail_run(imp, st);
-        }
+    gj_status st = GJ_OK;
+    if (frame_step) st = measure_frame(imp);
+    if (st == GJ_OK && !rs->steady && rs->t >= rs->next_quarter - 1e-9 * sc->t_window / 4) {
+        st = close_quarter(imp);
+        if (st != GJ_OK || rs->finished) return st;
     }
-
-    if (!rs->measuring && rs->t >= rs->next_quarter - 1e-9 * quarter_len) {
-        /* close a quarter of the probe window */
-        gj_status cst = gj_cone_close_window(h->probe);
-        if (cst == GJ_OK) {
-            double ab;
-            gj_cone_window(h->probe, 0, &rs->q_psi[rs->quarter], &ab);
-        } else if (cst == GJ_ERR_NOMEM) {
-            RUN(cst, gj_cone_errmsg(h->probe));
-        } else {
-            rs->q_valid = 0; /* no grain past the cut yet (or no angle of them) */
-        }
-        gj_cone_reset(h->probe);
-        rs->quarter++;
-        rs->next_quarter += quarter_len;
-        if (rs->quarter == 4) {
-            if (rs->nprobes == rs->probe_cap &&
-                gj_grow((void **)&rs->probes, &rs->probe_cap, rs->nprobes + 1,
-                        sizeof *rs->probes) != 0)
-                return fail_run(imp, gj_fail(&imp->base, GJ_ERR_NOMEM, "out of memory"));
-            gj_impact_probe *pk = &rs->probes[rs->nprobes++];
-            pk->t_end = rs->t;
-            pk->valid = rs->q_valid;
-            pk->grains = rs->q_frames > 0 ? rs->q_n / rs->q_frames : 0;
-            if (rs->q_valid) {
-                double m, sd;
-                mean_sd(rs->q_psi, 4, &m, &sd);
-                pk->psi0 = m;
-                pk->psi0_se = sd / 2;
-            } else {
-                pk->psi0 = pk->psi0_se = NAN;
-            }
-            rs->quarter = 0;
-            rs->q_valid = 1;
-            rs->q_n = rs->q_frames = 0;
-            /* the steady-state rule (impact.h) */
-            if (rs->nprobes >= 2) {
-                const gj_impact_probe *a = &rs->probes[rs->nprobes - 2],
-                                      *b = &rs->probes[rs->nprobes - 1];
-                if (a->valid && b->valid &&
-                    fabs(b->psi0 - a->psi0) <=
-                        2 * sqrt(a->psi0_se * a->psi0_se + b->psi0_se * b->psi0_se) &&
-                    fabs(b->grains - a->grains) <= 0.02 * b->grains) {
-                    rs->steady = 1;
-                    rs->measuring = 1;
-                    rs->t_steady = rs->t;
-                    rs->next_window = rs->t + sc->t_window;
-                    rs->win[2 * nwin] = rs->t; /* t_start of window 0 */
-                    gj_cone_reset(h->cone);
-                }
-            }
-            if (!rs->steady && rs->t >= sc->t_cap) {
-                rs->finished = 1;
-                return GJ_OK;
-            }
-        }
-    }
-    if (rs->measuring && rs->t >= rs->next_window - 1e-9 * sc->t_window) {
-        RUN(gj_cone_close_window(h->cone), gj_cone_errmsg(h->cone));
-        size_t k = rs->win_done;
-        gj_cone_window(h->cone, k, &rs->win[k], &rs->win[nwin + k]);
-        rs->win[3 * nwin + k] = rs->t;
-        rs->win_done++;
-        if (rs->win_done == nwin) {
-            rs->finished = 1;
-            return GJ_OK;
-        }
-        rs->win[2 * nwin + rs->win_done] = rs->t;
-        rs->next_window += sc->t_window;
-    }
-    return GJ_OK;
+    if (st == GJ_OK && rs->steady && rs->t >= rs->next_window - 1e-9 * sc->t_window)
+        st = close_window(imp);
+    return st;
 }
 
 /* Headroom for the grains: about twice the domain's share of the jet (a
@@ -775,7 +790,7 @@ static uint64_t total_steps(const gj_impact *imp)
 {
     const gj_impact_run_state *rs = &imp->rs;
     const gj_impact_scene *sc = &imp->sc;
-    double settle = rs->measuring ? rs->t_steady
+    double settle = rs->steady ? rs->t_steady
                                   : fmax(rs->t + sc->t_window,
                                          (sc->ymax - sc->ymin) / imp->u0 * 1.5 + 2 * sc->t_window);
     double total = (settle + imp->windows * sc->t_window) / sc->dt;

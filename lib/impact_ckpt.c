@@ -38,14 +38,13 @@ void gj_impact_ckpt_save(const gj_impact *imp, gj_ckw *w)
     const double scal[] = {rs->steps,      rs->t,          rs->collisions,  rs->max_end,
                            rs->max_end_measure, rs->t_steady, rs->next_quarter, rs->q_psi[0],
                            rs->q_psi[1],   rs->q_psi[2],   rs->q_psi[3],    rs->q_n,
-                           rs->q_frames,   rs->n_sum_win,  rs->next_window, rs->frames_measured};
+                           rs->q_frames,   rs->next_window, rs->frames_measured};
     gj_ckw_f64s(w, scal, sizeof scal / sizeof scal[0]);
-    const int flags[] = {rs->measuring, rs->steady, rs->book_ok, rs->q_valid, rs->finished};
+    const int flags[] = {rs->steady, rs->book_ok, rs->q_valid, rs->finished};
     for (size_t k = 0; k < sizeof flags / sizeof flags[0]; k++) gj_ckw_u32(w, (uint32_t)flags[k]);
     gj_ckw_u64(w, (uint64_t)rs->quarter);
     gj_ckw_u64(w, rs->win_done);
     gj_ckw_u64(w, rs->max_grains);
-    gj_ckw_u64(w, rs->b_sampled);
     const size_t nwin = (size_t)imp->windows;
     gj_ckw_u64(w, nwin);
     gj_ckw_f64s(w, rs->win, 4 * nwin);
@@ -91,11 +90,10 @@ static gj_status load_run(gj_ckr *r, gj_impact *imp)
     double *scal[] = {&rs->steps,      &rs->t,          &rs->collisions,  &rs->max_end,
                       &rs->max_end_measure, &rs->t_steady, &rs->next_quarter, &rs->q_psi[0],
                       &rs->q_psi[1],   &rs->q_psi[2],   &rs->q_psi[3],    &rs->q_n,
-                      &rs->q_frames,   &rs->n_sum_win,  &rs->next_window, &rs->frames_measured};
+                      &rs->q_frames,   &rs->next_window, &rs->frames_measured};
     gj_status st = GJ_OK;
     for (size_t k = 0; k < sizeof scal / sizeof scal[0] && st == GJ_OK; k++)
         st = gj_ckr_f64(r, "the loop's state", scal[k]);
-    if (st == GJ_OK) st = read_flag(r, "measuring", &rs->measuring);
     if (st == GJ_OK) st = read_flag(r, "steady", &rs->steady);
     if (st == GJ_OK) st = read_flag(r, "bookkeeping", &rs->book_ok);
     if (st == GJ_OK) st = read_flag(r, "the quarter's validity", &rs->q_valid);
@@ -104,12 +102,11 @@ static gj_status load_run(gj_ckr *r, gj_impact *imp)
     if (st == GJ_OK) st = gj_ckr_u64(r, "the quarter", &quarter);
     if (st == GJ_OK) st = gj_ckr_u64(r, "the windows done", &win_done);
     if (st == GJ_OK) st = gj_ckr_u64(r, "the most grains", &max_grains);
-    if (st == GJ_OK) st = gj_ckr_u64(r, "the b samples", &rs->b_sampled);
     if (st != GJ_OK) return st;
     const size_t nwin = (size_t)imp->windows;
     const double quarter_len = sc->t_window / 4, tiny = 1e-6 * quarter_len;
-    const double counts[] = {rs->collisions, rs->q_n, rs->q_frames, rs->n_sum_win,
-                             rs->frames_measured, rs->max_end, rs->max_end_measure};
+    const double counts[] = {rs->collisions, rs->q_n, rs->q_frames, rs->frames_measured,
+                             rs->max_end, rs->max_end_measure};
     for (size_t k = 0; k < sizeof counts / sizeof counts[0]; k++)
         if (!(isfinite(counts[k]) && counts[k] >= 0))
             return gj_ckr_fail(r, GJ_ERR_PARSE, "a count or sum of the loop is %s",
@@ -126,18 +123,16 @@ static gj_status load_run(gj_ckr *r, gj_impact *imp)
     if (win_done > nwin || (win_done == nwin && !rs->finished))
         return gj_ckr_fail(r, GJ_ERR_PARSE, "%llu of %zu windows done", (unsigned long long)win_done,
                            nwin);
-    if (rs->measuring != rs->steady)
-        return gj_ckr_fail(r, GJ_ERR_PARSE, "measuring without a steady state");
     /* finished: measured, or given up at the end of a probe window */
     if (rs->finished && !(rs->steady ? win_done == nwin : rs->t >= sc->t_cap - tiny && quarter == 0))
         return gj_ckr_fail(r, GJ_ERR_PARSE, "finished, but %s",
                            rs->steady ? "windows are missing" : "before max_time");
     if (max_grains > SIZE_MAX)
         return gj_ckr_fail(r, GJ_ERR_PARSE, "the most grains %llu", (unsigned long long)max_grains);
-    if (!rs->finished && !rs->measuring &&
+    if (!rs->finished && !rs->steady &&
         !(rs->next_quarter > rs->t - tiny && rs->next_quarter <= rs->t + quarter_len + tiny))
         return gj_ckr_fail(r, GJ_ERR_PARSE, "the time the probe quarter ends is out of range");
-    if (!rs->finished && rs->measuring &&
+    if (!rs->finished && rs->steady &&
         !(rs->next_window > rs->t - tiny && rs->next_window <= rs->t + sc->t_window + tiny))
         return gj_ckr_fail(r, GJ_ERR_PARSE, "the time the window ends is out of range");
     if (rs->steady && !(isfinite(rs->t_steady) && rs->t_steady <= rs->t + tiny))
@@ -276,7 +271,6 @@ void gj_impact_ckpt_swap(gj_impact *live, gj_impact *staged)
     live->cb = old.cb;
     live->bvals = old.bvals;
     live->ccap = old.ccap;
-    live->bcap = old.bcap;
     live->wall = old.wall;
     live->loaded_at = live->started ? live->rs.steps : NAN;
     memcpy(live->base.errmsg, old.base.errmsg, sizeof live->base.errmsg);

@@ -54,20 +54,18 @@ typedef struct {
 /* What the loop carries from step to step besides the owned handles. */
 typedef struct {
     double steps, t, collisions, max_end, max_end_measure;
-    double t_steady, next_quarter, q_psi[4], q_n, q_frames, n_sum_win, next_window,
-        frames_measured;
-    int measuring, steady, book_ok, quarter, q_valid, finished;
+    double t_steady, next_quarter, q_psi[4], q_n, q_frames, next_window, frames_measured;
+    int steady, book_ok, quarter, q_valid, finished; /* steady: measuring since t_steady */
     size_t win_done, max_grains;
-    uint64_t b_sampled;
     gj_impact_probe *probes;
     size_t nprobes, probe_cap;
     double *win; /* 4 x windows: psi0, A - B, t_start, t_end of each */
 } gj_impact_run_state;
 
-/* Per-grain buffers of a measured frame, grown with the grain count. */
+/* Per-grain buffers of a measured frame (what the cones take), grown with
+ * the grain count. */
 typedef struct {
-    double *x, *y, *vx, *vy, *r, *m;
-    uint32_t *flags;
+    double *x, *y, *vx, *vy, *m;
     size_t cap, n;
 } gj_impact_frame;
 
@@ -84,7 +82,7 @@ struct gj_impact {
     gj_impact_scene sc;
     gj_impact_run_state rs;
     /* every parameter of every owned handle as the experiment set it, in
-     * gj_impact_handle_kinds' order (the guard of gj_impact_advance()) */
+     * gj_impact_kinds' order (the guard of gj_impact_advance()) */
     double *ref;
     size_t nref;
 
@@ -92,7 +90,7 @@ struct gj_impact {
     gj_impact_frame frame;
     uint64_t *cid_b;
     double *cb, *bvals;
-    size_t ccap, bcap;
+    size_t ccap;
 
     /* this process: wall time spent running, the step it was loaded at */
     double wall;

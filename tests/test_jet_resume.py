@@ -167,12 +167,12 @@ class Impact:
             self.f64("param:" + name)
         self.u32("started")
         for name in ("steps", "t", "collisions", "max_end", "max_end_measure", "t_steady",
-                     "next_quarter", "q0", "q1", "q2", "q3", "q_n", "q_frames", "n_sum_win",
+                     "next_quarter", "q0", "q1", "q2", "q3", "q_n", "q_frames",
                      "next_window", "frames_measured"):
             self.f64(name)
-        for name in ("measuring", "steady", "book_ok", "q_valid", "finished"):
+        for name in ("steady", "book_ok", "q_valid", "finished"):
             self.u32(name)
-        for name in ("quarter", "win_done", "max_grains", "b_sampled", "nwin"):
+        for name in ("quarter", "win_done", "max_grains", "nwin"):
             self.u64(name)
         self.take(32 * self.value["nwin"])
         self.u64("nprobes")
@@ -280,8 +280,8 @@ try:
         p = run("--resume", out, "--stop-after-steps", str(stops[1]))
         check(p.returncode == 3, f"second part: {p.returncode} {p.stderr!r}")
         u2 = Impact(section(read(os.path.join(out, CK)), IMPACT))
-        check(u2.value["measuring"] == 1 and u2.value["win_done"] >= 1,
-              f"the second stop is in the measurement: {u2.value['measuring']} "
+        check(u2.value["steady"] == 1 and u2.value["win_done"] >= 1,
+              f"the second stop is in the measurement: {u2.value['steady']} "
               f"{u2.value['win_done']}")
         t0 = time.monotonic()
         p = run("--resume", out)
@@ -426,7 +426,7 @@ try:
         stop = 400 * int(0.9 * total / 400)
         out, good = stopped_run(tmp, 400, stop)
         u = Impact(section(good, IMPACT))
-        check(u.value["measuring"] == 1, "the checkpoint is in the measurement")
+        check(u.value["steady"] == 1, "the checkpoint is in the measurement")
         d = os.path.join(tmp, "hostile")
         os.mkdir(d)
         ck = os.path.join(d, CK)
@@ -444,7 +444,7 @@ try:
 
         raw = u.raw
         # the clock the loop waits for at this checkpoint
-        clock, clock_says = (("next_window", "window ends") if u.value["measuring"] else
+        clock, clock_says = (("next_window", "window ends") if u.value["steady"] else
                              ("next_quarter", "probe quarter"))
         cases = [
             (u.patch("param:dj", -1.0), "dj must be in", "dj = -1"),
@@ -461,7 +461,7 @@ try:
             (u.patch("t", u.value["t"] + 1.0), "its stepper at", "a time the stepper's is not"),
             (u.patch("steps", float("inf")), "step count", "steps inf"),
             (u.patch("steps", 123.0), "stepper at", "steps disagree with the stepper"),
-            (u.patch("measuring", 2), "0 or 1", "measuring = 2"),
+            (u.patch("steady", 2), "0 or 1", "steady = 2"),
             (u.patch("finished", 1), "", "finished while the loop waits for a window"),
             (u.patch("quarter", 4), "quarter 4", "quarter 4 of 4"),
             (u.patch("win_done", u.value["nwin"]), "windows done", "every window done"),
@@ -480,7 +480,7 @@ try:
             (u.patch(clock, 1e300), clock_says, f"{clock} 1e300"),
             (u.patch(clock, -1.0), clock_says, f"{clock} in the past"),
             (u.patch("q_n", -1.0), "count or sum", "a negative count"),
-            (u.patch("n_sum_win", float("inf")), "count or sum", "an infinite sum"),
+            (u.patch("frames_measured", float("inf")), "count or sum", "an infinite count"),
         ]
         for body, needle, what in cases:
             refused(body, needle, what)

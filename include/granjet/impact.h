@@ -100,19 +100,26 @@
  * **Results** by name, gj_impact_result(); the files of
  * gj_impact_write_results() and the JSON of gj_impact_results_json() hold
  * them all (doc/output.md). Available at any time: "steps", "time",
- * "grains_in_domain", "grains_injected", "grains_deleted", "collisions",
- * "max_overlap_end" (the largest overlap, over the smaller radius, any step
- * left at its end), "max_overlap_end_measured" (the same over the
- * measurement windows), "started", "steady_reached", "finished" (0 or 1),
- * "windows_done", "probes", "transit_time" (D_j / U0), "window_time",
- * "jet_width" and "target_width" (radii), "dt" and "frame_every" (as used),
- * "ideal_fluid_psi0_deg" and "ideal_fluid_a" (the 2D Euler solution at
- * chi), "paper_psi0_deg" (Psi0 of A - B = 0.35 at chi; NaN where
- * 0.35 chi > 2). Once steady: "steady_time". Once finished with a steady
- * state (#GJ_ERR_STATE before, the message says why): "psi0_deg_mean",
- * "psi0_deg_std", "a_minus_b_mean", "a_minus_b_std", "deadzone_height"
- * (radii above the face), "corr_decay_length" and "corr_decay_length_err"
- * (radii; #GJ_ERR_NUMERIC with *value NaN when the fit fails), "bhist_chi2",
+ * "grains_in_domain", "grains_injected", "grains_deleted", "grains_frozen",
+ * "bookkeeping_exact" (0 or 1: injected = in domain + deleted at every
+ * frame), "collisions", "max_overlap_end" (the largest overlap, over the
+ * smaller radius, any step left at its end), "max_overlap_end_measured"
+ * (the same over the measurement windows), "started", "steady_reached",
+ * "finished" (0 or 1), "windows_done", "probes", "transit_time" (D_j / U0),
+ * "window_time", "dt" and "frame_every" (as used), the scene in radii
+ * ("jet_width", "target_width", "target_height", "target_top_y",
+ * "y_inject", "y_exit", the deletion box "xmin", "xmax", "ymin", "ymax",
+ * the cone's "cone_mode_lateral", "cut_y", "cut_dx", the field grid
+ * "field_x_min", "field_x_max", "field_y_min", "field_y_max", "field_nx",
+ * "field_ny"), "ideal_fluid_psi0_deg" and "ideal_fluid_a" (the 2D Euler
+ * solution at chi), "paper_psi0_deg" (Psi0 of A - B = 0.35 at chi; NaN
+ * where 0.35 chi > 2), "bhist_collisions" and "bhist_lambda" (the b
+ * histogram's count and the lambda of phi it is compared at). Once steady:
+ * "steady_time". Once finished with a steady state (#GJ_ERR_STATE before,
+ * the message says why): "psi0_deg_mean", "psi0_deg_std", "a_minus_b_mean",
+ * "a_minus_b_std", "deadzone_height" (radii above the face),
+ * "corr_decay_length" and "corr_decay_length_err" (radii; #GJ_ERR_NUMERIC
+ * with *value NaN when the fit fails), "bhist_chi2", "bhist_dof",
  * "bhist_p_value" (against the mean-field P(b); #GJ_ERR_NUMERIC when no
  * collision was recorded).
  *
