@@ -6,7 +6,6 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
-#include <locale.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -29,8 +28,6 @@ static gj_status io_error(gj_afile *a, int e, const char *step)
 
 static void release(gj_afile *a)
 {
-    if (a->c != (locale_t)0) freelocale(a->c);
-    a->c = (locale_t)0;
     free(a->tmp);
     a->tmp = NULL;
     a->f = NULL;
@@ -86,22 +83,20 @@ void gj_afile_puts(gj_afile *a, const char *s)
 void gj_afile_printf(gj_afile *a, const char *fmt, ...)
 {
     if (a->f == NULL || a->err) return;
-    /* Numbers in the C locale whatever the host process chose (a host in a
-     * comma-decimal locale must still write 0.5), for this thread only. */
-    if (a->c == (locale_t)0) a->c = newlocale(LC_NUMERIC_MASK, "C", (locale_t)0);
-    if (a->c == (locale_t)0) {
+    /* numbers in the C locale whatever the host process chose (object.h) */
+    gj_c_numeric loc;
+    if (gj_c_numeric_enter(&loc) != 0) {
         a->err = ENOMEM;
         a->step = "creating the C locale for numbers";
         return;
     }
-    locale_t previous = uselocale(a->c);
     va_list ap;
     va_start(ap, fmt);
     errno = 0;
     int n = vfprintf(a->f, fmt, ap);
     va_end(ap);
     int e = errno;
-    uselocale(previous);
+    gj_c_numeric_leave(&loc);
     if (n < 0) {
         a->err = e ? e : EIO;
         a->step = "writing";
@@ -169,6 +164,7 @@ gj_status gj_afile_commit(gj_afile *a, int sync)
         a->err = errno;
         a->step = "renaming the complete temporary file into place";
     }
+    a->in_place = !a->err;
     gj_status st = GJ_OK;
     if (a->err) {
         st = io_error(a, a->err, a->step);
@@ -196,7 +192,9 @@ static int digits(const char *s, size_t *i, long *v)
     return 1;
 }
 
-int gj_afile_temp_pid(const char *name, long *pid)
+/* Whether `name` (a file name without directory) is a temporary of this
+ * writer, <base>.<pid>-<k>.tmp with a non-empty base; *pid receives pid. */
+static int temp_pid(const char *name, long *pid)
 {
     const size_t len = strlen(name);
     static const char ext[] = ".tmp";
@@ -225,7 +223,7 @@ long gj_afile_remove_stale(const char *dir)
     struct dirent *e;
     while ((e = readdir(d)) != NULL) {
         long pid;
-        if (!gj_afile_temp_pid(e->d_name, &pid) || pid == self) continue;
+        if (!temp_pid(e->d_name, &pid) || pid == self) continue;
         if (kill((pid_t)pid, 0) == 0 || errno != ESRCH) continue; /* alive, or not ours to judge */
         size_t n = dlen + strlen(e->d_name) + 2;
         char *path = malloc(n);

@@ -16,7 +16,6 @@
 #ifndef GJ_LIB_AFILE_H
 #define GJ_LIB_AFILE_H
 
-#include <locale.h>
 #include <stddef.h>
 #include <stdio.h>
 
@@ -27,8 +26,10 @@ typedef struct {
     const char *path; /* the target's name (borrowed until the commit or abort) */
     char *tmp;        /* the temporary's name; NULL when none is open */
     FILE *f;
-    locale_t c;       /* the C numeric locale of gj_afile_printf(), made at its first call */
     int err;          /* errno of the first failure, 0 while all is well */
+    int in_place;     /* set by a commit once the rename is done (a failure
+                       * after it, of the directory's sync, leaves the new
+                       * file in place, perhaps not durably) */
     const char *step; /* what failed */
 } gj_afile;
 
@@ -48,16 +49,14 @@ void gj_afile_printf(gj_afile *a, const char *fmt, ...)
     ;
 
 /* Completes the file (sync: fsync the file before the rename and the
- * directory after it). On any failure the temporary is removed and `path`
- * is untouched. *a is closed either way. */
+ * directory after it). On a failure before the rename the temporary is
+ * removed and `path` is untouched; a failed sync of the directory after it
+ * is GJ_ERR_IO ("saved, but syncing its directory failed") with the new
+ * file in place and a->in_place set. *a is closed either way. */
 gj_status gj_afile_commit(gj_afile *a, int sync);
 
 /* Drops the temporary (nothing if none is open); errno is kept. */
 void gj_afile_abort(gj_afile *a);
-
-/* Whether `name` (a file name without directory) is a temporary of this
- * writer, <base>.<pid>-<k>.tmp with a non-empty base; *pid receives pid. */
-int gj_afile_temp_pid(const char *name, long *pid);
 
 /* Removes from directory `dir` the temporaries of this writer left by
  * processes that are gone (not this one's, nor any living process's):

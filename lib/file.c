@@ -14,7 +14,6 @@ struct gj_file {
     double fsync;
     gj_afile out;
     char *path; /* the open file's target, NULL when none is open */
-    int open;
 };
 
 static const gj_param_desc file_params[] = {
@@ -47,7 +46,7 @@ GJ_DEFINE_OBJECT_API(gj_file, gj_file)
 GJ_API gj_status gj_file_open(gj_file *f, const char *path)
 {
     GJ_CHECK_HANDLE(f);
-    if (f->open)
+    if (f->path != NULL)
         return gj_fail(&f->base, GJ_ERR_STATE,
                        "'%.150s' is still open: gj_file_commit() or gj_file_abort() it first",
                        f->out.path);
@@ -57,8 +56,7 @@ GJ_API gj_status gj_file_open(gj_file *f, const char *path)
     if (f->path == NULL) return gj_fail(&f->base, GJ_ERR_NOMEM, "out of memory for a file name");
     memcpy(f->path, path, n);
     gj_status st = gj_afile_open(&f->out, &f->base, f->path);
-    f->open = st == GJ_OK;
-    if (!f->open) {
+    if (st != GJ_OK) {
         free(f->path);
         f->path = NULL;
     }
@@ -68,7 +66,7 @@ GJ_API gj_status gj_file_open(gj_file *f, const char *path)
 GJ_API gj_status gj_file_write(gj_file *f, const void *data, size_t size)
 {
     GJ_CHECK_HANDLE(f);
-    if (!f->open) return gj_fail(&f->base, GJ_ERR_STATE, "no file is open (gj_file_open())");
+    if (f->path == NULL) return gj_fail(&f->base, GJ_ERR_STATE, "no file is open (gj_file_open())");
     if (size == 0) return GJ_OK;
     GJ_CHECK_PTR(&f->base, data);
     gj_afile_write(&f->out, data, size);
@@ -78,8 +76,7 @@ GJ_API gj_status gj_file_write(gj_file *f, const void *data, size_t size)
 GJ_API gj_status gj_file_commit(gj_file *f)
 {
     GJ_CHECK_HANDLE(f);
-    if (!f->open) return gj_fail(&f->base, GJ_ERR_STATE, "no file is open (gj_file_open())");
-    f->open = 0;
+    if (f->path == NULL) return gj_fail(&f->base, GJ_ERR_STATE, "no file is open (gj_file_open())");
     gj_status st = gj_afile_commit(&f->out, f->fsync != 0.0);
     free(f->path);
     f->path = NULL;
@@ -89,8 +86,7 @@ GJ_API gj_status gj_file_commit(gj_file *f)
 GJ_API gj_status gj_file_abort(gj_file *f)
 {
     GJ_CHECK_HANDLE(f);
-    if (f->open) gj_afile_abort(&f->out);
-    f->open = 0;
+    if (f->path != NULL) gj_afile_abort(&f->out);
     free(f->path);
     f->path = NULL;
     return GJ_OK;

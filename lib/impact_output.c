@@ -1,6 +1,5 @@
 /* The experiment's results: by name, as JSON, and in files (impact.h,
  * doc/output.md). */
-#include <locale.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -217,12 +216,11 @@ GJ_API gj_status gj_impact_result(gj_impact *imp, const char *name, double *valu
 
 /* ---- JSON -------------------------------------------------------------------- */
 
-/* Text built in memory, numbers in the C locale. */
+/* Text built in memory; gj_impact_json() holds the C numeric locale (object.h) meanwhile. */
 typedef struct {
     char *p;
     size_t n, cap;
     int failed;
-    locale_t c;
 } text;
 
 static void tprintf(text *t, const char *fmt, ...)
@@ -234,7 +232,6 @@ static void tprintf(text *t, const char *fmt, ...)
 static void tprintf(text *t, const char *fmt, ...)
 {
     if (t->failed) return;
-    locale_t previous = uselocale(t->c);
     va_list ap, again;
     va_start(ap, fmt);
     va_copy(again, ap);
@@ -247,7 +244,6 @@ static void tprintf(text *t, const char *fmt, ...)
         t->n += (size_t)need;
     }
     va_end(again);
-    uselocale(previous);
 }
 
 static void json_num(text *t, double v)
@@ -284,8 +280,8 @@ gj_status gj_impact_json(gj_impact *imp, const char *out_dir, char **out, size_t
     const gj_impact_scene *sc = &r.sc;
     const size_t nwin = (size_t)imp->windows;
     text t = {0};
-    t.c = newlocale(LC_NUMERIC_MASK, "C", (locale_t)0);
-    if (t.c == (locale_t)0) return gj_fail(&imp->base, GJ_ERR_NOMEM, "out of memory");
+    gj_c_numeric loc;
+    if (gj_c_numeric_enter(&loc) != 0) return gj_fail(&imp->base, GJ_ERR_NOMEM, "out of memory");
     tprintf(&t, "{\n  \"experiment\": \"gj_impact\",\n  \"library_version\": ");
     json_str(&t, gj_version_string());
     tprintf(&t, ",\n  \"parameters\": {\n    \"dj_diameters\": ");
@@ -431,7 +427,7 @@ gj_status gj_impact_json(gj_impact *imp, const char *out_dir, char **out, size_t
     tprintf(&t, ", \"resumed_from_step\": ");
     json_num(&t, imp->loaded_at);
     tprintf(&t, "}\n}\n");
-    freelocale(t.c);
+    gj_c_numeric_leave(&loc);
     if (t.failed) {
         free(t.p);
         return gj_fail(&imp->base, GJ_ERR_NOMEM, "out of memory writing the results");

@@ -9,14 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Numbers cross the API as text in the C locale whatever the host process
- * chose (a host in a comma-decimal locale must still read "0.5"): switch this
- * thread to the C numeric locale for the duration of the conversion. */
-typedef struct {
-    locale_t c, previous;
-} c_numeric;
-
-static int c_numeric_enter(c_numeric *s)
+int gj_c_numeric_enter(gj_c_numeric *s)
 {
     s->c = newlocale(LC_NUMERIC_MASK, "C", (locale_t)0);
     if (s->c == (locale_t)0) return -1;
@@ -24,10 +17,12 @@ static int c_numeric_enter(c_numeric *s)
     return 0;
 }
 
-static void c_numeric_leave(c_numeric *s)
+void gj_c_numeric_leave(gj_c_numeric *s)
 {
+    if (s->c == (locale_t)0) return;
     uselocale(s->previous);
     freelocale(s->c);
+    s->c = (locale_t)0;
 }
 
 const char *gj_fmt(char *buf, double v)
@@ -36,8 +31,8 @@ const char *gj_fmt(char *buf, double v)
         memcpy(buf, "nan", 4);
         return buf;
     }
-    c_numeric loc;
-    int switched = c_numeric_enter(&loc) == 0;
+    gj_c_numeric loc;
+    gj_c_numeric_enter(&loc);
     int prec = 1;
     for (; prec < 17; prec++) {
         snprintf(buf, 32, "%.*g", prec, v);
@@ -51,7 +46,7 @@ const char *gj_fmt(char *buf, double v)
         if (int_digits > prec) prec = int_digits;
     }
     snprintf(buf, 32, "%.*g", prec, v);
-    if (switched) c_numeric_leave(&loc);
+    gj_c_numeric_leave(&loc);
     return buf;
 }
 
@@ -161,12 +156,12 @@ int gj_parse_real(const char *text, double *out)
     char *end;
     while (*text == ' ' || *text == '\t') text++;
     if (*text == '\0') return -1;
-    c_numeric loc;
-    if (c_numeric_enter(&loc) != 0) return -1;
+    gj_c_numeric loc;
+    if (gj_c_numeric_enter(&loc) != 0) return -1;
     errno = 0;
     double v = strtod(text, &end);
     int overflow = errno == ERANGE && isinf(v);
-    c_numeric_leave(&loc);
+    gj_c_numeric_leave(&loc);
     if (end == text) return -1;
     while (*end == ' ' || *end == '\t') end++;
     if (*end != '\0' || isnan(v)) return -1;

@@ -3,6 +3,7 @@
 #ifndef GJ_LIB_OBJECT_H
 #define GJ_LIB_OBJECT_H
 
+#include <locale.h>
 #include <stddef.h>
 #include <stdint.h>
 #include "granjet/common.h"
@@ -74,6 +75,18 @@ gj_status gj_object_check_frozen(gj_object *obj, const char *name, double value,
  * returns buf. GJ_NUM(v) gives a temporary buffer valid for the enclosing
  * full expression, for use in gj_fail() arguments with "%s". */
 const char *gj_fmt(char *buf, double v);
+
+/* Numbers cross the API and go into files as text in the C locale whatever
+ * the host process chose (a host in a comma-decimal locale must still read
+ * and write "0.5"): the library's one switch of this thread to the C numeric
+ * locale, for the duration of a conversion. enter returns 0, or -1 out of
+ * memory with nothing switched; leave undoes a successful enter and does
+ * nothing after a failed one. */
+typedef struct {
+    locale_t c, previous;
+} gj_c_numeric;
+int gj_c_numeric_enter(gj_c_numeric *s);
+void gj_c_numeric_leave(gj_c_numeric *s);
 #define GJ_NUM(v) gj_fmt((char[32]){0}, (v))
 
 /* Parses a real number: decimal/hex floats, "inf", "-inf" ("nan" is refused).

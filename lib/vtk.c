@@ -8,15 +8,11 @@
  * truncated file under the final name. */
 #include "granjet/vtk.h"
 
-#include <errno.h>
-#include <locale.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "afile.h"
 #include "ckpt.h"
@@ -49,25 +45,11 @@ static const char *host_byte_order(void)
     return little ? "LittleEndian" : "BigEndian";
 }
 
-/* Numbers as text in the C locale whatever the process chose (a host in a
- * comma-decimal locale must still write "0.5"), for this thread only. */
-typedef struct {
-    locale_t c, previous;
-} c_numeric;
-
-static gj_status c_numeric_enter(gj_object *obj, c_numeric *s)
+/* This thread in the C numeric locale (object.h), or GJ_ERR_NOMEM on obj. */
+static gj_status c_numeric_enter(gj_object *obj, gj_c_numeric *s)
 {
-    s->c = newlocale(LC_NUMERIC_MASK, "C", (locale_t)0);
-    if (s->c == (locale_t)0)
-        return gj_fail(obj, GJ_ERR_NOMEM, "out of memory creating the C locale for numbers");
-    s->previous = uselocale(s->c);
-    return GJ_OK;
-}
-
-static void c_numeric_leave(c_numeric *s)
-{
-    uselocale(s->previous);
-    freelocale(s->c);
+    if (gj_c_numeric_enter(s) == 0) return GJ_OK;
+    return gj_fail(obj, GJ_ERR_NOMEM, "out of memory creating the C locale for numbers");
 }
 
 /* The shortest of 15, 16 or 17 significant digits that reads back to the
@@ -423,7 +405,7 @@ static void write_header(writer *wr, const char *type, const char *byte_order)
 
 /* Common entry checks of the two writers; enters the C numeric locale. */
 static gj_status begin(gj_vtk *w, const void *what, const char *what_name, const char *path,
-                       const char **byte_order, c_numeric *loc)
+                       const char **byte_order, gj_c_numeric *loc)
 {
     if (what == NULL) return gj_fail(&w->base, GJ_ERR_NULL, "%s must not be NULL", what_name);
     gj_status st = check_path(&w->base, path);
@@ -447,13 +429,13 @@ GJ_API gj_status gj_vtk_write_grains(gj_vtk *vtk, const gj_grains *grains, const
 {
     GJ_CHECK_HANDLE(vtk);
     const char *order;
-    c_numeric loc = {(locale_t)0, (locale_t)0};
+    gj_c_numeric loc = {(locale_t)0, (locale_t)0};
     gj_status st = begin(vtk, grains, "grains", path, &order, &loc);
     if (st != GJ_OK) return st;
     gj_afile o;
     st = gj_afile_open(&o, &vtk->base, path);
     if (st != GJ_OK) {
-        c_numeric_leave(&loc);
+        gj_c_numeric_leave(&loc);
         return st;
     }
     const gj_grains *g = grains;
@@ -487,7 +469,7 @@ GJ_API gj_status gj_vtk_write_grains(gj_vtk *vtk, const gj_grains *grains, const
     gj_afile_puts(&o, "      </Verts>\n    </Piece>\n  </PolyData>\n");
     write_appended(&wr, specs, nspecs);
     gj_afile_puts(&o, "</VTKFile>\n");
-    c_numeric_leave(&loc);
+    gj_c_numeric_leave(&loc);
     return gj_afile_commit(&o, vtk->fsync != 0.0);
 }
 
@@ -515,12 +497,12 @@ GJ_API gj_status gj_vtk_write_field(gj_vtk *vtk, gj_field *field, const char *pa
     gj_field_get(field, "ny", &nyd);
     const size_t nx = (size_t)nxd, ny = (size_t)nyd, ncells = nx * ny;
     const char *order;
-    c_numeric loc = {(locale_t)0, (locale_t)0};
+    gj_c_numeric loc = {(locale_t)0, (locale_t)0};
     st = begin(vtk, field, "field", path, &order, &loc);
     if (st != GJ_OK) return st;
     double *fbuf = malloc(2 * ncells * sizeof *fbuf); /* ncells <= GJ_FIELD_MAX_CELLS */
     if (fbuf == NULL) {
-        c_numeric_leave(&loc);
+        gj_c_numeric_leave(&loc);
         return gj_fail(&vtk->base, GJ_ERR_NOMEM,
                        "out of memory for 2 x %zu doubles of field values", ncells);
     }
@@ -528,7 +510,7 @@ GJ_API gj_status gj_vtk_write_field(gj_vtk *vtk, gj_field *field, const char *pa
     st = gj_afile_open(&o, &vtk->base, path);
     if (st != GJ_OK) {
         free(fbuf);
-        c_numeric_leave(&loc);
+        gj_c_numeric_leave(&loc);
         return st;
     }
     const uint64_t nframes = (uint64_t)frames;
@@ -561,7 +543,7 @@ GJ_API gj_status gj_vtk_write_field(gj_vtk *vtk, gj_field *field, const char *pa
     gj_afile_puts(&o, "      </CellData>\n    </Piece>\n  </ImageData>\n");
     write_appended(&wr, specs, nspecs);
     gj_afile_puts(&o, "</VTKFile>\n");
-    c_numeric_leave(&loc);
+    gj_c_numeric_leave(&loc);
     st = gj_afile_commit(&o, vtk->fsync != 0.0);
     free(fbuf);
     return st;
@@ -614,10 +596,14 @@ GJ_API void gj_pvd_destroy(gj_pvd *pvd)
 
 GJ_DEFINE_OBJECT_API(gj_pvd, gj_pvd)
 
-/* Writes the collection with `len` bytes of entries to `path`, atomically. */
-static gj_status pvd_write(gj_pvd *p, const char *path, const char *text, size_t len)
+/* Writes the collection with `len` bytes of entries to `path`, atomically;
+ * *in_place (may be NULL): whether the new file is in place, as after a
+ * failed sync of its directory. */
+static gj_status pvd_write(gj_pvd *p, const char *path, const char *text, size_t len,
+                           int *in_place)
 {
     gj_afile o;
+    if (in_place != NULL) *in_place = 0;
     gj_status st = gj_afile_open(&o, &p->base, path);
     if (st != GJ_OK) return st;
     const char *order = host_byte_order();
@@ -627,7 +613,9 @@ static gj_status pvd_write(gj_pvd *p, const char *path, const char *text, size_t
     gj_afile_puts(&o, "  <Collection>\n");
     gj_afile_write(&o, text, len);
     gj_afile_puts(&o, "  </Collection>\n</VTKFile>\n");
-    return gj_afile_commit(&o, p->fsync != 0.0);
+    st = gj_afile_commit(&o, p->fsync != 0.0);
+    if (in_place != NULL) *in_place = o.in_place;
+    return st;
 }
 
 /* Writes the collection, with the entries it holds (keep = 1) or none, at
@@ -641,7 +629,7 @@ static gj_status pvd_start(gj_pvd *pvd, const char *path, int keep)
     if (copy == NULL)
         return gj_fail(&pvd->base, GJ_ERR_NOMEM, "out of memory copying the path '%.150s'", path);
     memcpy(copy, path, n);
-    st = pvd_write(pvd, copy, pvd->text, keep ? pvd->len : 0);
+    st = pvd_write(pvd, copy, pvd->text, keep ? pvd->len : 0, NULL);
     if (st != GJ_OK) {
         free(copy);
         return st;
@@ -747,12 +735,12 @@ static const char *bad_entry(double time, const char *file, char *why, size_t si
  * written. GJ_ERR_NOMEM and GJ_ERR_SIZE change nothing. */
 static gj_status append_entry(gj_pvd *pvd, double time, const char *file)
 {
-    c_numeric loc = {(locale_t)0, (locale_t)0};
+    gj_c_numeric loc = {(locale_t)0, (locale_t)0};
     gj_status st = c_numeric_enter(&pvd->base, &loc);
     if (st != GJ_OK) return st;
     char t[32];
     fmt_double(t, time);
-    c_numeric_leave(&loc);
+    gj_c_numeric_leave(&loc);
     static const char head[] = "    <DataSet timestep=\"", mid[] = "\" group=\"\" part=\"0\" file=\"",
                       tail[] = "\"/>\n";
     const size_t flen = strlen(file);
@@ -798,9 +786,12 @@ GJ_API gj_status gj_pvd_add(gj_pvd *pvd, double time, const char *file)
     gj_status st = check_entry(pvd, time, file);
     if (st != GJ_OK) return st;
     const size_t old_len = pvd->len, old_files = pvd->files_len;
+    int in_place = 0;
     st = append_entry(pvd, time, file);
-    if (st == GJ_OK) st = pvd_write(pvd, pvd->path, pvd->text, pvd->len);
-    if (st != GJ_OK && pvd->files_len != old_files) { /* written or not, the entry is not added */
+    if (st == GJ_OK) st = pvd_write(pvd, pvd->path, pvd->text, pvd->len, &in_place);
+    /* the entry is kept when the file that lists it is in place, durably
+     * or not, and taken back otherwise */
+    if (st != GJ_OK && !in_place && pvd->files_len != old_files) {
         pvd->len = old_len;
         pvd->files_len = old_files;
         pvd->count--;

@@ -207,7 +207,9 @@ GJ_API gj_status gj_checkpoint_user_data(gj_checkpoint *ck, void *buf, size_t si
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_NOMEM (building the file in
  *         memory); #GJ_ERR_IO if the temporary file cannot be created,
  *         written, synced or closed, or the rename fails (the message names
- *         the file and the system's reason; `path` is untouched).
+ *         the file and the system's reason; `path` is untouched), or
+ *         syncing the directory after the rename fails (the new file is in
+ *         place, not known to be durable).
  */
 GJ_API gj_status gj_checkpoint_save(gj_checkpoint *ck, const char *path);
 /**

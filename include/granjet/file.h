@@ -28,7 +28,9 @@
  * that left it is gone. Any failure (a full
  * disc, an unwritable directory, a file size limit) removes the temporary,
  * leaves `path` untouched and returns #GJ_ERR_IO with a message naming the
- * path, the step and the system's reason. A failed gj_file_write() is
+ * path, the step and the system's reason; the one failure after the
+ * rename, of the directory's sync, leaves the new file in place (the
+ * message says "saved, but syncing its directory failed"). A failed gj_file_write() is
  * reported by the commit, which then completes nothing, so a writer may
  * check once at the end.
  *
@@ -113,7 +115,9 @@ GJ_API gj_status gj_file_write(gj_file *file, const void *data, size_t size);
 /**
  * Completes the file: renamed over `path` if every write succeeded.
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_STATE if no file is open;
- *         #GJ_ERR_IO (the temporary is removed, `path` untouched). The
+ *         #GJ_ERR_IO (the temporary is removed, `path` untouched; but
+ *         after the rename, a failed sync of the directory: the new file
+ *         in place, not known to be durable). The
  *         handle has no file open afterwards, whatever the result.
  */
 GJ_API gj_status gj_file_commit(gj_file *file);

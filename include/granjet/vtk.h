@@ -76,20 +76,21 @@
  * returns #GJ_ERR_IO with a message naming `path` and the system's reason.
  * A process killed during a write leaves at most a stray `*.tmp` file, never
  * a truncated file under the final name. With the parameter "fsync" = 1 the
- * data are also forced to the disc (fsync()) before the rename, for files
- * that must survive a power failure; the default 0 relies on the operating
- * system (enough for a crash of the process).
+ * data are also forced to the disc (fsync()) before the rename and the
+ * directory after it, for files that must survive a power failure; the
+ * default 0 relies on the operating system (enough for a crash of the
+ * process).
  *
  * **Parameters** (by name, see common.h).
  * gj_vtk:
  * | name     | meaning                                                      | default | bounds        |
  * |----------|--------------------------------------------------------------|---------|---------------|
  * | encoding | "binary" (appended raw), "ascii" or "base64" (inline base64); a choice, by index 0, 1, 2 | base64 | 0..2 |
- * | fsync    | 1: fsync() each file before renaming it into place           | 0       | integer [0, 1]|
+ * | fsync    | 1: fsync() each file before renaming it into place, its directory after | 0 | integer [0, 1]|
  * gj_pvd:
  * | name     | meaning                                                      | default | bounds        |
  * |----------|--------------------------------------------------------------|---------|---------------|
- * | fsync    | 1: fsync() the .pvd before renaming it into place            | 0       | integer [0, 1]|
+ * | fsync    | 1: fsync() the .pvd before renaming it into place, its directory after | 0 | integer [0, 1]|
  *
  * **Errors.** Every function returns a ::gj_status and records a message on
  * its handle (gj_vtk_errmsg(), gj_pvd_errmsg()). NULL pointers give
@@ -97,7 +98,10 @@
  * IEEE 754 binary64 in its integer byte order #GJ_ERR_STATE (binary and base64
  * only; ascii works everywhere), input/output failures #GJ_ERR_IO, and a
  * failed allocation #GJ_ERR_NOMEM. A failed call changes nothing: no file
- * is replaced, no entry is added.
+ * is replaced, no entry is added; the one exception is a failed sync of the
+ * directory after the rename (fsync 1: "saved, but syncing its directory
+ * failed"), where the new file is in place and a .pvd keeps the entry it
+ * lists.
  *
  * **Memory.** A gj_vtk writes the grains through fixed buffers inside the
  * handle (the base64 text included): writing a snapshot allocates only the
