@@ -1,6 +1,6 @@
 /* The jet source: continuous inflow of a dense random jet, built from
- * blocks packed by radius growth (pack.h), each against the last rows of
- * the one before. Definitions: include/granjet/jet.h, doc/jet-source.md.
+ * blocks of random insertion relaxed by conjugate gradients (pack.h), each
+ * re-packing the top of the one before. Definitions: include/granjet/jet.h, doc/jet-source.md.
  * GSL only through rng.h (uniform draws: no error path). */
 #include "granjet/jet.h"
 
@@ -30,9 +30,10 @@ typedef struct {
  * steps (at most JET_PACK_MAX_STEPS an attempt; a jammed attempt stops in
  * some hundreds). A block that does not relax is drawn again from the same
  * stream (attempt 0 is the first): new centres for the fresh grains
- * (attempts 1 to JET_PACK_ATTEMPTS - 1), then for the movable top as well (it is not
- * final; a jam that the top and the fixed layer make between them outlasts
- * any draw of the fresh grains), and from attempt 2 JET_PACK_ATTEMPTS on
+ * (attempts 1 to JET_PACK_ATTEMPTS - 1), then for the movable top as well
+ * (it is not final; a jam that the top and the fixed layer make between
+ * them outlasts any draw of the fresh grains), and from attempt
+ * 2 JET_PACK_ATTEMPTS (8) on
  * the block is packed looser: each attempt leaves out twice as many of the
  * grains drawn last (1, 2, 4, ...), whose area the jet does without. */
 #define JET_PACK_MAX_STEPS 3000
@@ -154,29 +155,8 @@ static const gj_param_table jet_table = {jet_params, sizeof jet_params / sizeof 
 
 /* ---- Small helpers ------------------------------------------------------- */
 
-/* The capacity to allocate for n elements of `size` bytes when cap are
- * held: at least doubling; 0 if the byte count would overflow. */
-static size_t new_cap(size_t cap, size_t n, size_t size)
-{
-    size_t c = cap < 64 ? 64 : cap;
-    while (c < n) {
-        if (c > SIZE_MAX / 2 / size) return 0;
-        c *= 2;
-    }
-    return c;
-}
-
-/* Resizes ptr to c elements unless an earlier resize of the group failed
- * (ok = 0); a failed realloc keeps the old array, so a group whose
- * capacity is raised only once all have grown stays consistent. */
-#define JET_RESIZE(ptr, c, ok)                                                \
-    do {                                                                      \
-        if (ok) {                                                             \
-            void *q_ = realloc((ptr), (c) * sizeof *(ptr));                   \
-            if (q_ == NULL) (ok) = 0;                                         \
-            else (ptr) = q_;                                                  \
-        }                                                                     \
-    } while (0)
+/* One entry of a gj_grow_together() group. */
+#define GROW(ptr) {(void **)&(ptr), sizeof *(ptr)}
 
 static double rmax_of(const gj_jet *j) { return 1.0 + 0.5 * j->p; }
 
@@ -317,7 +297,7 @@ static size_t load_top(gj_jet *j, double base, double P, double hm, double hf)
             j->px[n] = j->slab[k].x;
             j->py[n] = y;
             j->pr[n] = j->slab[k].r;
-            j->pkind[n] = movable ? GJ_PACK_FULL : GJ_PACK_FIXED;
+            j->pkind[n] = movable ? GJ_PACK_MOVES : GJ_PACK_FIXED;
             j->pfit[n++] = !movable || y < face ? 1.0 : JET_FIT_MOVABLE;
             nfixed += !movable;
         }
@@ -389,36 +369,14 @@ static gj_status make_block(gj_jet *j)
         j->rng = r;
         j->rng_saved = saved;
     }
-    int ok = 1;
-    if (cap_all > j->pack_cap) {
-        size_t c = new_cap(j->pack_cap, cap_all, sizeof(double));
-        ok = c > 0;
-        JET_RESIZE(j->px, c, ok);
-        JET_RESIZE(j->py, c, ok);
-        JET_RESIZE(j->pr, c, ok);
-        JET_RESIZE(j->pfit, c, ok);
-        JET_RESIZE(j->pkind, c, ok);
-        if (ok) j->pack_cap = c;
-    }
-    if (ok && cap_all > j->made_cap) {
-        size_t c = new_cap(j->made_cap, cap_all, sizeof(jet_grain));
-        ok = c > 0;
-        JET_RESIZE(j->made_scratch, c, ok);
-        if (ok) j->made_cap = c;
-    }
-    if (ok && j->head + j->pending + cap_all > j->queue_cap) {
-        size_t c = new_cap(j->queue_cap, j->head + j->pending + cap_all, sizeof(jet_grain));
-        ok = c > 0;
-        JET_RESIZE(j->queue, c, ok);
-        if (ok) j->queue_cap = c;
-    }
-    if (ok && cap_all > j->slab_cap) {
-        size_t c = new_cap(j->slab_cap, cap_all, sizeof(jet_grain));
-        ok = c > 0;
-        JET_RESIZE(j->slab, c, ok);
-        if (ok) j->slab_cap = c;
-    }
-    if (!ok)
+    const gj_grow_array pack[] = {GROW(j->px), GROW(j->py), GROW(j->pr), GROW(j->pfit),
+                                  GROW(j->pkind)};
+    if (gj_grow_together(pack, sizeof pack / sizeof pack[0], &j->pack_cap, cap_all) != 0 ||
+        gj_grow((void **)&j->made_scratch, &j->made_cap, cap_all, sizeof *j->made_scratch) != 0 ||
+        j->head + j->pending > SIZE_MAX - cap_all ||
+        gj_grow((void **)&j->queue, &j->queue_cap, j->head + j->pending + cap_all,
+                sizeof *j->queue) != 0 ||
+        gj_grow((void **)&j->slab, &j->slab_cap, cap_all, sizeof *j->slab) != 0)
         return gj_fail(&j->base, GJ_ERR_NOMEM, "out of memory for a block of up to %zu grains",
                        cap_new);
     /* Keep the stream's state: restored if anything below fails. */
@@ -459,9 +417,9 @@ static gj_status make_block(gj_jet *j)
         /* From attempt JET_PACK_ATTEMPTS on, the movable top is drawn
          * again with the fresh grains. */
         const size_t keep = attempt < JET_PACK_ATTEMPTS ? nold : nfixed;
-        for (size_t k = keep; k < n; k++) j->pkind[k] = GJ_PACK_GROW;
+        for (size_t k = keep; k < n; k++) j->pkind[k] = GJ_PACK_MOVES;
         gj_status st = gj_pack_insert(n, keep, j->px, j->py, j->pr, j->pfit, JET_FIT_FRESH, D,
-                                      P, y0, JET_MAX_TRIES, jet_uniform, j->rng, NULL);
+                                      P, y0, JET_MAX_TRIES, jet_uniform, j->rng);
         if (st == GJ_ERR_NUMERIC) {
             memcpy(j->rng->state, j->rng_saved->state, j->rng->type->size);
             return gj_fail(&j->base, st, "no room found for a grain of block %zu after %d draws",
@@ -560,18 +518,10 @@ static gj_status check_entrance(gj_jet *j, gj_grains *g, size_t nnew)
             nold++;
     }
     if (nold == 0) return GJ_OK;
-    if (nold + nnew > j->check_cap) {
-        size_t c = new_cap(j->check_cap, nold + nnew, sizeof(double));
-        int ok = c > 0;
-        JET_RESIZE(j->cx, c, ok);
-        JET_RESIZE(j->cy, c, ok);
-        JET_RESIZE(j->cr, c, ok);
-        JET_RESIZE(j->cidx, c, ok);
-        if (!ok)
-            return gj_fail(&j->base, GJ_ERR_NOMEM,
-                           "out of memory checking %zu grains at the entrance", nold + nnew);
-        j->check_cap = c;
-    }
+    const gj_grow_array check[] = {GROW(j->cx), GROW(j->cy), GROW(j->cr), GROW(j->cidx)};
+    if (gj_grow_together(check, sizeof check / sizeof check[0], &j->check_cap, nold + nnew) != 0)
+        return gj_fail(&j->base, GJ_ERR_NOMEM, "out of memory checking %zu grains at the entrance",
+                       nold + nnew);
     size_t n = 0;
     double rbig = reach;
     for (size_t i = 0; i < g->count; i++) {
@@ -714,18 +664,10 @@ GJ_API gj_status gj_jet_feed(gj_jet *j, gj_grains *g, double dt)
     size_t due = 0;
     while (due < j->pending && j->queue[j->head + due].s < travel) due++;
     /* Room for everything that follows the additions, which cannot be undone. */
-    if (due > j->inject_cap) {
-        size_t c = new_cap(j->inject_cap, due, sizeof(double));
-        int ok = c > 0;
-        JET_RESIZE(j->ix, c, ok);
-        JET_RESIZE(j->iy, c, ok);
-        JET_RESIZE(j->ivx, c, ok);
-        JET_RESIZE(j->ivy, c, ok);
-        JET_RESIZE(j->ir, c, ok);
-        JET_RESIZE(j->iid, c, ok);
-        if (!ok) return gj_fail(&j->base, GJ_ERR_NOMEM, "out of memory injecting %zu grains", due);
-        j->inject_cap = c;
-    }
+    const gj_grow_array inject[] = {GROW(j->ix),  GROW(j->iy), GROW(j->ivx),
+                                    GROW(j->ivy), GROW(j->ir), GROW(j->iid)};
+    if (gj_grow_together(inject, sizeof inject / sizeof inject[0], &j->inject_cap, due) != 0)
+        return gj_fail(&j->base, GJ_ERR_NOMEM, "out of memory injecting %zu grains", due);
     if (j->nnz > SIZE_MAX - due ||
         gj_grow((void **)&j->nz, &j->nz_cap, j->nnz + due, sizeof *j->nz) != 0)
         return gj_fail(&j->base, GJ_ERR_NOMEM, "out of memory for the nozzle's record");
@@ -904,8 +846,8 @@ static gj_status load_grains(gj_ckr *r, const char *what, jet_grain *a, size_t n
 }
 
 /* What make_block() and gj_jet_feed() keep true between calls: the column
- * is blocks x L_b long and holds grain area phi D_j times its length to
- * within half a grain (make_block's target), every grain the clock has
+ * is blocks x L_b long and holds grain area phi D_j times its length, less
+ * area_dropped, to within half a grain (make_block's target), every grain the clock has
  * brought in front of the entrance is made (feed makes blocks until the
  * horizon passes the travel) and injected (the queue starts behind it).
  * Without these a hostile file could ask the next feed for a block of

@@ -1,4 +1,5 @@
-/* Dense packings by radius growth; see pack.h. */
+/* Dense random packings: radius growth, relaxation by conjugate gradients,
+ * random insertion; see pack.h. */
 #include "pack.h"
 
 #include <float.h>
@@ -19,24 +20,11 @@ static void wrap(size_t n, double *c, double period)
     }
 }
 
-/* Drops the pairs of two fixed grains (w = 0 both): nothing can move them,
- * and their overlap is not this packing's to judge. */
-static void drop_fixed_pairs(gj_cell_pairs *pairs, const double *w)
-{
-    size_t kept = 0;
-    for (size_t k = 0; k < pairs->count; k++) {
-        const gj_cell_pair *p = &pairs->pairs[k];
-        if (w[p->i] == 0.0 && w[p->j] == 0.0) continue;
-        pairs->pairs[kept++] = *p;
-    }
-    pairs->count = kept;
-}
-
 /* Relaxes the discs of radii rs until the largest overlap is below tol or
  * max_rounds rounds are spent; returns the largest overlap found by the
  * last full pair search. */
 static gj_status relax(size_t n, double *x, double *y, const double *rs, const double *w,
-                       int any_fixed, double lx, double ly, double tol, size_t max_rounds,
+                       double lx, double ly, double tol, size_t max_rounds,
                        gj_cells *cells, gj_cell_pairs *pairs, gj_pack_stats *st, double *worst)
 {
     double rmax = 0.0;
@@ -50,7 +38,6 @@ static gj_status relax(size_t n, double *x, double *y, const double *rs, const d
         gj_status s = gj_cells_build(cells, n, x, y, 2.0 * rmax + margin, lx, ly);
         if (s == GJ_OK) s = gj_cells_pairs(cells, x, y, rs, margin, pairs);
         if (s != GJ_OK) return s;
-        if (any_fixed) drop_fixed_pairs(pairs, w);
         st->rounds++;
         gj_separate_stats sep;
         /* Zero slop: remove every overlap; the pass count bounds a round. */
@@ -66,7 +53,6 @@ static gj_status relax(size_t n, double *x, double *y, const double *rs, const d
             s = gj_cells_build(cells, n, x, y, 2.0 * rmax, lx, ly);
             if (s == GJ_OK) s = gj_cells_pairs(cells, x, y, rs, 0.0, pairs);
             if (s != GJ_OK) return s;
-            if (any_fixed) drop_fixed_pairs(pairs, w);
             double found = 0.0;
             for (size_t k = 0; k < pairs->count; k++) {
                 const gj_cell_pair *p = &pairs->pairs[k];
@@ -84,13 +70,6 @@ gj_status gj_pack_grow(size_t n, double *x, double *y, const double *r, double l
                        double s0, size_t stages, double tol, size_t max_rounds,
                        gj_pack_stats *stats)
 {
-    return gj_pack_grow_kinds(n, x, y, r, NULL, lx, ly, s0, stages, tol, max_rounds, stats);
-}
-
-gj_status gj_pack_grow_kinds(size_t n, double *x, double *y, const double *r,
-                             const unsigned char *kind, double lx, double ly, double s0,
-                             size_t stages, double tol, size_t max_rounds, gj_pack_stats *stats)
-{
     gj_pack_stats st = {0, 0, 0.0, 0};
     if (stats) *stats = st;
     if (n == 0) return GJ_OK;
@@ -99,11 +78,7 @@ gj_status gj_pack_grow_kinds(size_t n, double *x, double *y, const double *r,
     double *rs = malloc(2 * n * sizeof *rs);
     if (rs == NULL) return GJ_ERR_NOMEM;
     double *w = rs + n;
-    int any_fixed = 0;
-    for (size_t k = 0; k < n; k++) { /* equal shares; a fixed grain takes none */
-        w[k] = kind != NULL && kind[k] == GJ_PACK_FIXED ? 0.0 : 1.0;
-        any_fixed |= w[k] == 0.0;
-    }
+    for (size_t k = 0; k < n; k++) w[k] = 1.0; /* equal shares */
     gj_cells cells;
     gj_cell_pairs pairs;
     gj_cells_init(&cells);
@@ -112,13 +87,10 @@ gj_status gj_pack_grow_kinds(size_t n, double *x, double *y, const double *r,
     double worst = 0.0;
     for (size_t stage = 1; stage <= stages && s == GJ_OK; stage++) {
         double scale = s0 + (1.0 - s0) * (double)stage / (double)stages;
-        /* Only growing grains are scaled: shrunk, fixed ones would open gaps
-         * that a growing grain could enter and then be caged in. */
-        for (size_t k = 0; k < n; k++)
-            rs[k] = kind != NULL && kind[k] != GJ_PACK_GROW ? r[k] : scale * r[k];
+        for (size_t k = 0; k < n; k++) rs[k] = scale * r[k];
         int last = stage == stages;
         /* Intermediate stages only need to be roughly overlap-free. */
-        s = relax(n, x, y, rs, w, any_fixed, lx, ly, last ? tol : fmax(tol, 0.02), last ? max_rounds : 50,
+        s = relax(n, x, y, rs, w, lx, ly, last ? tol : fmax(tol, 0.02), last ? max_rounds : 50,
                   &cells, &pairs, &st, &worst);
     }
     wrap(n, x, lx);
@@ -445,9 +417,9 @@ gj_status gj_pack_relax(size_t n, double *x, double *y, const double *r,
     if (stats) *stats = st;
     if (n == 0) return GJ_OK;
     if (!(lx > 0.0) || !(ly > 0.0) || !(tol >= 0.0)) return GJ_ERR_INVALID;
-    if (n >= UINT32_MAX || n > SIZE_MAX / 11 / sizeof(double)) return GJ_ERR_SIZE;
+    if (n >= UINT32_MAX || n > SIZE_MAX / 9 / sizeof(double)) return GJ_ERR_SIZE;
     relax_work w = {.n = n, .x = x, .y = y, .r = r};
-    w.move = malloc(11 * n * sizeof *w.move);
+    w.move = malloc(9 * n * sizeof *w.move); /* move, g, h, q, o: x and y each */
     if (w.move == NULL) return GJ_ERR_NOMEM;
     w.gx = w.move + n;
     w.gy = w.gx + n;
@@ -487,9 +459,8 @@ static double insert_reach(size_t k, size_t q, size_t nold, const double *r, con
 
 gj_status gj_pack_insert(size_t n, size_t nold, double *x, double *y, const double *r,
                          const double *fit_old, double fit_new, double lx, double ly, double y0,
-                         size_t max_tries, gj_pack_uniform uniform, void *state, size_t *tries)
+                         size_t max_tries, gj_pack_uniform uniform, void *state)
 {
-    if (tries) *tries = 0;
     if (n <= nold) return GJ_OK;
     if (!(lx > 0.0) || !(ly > y0) || !(y0 >= 0.0) || max_tries == 0) return GJ_ERR_INVALID;
     double rmax = 0.0;
@@ -500,7 +471,7 @@ gj_status gj_pack_insert(size_t n, size_t nold, double *x, double *y, const doub
     if (n > SIZE_MAX / sizeof(size_t) - cx * cy) return GJ_ERR_SIZE;
     size_t *head = malloc((cx * cy + n) * sizeof *head);
     if (head == NULL) return GJ_ERR_NOMEM;
-    size_t *next = head + cx * cy, drawn = 0;
+    size_t *next = head + cx * cy;
     for (size_t c = 0; c < cx * cy; c++) head[c] = SIZE_MAX;
     gj_status s = GJ_OK;
     for (size_t k = 0; k < n && s == GJ_OK; k++) {
@@ -526,7 +497,6 @@ gj_status gj_pack_insert(size_t n, size_t nold, double *x, double *y, const doub
                     break;
                 }
             }
-            drawn += t + 1;
             if (t < max_tries) break;
             if (fit == 0.0) {
                 s = GJ_ERR_NUMERIC;
@@ -540,6 +510,5 @@ gj_status gj_pack_insert(size_t n, size_t nold, double *x, double *y, const doub
         head[c] = k;
     }
     free(head);
-    if (tries) *tries = drawn;
     return s;
 }

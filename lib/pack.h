@@ -1,7 +1,6 @@
-/* Private: dense random packings of discs, for the jet's inflow (issue 4:
- * random insertion, gj_pack_insert, and relaxation at full size,
- * gj_pack_relax) and the benchmarks (issue 3: radius growth,
- * gj_pack_grow).
+/* Private: dense random packings of discs, for the jet's inflow (random
+ * insertion, gj_pack_insert, and relaxation at full size, gj_pack_relax)
+ * and the benchmarks (radius growth, gj_pack_grow).
  *
  * Radius growth:
  * The grains start at given centres (for example uniform at random); their
@@ -34,24 +33,11 @@ gj_status gj_pack_grow(size_t n, double *x, double *y, const double *r, double l
                        double s0, size_t stages, double tol, size_t max_rounds,
                        gj_pack_stats *stats);
 
-/* Kinds of grain for gj_pack_grow_kinds(). */
+/* Kinds of grain for gj_pack_relax(). */
 enum {
-    GJ_PACK_GROW = 0,  /* grows from s0 and is pushed: gj_pack_grow()'s grains */
-    GJ_PACK_FIXED = 1, /* full size from the first stage, never pushed */
-    GJ_PACK_FULL = 2   /* full size from the first stage, pushed like the others */
+    GJ_PACK_MOVES = 0, /* moved by the relaxation */
+    GJ_PACK_FIXED = 1  /* never moved; pairs of two fixed grains are left out */
 };
-
-/* gj_pack_grow() with a kind per grain (kind NULL: all GJ_PACK_GROW, which
- * is gj_pack_grow()). A fixed grain in a periodic direction must already lie
- * in [0, L), so the wrap leaves it alone. Pairs of two fixed grains are left
- * out altogether, neither pushed nor counted in the overlap: a fixed set
- * that was overlap-free to tol stays acceptable whatever rounding shifted it
- * by. Start growing grains where their full size clears the fixed discs:
- * one placed inside a hole between them too small for it stays caged. The
- * kinds are gj_pack_relax()'s too, GJ_PACK_GROW and GJ_PACK_FULL alike. */
-gj_status gj_pack_grow_kinds(size_t n, double *x, double *y, const double *r,
-                             const unsigned char *kind, double lx, double ly, double s0,
-                             size_t stages, double tol, size_t max_rounds, gj_pack_stats *stats);
 
 /* Relaxes the n discs of radii r at (x, y) in the box [0, lx) x [0, ly),
  * periodic both ways, by minimising the overlap energy
@@ -83,10 +69,9 @@ typedef double (*gj_pack_uniform)(void *state);
  * grains before it: an old one q < nold by fit_old[q] r_k + r_q, a new one
  * by fit_new (r_k + r_q). A grain that finds no room in max_tries draws is
  * drawn again (up to max_tries more) clear of the old grains only;
- * GJ_ERR_NUMERIC if that fails too. Old centres must lie in the box.
- * *tries (may be NULL): the draws made (two uniform numbers each). */
+ * GJ_ERR_NUMERIC if that fails too. Old centres must lie in the box. */
 gj_status gj_pack_insert(size_t n, size_t nold, double *x, double *y, const double *r,
                          const double *fit_old, double fit_new, double lx, double ly, double y0,
-                         size_t max_tries, gj_pack_uniform uniform, void *state, size_t *tries);
+                         size_t max_tries, gj_pack_uniform uniform, void *state);
 
 #endif

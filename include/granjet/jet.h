@@ -15,8 +15,9 @@
  * matter): fresh grains are inserted at random centres above the column's
  * top and relaxed at full size (the overlap energy minimised) until no
  * overlap exceeds relax_tol, the paper's random insertion relaxed in
- * flight; a block that jams is drawn again from the stream, and after
- * three such draws packed with fewer grains. Each block re-packs the top 8 (1 + p/2) of the column (still
+ * flight; a block that jams is drawn again from the stream (three times
+ * its fresh grains, four times with its movable top too), then packed with
+ * fewer grains. Each block re-packs the top 8 (1 + p/2) of the column (still
  * movable: not final) together with the fresh grains, over a fixed layer
  * 4 (1 + p/2) deep below it; grains below the re-packed top are final and
  * never move again. The column up to each block's end holds grain area
@@ -170,9 +171,10 @@ GJ_API gj_status gj_jet_param_choice(gj_jet *jet, const char *name, size_t index
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_INVALID for a bad dt;
  *         #GJ_ERR_STATE if an entering grain would overlap (the message
  *         names the grain in the domain by id and the overlap);
- *         #GJ_ERR_NUMERIC if no room is found to draw a fresh grain (a
- *         block that does not relax is drawn again or packed looser, not
- *         an error); #GJ_ERR_SIZE for a dt that would bring in more
+ *         #GJ_ERR_NUMERIC if no room is found to draw a fresh grain, or
+ *         if a block still does not relax with every fresh grain left out
+ *         (a block that jams is drawn again or packed looser, not an
+ *         error); #GJ_ERR_SIZE for a dt that would bring in more
  *         than 5e7 grains at once, or for a block
  *         too large; #GJ_ERR_NOMEM. On error no grain is added, the
  *         clock and the injected count are unchanged and the nozzle's
@@ -207,7 +209,7 @@ GJ_API gj_status gj_jet_injected(gj_jet *jet, uint64_t *count);
  * made, from the front), "max_overlap" (largest overlap any block's packing
  * left, over the smaller radius), "rounds" (pair lists the packings found),
  * "steps" (their gradient steps: the cost), "redraws" (packing attempts
- * drawn again because the last jammed), "retopped" (blocks whose movable
+ * drawn again because the last jammed or pushed a grain too deep), "retopped" (blocks whose movable
  * top was drawn again too), "dropped" (grains left out by looser
  * packings), "area_dropped" (their area), "in_nozzle" (grains the nozzle
  * holds on free flight).
