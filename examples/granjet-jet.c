@@ -65,7 +65,7 @@ typedef struct {
     const char *out, *resume;
     double checkpoint_every, stop_after, vtk_every;
     char encoding[16];
-    int quiet, given_checkpoint_every, given_out;
+    int quiet, given_checkpoint_every, given_out, given_encoding;
     const char *given[64]; /* the run's options on the command line (a resume repeats them) */
     size_t ngiven;
 } session;
@@ -106,6 +106,7 @@ static int session_option(session *s, const char *flag, const char *value)
         gj_vtk_destroy(v);
         if (rc) return rc;
         snprintf(s->encoding, sizeof s->encoding, "%s", value);
+        s->given_encoding = 1;
     } else
         return 1;
     if (*value == '\0') return bad(flag, "needs a non-empty value");
@@ -144,8 +145,9 @@ static int parse_args(int argc, char **argv, gj_impact *imp, session *s)
         gj_status st = rc == 1 ? gj_impact_set_text(imp, name, value) : GJ_OK;
         if (st == GJ_ERR_UNKNOWN_PARAM) return bad(flag, "unknown option");
         if (st != GJ_OK) return bad(flag, gj_impact_errmsg(imp));
-        if ((rc == 1 || strncmp(flag, "--vtk-", 6) == 0) && s->ngiven < 64)
-            s->given[s->ngiven++] = arg;
+        if (rc != 1 && strncmp(flag, "--vtk-", 6) != 0) continue;
+        if (s->ngiven == sizeof s->given / sizeof *s->given) return bad(flag, "64 options at most");
+        s->given[s->ngiven++] = arg;
     }
     return 0;
 }
@@ -537,9 +539,7 @@ int main(int argc, char **argv)
     if (rc < 0) print_usage(cli);
     if (rc == 0 && strlen(s.out) > 3900) rc = bad("--out", "is longer than 3900 bytes");
     if (rc == 0 && s.resume && strlen(s.resume) > 3900) rc = bad("--resume", "is longer than 3900 bytes");
-    int encoding_given = 0;
-    for (size_t k = 0; k < s.ngiven; k++) encoding_given |= strncmp(s.given[k], "--vtk-encoding", 14) == 0;
-    if (rc == 0 && !s.resume && encoding_given && s.vtk_every == 0)
+    if (rc == 0 && !s.resume && s.given_encoding && s.vtk_every == 0)
         rc = bad("--vtk-encoding", "has no effect without --vtk-every K (no VTK files)");
     if (rc != 0) goto done;
     /* a new run's experiment is the command line's; a resumed one, the checkpoint's */

@@ -1,5 +1,5 @@
 /* granjet-jet's pictures (jet_pictures.h): everything they show is read
- * from the experiment's handles. */
+ * from the experiment: its handles, results and parameters. */
 #define _POSIX_C_SOURCE 200809L
 #include "jet_pictures.h"
 

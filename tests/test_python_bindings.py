@@ -837,8 +837,15 @@ elif GROUP == "impact":
               "close, advance and run from the callback raise: %s" % seen[:3])
         del seen[:]
         d.run(progress=lambda done, total: ck_callback(done, total) or done >= 8)
-        check(len(seen) == 6 and d.result("steps") == 8 and "running" in seen[0],
-              "a checkpoint save and load from the callback raise: %s" % seen[:2])
+        check(len(seen) == 3 and d.result("steps") == 8 and "running" in seen[0],
+              "a checkpoint load from the callback raises, a save does not: %s" % seen[:2])
+        e = granjet.Impact(dj=8)
+        ck2 = granjet.Checkpoint().add(e)
+        ck2.load(ck_path)
+        check(e.result("steps") == 8, "the save from the callback holds step 8: %s"
+              % e.result("steps"))
+        ck2.close()
+        e.close()
         ck.close()
         d.close()
         # the file handle

@@ -3,10 +3,10 @@
 targets at grain friction mu = 0 and 1, with the A - B = 0.35 curve
 (Psi0 = acos(1 - 0.35 chi), and its small-chi form sqrt(0.7 chi)) and the
 ideal-fluid (2D Euler, flat plate) angle. The curves are exact (the library's
-gj_cone and gj_euler); the points are runs of the experiment (granjet.Impact) (square target,
+gj_cone and gj_euler); the points are runs of the experiment (granjet.Impact; square target,
 eps = 0.9, p = 0.4, phi = 0.82, seed 1, dt = 0.04; chi >= 2: the cone takes
-the grains at least one D_j beside the target, PHYSICS.md). Error bars: the
-sample std of granjet-jet's 4 measurement windows (the paper's).
+the grains at least one D_j beside the target, as the paper does; doc/jet.md). Error bars: the
+sample std of the experiment's 4 measurement windows (the paper's).
 
 Scales: default D_j = 20 grain diameters, chi in {0.25, 0.5, 0.75, 1, 1.5, 2,
 2.5, 3}, 32 runs (measured: 8 min wall, 4.4 min CPU, one core of a shared

@@ -7,12 +7,12 @@
 - fig3b_transverse.png (Fig. 3b): v_x on the line 0.25 D_t off the centre line
   against the height above the target's face, two mu, stick and slip.
 - fig3c_longitudinal.png (Fig. 3c): -v_y on the centre line against height, on
-  linear and logarithmic axes, with granjet-jet's deadzone fits (exponential
+  linear and logarithmic axes, with the experiment's deadzone fits (exponential
   creep s = A exp(h/ell) or linear s = a h, over its fit range).
 
 Runs (granjet.Impact): square target, chi = 0.5, eps = 0.9, p = 0.4, seed 1,
 dt = 0.04, rule in {slip, stick} x mu in {0.01, 1}: 4 runs. The fields are
-granjet-jet's (cells of one grain diameter, averaged over its 4 measurement
+the experiment's (cells of one grain diameter, averaged over its 4 measurement
 windows after the steady state; doc/jet.md, doc/analysis.md).
 Scales: default D_j = 40 grain diameters (measured: 9 min wall, 4.4 min CPU,
 one core of a shared 2-vCPU VM); --paper D_j = 100 (estimated 2-2.5 h: 30-36
@@ -59,7 +59,7 @@ def profile(d, name, col):
 def local_exp_fit(lon, lo=1e-3, hi=0.1):
     """Decay length inside the dead region: least squares of ln(-v_y) against
     h over the rows above the face with lo <= -v_y / U0 <= hi (the region
-    granjet-jet calls dead is below 0.1 U0). granjet-jet's own fit runs up to
+    the experiment calls dead is below 0.1 U0). the experiment's own fit runs up to
     0.5 U0 and so mostly measures the flow above the deadzone."""
     pts = [(h, math.log(-v)) for h, v in zip(lon["h"], lon["vy"])
            if h > 0 and fc.finite(v) and lo <= -v <= hi]

@@ -2,7 +2,7 @@
 """Paper Fig. 6: the fraction of energy gamma(b) lost in one collision of two
 discs with no initial spin, against the collision parameter b, for several
 grain friction coefficients mu (eps = 0.9, the paper's translational-energy
-convention: spin created counts as lost; PHYSICS.md).
+convention: spin created counts as lost; doc/theory.md, section 2).
 
 Exact (no jet, any scale): gj_dissipation_gamma_array on 1001 points of b in
 [0, 1]; the stick/slip switch b*(mu) and the dense-limit D(mu) are marked.

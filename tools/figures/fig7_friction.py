@@ -3,7 +3,7 @@
 slip, with the fits A - B = C0 - C1 D(mu) of the mean-field theory; inset
 (Fig. 7b): A - B against the restitution eps at mu = 0.2.
 
-Points: runs of the experiment (granjet.Impact) (square target, chi = 0.5, p = 0.4, phi = 0.82,
+Points: runs of the experiment (granjet.Impact; square target, chi = 0.5, p = 0.4, phi = 0.82,
 seed 1, dt = 0.04); error bars: the sample std of the 4 measurement windows
 (the paper's). D(mu): the library's dissipation integral (gj_dissipation) in
 the dense limit lambda = 2r, eps = 0.9, discs (q = 1/3), translational energy

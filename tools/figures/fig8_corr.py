@@ -6,12 +6,12 @@ p = 0.3).
 
 Runs (granjet.Impact): stick, mu = 1, chi = 0.5 (the paper's polydispersity
 runs), eps = 0.9, seed 1, dt = 0.04, p in {0, 0.1, 0.2, 0.3, 0.4}. C(r), g(r)
-and the decay length are granjet-jet's (gj_corr: measured in the upper 40 % of
+and the decay length are the experiment's (gj_corr: measured in the upper 40 % of
 the free jet below the nozzle, over the 4 measurement windows; the decay fit
 of ln(g - 1) at the peaks, Poisson-weighted, contact peak left out;
 doc/analysis.md). The middle panel shows the peaks (found by the library's
-gj_corr_find_peaks on granjet-jet's g(r)) with a line of slope -1/ell through
-the fitted ones, ell being granjet-jet's. As a check of how much ell depends
+gj_corr_find_peaks on the experiment's g(r)) with a line of slope -1/ell through
+the fitted ones, ell being the experiment's. As a check of how much ell depends
 on the fit, gj_corr_fit_decay is also run with equal weights on the peaks up
 to 10 radii and on all of them (JSON; the first in the right panel).
 

@@ -34,13 +34,14 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-# The paper's scale (PHYSICS.md): D_j = 100 grain diameters; our default
+# The paper's scale (doc/jet.md, "Physics record"): D_j = 100 grain diameters; our default
 # reduced scales are chosen per figure (each docstring says which).
 PAPER_DJ = 100
 PAPER_AB = 0.35          # the paper's reference line A - B = 0.35
 
 # The experiment's defaults (granjet.Impact, granjet-jet's), written out so
-# that every run records them.
+# that every run records them; dt 0.04 is what the default dt = 0 gives at
+# u0 = 1 (0.04 / u0).
 JET_DEFAULTS = {"chi": 0.5, "rule": "stick", "mu": 0.5, "eps": 0.9, "p": 0.4, "phi": 0.82,
                 "seed": 1, "dt": 0.04, "target": "square"}
 
@@ -231,10 +232,11 @@ class JetRunner:
 
     def __init__(self, args):
         self.args = args
+        lib = os.environ.get("GRANJET_LIBRARY") or library_path(args.build)
+        if not os.path.exists(lib):   # before the import, which would fail on it
+            sys.exit("%s: not found (build first: meson compile -C %s)" % (lib, args.build))
         self.g = granjet(args)
         lib = self.g.library_path
-        if not os.path.exists(lib):
-            sys.exit("%s: not found (build first: meson compile -C %s)" % (lib, args.build))
         self.binaries = _sha256(os.path.realpath(lib))[:16]
         self.used = []           # every run this figure used, in order
         self.failed = []         # attempts whose jet source failed (retried with the next seed)
@@ -283,8 +285,11 @@ class JetRunner:
                 with self.g.Impact(**full) as imp:
                     imp.run()
                     imp.write_results(tmp)
-            except self.g.Error as e:   # cached too: the same seed fails again
-                meta["failed"] = str(e)
+            except self.g.Error as e:
+                if e.code != self.g.ERR_NUMERIC:   # a bad parameter, an I/O error: not the seed's
+                    shutil.rmtree(tmp, ignore_errors=True)
+                    raise
+                meta["failed"] = str(e)   # cached too: the same seed fails again
             meta.update({"wall_s": time.monotonic() - t0, "cpu_s": _self_cpu() - u0,
                          "load_average": list(os.getloadavg()),
                          "created_utc": datetime.datetime.now(datetime.timezone.utc)

@@ -168,7 +168,6 @@ class Handle:
             raise Error(st, "cannot create a gj_%s handle: %s" % (m, strerror(st)),
                         "gj_%s_create" % m)
         self._h = h
-        self._fn = {}
         if params:
             self.set(**params)
 
@@ -178,7 +177,6 @@ class Handle:
         makes it unusable, and closing the owner closes it."""
         obj = cls.__new__(cls)
         obj._h = ptr
-        obj._fn = {}
         obj._owner = owner
         obj._fresh()
         return obj

@@ -756,16 +756,21 @@ class Checkpoint(Handle):
             if h.closed:
                 raise ClosedHandleError("a registered %s was closed: clear() and register "
                                         "open handles" % type(h).__name__)
-            if getattr(h, "_busy", False):
-                raise RuntimeError("a registered %s is running (saved or loaded from its "
-                                   "progress callback?)" % type(h).__name__)
 
     def save(self, path):
+        """Saves the registered handles; allowed from an Impact's progress
+        callback (a checkpoint during run())."""
         self._check_open()
         self._call("save", os.fsencode(path))
 
     def load(self, path):
+        """Loads into the registered handles; refused while one of them is
+        running (from its progress callback)."""
         self._check_open()
+        for h in self._registered:
+            if getattr(h, "_busy", False):
+                raise RuntimeError("a registered %s is running: a checkpoint cannot be loaded "
+                                   "into it from its progress callback" % type(h).__name__)
         self._call("load", os.fsencode(path))
 
     @property
@@ -896,23 +901,16 @@ class Impact(Handle):
         """Runs to the end and returns results() (a dict: the content of
         results.json). progress(done, total), if given, is called every
         `every` steps (total: the steps the run is estimated to take); a
-        truthy return stops the run there, and run() returns None (advance()
-        or run() go on later). Ctrl-C stops between two steps and raises
-        KeyboardInterrupt with the experiment valid."""
+        truthy return stops the run there, and run() returns None unless the
+        run is finished (advance() or run() go on later). Ctrl-C stops
+        between two steps and raises KeyboardInterrupt with the experiment
+        valid."""
         every = int(every)
         if every < 1:
             raise ValueError("every must be >= 1, got %d" % every)
-        stopped = []
-
-        def relay(done, total):
-            if progress is not None and progress(done, total):
-                stopped.append(1)
-                return 1
-            return 0
-
-        self._running(lambda: _with_progress(relay, every,
+        self._running(lambda: _with_progress(progress, every,
                                              lambda cb: self._call("run", cb, None)))
-        return None if stopped else self.results()
+        return self.results() if self.result("finished") else None
 
     def result(self, name):
         """One result by name (impact.h lists them); granjet.Error with
