@@ -435,7 +435,7 @@ static int summary(void)
 
     printf("libgranjet %s: mean-field theory of the dense granular jet impact\n", gj_version_string());
     printf("(Guttenberg, 'Microscopic dissipation in a cohesionless granular jet impact';\n"
-           " corrections in PHYSICS.md). Discs, eps = 0.9, lengths in mean radii.\n\n");
+           " corrections in doc/theory.md). Discs, eps = 0.9, lengths in mean radii.\n\n");
 
     printf("Collision parameters P(b), dense limit lambda = 2r: P(b) = 2/(pi sqrt(1-b^2))\n");
     const double lambdas[] = {2.0, 2.1, 3.0, INFINITY};

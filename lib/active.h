@@ -1,5 +1,5 @@
 /* Private: active sets for the Gauss-Seidel loops of the step (the
- * collision solve and the position correction; issue 3).
+ * collision solve and the position correction; doc/method.md, steps 5 and 7).
  *
  * Both loops visit a list of items (contacts, pairs) that each join two
  * grains. After a first full pass, an item needs a visit only when one of

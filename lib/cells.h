@@ -1,6 +1,7 @@
 /* Private: the uniform cell grid of the stepper and its neighbour-pair
- * search (issue 3). Works on plain coordinate arrays, so it serves the
- * stepper, the boundary code and the analysis modules alike.
+ * search (doc/method.md, "Cell grid and neighbour pairs"). Works on plain
+ * coordinate arrays, so it serves the stepper, the boundary code and the
+ * analysis modules alike.
  *
  * Build: a counting sort of the grains by cell gives `order` (grain indices
  * grouped by cell, ascending index within a cell) and `start` (the first

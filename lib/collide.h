@@ -1,6 +1,7 @@
-/* Private: the collision solve of the stepper (issue 3): impulses at a set
- * of contacts under the rule of PHYSICS.md, with restitution applied once
- * per collision (Poisson's hypothesis) and Coulomb friction.
+/* Private: the collision solve of the stepper (doc/method.md, step 5):
+ * impulses at a set of contacts under the rule of doc/theory.md, section 2,
+ * with restitution applied once per collision (Poisson's hypothesis) and
+ * Coulomb friction.
  *
  * The solve has two phases over the same contacts:
  *  1. compression: sequential impulses (projected Gauss-Seidel) drive every

@@ -56,7 +56,7 @@ libgranjet = library('granjet', gj_sources, version_h,
   install : true)
 
 # The objects linked statically, for tests that must reach private symbols
-# or interpose allocation (see TOOLCHAIN.md: --wrap cannot see inside a .so).
+# or interpose allocation (-Wl,--wrap cannot reach calls made inside a .so).
 libgranjet_static_for_tests = static_library('granjet_internal', gj_sources, version_h,
   include_directories : gj_inc,
   c_args : gj_c_args,

@@ -1,5 +1,5 @@
-/* Private: reuse of the stepper's pair search across steps (a Verlet list,
- * issue 3).
+/* Private: reuse of the stepper's pair search across steps (a Verlet list;
+ * doc/method.md, step 2).
  *
  * A build orders the grains by cell (cells.h: the slots) and keeps every
  * pair closer than margin + skin: the candidates. While no grain has moved

@@ -1,5 +1,5 @@
 /* Private: overlap removal at the position level for the stepper
- * (issue 3). Overlapping pairs are pushed apart along their centre line,
+ * (doc/method.md, step 7). Overlapping pairs are pushed apart along their centre line,
  * each grain by its share of the inverse mass, in Gauss-Seidel passes that
  * recompute the distance of every pair. Velocities are not touched, so the
  * kinetic energy cannot change, and every push keeps the centre of mass

@@ -1,4 +1,4 @@
-/* Private: one timestep of the hard-disc engine (issue 3), assembled from
+/* Private: one timestep of the hard-disc engine (doc/method.md), assembled from
  * the cell grid (cells.h), the collision solve (collide.h) and the overlap
  * removal (separate.h), on a grains handle. The public stepper handle, the
  * target and the boundary rules are built on this next; for now it serves

@@ -1,5 +1,5 @@
-/* Benchmark: run time against error on the peers' jet scene (issue 3 §4;
- * shared/peers/README.md). A column 200 wide (100 mean diameters) at
+/* Benchmark: run time against error on the peers' jet scene
+ * (doc/performance.md). A column 200 wide (100 mean diameters) at
  * phi = 0.82, radii uniform on [0.8, 1.2], moving at (0, -1) plus Gaussian
  * noise of rms 0.1 per component, eps = 0.9, mu = 0.5, spin on, hits a
  * fixed square target [0, 200] x [-201.3, -1.3] whose top face is 0.1
@@ -315,7 +315,7 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
     free(vy);
 }
 
-/* Luding 2001's fluid equation of state of hard discs (PHYSICS.md). */
+/* Luding 2001's fluid equation of state of hard discs (doc/method.md, "Verified"). */
 static double luding_Z(double phi)
 {
     double chi = (1.0 - 7.0 * phi / 16.0) / ((1.0 - phi) * (1.0 - phi)) -

@@ -1,6 +1,6 @@
 /* Shared cmocka glue: one binary holds several groups, and each meson test
- * runs one group chosen by argv[1] (cmocka 1.1.5 + several groups in one run
- * confuses meson's TAP reader; see TOOLCHAIN.md). */
+ * runs one group chosen by argv[1] (cmocka 1.1.5 prints a TAP plan per group,
+ * and meson's TAP reader calls several plans in one run an error). */
 #ifndef GJ_TEST_H
 #define GJ_TEST_H
 

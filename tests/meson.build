@@ -76,7 +76,8 @@ foreach name, spec : gj_unit_tests
 endforeach
 
 # Allocation failures: the library's objects linked statically, so that
-# -Wl,--wrap reaches the malloc/realloc calls inside them (TOOLCHAIN.md).
+# -Wl,--wrap reaches the malloc/realloc calls inside them (it cannot reach
+# calls made inside a shared library).
 gj_wrap_args = ['-Wl,--wrap=malloc', '-Wl,--wrap=realloc', '-Wl,--wrap=calloc']
 if cc.has_multi_link_arguments(gj_wrap_args)
   nomem_exe = executable('test_nomem', files('test_nomem.c'),

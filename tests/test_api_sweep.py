@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Bad input on every exported function (issue 6, section 1), through ctypes.
+"""Bad input on every exported function (doc/reliability.md, section 1), through ctypes.
 
 For each function of the module's declaration table (which the bindings test
 proves equal to the library's exports and headers), starting from valid

@@ -1,4 +1,4 @@
-/* Checkpoint and restart (issue 6, section 2).
+/* Checkpoint and restart (doc/reliability.md, section 2).
  *
  * restart: run(2N) and run(N) + save + load into fresh, unconfigured
  *          handles + run(N) give the same bits, for a stick and a slip jet

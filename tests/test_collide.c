@@ -21,7 +21,7 @@ typedef struct {
     double x[2], y[2], vx[2], vy[2], w[2], r[2], m[2], I[2], inv_m[2], inv_I[2];
 } pair_state;
 
-/* The rule of PHYSICS.md written out for one pair (j may be a wall). */
+/* The collision rule (doc/theory.md, section 2) written out for one pair (j may be a wall). */
 static void analytic(pair_state *p, int wall, double nx, double ny, double eps, double mu,
                      double beta0)
 {

@@ -30,7 +30,7 @@ static double uniform(void)
     return (double)(rng_state >> 11) / 9007199254740992.0;
 }
 
-/* Two discs collide under the rule of PHYSICS.md, written out here
+/* Two discs collide under the rule of doc/theory.md, section 2, written out here
  * independently of the library. Returns the fraction of translational
  * (total) kinetic energy lost. kappa = I / (m r^2). */
 static void collide(double b, double mu, double eps, double beta0, double kappa, double ri,
@@ -161,7 +161,7 @@ static void integral_dense_closed_form(void **state)
                 gj_dissipation_destroy(d);
             }
     print_message("dense limit: largest relative difference from the closed form %.2e\n", worst);
-    /* The limits of PHYSICS.md. */
+    /* The limits of doc/theory.md, section 3 ("Limits"). */
     gj_dissipation *d = new_d(0.9, 2.0, 1.0 / 3.0, 0.0, GJ_ENERGY_TRANSLATIONAL);
     double D0, Dinf;
     assert_int_equal(gj_dissipation_integral(d, 0.0, &D0, NULL, NULL), GJ_OK);

@@ -90,7 +90,7 @@ static void add_assigns_ids_and_defaults(void **state)
         assert_int_equal(id, k);
         assert_int_equal(gj_grains_index_of(g, k, &index), GJ_OK);
         assert_int_equal(index, k);
-        /* PHYSICS.md: m = r^2, I = m r^2 / 2 by default; no velocity given:
+        /* doc/method.md, "Layout": m = r^2, I = m r^2 / 2 by default; no velocity given:
          * at rest; flags clear. */
         grain_rec rec = grain_by_id(g, k);
         double rr = r[k];

@@ -1,6 +1,6 @@
 /* Allocation failure: the library's objects are linked statically with
- * -Wl,--wrap=malloc,--wrap=realloc (a .so would not see the wrap, see
- * TOOLCHAIN.md), so a test can make the k-th allocation fail. */
+ * -Wl,--wrap=malloc,--wrap=realloc (the wrap cannot reach calls made inside
+ * a shared library), so a test can make the k-th allocation fail. */
 #include "gj_test.h"
 #include <granjet/granjet.h>
 #include <stdlib.h>

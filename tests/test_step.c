@@ -18,7 +18,7 @@ static double uniform(void)
 }
 
 /* The continuous-time answer for two discs: fly to contact, apply the rule
- * of PHYSICS.md at the touching normal, fly on to time T. */
+ * of doc/theory.md, section 2, at the touching normal, fly on to time T. */
 static void exact_pair(double x[2], double y[2], double vx[2], double vy[2], double w[2],
                        const double r[2], double eps, double mu, double T)
 {
@@ -259,7 +259,7 @@ static const struct CMUnitTest step_tests[] = {
 };
 
 
-/* ---- Physics validation (PHYSICS.md, "Published references") ---------- */
+/* ---- Physics validation (doc/method.md, "Verified") ------------------- */
 
 /* Monodisperse elastic discs, periodic box, zero total momentum. */
 static gj_grains *mono_gas(size_t side, double phi, double *box)

@@ -1,4 +1,4 @@
-/* The stress suite (issue 6, section 3): the engine under extreme but legal
+/* The stress suite (doc/reliability.md, section 3): the engine under extreme but legal
  * parameters and scenes. Every step of every scene is checked for: no NaN
  * or infinity in any grain field, no kinetic energy gained (relative 1e-12,
  * rounding), the grain count conserved (or, with a jet, injected = in the

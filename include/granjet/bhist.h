@@ -2,7 +2,7 @@
  * @file bhist.h
  * @brief Histogram of the collision parameters b resolved in the flow, and
  *        its chi-square test against the mean-field P(b) (pb.h; paper
- *        Fig. 5; PHYSICS.md "Mean-field dissipation theory").
+ *        Fig. 5; doc/analysis.md and doc/theory.md, section 1).
  *
  * The mean-field theory of the dissipation assumes that the collisions of
  * the dense flow have the collision parameters of a random gas,

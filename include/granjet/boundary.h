@@ -1,6 +1,6 @@
 /**
  * @file boundary.h
- * @brief The rule at the target: what a grain touching it feels (issue 3).
+ * @brief The rule at the target: what a grain touching it feels (doc/method.md).
  *
  * - "slip": the velocity component normal to the surface is reversed;
  *   nothing else changes (no friction, no loss);

@@ -1,7 +1,7 @@
 /**
  * @file cone.h
  * @brief Cone angle Psi0 of the outflow and the quantity A - B
- *        (PHYSICS.md "Cone angle and A - B (corrected)").
+ *        (doc/theory.md, "The cone angle Psi0 and A - B").
  *
  * Model: the jet (width D_j) hits a target (width D_t), chi = D_t / D_j in
  * 2D, and leaves as a cone of half-angle Psi0 with
@@ -25,7 +25,7 @@
  *   the outflow stays beside the target, takes |x - centre_x| >= cut_dx.
  *   cut_dx is measured from the centre line, not from the target's edge:
  *   for grains that travelled at least s along the surface of a target of
- *   half-width h (PHYSICS.md: s = 200 radii), set cut_dx = h + s;
+ *   half-width h (the paper: s = 200 radii), set cut_dx = h + s;
  *   "auto" is lateral when chi >= 2, downstream otherwise;
  * - split at the centre line x = centre_x: the outward velocity is +vx right
  *   of it and -vx left of it (0 for a grain exactly on the line);

@@ -1,8 +1,8 @@
 /**
  * @file corr.h
  * @brief Pair correlation of grain centres, C(r) and g(r), its peaks and
- *        the decay length of its oscillations (paper Fig. 8; PHYSICS.md
- *        "Structure").
+ *        the decay length of its oscillations (paper Fig. 8;
+ *        doc/analysis.md, "Pair correlation C(r) and g(r)").
  *
  * The paper's two-point function is C(r) = (1/r) sum_ij delta(r_ij - r)
  * over the grain centres of a pack well above the target (at least 400

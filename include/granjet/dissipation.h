@@ -2,7 +2,7 @@
  * @file dissipation.h
  * @brief gamma(b), the fraction of energy a single collision dissipates, and
  *        the mean-field dissipation integral D(mu) = integral of P(b) gamma(b)
- *        (paper Figs. 6 and 7; PHYSICS.md, "Mean-field dissipation theory").
+ *        (paper Figs. 6 and 7; doc/theory.md, sections 2 and 3).
  *
  * Two rough grains collide with no initial spin at collision parameter b
  * (|b| in [0, 1]) under the Walton-type rule: normal restitution eps,
@@ -19,7 +19,7 @@
  *      slip:  gamma = (1 - eps^2) s^2 + 2 a |b| s - a^2 s^2 / q
  *
  * gamma is continuous at b*. With beta0 = 0, q = 1/3 these are the
- * paper's formulas as corrected in PHYSICS.md.
+ * paper's formulas (doc/theory.md, section 2).
  *
  * D(mu) integrates gamma against the monodisperse P(b) at spacing lambda
  * (pb.h). It is computed by adaptive Gauss-Kronrod quadrature in u with

@@ -1,7 +1,7 @@
 /**
  * @file euler.h
  * @brief The ideal-fluid reference: a 2D Euler (free-streamline) jet
- *        hitting a flat plate normally (PHYSICS.md "Ideal-fluid reference").
+ *        hitting a flat plate normally (doc/theory.md, "The ideal-fluid reference").
  *
  * A planar jet of width b meets a plate of width l at right angles and
  * leaves as two jets deflected by theta from its direction of travel, with

@@ -2,7 +2,7 @@
  * @file fit.h
  * @brief Weighted straight-line fits of A - B against the dissipation
  *        integral D(mu), for one boundary rule or for stick and slip
- *        together (paper Eq. "FitEq" and Fig. 7; PHYSICS.md "Fit").
+ *        together (paper Eq. "FitEq" and Fig. 7; doc/theory.md, section 6).
  *
  * The model is
  *

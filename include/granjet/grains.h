@@ -13,7 +13,7 @@
  * | vx, vy   | velocity                                              | radii / time     |
  * | w        | spin, counter-clockwise positive                      | rad / time       |
  * | r        | radius, > 0                                           | mean radii       |
- * | m        | mass, > 0; m = mass_per_r2 * r^2 on adding            | (PHYSICS.md)     |
+ * | m        | mass, > 0; m = mass_per_r2 * r^2 on adding            | doc/method.md    |
  * | I        | moment of inertia, > 0; I = inertia_factor * m * r^2  | m r^2            |
  * | flags    | bit set (#GJ_GRAIN_FROZEN; the other bits reserved)   |                  |
  * | id       | stable identity (see below)                           |                  |

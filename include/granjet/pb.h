@@ -1,7 +1,7 @@
 /**
  * @file pb.h
  * @brief P(b): the distribution of collision parameters in a mean-field
- *        granular gas (paper Fig. 5; PHYSICS.md "Mean-field dissipation").
+ *        granular gas (paper Fig. 5; doc/theory.md, section 1).
  *
  * The collision parameter b is the offset of the two centres perpendicular
  * to their relative velocity at contact, over r_i + r_j; the library reports

@@ -1,13 +1,13 @@
 /**
  * @file stepper.h
  * @brief Collision stepping: one call advances a set of grains by one
- *        timestep of the timestep-driven hard-sphere method (issue 3).
+ *        timestep of the paper's timestep-driven hard-sphere method.
  *
  * Each step: ballistic drift; the pairs that now overlap are the contacts;
  * for a new collision (a pair that did not overlap at the end of the
  * previous step) the touching instant is found by backtracking the straight
  * relative motion, and its normal is used; the collision impulses are solved
- * with the rule of PHYSICS.md (restitution applied once per collision,
+ * with the rule of doc/theory.md, section 2 (restitution applied once per collision,
  * Coulomb friction with sticking, spin); each grain of a new collision is
  * moved by its velocity change times the backtracked time, so that an
  * isolated pair ends exactly on its continuous-time trajectory; what overlap

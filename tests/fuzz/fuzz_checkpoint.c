@@ -44,8 +44,8 @@ static int within(double v, double lo, double hi)
  * invariants the loader checks allow any finite values, as gj_grains_add()
  * and the setters do; stepping grains of radius 1e303, or masses 1e300
  * apart, overflows the products of the collision solve (a NaN, found by
- * this fuzzer and reported in doc/reliability.md: the engine's range is
- * section 1 and 3 of issue 6). Such states are stepped too, for crashes
+ * this fuzzer and reported in doc/reliability.md, whose sections 1 and 3
+ * deal with the engine's range). Such states are stepped too, for crashes
  * and undefined behaviour, but only sane ones must stay finite. */
 static int sane(const scene *sc)
 {
