@@ -23,6 +23,7 @@ subdir('include/granjet')
 subdir('lib')
 subdir('pc')
 subdir('examples')
+subdir('python')
 if get_option('tests')
   subdir('tests')
 endif

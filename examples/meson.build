@@ -24,19 +24,8 @@ granjet_jet = executable('granjet-jet', 'granjet-jet.c', 'jet_pictures.c',
   dependencies : [granjet_dep, m_dep, cairo_dep, fontconfig_dep],
   install : true)
 
-# The Python module (pure ctypes) goes into the interpreter's site directory
-# under the prefix (Debian: <prefix>/lib/python3/dist-packages); it then
-# loads the installed soname.
-py_inst = import('python').find_installation('/usr/bin/python3', required : false)
-if py_inst.found()
-  py_inst.install_sources(
-    files('python/granjet/__init__.py', 'python/granjet/_core.py',
-          'python/granjet/_handles.py', 'python/granjet/_lib.py'),
-    subdir : 'granjet', pure : true)
-endif
-
 # The experiment in a few lines of C (also compiled against the installed
-# library by tests/install_consume.sh); run as a smoke test.
+# library by tests/install/install_consume.sh); run as a smoke test.
 impact_example = executable('impact', 'impact.c',
   dependencies : [granjet_dep],
   install : false)

@@ -72,7 +72,7 @@ cp "$src/tools/paraview_check.py" "$work/"
     --out "$work/jet64" >"$work/jet64.txt"
 # The same grains and field in the three encodings (ascii and base64 open in ParaView as
 # installed).
-GRANJET_LIBRARY=$build/lib/libgranjet.so PYTHONPATH=$src/examples/python \
+GRANJET_LIBRARY=$build/lib/libgranjet.so PYTHONPATH=$src/python \
     /usr/bin/python3 - "$work/twin" <<'EOF'
 import json, random, sys, granjet
 rnd, n = random.Random(7), 500

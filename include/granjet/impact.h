@@ -139,7 +139,7 @@
  * with a gj_checkpoint: one section holds its parameters, the loop's state
  * and every owned handle, so that a load into a new experiment (another
  * process, say) continues to the same bits as the run without interruption
- * (tests/test_impact.c). A load checks that every handle agrees with the
+ * (tests/unit/test_impact.c). A load checks that every handle agrees with the
  * experiment's parameters and refuses the file otherwise. A save may be made
  * from inside gj_impact_run()'s progress callback (the experiment is then
  * between two steps); a load into the running experiment may not (the run

@@ -50,7 +50,7 @@
  * moved back to where it touched a stick target (along its own path), and
  * the clamp of a rim back inside a reflecting wall; a brute-force check
  * over all pairs of a violent impact backs the claim in
- * tests/test_stepper.c. A push the bound stops is
+ * tests/unit/test_stepper.c. A push the bound stops is
  * left for another round from where the grains are (up to 4 rounds), which
  * needs a pair list (skin > 0) whose candidates still hold; otherwise the
  * rest waits for the next step. Long steps (large dt) push far: they need a

@@ -66,7 +66,7 @@
  *   9.1 reads "-inf" as +inf; no quantity written here is infinite).
  *
  * Sizes and times of the three for 140,000 grains: doc/output.md ("Size and
- * speed", tests/bench_vtk.c).
+ * speed", tests/bench/bench_vtk.c).
  *
  * **Files are replaced atomically.** Every write goes to a temporary file
  * beside the target, `<path>.<pid>-<k>.tmp`, which is renamed to `path`

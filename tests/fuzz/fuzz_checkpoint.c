@@ -7,7 +7,7 @@
  * the framing and the checksum themselves).
  *
  * Each input loads into fresh blank handles of the tiny scene
- * (tests/ckpt_scene.h; the seeds in tests/fuzz/corpus/checkpoint hold that
+ * (tests/support/ckpt_scene.h; the seeds in tests/fuzz/corpus/checkpoint hold that
  * set). A load may fail in any documented way, but:
  * - a failure must be GJ_ERR_PARSE, GJ_ERR_STATE or GJ_ERR_NOMEM, leave the
  *   handles as they were, and say something;
@@ -20,7 +20,7 @@
 
 #include "ckpt_scene.h"
 #include "fuzz_load.h"
-#include "grains_internal.h"
+#include "engine/grains_internal.h"
 
 static double param(gj_status (*get)(void *, const char *, double *), void *h, const char *name)
 {

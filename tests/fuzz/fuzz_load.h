@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "checkpoint_internal.h"
+#include "io/checkpoint_internal.h"
 
 #define FUZZ_CHECK(cond, ...)                                                 \
     do {                                                                      \

@@ -5,7 +5,7 @@
  *   fuzz_make_corpus check DIR    every checkpoint seed loads into the
  *                                 fuzzer's handles (meson test fuzz-seeds)
  *
- * Checkpoint seeds: the tiny scene of tests/ckpt_scene.h right after its
+ * Checkpoint seeds: the tiny scene of tests/support/ckpt_scene.h right after its
  * start, after 12 steps and after 45 (a cone window closed), each behind
  * the fuzzer's mode byte (1: fix the checksum up, 0: as is); experiment
  * seeds: D_j = 8 before it starts, after 300 steps and 40 steps into its
@@ -19,7 +19,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "checkpoint_internal.h"
+#include "io/checkpoint_internal.h"
 #include "ckpt_scene.h"
 #include "granjet/impact.h"
 

@@ -10,7 +10,7 @@ gj_fuzz_link = ['-fsanitize=fuzzer']
 foreach name : ['fuzz_checkpoint', 'fuzz_params', 'fuzz_impact']
   executable(name, name + '.c',
     c_args : ['-D_DEFAULT_SOURCE'],
-    include_directories : include_directories('..'),
+    include_directories : include_directories('../support'),
     link_args : gj_fuzz_link,
     dependencies : [granjet_internal_dep, m_dep])
 endforeach

@@ -15,7 +15,7 @@ figure's JSON. Every run is cached under --cache (default BUILD/figures-cache)
 in a directory named by a hash of the run's parameters and of libgranjet.so:
 the same parameters with the same library give the same bits, so a cached run
 is reused; a rebuilt library with any change runs again. Theory figures call
-the library through the same module (examples/python/granjet).
+the library through the same module (python/granjet).
 
 Needs /usr/bin/python3 with Debian's python3-matplotlib (and numpy).
 """
@@ -94,7 +94,7 @@ def library_path(build):
 def granjet(args):
     """The ctypes module, loaded on BUILD's library (GRANJET_LIBRARY wins)."""
     os.environ.setdefault("GRANJET_LIBRARY", library_path(args.build))
-    sys.path.insert(0, os.path.join(ROOT, "examples", "python"))
+    sys.path.insert(0, os.path.join(ROOT, "python"))
     import granjet as g  # noqa: E402
     return g
 

@@ -1,0 +1,65 @@
+#!/usr/bin/env python3
+"""The layers of lib/ (doc/method.md, "Source layout"): a file in lib/<layer>/
+may include private headers of its own layer and of the layers before it, and
+public headers of the modules of those layers, never anything of a later
+layer. Also checks that every private include names its layer's folder
+("engine/cells.h", not "cells.h"), so that the rule can be read off each line.
+Exit 0 when the tree obeys, 1 with one line per violation."""
+import pathlib
+import re
+import sys
+
+LAYERS = ["base", "theory", "engine", "source", "analysis", "io", "experiment"]
+# Public headers by the layer whose module implements them.
+PUBLIC = {
+    "common.h": "base", "version.h": "base",
+    "pb.h": "theory", "dissipation.h": "theory", "euler.h": "theory", "fit.h": "theory",
+    "grains.h": "engine", "target.h": "engine", "boundary.h": "engine", "stepper.h": "engine",
+    "jet.h": "source",
+    "cone.h": "analysis", "field.h": "analysis", "corr.h": "analysis", "bhist.h": "analysis",
+    "checkpoint.h": "io", "vtk.h": "io", "file.h": "io",
+    "impact.h": "experiment", "granjet.h": "experiment",
+}
+INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
+
+
+def main(root):
+    lib = pathlib.Path(root) / "lib"
+    bad = []
+    files = sorted(p for p in lib.rglob("*") if p.suffix in (".c", ".h"))
+    for path in files:
+        rel = path.relative_to(lib)
+        if len(rel.parts) != 2 or rel.parts[0] not in LAYERS:
+            bad.append(f"{rel}: not in a layer folder ({', '.join(LAYERS)})")
+            continue
+        own = LAYERS.index(rel.parts[0])
+        for no, line in enumerate(path.read_text().splitlines(), 1):
+            m = INCLUDE.match(line)
+            if not m:
+                continue
+            quoted, name = m.group(1) == '"', m.group(2)
+            if name.startswith("granjet/"):
+                layer = PUBLIC.get(name[len("granjet/"):])
+                if layer is None:
+                    bad.append(f"{rel}:{no}: unknown public header {name}")
+                    continue
+            elif not quoted:
+                continue  # a system header
+            elif "/" in name:
+                layer = name.split("/")[0]
+                if layer not in LAYERS or not (lib / name).is_file():
+                    bad.append(f"{rel}:{no}: {name} is no private header of a layer")
+                    continue
+            else:
+                bad.append(f"{rel}:{no}: \"{name}\" must name its layer folder")
+                continue
+            if LAYERS.index(layer) > own:
+                bad.append(f"{rel}:{no}: {rel.parts[0]} includes {name} of the later layer {layer}")
+    for line in bad:
+        print(line)
+    print(f"{len(files)} files in {len(LAYERS)} layers: {len(bad)} violations")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1] if len(sys.argv) > 1 else "."))
