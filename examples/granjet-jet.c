@@ -407,12 +407,14 @@ static int resume(gj_checkpoint *ck, gj_impact *imp, gj_impact *cli, session *s,
         char flag[64], a[64], b[64];
         const char *eq = strchr(s->given[k], '=');
         snprintf(flag, sizeof flag, "%.*s", eq ? (int)(eq - s->given[k]) : 63, s->given[k]);
-        char name[64], pa[64] = "", pb[64] = "-";
+        char name[64], pa[64], pb[64];
         option_text(cli, s, flag, a, sizeof a);
         option_text(imp, &saved, flag, b, sizeof b);
         param_of(flag, name, sizeof name); /* dt 0 again is the same parameter */
-        gj_impact_get_text(cli, name, pa, sizeof pa), gj_impact_get_text(imp, name, pb, sizeof pb);
-        if (strcmp(a, b) == 0 || strcmp(pa, pb) == 0) continue;
+        const int same_param = gj_impact_get_text(cli, name, pa, sizeof pa) == GJ_OK &&
+                               gj_impact_get_text(imp, name, pb, sizeof pb) == GJ_OK &&
+                               strcmp(pa, pb) == 0;
+        if (strcmp(a, b) == 0 || same_param) continue;
         snprintf(msg, sizeof msg,
                  "%s differs from the checkpoint's %s: a resumed run keeps the scene it was "
                  "started with; drop %s, or start a new run",

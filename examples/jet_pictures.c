@@ -347,10 +347,10 @@ int jet_pictures(gj_impact *imp, const char *dir, const char *title)
     int rc = buf && f.flags && snap && l1 ? 0 : -1;
     if (rc == 0) {
         double **arr[] = {&f.x, &f.y, &f.vx, &f.vy, &f.r};
-        const int fields[] = {GJ_FIELD_X, GJ_FIELD_Y, GJ_FIELD_VX, GJ_FIELD_VY, GJ_FIELD_R};
+        const int fields[] = {GJ_COLUMN_X, GJ_COLUMN_Y, GJ_COLUMN_VX, GJ_COLUMN_VY, GJ_COLUMN_R};
         for (int k = 0; k < 5; k++) {
             *arr[k] = buf + (size_t)k * n;
-            if (f.n) gj_grains_get_field(g, fields[k], f.n, *arr[k]);
+            if (f.n) gj_grains_get_column(g, fields[k], f.n, *arr[k]);
         }
         if (f.n) gj_grains_get_flags(g, f.n, f.flags);
         gj_impact_result(imp, "time", &t);
@@ -361,7 +361,7 @@ int jet_pictures(gj_impact *imp, const char *dir, const char *title)
         fprintf(stderr, PROG ": out of memory for the pictures\n");
     }
     if (rc == 0 && steady)
-        rc = gj_field_data(fd, "speed_l1", ncell, buf + 5 * n) == GJ_OK
+        rc = gj_field_result(fd, "speed_l1", ncell, buf + 5 * n) == GJ_OK
                  ? picture_l1(l1, buf + 5 * n, &s, title, height)
                  : -1;
     free(buf);

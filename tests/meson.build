@@ -181,6 +181,9 @@ if get_option('default_library') != 'static'
   endforeach
   test('python-impact', python3, args : [files('python/test_python_bindings.py'), 'impact', granjet_jet],
     env : gj_py_env, depends : [libgranjet, granjet_jet], suite : 'python', timeout : 300)
+  test('python-outputs', python3,
+    args : [files('python/test_outputs.py'), meson.project_source_root() / 'include' / 'granjet'],
+    env : gj_py_env, depends : [libgranjet], suite : 'python', timeout : 120)
   test('api-sweep', python3, args : [files('python/test_api_sweep.py')], env : gj_py_env,
     depends : [libgranjet], suite : 'python', timeout : 600)
   gj_py_env_nonumpy = environment()

@@ -320,7 +320,7 @@ for enc in ENCODINGS:
                                     ("speed_l1", "grain_speed_l1", "phi", "samples")]
         same = [same_bits(a, np.array(lib["field"][k])) for a, k in
                 zip(got, ("vx", "vy", "speed_l1", "grain_speed_l1", "phi", "samples"))]
-        check(all(same), "twin field_%s.vti: 6 fields equal the library's gj_field_data() "
+        check(all(same), "twin field_%s.vti: 6 fields equal the library's gj_field_result() "
               "bit for bit (%s)" % (enc, "".join("=" if s else "X" for s in same)))
 for kind in ("grains_%s.vtp", "field_%s.vti"):
     a, b, c = (parse(os.path.join(twin, kind % e))[0] for e in ENCODINGS)

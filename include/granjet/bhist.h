@@ -17,7 +17,7 @@
  * integrates to 1. Which collisions enter is the caller's choice: pass only
  * those of a region (e.g. grain a above the target) or a time window. The
  * bin count is fixed by the first value added: changing "bins" while counts
- * are held makes gj_bhist_add(), gj_bhist_result() and the comparisons fail
+ * are held makes gj_bhist_accumulate(), gj_bhist_result() and the comparisons fail
  * with #GJ_ERR_STATE until gj_bhist_reset().
  *
  * **Chi-square test.** With N values and theory bin probabilities p_k, the
@@ -83,26 +83,26 @@ GJ_API const char *gj_bhist_errmsg(const gj_bhist *h);
 /** Sets parameter `name` to `value` (checked against its bounds; unchanged on error). */
 GJ_API gj_status gj_bhist_set(gj_bhist *h, const char *name, double value);
 /** Reads parameter `name` into *value. */
-GJ_API gj_status gj_bhist_get(gj_bhist *h, const char *name, double *value);
+GJ_API gj_status gj_bhist_get(const gj_bhist *h, const char *name, double *value);
 /** Sets parameter `name` from text: a number, "inf", or a choice name. */
 GJ_API gj_status gj_bhist_set_text(gj_bhist *h, const char *name, const char *text);
 /** Writes the text form of parameter `name` (shortest round-trip number or choice name) into buf. */
-GJ_API gj_status gj_bhist_get_text(gj_bhist *h, const char *name, char *buf, size_t size);
+GJ_API gj_status gj_bhist_get_text(const gj_bhist *h, const char *name, char *buf, size_t size);
 /** Number of parameters of the handle. */
-GJ_API gj_status gj_bhist_param_count(gj_bhist *h, size_t *count);
+GJ_API gj_status gj_bhist_param_count(const gj_bhist *h, size_t *count);
 /** Name of parameter number `index` (static string); #GJ_ERR_RANGE past the end. */
-GJ_API gj_status gj_bhist_param_name(gj_bhist *h, size_t index, const char **name);
+GJ_API gj_status gj_bhist_param_name(const gj_bhist *h, size_t index, const char **name);
 /** Lower and upper bound of parameter `name` (the header table says which ends are open). */
-GJ_API gj_status gj_bhist_param_bounds(gj_bhist *h, const char *name, double *lo, double *hi);
+GJ_API gj_status gj_bhist_param_bounds(const gj_bhist *h, const char *name, double *lo, double *hi);
 /** One-line description of parameter `name` (static string). */
-GJ_API gj_status gj_bhist_param_doc(gj_bhist *h, const char *name, const char **doc);
+GJ_API gj_status gj_bhist_param_doc(const gj_bhist *h, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_bhist_param_info(gj_bhist *h, const char *name, int *kind, int *lo_open,
+GJ_API gj_status gj_bhist_param_info(const gj_bhist *h, const char *name, int *kind, int *lo_open,
                                      int *hi_open);
 /** Name of choice number `index` of choice parameter `name` (static string);
  *  #GJ_ERR_RANGE past the end, #GJ_ERR_STATE if `name` is not a choice. */
-GJ_API gj_status gj_bhist_param_choice(gj_bhist *h, const char *name, size_t index,
+GJ_API gj_status gj_bhist_param_choice(const gj_bhist *h, const char *name, size_t index,
                                        const char **choice);
 /** @} */
 
@@ -114,10 +114,10 @@ GJ_API gj_status gj_bhist_param_choice(gj_bhist *h, const char *name, size_t ind
  *         bins changed while counts are held; #GJ_ERR_NOMEM if the counts
  *         cannot be allocated. On error nothing is added.
  */
-GJ_API gj_status gj_bhist_add(gj_bhist *h, size_t n, const double *b);
+GJ_API gj_status gj_bhist_accumulate(gj_bhist *h, size_t n, const double *b);
 
 /** Total number of values added (required output). */
-GJ_API gj_status gj_bhist_total(gj_bhist *h, uint64_t *total);
+GJ_API gj_status gj_bhist_sample_count(const gj_bhist *h, uint64_t *total);
 
 /** Drops every count; parameters are kept. */
 GJ_API gj_status gj_bhist_reset(gj_bhist *h);
@@ -132,7 +132,7 @@ GJ_API gj_status gj_bhist_reset(gj_bhist *h);
  *         needed); #GJ_ERR_STATE for "density" with no values, or after a
  *         change of bins. out is unchanged on error.
  */
-GJ_API gj_status gj_bhist_result(gj_bhist *h, const char *name, size_t n, double *out);
+GJ_API gj_status gj_bhist_result(const gj_bhist *h, const char *name, size_t n, double *out);
 
 /**
  * Chi-square test of the counts against the monodisperse mean-field P(b)
@@ -149,7 +149,7 @@ GJ_API gj_status gj_bhist_result(gj_bhist *h, const char *name, size_t n, double
  *         fewer than 2 groups remain after merging (too few values);
  *         #GJ_ERR_NUMERIC if the p-value did not converge.
  */
-GJ_API gj_status gj_bhist_compare(gj_bhist *h, double lambda, double *chi2, double *dof,
+GJ_API gj_status gj_bhist_compare(const gj_bhist *h, double lambda, double *chi2, double *dof,
                                   double *p_value);
 
 /**
@@ -160,7 +160,7 @@ GJ_API gj_status gj_bhist_compare(gj_bhist *h, double lambda, double *chi2, doub
  * #GJ_ERR_INVALID for a bad probability (the message names the index) or
  * sum.
  */
-GJ_API gj_status gj_bhist_compare_probs(gj_bhist *h, size_t n, const double *prob,
+GJ_API gj_status gj_bhist_compare_probs(const gj_bhist *h, size_t n, const double *prob,
                                         double *chi2, double *dof, double *p_value);
 
 /**
@@ -171,7 +171,7 @@ GJ_API gj_status gj_bhist_compare_probs(gj_bhist *h, size_t n, const double *pro
  *         not in [0, 2), or the pack is denser than the dilated triangular
  *         arrangement allows (lambda < 2: the message gives the limit).
  */
-GJ_API gj_status gj_bhist_lambda_from_phi(gj_bhist *h, double phi, double p, double *lambda);
+GJ_API gj_status gj_bhist_lambda_from_phi(const gj_bhist *h, double phi, double p, double *lambda);
 
 #ifdef __cplusplus
 }

@@ -69,28 +69,28 @@ GJ_API const char *gj_boundary_errmsg(const gj_boundary *boundary);
 /** Sets parameter `name` to `value` (checked against its bounds; unchanged on error). */
 GJ_API gj_status gj_boundary_set(gj_boundary *boundary, const char *name, double value);
 /** Reads parameter `name` into *value. */
-GJ_API gj_status gj_boundary_get(gj_boundary *boundary, const char *name, double *value);
+GJ_API gj_status gj_boundary_get(const gj_boundary *boundary, const char *name, double *value);
 /** Sets parameter `name` from text: a number, "inf", or a choice name. */
 GJ_API gj_status gj_boundary_set_text(gj_boundary *boundary, const char *name, const char *text);
 /** Writes the text form of parameter `name` (shortest round-trip number or choice name) into buf. */
-GJ_API gj_status gj_boundary_get_text(gj_boundary *boundary, const char *name, char *buf,
+GJ_API gj_status gj_boundary_get_text(const gj_boundary *boundary, const char *name, char *buf,
                                       size_t size);
 /** Number of parameters of the handle. */
-GJ_API gj_status gj_boundary_param_count(gj_boundary *boundary, size_t *count);
+GJ_API gj_status gj_boundary_param_count(const gj_boundary *boundary, size_t *count);
 /** Name of parameter number `index` (static string); #GJ_ERR_RANGE past the end. */
-GJ_API gj_status gj_boundary_param_name(gj_boundary *boundary, size_t index, const char **name);
+GJ_API gj_status gj_boundary_param_name(const gj_boundary *boundary, size_t index, const char **name);
 /** Lower and upper bound of parameter `name` (the header table says which ends are open). */
-GJ_API gj_status gj_boundary_param_bounds(gj_boundary *boundary, const char *name, double *lo,
+GJ_API gj_status gj_boundary_param_bounds(const gj_boundary *boundary, const char *name, double *lo,
                                           double *hi);
 /** One-line description of parameter `name` (static string). */
-GJ_API gj_status gj_boundary_param_doc(gj_boundary *boundary, const char *name, const char **doc);
+GJ_API gj_status gj_boundary_param_doc(const gj_boundary *boundary, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_boundary_param_info(gj_boundary *boundary, const char *name, int *kind,
+GJ_API gj_status gj_boundary_param_info(const gj_boundary *boundary, const char *name, int *kind,
                                         int *lo_open, int *hi_open);
 /** Name of choice number `index` of choice parameter `name` (static string);
  *  #GJ_ERR_RANGE past the end, #GJ_ERR_STATE if `name` is not a choice. */
-GJ_API gj_status gj_boundary_param_choice(gj_boundary *boundary, const char *name, size_t index,
+GJ_API gj_status gj_boundary_param_choice(const gj_boundary *boundary, const char *name, size_t index,
                                           const char **choice);
 /** @} */
 

@@ -116,28 +116,28 @@ GJ_API const char *gj_checkpoint_errmsg(const gj_checkpoint *ck);
 /** Sets a parameter by name. */
 GJ_API gj_status gj_checkpoint_set(gj_checkpoint *ck, const char *name, double value);
 /** Reads a parameter by name. */
-GJ_API gj_status gj_checkpoint_get(gj_checkpoint *ck, const char *name, double *value);
+GJ_API gj_status gj_checkpoint_get(const gj_checkpoint *ck, const char *name, double *value);
 /** Sets a parameter from text. */
 GJ_API gj_status gj_checkpoint_set_text(gj_checkpoint *ck, const char *name, const char *text);
 /** Writes a parameter as text into buf (size bytes, NUL included). */
-GJ_API gj_status gj_checkpoint_get_text(gj_checkpoint *ck, const char *name, char *buf,
+GJ_API gj_status gj_checkpoint_get_text(const gj_checkpoint *ck, const char *name, char *buf,
                                         size_t size);
 /** Number of parameters. */
-GJ_API gj_status gj_checkpoint_param_count(gj_checkpoint *ck, size_t *count);
+GJ_API gj_status gj_checkpoint_param_count(const gj_checkpoint *ck, size_t *count);
 /** Name of parameter index (#GJ_ERR_RANGE past the last). */
-GJ_API gj_status gj_checkpoint_param_name(gj_checkpoint *ck, size_t index, const char **name);
+GJ_API gj_status gj_checkpoint_param_name(const gj_checkpoint *ck, size_t index, const char **name);
 /** Bounds of a parameter. */
-GJ_API gj_status gj_checkpoint_param_bounds(gj_checkpoint *ck, const char *name, double *lo,
+GJ_API gj_status gj_checkpoint_param_bounds(const gj_checkpoint *ck, const char *name, double *lo,
                                             double *hi);
 /** One-line description of a parameter (static string). */
-GJ_API gj_status gj_checkpoint_param_doc(gj_checkpoint *ck, const char *name, const char **doc);
+GJ_API gj_status gj_checkpoint_param_doc(const gj_checkpoint *ck, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_checkpoint_param_info(gj_checkpoint *ck, const char *name, int *kind,
+GJ_API gj_status gj_checkpoint_param_info(const gj_checkpoint *ck, const char *name, int *kind,
                                           int *lo_open, int *hi_open);
 /** Name of choice number `index` of choice parameter `name`: the checkpoint
  *  has none, so #GJ_ERR_STATE for every parameter. */
-GJ_API gj_status gj_checkpoint_param_choice(gj_checkpoint *ck, const char *name, size_t index,
+GJ_API gj_status gj_checkpoint_param_choice(const gj_checkpoint *ck, const char *name, size_t index,
                                             const char **choice);
 /** @} */
 
@@ -175,7 +175,7 @@ GJ_API gj_status gj_checkpoint_add_pvd(gj_checkpoint *ck, gj_pvd *pvd, const cha
 /** Forgets every registration (the user bytes stay). */
 GJ_API gj_status gj_checkpoint_clear(gj_checkpoint *ck);
 /** Number of registered handles into *count. */
-GJ_API gj_status gj_checkpoint_count(gj_checkpoint *ck, size_t *count);
+GJ_API gj_status gj_checkpoint_count(const gj_checkpoint *ck, size_t *count);
 /** @} */
 
 /** @name User bytes
@@ -190,13 +190,13 @@ GJ_API gj_status gj_checkpoint_count(gj_checkpoint *ck, size_t *count);
  */
 GJ_API gj_status gj_checkpoint_set_user_data(gj_checkpoint *ck, const void *data, size_t size);
 /** Number of user bytes held into *size. */
-GJ_API gj_status gj_checkpoint_user_size(gj_checkpoint *ck, size_t *size);
+GJ_API gj_status gj_checkpoint_user_size(const gj_checkpoint *ck, size_t *size);
 /**
  * Copies the user bytes into buf (size bytes available).
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_SIZE if size is smaller than
  *         gj_checkpoint_user_size().
  */
-GJ_API gj_status gj_checkpoint_user_data(gj_checkpoint *ck, void *buf, size_t size);
+GJ_API gj_status gj_checkpoint_user_data(const gj_checkpoint *ck, void *buf, size_t size);
 /** @} */
 
 /** @name Saving and loading

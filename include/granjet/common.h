@@ -17,6 +17,16 @@
  *   lines, config files and Python need no copied tables.
  * - Bulk data crosses the API as caller-owned arrays with explicit counts;
  *   the library never keeps a pointer to them after the call returns.
+ * - Outputs: on any failure, a call's scalar outputs are NaN (doubles) or 0
+ *   (counts, ids, flags; -1 for a parameter kind), its text outputs "" and
+ *   its string outputs NULL, unless its documentation says what they hold
+ *   then (a count of the work done before the failure, a needed size).
+ *   Caller arrays of a given length are left as they were.
+ * - One verb per concept: `_accumulate` adds samples to an analysis
+ *   (`_accumulate_arrays` from caller arrays where a handle of grains is
+ *   the other input), `_result` reads what it has accumulated, `_count`
+ *   suffixes give numbers of things, `_diagnostic` reads a quantity of the
+ *   last call by name.
  * - One handle is used by one thread at a time; distinct handles are
  *   independent. The library has no mutable global state.
  * - Lengths are in units of the mean grain radius (mean radius = 1).

@@ -35,7 +35,7 @@
  *
  * Error bars (the paper uses four time windows): gj_cone_accumulate() adds
  * frames to the open window, gj_cone_close_window() turns it into one
- * (Psi0, A - B) sample, gj_cone_summary() gives their mean and sample
+ * (Psi0, A - B) sample, gj_cone_result() gives their mean and sample
  * standard deviation.
  *
  * Parameters (by name, see common.h):
@@ -58,6 +58,7 @@
 
 #include <stddef.h>
 #include "granjet/common.h"
+#include "granjet/grains.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -65,6 +66,14 @@ extern "C" {
 
 /** Opaque handle: parameters, the open window's sums, the closed windows. */
 typedef struct gj_cone gj_cone;
+
+/** The choices of parameter "mode" (passed as a double by gj_cone_set()).
+ *  Values are part of the ABI: never renumbered, only appended. */
+typedef enum gj_cone_mode {
+    GJ_CONE_AUTO = 0,       /**< lateral when chi >= 2, downstream otherwise */
+    GJ_CONE_DOWNSTREAM = 1, /**< the grains with y <= cut_y */
+    GJ_CONE_LATERAL = 2     /**< the grains with abs(x - centre_x) >= cut_dx */
+} gj_cone_mode;
 
 /** Creates a handle with the defaults above and no windows. *out is NULL on failure. */
 GJ_API gj_status gj_cone_create(gj_cone **out);
@@ -75,29 +84,29 @@ GJ_API void gj_cone_destroy(gj_cone *cone);
  *  @{ */
 /** The last error message ("handle is NULL" for a NULL handle). */
 GJ_API const char *gj_cone_errmsg(const gj_cone *cone);
-/** Sets a parameter by name (mode by index: 0 auto, 1 downstream, 2 lateral). */
+/** Sets a parameter by name (mode by index: #GJ_CONE_AUTO, #GJ_CONE_DOWNSTREAM, #GJ_CONE_LATERAL). */
 GJ_API gj_status gj_cone_set(gj_cone *cone, const char *name, double value);
 /** Reads a parameter by name (mode as its index). */
-GJ_API gj_status gj_cone_get(gj_cone *cone, const char *name, double *value);
+GJ_API gj_status gj_cone_get(const gj_cone *cone, const char *name, double *value);
 /** Sets a parameter from text (mode by name: "auto", "downstream", "lateral"). */
 GJ_API gj_status gj_cone_set_text(gj_cone *cone, const char *name, const char *text);
 /** Writes a parameter as text into buf (size bytes, NUL included). */
-GJ_API gj_status gj_cone_get_text(gj_cone *cone, const char *name, char *buf, size_t size);
+GJ_API gj_status gj_cone_get_text(const gj_cone *cone, const char *name, char *buf, size_t size);
 /** Number of parameters. */
-GJ_API gj_status gj_cone_param_count(gj_cone *cone, size_t *count);
+GJ_API gj_status gj_cone_param_count(const gj_cone *cone, size_t *count);
 /** Name of parameter index (GJ_ERR_RANGE past the last). */
-GJ_API gj_status gj_cone_param_name(gj_cone *cone, size_t index, const char **name);
+GJ_API gj_status gj_cone_param_name(const gj_cone *cone, size_t index, const char **name);
 /** Bounds of a parameter (for mode, the first and last index). */
-GJ_API gj_status gj_cone_param_bounds(gj_cone *cone, const char *name, double *lo, double *hi);
+GJ_API gj_status gj_cone_param_bounds(const gj_cone *cone, const char *name, double *lo, double *hi);
 /** One-line description of a parameter (static string). */
-GJ_API gj_status gj_cone_param_doc(gj_cone *cone, const char *name, const char **doc);
+GJ_API gj_status gj_cone_param_doc(const gj_cone *cone, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_cone_param_info(gj_cone *cone, const char *name, int *kind, int *lo_open,
+GJ_API gj_status gj_cone_param_info(const gj_cone *cone, const char *name, int *kind, int *lo_open,
                                    int *hi_open);
 /** Name of choice number `index` of choice parameter `name` (static string);
  *  #GJ_ERR_RANGE past the end, #GJ_ERR_STATE if `name` is not a choice. */
-GJ_API gj_status gj_cone_param_choice(gj_cone *cone, const char *name, size_t index,
+GJ_API gj_status gj_cone_param_choice(const gj_cone *cone, const char *name, size_t index,
                                      const char **choice);
 /** @} */
 
@@ -108,17 +117,17 @@ GJ_API gj_status gj_cone_param_choice(gj_cone *cone, const char *name, size_t in
  * keep its relative precision for small ab chi. chi must be finite and > 0,
  * ab finite and ab * chi in [0, 2]; the result is in [0, pi].
  */
-GJ_API gj_status gj_cone_psi0_from_ab(gj_cone *cone, double ab, double chi, double *psi0);
+GJ_API gj_status gj_cone_psi0_from_ab(const gj_cone *cone, double ab, double chi, double *psi0);
 /**
  * Small-chi form Psi0 = sqrt(2 ab chi). chi finite and > 0, ab finite,
  * ab * chi >= 0 (no upper bound: it is an asymptotic form).
  */
-GJ_API gj_status gj_cone_psi0_from_ab_small(gj_cone *cone, double ab, double chi,
+GJ_API gj_status gj_cone_psi0_from_ab_small(const gj_cone *cone, double ab, double chi,
                                             double *psi0);
 /** Exact A - B = (1 - cos psi0) / chi = 2 sin^2(psi0 / 2) / chi; psi0 in [0, pi], chi finite > 0. */
-GJ_API gj_status gj_cone_ab_from_psi0(gj_cone *cone, double psi0, double chi, double *ab);
+GJ_API gj_status gj_cone_ab_from_psi0(const gj_cone *cone, double psi0, double chi, double *ab);
 /** Small-chi form A - B = psi0^2 / (2 chi); psi0 in [0, pi], chi finite > 0. */
-GJ_API gj_status gj_cone_ab_from_psi0_small(gj_cone *cone, double psi0, double chi,
+GJ_API gj_status gj_cone_ab_from_psi0_small(const gj_cone *cone, double psi0, double chi,
                                             double *ab);
 /** @} */
 
@@ -132,21 +141,28 @@ GJ_API gj_status gj_cone_ab_from_psi0_small(gj_cone *cone, double psi0, double c
  * velocity is 0 (no angle); GJ_ERR_NUMERIC if the sums overflow. Every entry
  * is checked, not only the selected.
  */
-GJ_API gj_status gj_cone_estimate(gj_cone *cone, size_t n, const double *x, const double *y,
+GJ_API gj_status gj_cone_estimate(const gj_cone *cone, size_t n, const double *x, const double *y,
                                   const double *vx, const double *vy, const double *m,
                                   double *psi0, size_t *selected);
 
 /** @name Time windows
  *  @{ */
 /**
- * Adds n grains (one frame; same arrays and checks as gj_cone_estimate()) to
- * the open window's mass and momentum sums. On error nothing is added. A
- * frame in which no grain passes the cut is not an error.
+ * Adds one frame, every grain of `grains` (frozen ones with their own mass
+ * and zero velocity), to the open window's mass and momentum sums; the
+ * grains are only read. A frame in which no grain passes the cut, or an
+ * empty one, is not an error.
  */
-GJ_API gj_status gj_cone_accumulate(gj_cone *cone, size_t n, const double *x, const double *y,
-                                    const double *vx, const double *vy, const double *m);
+GJ_API gj_status gj_cone_accumulate(gj_cone *cone, const gj_grains *grains);
+/**
+ * The same for n grains given as caller arrays (same arrays and checks as
+ * gj_cone_estimate()). On error nothing is added.
+ */
+GJ_API gj_status gj_cone_accumulate_arrays(gj_cone *cone, size_t n, const double *x,
+                                           const double *y, const double *vx, const double *vy,
+                                           const double *m);
 /** Number of grains accumulated in the open window so far. */
-GJ_API gj_status gj_cone_open_count(gj_cone *cone, size_t *selected);
+GJ_API gj_status gj_cone_open_count(const gj_cone *cone, size_t *selected);
 /**
  * Closes the open window: stores its Psi0 and A - B (at the handle's chi)
  * and opens an empty one. GJ_ERR_STATE if the window holds no grain or no
@@ -156,15 +172,15 @@ GJ_API gj_status gj_cone_open_count(gj_cone *cone, size_t *selected);
  */
 GJ_API gj_status gj_cone_close_window(gj_cone *cone);
 /** Number of closed windows. */
-GJ_API gj_status gj_cone_window_count(gj_cone *cone, size_t *count);
+GJ_API gj_status gj_cone_window_count(const gj_cone *cone, size_t *count);
 /** Psi0 and A - B of closed window i (GJ_ERR_RANGE if i >= count). Both outputs required. */
-GJ_API gj_status gj_cone_window(gj_cone *cone, size_t i, double *psi0, double *ab);
+GJ_API gj_status gj_cone_window(const gj_cone *cone, size_t i, double *psi0, double *ab);
 /**
  * Mean and sample standard deviation (divisor count - 1) of Psi0 and A - B
  * over the closed windows; needs at least 2 (GJ_ERR_STATE otherwise). All
  * four outputs are required.
  */
-GJ_API gj_status gj_cone_summary(gj_cone *cone, double *psi0_mean, double *psi0_std,
+GJ_API gj_status gj_cone_result(const gj_cone *cone, double *psi0_mean, double *psi0_std,
                                  double *ab_mean, double *ab_std);
 /** Drops the closed windows and empties the open one; parameters are kept. */
 GJ_API gj_status gj_cone_reset(gj_cone *cone);

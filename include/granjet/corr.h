@@ -119,26 +119,26 @@ GJ_API const char *gj_corr_errmsg(const gj_corr *corr);
 /** Sets parameter `name` to `value` (checked against its bounds; unchanged on error). */
 GJ_API gj_status gj_corr_set(gj_corr *corr, const char *name, double value);
 /** Reads parameter `name` into *value. */
-GJ_API gj_status gj_corr_get(gj_corr *corr, const char *name, double *value);
+GJ_API gj_status gj_corr_get(const gj_corr *corr, const char *name, double *value);
 /** Sets parameter `name` from text: a number, "inf", or a choice name. */
 GJ_API gj_status gj_corr_set_text(gj_corr *corr, const char *name, const char *text);
 /** Writes the text form of parameter `name` (shortest round-trip number or choice name) into buf. */
-GJ_API gj_status gj_corr_get_text(gj_corr *corr, const char *name, char *buf, size_t size);
+GJ_API gj_status gj_corr_get_text(const gj_corr *corr, const char *name, char *buf, size_t size);
 /** Number of parameters of the handle. */
-GJ_API gj_status gj_corr_param_count(gj_corr *corr, size_t *count);
+GJ_API gj_status gj_corr_param_count(const gj_corr *corr, size_t *count);
 /** Name of parameter number `index` (static string); #GJ_ERR_RANGE past the end. */
-GJ_API gj_status gj_corr_param_name(gj_corr *corr, size_t index, const char **name);
+GJ_API gj_status gj_corr_param_name(const gj_corr *corr, size_t index, const char **name);
 /** Lower and upper bound of parameter `name` (the header table says which ends are open). */
-GJ_API gj_status gj_corr_param_bounds(gj_corr *corr, const char *name, double *lo, double *hi);
+GJ_API gj_status gj_corr_param_bounds(const gj_corr *corr, const char *name, double *lo, double *hi);
 /** One-line description of parameter `name` (static string). */
-GJ_API gj_status gj_corr_param_doc(gj_corr *corr, const char *name, const char **doc);
+GJ_API gj_status gj_corr_param_doc(const gj_corr *corr, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_corr_param_info(gj_corr *corr, const char *name, int *kind, int *lo_open,
+GJ_API gj_status gj_corr_param_info(const gj_corr *corr, const char *name, int *kind, int *lo_open,
                                     int *hi_open);
 /** Name of choice number `index` of choice parameter `name` (static string);
  *  #GJ_ERR_RANGE past the end, #GJ_ERR_STATE if `name` is not a choice. */
-GJ_API gj_status gj_corr_param_choice(gj_corr *corr, const char *name, size_t index,
+GJ_API gj_status gj_corr_param_choice(const gj_corr *corr, const char *name, size_t index,
                                       const char **choice);
 /** @} */
 
@@ -162,14 +162,14 @@ GJ_API gj_status gj_corr_accumulate(gj_corr *corr, const gj_grains *grains);
  * the array and index). n = 0 is an empty frame; x and y must still be
  * non-NULL.
  */
-GJ_API gj_status gj_corr_accumulate_points(gj_corr *corr, size_t n, const double *x,
+GJ_API gj_status gj_corr_accumulate_arrays(gj_corr *corr, size_t n, const double *x,
                                            const double *y);
 
 /**
  * Frames accumulated and the total number of first centres N_c (centres in
  * the inner region, summed over frames). Either output may be NULL.
  */
-GJ_API gj_status gj_corr_frames(gj_corr *corr, size_t *frames, uint64_t *centres);
+GJ_API gj_status gj_corr_frame_count(const gj_corr *corr, size_t *frames, uint64_t *centres);
 
 /** Drops every frame (histogram and normalisation); parameters are kept. */
 GJ_API gj_status gj_corr_reset(gj_corr *corr);
@@ -188,7 +188,7 @@ GJ_API gj_status gj_corr_reset(gj_corr *corr);
  *         for "C" or "g" before any first centre was accumulated, or if the
  *         geometry changed (see above). out is unchanged on error.
  */
-GJ_API gj_status gj_corr_result(gj_corr *corr, const char *name, size_t n, double *out);
+GJ_API gj_status gj_corr_result(const gj_corr *corr, const char *name, size_t n, double *out);
 
 /**
  * Peaks of the accumulated g(r) (definition above): writes the first
@@ -198,7 +198,7 @@ GJ_API gj_status gj_corr_result(gj_corr *corr, const char *name, size_t n, doubl
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_STATE before any first centre or
  *         after a geometry change.
  */
-GJ_API gj_status gj_corr_peaks(gj_corr *corr, size_t n, double *r_peak, double *g_peak,
+GJ_API gj_status gj_corr_peaks(const gj_corr *corr, size_t n, double *r_peak, double *g_peak,
                                size_t *npeaks);
 
 /**
@@ -209,7 +209,7 @@ GJ_API gj_status gj_corr_peaks(gj_corr *corr, size_t n, double *r_peak, double *
  *         for a non-finite value or r not increasing (the message names
  *         the index).
  */
-GJ_API gj_status gj_corr_find_peaks(gj_corr *corr, size_t nr, const double *r, const double *g,
+GJ_API gj_status gj_corr_find_peaks(const gj_corr *corr, size_t nr, const double *r, const double *g,
                                     size_t n, double *r_peak, double *g_peak, size_t *npeaks);
 
 /**
@@ -225,7 +225,7 @@ GJ_API gj_status gj_corr_find_peaks(gj_corr *corr, size_t nr, const double *r, c
  *         fitted heights do not decay (slope >= 0); #GJ_ERR_NUMERIC if the
  *         fit overflows. Outputs are unchanged on error.
  */
-GJ_API gj_status gj_corr_decay(gj_corr *corr, double *ell, double *ell_err, double *amplitude,
+GJ_API gj_status gj_corr_decay(const gj_corr *corr, double *ell, double *ell_err, double *amplitude,
                                size_t *used);
 
 /**
@@ -236,7 +236,7 @@ GJ_API gj_status gj_corr_decay(gj_corr *corr, double *ell, double *ell_err, doub
  * only when sigma is given). Outputs and errors as gj_corr_decay(), plus
  * #GJ_ERR_INVALID for a bad entry (the message names the array and index).
  */
-GJ_API gj_status gj_corr_fit_decay(gj_corr *corr, size_t n, const double *r_peak,
+GJ_API gj_status gj_corr_fit_decay(const gj_corr *corr, size_t n, const double *r_peak,
                                    const double *g_peak, const double *sigma, double *ell,
                                    double *ell_err, double *amplitude, size_t *used);
 /** @} */

@@ -76,28 +76,28 @@ GJ_API const char *gj_dissipation_errmsg(const gj_dissipation *d);
 /** Sets parameter `name` to `value` (checked against its bounds; unchanged on error). */
 GJ_API gj_status gj_dissipation_set(gj_dissipation *d, const char *name, double value);
 /** Reads parameter `name` into *value. */
-GJ_API gj_status gj_dissipation_get(gj_dissipation *d, const char *name, double *value);
+GJ_API gj_status gj_dissipation_get(const gj_dissipation *d, const char *name, double *value);
 /** Sets parameter `name` from text: a number, "inf", or a choice name. */
 GJ_API gj_status gj_dissipation_set_text(gj_dissipation *d, const char *name, const char *text);
 /** Writes the text form of parameter `name` (shortest round-trip number or choice name) into buf. */
-GJ_API gj_status gj_dissipation_get_text(gj_dissipation *d, const char *name, char *buf,
+GJ_API gj_status gj_dissipation_get_text(const gj_dissipation *d, const char *name, char *buf,
                                          size_t size);
 /** Number of parameters of the handle. */
-GJ_API gj_status gj_dissipation_param_count(gj_dissipation *d, size_t *count);
+GJ_API gj_status gj_dissipation_param_count(const gj_dissipation *d, size_t *count);
 /** Name of parameter number `index` (static string); #GJ_ERR_RANGE past the end. */
-GJ_API gj_status gj_dissipation_param_name(gj_dissipation *d, size_t index, const char **name);
+GJ_API gj_status gj_dissipation_param_name(const gj_dissipation *d, size_t index, const char **name);
 /** Lower and upper bound of parameter `name` (the header table says which ends are open). */
-GJ_API gj_status gj_dissipation_param_bounds(gj_dissipation *d, const char *name, double *lo,
+GJ_API gj_status gj_dissipation_param_bounds(const gj_dissipation *d, const char *name, double *lo,
                                              double *hi);
 /** One-line description of parameter `name` (static string). */
-GJ_API gj_status gj_dissipation_param_doc(gj_dissipation *d, const char *name, const char **doc);
+GJ_API gj_status gj_dissipation_param_doc(const gj_dissipation *d, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_dissipation_param_info(gj_dissipation *d, const char *name, int *kind, int *lo_open,
+GJ_API gj_status gj_dissipation_param_info(const gj_dissipation *d, const char *name, int *kind, int *lo_open,
                                    int *hi_open);
 /** Name of choice number `index` of choice parameter `name` (static string);
  *  #GJ_ERR_RANGE past the end, #GJ_ERR_STATE if `name` is not a choice. */
-GJ_API gj_status gj_dissipation_param_choice(gj_dissipation *d, const char *name, size_t index,
+GJ_API gj_status gj_dissipation_param_choice(const gj_dissipation *d, const char *name, size_t index,
                                      const char **choice);
 /** @} */
 
@@ -106,13 +106,13 @@ GJ_API gj_status gj_dissipation_param_choice(gj_dissipation *d, const char *name
  * b* = 1 when mu = inf or when no tangential impulse is possible (k = 0);
  * b* = 0 when mu = 0 (and k > 0).
  */
-GJ_API gj_status gj_dissipation_bstar(gj_dissipation *d, double mu, double *bstar);
+GJ_API gj_status gj_dissipation_bstar(const gj_dissipation *d, double mu, double *bstar);
 
 /** gamma(b) for friction mu; b in [-1, 1] (gamma is even in b). */
-GJ_API gj_status gj_dissipation_gamma(gj_dissipation *d, double mu, double b, double *gamma);
+GJ_API gj_status gj_dissipation_gamma(const gj_dissipation *d, double mu, double b, double *gamma);
 
 /** gamma over an array of n collision parameters (n >= 1). */
-GJ_API gj_status gj_dissipation_gamma_array(gj_dissipation *d, double mu, size_t n,
+GJ_API gj_status gj_dissipation_gamma_array(const gj_dissipation *d, double mu, size_t n,
                                             const double *b, double *gamma);
 
 /**
@@ -122,7 +122,7 @@ GJ_API gj_status gj_dissipation_gamma_array(gj_dissipation *d, double mu, size_t
  * relative accuracy 1e-13 could not be reached (the best estimate is still
  * stored).
  */
-GJ_API gj_status gj_dissipation_integral(gj_dissipation *d, double mu, double *value,
+GJ_API gj_status gj_dissipation_integral(const gj_dissipation *d, double mu, double *value,
                                          double *abserr, double *bstar);
 
 /**
@@ -130,7 +130,7 @@ GJ_API gj_status gj_dissipation_integral(gj_dissipation *d, double mu, double *v
  * may be NULL. On a bad element nothing past it is written and the message
  * names its index.
  */
-GJ_API gj_status gj_dissipation_integral_array(gj_dissipation *d, size_t n, const double *mu,
+GJ_API gj_status gj_dissipation_integral_array(const gj_dissipation *d, size_t n, const double *mu,
                                                double *value, double *abserr, double *bstar);
 
 #ifdef __cplusplus

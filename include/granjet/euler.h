@@ -59,27 +59,27 @@ GJ_API const char *gj_euler_errmsg(const gj_euler *euler);
 /** Sets a parameter by name. */
 GJ_API gj_status gj_euler_set(gj_euler *euler, const char *name, double value);
 /** Reads a parameter by name. */
-GJ_API gj_status gj_euler_get(gj_euler *euler, const char *name, double *value);
+GJ_API gj_status gj_euler_get(const gj_euler *euler, const char *name, double *value);
 /** Sets a parameter from text ("1e-14", "inf"). */
 GJ_API gj_status gj_euler_set_text(gj_euler *euler, const char *name, const char *text);
 /** Writes a parameter as text into buf (size bytes, NUL included). */
-GJ_API gj_status gj_euler_get_text(gj_euler *euler, const char *name, char *buf, size_t size);
+GJ_API gj_status gj_euler_get_text(const gj_euler *euler, const char *name, char *buf, size_t size);
 /** Number of parameters. */
-GJ_API gj_status gj_euler_param_count(gj_euler *euler, size_t *count);
+GJ_API gj_status gj_euler_param_count(const gj_euler *euler, size_t *count);
 /** Name of parameter index (GJ_ERR_RANGE past the last). */
-GJ_API gj_status gj_euler_param_name(gj_euler *euler, size_t index, const char **name);
+GJ_API gj_status gj_euler_param_name(const gj_euler *euler, size_t index, const char **name);
 /** Inclusive bounds of a parameter. */
-GJ_API gj_status gj_euler_param_bounds(gj_euler *euler, const char *name, double *lo,
+GJ_API gj_status gj_euler_param_bounds(const gj_euler *euler, const char *name, double *lo,
                                        double *hi);
 /** One-line description of a parameter (static string). */
-GJ_API gj_status gj_euler_param_doc(gj_euler *euler, const char *name, const char **doc);
+GJ_API gj_status gj_euler_param_doc(const gj_euler *euler, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_euler_param_info(gj_euler *euler, const char *name, int *kind, int *lo_open,
+GJ_API gj_status gj_euler_param_info(const gj_euler *euler, const char *name, int *kind, int *lo_open,
                                    int *hi_open);
 /** Name of choice number `index` of choice parameter `name` (static string);
  *  #GJ_ERR_RANGE past the end, #GJ_ERR_STATE if `name` is not a choice. */
-GJ_API gj_status gj_euler_param_choice(gj_euler *euler, const char *name, size_t index,
+GJ_API gj_status gj_euler_param_choice(const gj_euler *euler, const char *name, size_t index,
                                      const char **choice);
 /** @} */
 
@@ -91,14 +91,14 @@ GJ_API gj_status gj_euler_param_choice(gj_euler *euler, const char *name, size_t
  * Returns GJ_ERR_INVALID for NaN or negative chi, GJ_ERR_NUMERIC if the
  * iteration fails to converge (not observed).
  */
-GJ_API gj_status gj_euler_theta(gj_euler *euler, double chi, double *theta);
+GJ_API gj_status gj_euler_theta(const gj_euler *euler, double chi, double *theta);
 
 /**
  * Plate-to-jet width ratio chi(theta) for theta in [0, pi/2]; M_PI_2 gives
  * +inf. Evaluated as 2 sin^2(theta/2) + (2/pi) sin(theta) asinh(tan(theta))
  * (the same function without the cancellations of 1 - cos and 1 - sin).
  */
-GJ_API gj_status gj_euler_chi(gj_euler *euler, double theta, double *chi);
+GJ_API gj_status gj_euler_chi(const gj_euler *euler, double theta, double *chi);
 
 /**
  * A_Euler(chi) = (1 - cos theta(chi)) / chi for chi in [0, +inf]. chi = 0
@@ -106,7 +106,7 @@ GJ_API gj_status gj_euler_chi(gj_euler *euler, double theta, double *chi);
  * 1/chi), so that whole arrays of chi from gj_euler_theta()'s domain can be
  * evaluated.
  */
-GJ_API gj_status gj_euler_a(gj_euler *euler, double chi, double *a_euler);
+GJ_API gj_status gj_euler_a(const gj_euler *euler, double chi, double *a_euler);
 
 /**
  * Array form of gj_euler_theta() and gj_euler_a(): for i < n, theta[i] and
@@ -115,7 +115,7 @@ GJ_API gj_status gj_euler_a(gj_euler *euler, double chi, double *a_euler);
  * before anything is written: a bad element fails the call with its index and
  * value in the message and leaves the outputs untouched. n = 0 is GJ_ERR_SIZE.
  */
-GJ_API gj_status gj_euler_eval(gj_euler *euler, size_t n, const double *chi, double *theta,
+GJ_API gj_status gj_euler_eval(const gj_euler *euler, size_t n, const double *chi, double *theta,
                                double *a_euler);
 
 #ifdef __cplusplus

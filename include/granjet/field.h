@@ -134,28 +134,28 @@ GJ_API const char *gj_field_errmsg(const gj_field *field);
  *  change of the grid geometry while frames are held. */
 GJ_API gj_status gj_field_set(gj_field *field, const char *name, double value);
 /** Reads a parameter by name (decay_model as its index). */
-GJ_API gj_status gj_field_get(gj_field *field, const char *name, double *value);
+GJ_API gj_status gj_field_get(const gj_field *field, const char *name, double *value);
 /** Sets a parameter from text (decay_model by name: "creep", "saturating");
  *  the same geometry rule as gj_field_set(). */
 GJ_API gj_status gj_field_set_text(gj_field *field, const char *name, const char *text);
 /** Writes a parameter as text into buf (size bytes, NUL included). */
-GJ_API gj_status gj_field_get_text(gj_field *field, const char *name, char *buf, size_t size);
+GJ_API gj_status gj_field_get_text(const gj_field *field, const char *name, char *buf, size_t size);
 /** Number of parameters. */
-GJ_API gj_status gj_field_param_count(gj_field *field, size_t *count);
+GJ_API gj_status gj_field_param_count(const gj_field *field, size_t *count);
 /** Name of parameter index (#GJ_ERR_RANGE past the last). */
-GJ_API gj_status gj_field_param_name(gj_field *field, size_t index, const char **name);
+GJ_API gj_status gj_field_param_name(const gj_field *field, size_t index, const char **name);
 /** Bounds of a parameter (for decay_model, the first and last index). */
-GJ_API gj_status gj_field_param_bounds(gj_field *field, const char *name, double *lo,
+GJ_API gj_status gj_field_param_bounds(const gj_field *field, const char *name, double *lo,
                                        double *hi);
 /** One-line description of a parameter (static string). */
-GJ_API gj_status gj_field_param_doc(gj_field *field, const char *name, const char **doc);
+GJ_API gj_status gj_field_param_doc(const gj_field *field, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_field_param_info(gj_field *field, const char *name, int *kind,
+GJ_API gj_status gj_field_param_info(const gj_field *field, const char *name, int *kind,
                                      int *lo_open, int *hi_open);
 /** Name of choice number `index` of choice parameter `name` (static string);
  *  #GJ_ERR_RANGE past the end, #GJ_ERR_STATE if `name` is not a choice. */
-GJ_API gj_status gj_field_param_choice(gj_field *field, const char *name, size_t index,
+GJ_API gj_status gj_field_param_choice(const gj_field *field, const char *name, size_t index,
                                        const char **choice);
 /** @} */
 
@@ -175,7 +175,7 @@ GJ_API gj_status gj_field_param_choice(gj_field *field, const char *name, size_t
  */
 GJ_API gj_status gj_field_accumulate(gj_field *field, const gj_grains *grains);
 /** Number of frames accumulated since creation or the last reset. */
-GJ_API gj_status gj_field_frames(gj_field *field, size_t *frames);
+GJ_API gj_status gj_field_frame_count(const gj_field *field, size_t *frames);
 /** Drops every frame; parameters are kept, and the grid geometry may change
  *  again. The grid memory is kept for reuse. */
 GJ_API gj_status gj_field_reset(gj_field *field);
@@ -195,16 +195,16 @@ GJ_API gj_status gj_field_reset(gj_field *field);
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_UNKNOWN_PARAM for another name;
  *         #GJ_ERR_SIZE if n < nx * ny; #GJ_ERR_STATE if no frame is held.
  */
-GJ_API gj_status gj_field_data(gj_field *field, const char *name, size_t n, double *out);
+GJ_API gj_status gj_field_result(const gj_field *field, const char *name, size_t n, double *out);
 /**
  * Centres of the cell columns, x_min + (i + 1/2) (x_max - x_min) / nx for
  * i = 0 .. nx - 1, into out[0 .. nx - 1].
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_SIZE if n < nx; #GJ_ERR_INVALID for
  *         a bad region (as gj_field_accumulate()).
  */
-GJ_API gj_status gj_field_cell_x(gj_field *field, size_t n, double *out);
+GJ_API gj_status gj_field_cell_x(const gj_field *field, size_t n, double *out);
 /** Centres of the cell rows (as gj_field_cell_x(), with y and ny). */
-GJ_API gj_status gj_field_cell_y(gj_field *field, size_t n, double *out);
+GJ_API gj_status gj_field_cell_y(const gj_field *field, size_t n, double *out);
 /**
  * A velocity profile along a vertical line, one point per cell row
  * (coord[j] = the row's centre y, value[j] the velocity interpolated on the
@@ -224,7 +224,7 @@ GJ_API gj_status gj_field_cell_y(gj_field *field, size_t n, double *out);
  *         #GJ_ERR_SIZE if n < ny; #GJ_ERR_STATE if no frame is held;
  *         #GJ_ERR_RANGE if the line lies outside [x_min, x_max].
  */
-GJ_API gj_status gj_field_profile(gj_field *field, const char *which, size_t n, double *coord,
+GJ_API gj_status gj_field_profile(const gj_field *field, const char *which, size_t n, double *coord,
                                   double *value, size_t *written);
 /**
  * The deadzone and the decay of the speed towards the target, from the L1
@@ -265,7 +265,7 @@ GJ_API gj_status gj_field_profile(gj_field *field, const char *which, size_t n, 
  *         0 on all of them; #GJ_ERR_RANGE if the centre line lies outside
  *         [x_min, x_max].
  */
-GJ_API gj_status gj_field_deadzone(gj_field *field, const char *name, double *value);
+GJ_API gj_status gj_field_deadzone(const gj_field *field, const char *name, double *value);
 /** @} */
 
 #ifdef __cplusplus

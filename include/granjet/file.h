@@ -74,26 +74,26 @@ GJ_API const char *gj_file_errmsg(const gj_file *file);
 /** Sets a parameter by name. */
 GJ_API gj_status gj_file_set(gj_file *file, const char *name, double value);
 /** Reads a parameter by name. */
-GJ_API gj_status gj_file_get(gj_file *file, const char *name, double *value);
+GJ_API gj_status gj_file_get(const gj_file *file, const char *name, double *value);
 /** Sets a parameter from text. */
 GJ_API gj_status gj_file_set_text(gj_file *file, const char *name, const char *text);
 /** Writes a parameter as text into buf (size bytes, NUL included). */
-GJ_API gj_status gj_file_get_text(gj_file *file, const char *name, char *buf, size_t size);
+GJ_API gj_status gj_file_get_text(const gj_file *file, const char *name, char *buf, size_t size);
 /** Number of parameters. */
-GJ_API gj_status gj_file_param_count(gj_file *file, size_t *count);
+GJ_API gj_status gj_file_param_count(const gj_file *file, size_t *count);
 /** Name of parameter index (#GJ_ERR_RANGE past the last). */
-GJ_API gj_status gj_file_param_name(gj_file *file, size_t index, const char **name);
+GJ_API gj_status gj_file_param_name(const gj_file *file, size_t index, const char **name);
 /** Bounds of a parameter. */
-GJ_API gj_status gj_file_param_bounds(gj_file *file, const char *name, double *lo, double *hi);
+GJ_API gj_status gj_file_param_bounds(const gj_file *file, const char *name, double *lo, double *hi);
 /** One-line description of a parameter (static string). */
-GJ_API gj_status gj_file_param_doc(gj_file *file, const char *name, const char **doc);
+GJ_API gj_status gj_file_param_doc(const gj_file *file, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_file_param_info(gj_file *file, const char *name, int *kind, int *lo_open,
+GJ_API gj_status gj_file_param_info(const gj_file *file, const char *name, int *kind, int *lo_open,
                                     int *hi_open);
 /** Name of choice number `index` of choice parameter `name`: the file
  *  handle has none, so #GJ_ERR_STATE for every parameter. */
-GJ_API gj_status gj_file_param_choice(gj_file *file, const char *name, size_t index,
+GJ_API gj_status gj_file_param_choice(const gj_file *file, const char *name, size_t index,
                                       const char **choice);
 /** @} */
 

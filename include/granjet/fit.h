@@ -69,26 +69,26 @@ GJ_API const char *gj_fit_errmsg(const gj_fit *fit);
 /** Sets parameter `name` to `value` (checked against its bounds; unchanged on error). */
 GJ_API gj_status gj_fit_set(gj_fit *fit, const char *name, double value);
 /** Reads parameter `name` into *value. */
-GJ_API gj_status gj_fit_get(gj_fit *fit, const char *name, double *value);
+GJ_API gj_status gj_fit_get(const gj_fit *fit, const char *name, double *value);
 /** Sets parameter `name` from text: a number, "inf", or a choice name. */
 GJ_API gj_status gj_fit_set_text(gj_fit *fit, const char *name, const char *text);
 /** Writes the text form of parameter `name` (shortest round-trip number or choice name) into buf. */
-GJ_API gj_status gj_fit_get_text(gj_fit *fit, const char *name, char *buf, size_t size);
+GJ_API gj_status gj_fit_get_text(const gj_fit *fit, const char *name, char *buf, size_t size);
 /** Number of parameters of the handle. */
-GJ_API gj_status gj_fit_param_count(gj_fit *fit, size_t *count);
+GJ_API gj_status gj_fit_param_count(const gj_fit *fit, size_t *count);
 /** Name of parameter number `index` (static string); #GJ_ERR_RANGE past the end. */
-GJ_API gj_status gj_fit_param_name(gj_fit *fit, size_t index, const char **name);
+GJ_API gj_status gj_fit_param_name(const gj_fit *fit, size_t index, const char **name);
 /** Lower and upper bound of parameter `name` (the header table says which ends are open). */
-GJ_API gj_status gj_fit_param_bounds(gj_fit *fit, const char *name, double *lo, double *hi);
+GJ_API gj_status gj_fit_param_bounds(const gj_fit *fit, const char *name, double *lo, double *hi);
 /** One-line description of parameter `name` (static string). */
-GJ_API gj_status gj_fit_param_doc(gj_fit *fit, const char *name, const char **doc);
+GJ_API gj_status gj_fit_param_doc(const gj_fit *fit, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_fit_param_info(gj_fit *fit, const char *name, int *kind, int *lo_open,
+GJ_API gj_status gj_fit_param_info(const gj_fit *fit, const char *name, int *kind, int *lo_open,
                                    int *hi_open);
 /** Name of choice number `index` of choice parameter `name` (static string);
  *  #GJ_ERR_RANGE past the end, #GJ_ERR_STATE if `name` is not a choice. */
-GJ_API gj_status gj_fit_param_choice(gj_fit *fit, const char *name, size_t index,
+GJ_API gj_status gj_fit_param_choice(const gj_fit *fit, const char *name, size_t index,
                                      const char **choice);
 /** @} */
 
@@ -107,7 +107,7 @@ GJ_API gj_status gj_fit_param_choice(gj_fit *fit, const char *name, size_t index
  *         #GJ_ERR_INVALID (non-finite value, sigma <= 0, all x equal),
  *         #GJ_ERR_NUMERIC (the result overflowed or the weights underflowed).
  */
-GJ_API gj_status gj_fit_line(gj_fit *fit, size_t n, const double *x, const double *y,
+GJ_API gj_status gj_fit_line(const gj_fit *fit, size_t n, const double *x, const double *y,
                              const double *sigma, double coef[2], double cov[4], double *chi2);
 
 /**
@@ -129,7 +129,7 @@ GJ_API gj_status gj_fit_line(gj_fit *fit, size_t n, const double *x, const doubl
  *         #GJ_ERR_INVALID (non-finite value, sigma <= 0, bad label,
  *         undetermined slope), #GJ_ERR_NUMERIC.
  */
-GJ_API gj_status gj_fit_joint(gj_fit *fit, size_t n, const double *x, const double *y,
+GJ_API gj_status gj_fit_joint(const gj_fit *fit, size_t n, const double *x, const double *y,
                               const double *sigma, const int *group, double coef[3],
                               double cov[9], double *chi2);
 
@@ -165,7 +165,7 @@ GJ_API gj_status gj_fit_joint(gj_fit *fit, size_t n, const double *x, const doub
  *         #GJ_ERR_INVALID (non-finite value, sigma <= 0, bad label, a group
  *         with all x equal), #GJ_ERR_NUMERIC.
  */
-GJ_API gj_status gj_fit_shared_slope_test(gj_fit *fit, size_t n, const double *x,
+GJ_API gj_status gj_fit_shared_slope_test(const gj_fit *fit, size_t n, const double *x,
                                           const double *y, const double *sigma, const int *group,
                                           double *delta_chi2, double *p_chi2, double *f_stat,
                                           double *p_f);

@@ -31,7 +31,7 @@
  * gj_grains_set_flags(), e.g. by the stick rule at the target) have infinite
  * effective mass and inertia: their velocity and spin are zero, collisions
  * cannot move them, and they are left out of the kinetic energy and
- * momentum sums. They keep their own m and I (what gj_grains_get_field() reports,
+ * momentum sums. They keep their own m and I (what gj_grains_get_column() reports,
  * and what they have again once unfrozen). Freezing discards the velocity
  * and spin: read them first if you account for energy.
  *
@@ -45,7 +45,7 @@
  *
  * **Parameters** (by name, see common.h). They set the mass and inertia of
  * grains added (or given a new radius) *after* the change; grains already
- * held keep theirs (rewrite them with gj_grains_set_field() if wanted).
+ * held keep theirs (rewrite them with gj_grains_set_column() if wanted).
  * | name           | meaning                                             | default | bounds    |
  * |----------------|-----------------------------------------------------|---------|-----------|
  * | mass_per_r2    | m = mass_per_r2 * r^2 (constant density)            | 1       | (0, inf)  |
@@ -85,19 +85,19 @@ typedef struct gj_grains gj_grains;
 
 /**
  * The per-grain double quantities readable and writable in bulk with
- * gj_grains_get_field() and gj_grains_set_field() (passed as an int). Values are part of
+ * gj_grains_get_column() and gj_grains_set_column() (passed as an int). Values are part of
  * the ABI: never renumbered, only appended.
  */
-typedef enum gj_grains_field {
-    GJ_FIELD_X = 0,  /**< x of the centre (mean radii) */
-    GJ_FIELD_Y = 1,  /**< y of the centre (mean radii) */
-    GJ_FIELD_VX = 2, /**< x velocity (radii per time unit) */
-    GJ_FIELD_VY = 3, /**< y velocity (radii per time unit) */
-    GJ_FIELD_W = 4,  /**< spin (rad per time unit, counter-clockwise positive) */
-    GJ_FIELD_R = 5,  /**< radius (mean radii) */
-    GJ_FIELD_M = 6,  /**< mass (the grain's own, also when frozen) */
-    GJ_FIELD_I = 7   /**< moment of inertia (the grain's own, also when frozen) */
-} gj_grains_field;
+typedef enum gj_grains_column {
+    GJ_COLUMN_X = 0,  /**< x of the centre (mean radii) */
+    GJ_COLUMN_Y = 1,  /**< y of the centre (mean radii) */
+    GJ_COLUMN_VX = 2, /**< x velocity (radii per time unit) */
+    GJ_COLUMN_VY = 3, /**< y velocity (radii per time unit) */
+    GJ_COLUMN_W = 4,  /**< spin (rad per time unit, counter-clockwise positive) */
+    GJ_COLUMN_R = 5,  /**< radius (mean radii) */
+    GJ_COLUMN_M = 6,  /**< mass (the grain's own, also when frozen) */
+    GJ_COLUMN_I = 7   /**< moment of inertia (the grain's own, also when frozen) */
+} gj_grains_column;
 
 /**
  * Creates an empty handle (no grains, capacity 0, next id 0) with the
@@ -116,35 +116,35 @@ GJ_API const char *gj_grains_errmsg(const gj_grains *g);
 /** Sets parameter `name` to `value` (checked against its bounds; unchanged on error). */
 GJ_API gj_status gj_grains_set(gj_grains *g, const char *name, double value);
 /** Reads parameter `name` into *value. */
-GJ_API gj_status gj_grains_get(gj_grains *g, const char *name, double *value);
+GJ_API gj_status gj_grains_get(const gj_grains *g, const char *name, double *value);
 /** Sets parameter `name` from text (a number or "inf"). */
 GJ_API gj_status gj_grains_set_text(gj_grains *g, const char *name, const char *text);
 /** Writes the text form of parameter `name` (shortest round-trip number) into buf. */
-GJ_API gj_status gj_grains_get_text(gj_grains *g, const char *name, char *buf, size_t size);
+GJ_API gj_status gj_grains_get_text(const gj_grains *g, const char *name, char *buf, size_t size);
 /** Number of parameters of the handle. */
-GJ_API gj_status gj_grains_param_count(gj_grains *g, size_t *count);
+GJ_API gj_status gj_grains_param_count(const gj_grains *g, size_t *count);
 /** Name of parameter number `index` (static string); #GJ_ERR_RANGE past the end. */
-GJ_API gj_status gj_grains_param_name(gj_grains *g, size_t index, const char **name);
+GJ_API gj_status gj_grains_param_name(const gj_grains *g, size_t index, const char **name);
 /** Lower and upper bound of parameter `name` (the table above says which ends are open). */
-GJ_API gj_status gj_grains_param_bounds(gj_grains *g, const char *name, double *lo, double *hi);
+GJ_API gj_status gj_grains_param_bounds(const gj_grains *g, const char *name, double *lo, double *hi);
 /** One-line description of parameter `name` (static string). */
-GJ_API gj_status gj_grains_param_doc(gj_grains *g, const char *name, const char **doc);
+GJ_API gj_status gj_grains_param_doc(const gj_grains *g, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_grains_param_info(gj_grains *g, const char *name, int *kind, int *lo_open,
+GJ_API gj_status gj_grains_param_info(const gj_grains *g, const char *name, int *kind, int *lo_open,
                                    int *hi_open);
 /** Name of choice number `index` of choice parameter `name` (static string);
  *  #GJ_ERR_RANGE past the end, #GJ_ERR_STATE if `name` is not a choice. */
-GJ_API gj_status gj_grains_param_choice(gj_grains *g, const char *name, size_t index,
+GJ_API gj_status gj_grains_param_choice(const gj_grains *g, const char *name, size_t index,
                                      const char **choice);
 /** @} */
 
 /** @name Count and capacity
  *  @{ */
 /** Number of grains held, into *n. */
-GJ_API gj_status gj_grains_count(gj_grains *g, size_t *n);
+GJ_API gj_status gj_grains_count(const gj_grains *g, size_t *n);
 /** Number of grains the handle holds without allocating, into *capacity. */
-GJ_API gj_status gj_grains_capacity(gj_grains *g, size_t *capacity);
+GJ_API gj_status gj_grains_capacity(const gj_grains *g, size_t *capacity);
 /**
  * Makes room for at least `capacity` grains, so that adding up to that many
  * (and every other call) allocates nothing. Never shrinks: a capacity at or
@@ -216,12 +216,12 @@ GJ_API gj_status gj_grains_clear(gj_grains *g);
  * hash map kept at most half full).
  * @return #GJ_OK; #GJ_ERR_INVALID if no grain has this id.
  */
-GJ_API gj_status gj_grains_index_of(gj_grains *g, uint64_t id, size_t *index);
+GJ_API gj_status gj_grains_index_of(const gj_grains *g, uint64_t id, size_t *index);
 /**
  * Id of the grain at this index, into *id.
  * @return #GJ_OK; #GJ_ERR_RANGE if index >= count.
  */
-GJ_API gj_status gj_grains_id_at(gj_grains *g, size_t index, uint64_t *id);
+GJ_API gj_status gj_grains_id_at(const gj_grains *g, size_t index, uint64_t *id);
 /**
  * Writes the ids of all grains in index order into out[0 .. count - 1].
  * @param g   the handle
@@ -229,45 +229,45 @@ GJ_API gj_status gj_grains_id_at(gj_grains *g, size_t index, uint64_t *id);
  * @param out caller array of at least n ids
  * @return #GJ_OK, #GJ_ERR_NULL, #GJ_ERR_SIZE.
  */
-GJ_API gj_status gj_grains_get_ids(gj_grains *g, size_t n, uint64_t *out);
+GJ_API gj_status gj_grains_get_ids(const gj_grains *g, size_t n, uint64_t *out);
 /** @} */
 
 /** @name Bulk access by field (caller arrays in index order)
  *  @{ */
 /**
  * Writes one quantity of all grains in index order into out[0 .. count - 1].
- * For frozen grains, #GJ_FIELD_M and #GJ_FIELD_I give the grain's own mass
- * and inertia (its effective ones are infinite), #GJ_FIELD_VX, VY and W give
+ * For frozen grains, #GJ_COLUMN_M and #GJ_COLUMN_I give the grain's own mass
+ * and inertia (its effective ones are infinite), #GJ_COLUMN_VX, VY and W give
  * 0.
  * @param g     the handle
- * @param field one of ::gj_grains_field (#GJ_ERR_INVALID otherwise)
+ * @param field one of ::gj_grains_column (#GJ_ERR_INVALID otherwise)
  * @param n     room in out: must be >= count (#GJ_ERR_SIZE otherwise)
  * @param out   caller array of at least n doubles
  * @return #GJ_OK, #GJ_ERR_NULL, #GJ_ERR_INVALID, #GJ_ERR_SIZE.
  */
-GJ_API gj_status gj_grains_get_field(gj_grains *g, int field, size_t n, double *out);
+GJ_API gj_status gj_grains_get_column(const gj_grains *g, int field, size_t n, double *out);
 /**
  * Overwrites one quantity of all grains from in[0 .. count - 1] (index
  * order). Every entry is checked first; on error nothing changes.
- * - #GJ_FIELD_X, Y: finite.
- * - #GJ_FIELD_VX, VY, W: finite; a frozen grain only accepts 0
+ * - #GJ_COLUMN_X, Y: finite.
+ * - #GJ_COLUMN_VX, VY, W: finite; a frozen grain only accepts 0
  *   (#GJ_ERR_STATE otherwise, naming its index and id: unfreeze it first).
- * - #GJ_FIELD_R: finite and > 0. The mass and inertia are recomputed from r
+ * - #GJ_COLUMN_R: finite and > 0. The mass and inertia are recomputed from r
  *   and the current parameters, as when the grain was added (set M and I
  *   afterwards to override); allowed on frozen grains (their size still
  *   matters to contacts; their effective inverses stay 0).
- * - #GJ_FIELD_M, I: finite and > 0 with a finite inverse; only the
+ * - #GJ_COLUMN_M, I: finite and > 0 with a finite inverse; only the
  *   quantity itself and its inverse change (I is not rescaled with m). On a
  *   frozen grain it sets the value it has again once unfrozen.
  *
  * @param g     the handle
- * @param field one of ::gj_grains_field (#GJ_ERR_INVALID otherwise)
+ * @param field one of ::gj_grains_column (#GJ_ERR_INVALID otherwise)
  * @param n     number of values in `in`: must equal count (#GJ_ERR_SIZE otherwise)
  * @param in    caller array of n doubles
  * @return #GJ_OK, #GJ_ERR_NULL, #GJ_ERR_INVALID (a bad entry: the message
  *         names its index and value), #GJ_ERR_SIZE, #GJ_ERR_STATE.
  */
-GJ_API gj_status gj_grains_set_field(gj_grains *g, int field, size_t n, const double *in);
+GJ_API gj_status gj_grains_set_column(gj_grains *g, int field, size_t n, const double *in);
 /**
  * Writes the flags of all grains in index order into out[0 .. count - 1].
  * @param g   the handle
@@ -275,7 +275,7 @@ GJ_API gj_status gj_grains_set_field(gj_grains *g, int field, size_t n, const do
  * @param out caller array of at least n flag words
  * @return #GJ_OK, #GJ_ERR_NULL, #GJ_ERR_SIZE.
  */
-GJ_API gj_status gj_grains_get_flags(gj_grains *g, size_t n, uint32_t *out);
+GJ_API gj_status gj_grains_get_flags(const gj_grains *g, size_t n, uint32_t *out);
 /**
  * Overwrites the flags of all grains from in[0 .. count - 1]. A grain that
  * becomes frozen loses its velocity and spin (set to 0) and gets infinite
@@ -335,14 +335,14 @@ GJ_API gj_status gj_grains_sort_spatial(gj_grains *g, double cell_size);
  * = sum of I w^2 / 2 over the grains that are not frozen. Both outputs are
  * required. 0 and 0 for no grains.
  */
-GJ_API gj_status gj_grains_kinetic_energy(gj_grains *g, double *translational,
+GJ_API gj_status gj_grains_kinetic_energy(const gj_grains *g, double *translational,
                                           double *rotational);
 /**
  * Total momentum (px, py) = sum of m (vx, vy), and angular momentum about
  * the origin, sum of m (x vy - y vx) + I w (counter-clockwise positive), over
  * the grains that are not frozen. All three outputs are required.
  */
-GJ_API gj_status gj_grains_momentum(gj_grains *g, double *px, double *py,
+GJ_API gj_status gj_grains_momentum(const gj_grains *g, double *px, double *py,
                                     double *angular_momentum_about_origin);
 /** @} */
 

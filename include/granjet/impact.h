@@ -57,9 +57,9 @@
  * |-------------|------------------------------------------------------------------|---------|---------------|
  * | dj          | jet width D_j in grain diameters                                 | 40      | [8, 1e5]      |
  * | chi         | target width / jet width                                         | 0.5     | (0, 10]       |
- * | target      | square, rectangle or disc (width or diameter chi D_j)            | square  | choice        |
+ * | target      | #GJ_TARGET_SQUARE, _RECTANGLE or _DISC (width or diameter chi D_j) | square | choice     |
  * | aspect      | rectangle height / width (rectangle only)                        | 0.25    | (0, 100]      |
- * | rule        | slip, stick or frictional (gj_boundary's rule)                   | stick   | choice        |
+ * | rule        | #GJ_RULE_SLIP, _STICK or _FRICTIONAL (gj_boundary's rule)         | stick   | choice        |
  * | eps_t, mu_t | restitution and friction of a frictional target (frictional only)| 0.9, 0.5| [0, 1], [0, inf] |
  * | mu          | grain friction (inf: always stick)                               | 0.5     | [0, inf]      |
  * | eps         | grain restitution                                                | 0.9     | [0, 1]        |
@@ -193,26 +193,26 @@ GJ_API const char *gj_impact_errmsg(const gj_impact *imp);
 /** Sets a parameter by name; #GJ_ERR_STATE for a change once started. */
 GJ_API gj_status gj_impact_set(gj_impact *imp, const char *name, double value);
 /** Reads a parameter by name (a choice as its index). */
-GJ_API gj_status gj_impact_get(gj_impact *imp, const char *name, double *value);
+GJ_API gj_status gj_impact_get(const gj_impact *imp, const char *name, double *value);
 /** Sets a parameter from text (choices by name); the same rule as gj_impact_set(). */
 GJ_API gj_status gj_impact_set_text(gj_impact *imp, const char *name, const char *text);
 /** Writes a parameter as text into buf (size bytes, NUL included). */
-GJ_API gj_status gj_impact_get_text(gj_impact *imp, const char *name, char *buf, size_t size);
+GJ_API gj_status gj_impact_get_text(const gj_impact *imp, const char *name, char *buf, size_t size);
 /** Number of parameters. */
-GJ_API gj_status gj_impact_param_count(gj_impact *imp, size_t *count);
+GJ_API gj_status gj_impact_param_count(const gj_impact *imp, size_t *count);
 /** Name of parameter index (#GJ_ERR_RANGE past the last). */
-GJ_API gj_status gj_impact_param_name(gj_impact *imp, size_t index, const char **name);
+GJ_API gj_status gj_impact_param_name(const gj_impact *imp, size_t index, const char **name);
 /** Bounds of a parameter (for a choice, the first and last index). */
-GJ_API gj_status gj_impact_param_bounds(gj_impact *imp, const char *name, double *lo,
+GJ_API gj_status gj_impact_param_bounds(const gj_impact *imp, const char *name, double *lo,
                                         double *hi);
 /** One-line description of a parameter (static string). */
-GJ_API gj_status gj_impact_param_doc(gj_impact *imp, const char *name, const char **doc);
+GJ_API gj_status gj_impact_param_doc(const gj_impact *imp, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_impact_param_info(gj_impact *imp, const char *name, int *kind,
+GJ_API gj_status gj_impact_param_info(const gj_impact *imp, const char *name, int *kind,
                                       int *lo_open, int *hi_open);
 /** Name of choice number `index` of choice parameter `name` ("target", "rule"). */
-GJ_API gj_status gj_impact_param_choice(gj_impact *imp, const char *name, size_t index,
+GJ_API gj_status gj_impact_param_choice(const gj_impact *imp, const char *name, size_t index,
                                         const char **choice);
 /** @} */
 
@@ -263,7 +263,7 @@ GJ_API gj_status gj_impact_run(gj_impact *imp, gj_progress_fn progress, void *us
  *         (the message says what it waits for); #GJ_ERR_NUMERIC for a fit
  *         that failed.
  */
-GJ_API gj_status gj_impact_result(gj_impact *imp, const char *name, double *value);
+GJ_API gj_status gj_impact_result(const gj_impact *imp, const char *name, double *value);
 /**
  * The content of results.json (doc/output.md) as JSON text: copies at most
  * `size` bytes, NUL included, into buf and the full length (without the
@@ -273,7 +273,7 @@ GJ_API gj_status gj_impact_result(gj_impact *imp, const char *name, double *valu
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_SIZE if size is not larger than
  *         *length (nothing is copied); #GJ_ERR_NOMEM.
  */
-GJ_API gj_status gj_impact_results_json(gj_impact *imp, char *buf, size_t size, size_t *length);
+GJ_API gj_status gj_impact_results_json(const gj_impact *imp, char *buf, size_t size, size_t *length);
 /**
  * Writes results.json and the CSV files of doc/output.md into the existing
  * directory `dir`, each atomically (the previous file or the complete new
@@ -285,7 +285,7 @@ GJ_API gj_status gj_impact_results_json(gj_impact *imp, char *buf, size_t size, 
  *         #GJ_ERR_STATE before the run has started; #GJ_ERR_IO (the message
  *         names the file and the system's reason); #GJ_ERR_NOMEM.
  */
-GJ_API gj_status gj_impact_write_results(gj_impact *imp, const char *dir);
+GJ_API gj_status gj_impact_write_results(const gj_impact *imp, const char *dir);
 /** @} */
 
 /** @name The handles it owns (borrowed: valid as long as the experiment)

@@ -127,26 +127,26 @@ GJ_API const char *gj_jet_errmsg(const gj_jet *jet);
 /** Sets a parameter by name; #GJ_ERR_STATE for a change once the jet has started. */
 GJ_API gj_status gj_jet_set(gj_jet *jet, const char *name, double value);
 /** Reads a parameter by name. */
-GJ_API gj_status gj_jet_get(gj_jet *jet, const char *name, double *value);
+GJ_API gj_status gj_jet_get(const gj_jet *jet, const char *name, double *value);
 /** Sets a parameter from text; the same rule as gj_jet_set(). */
 GJ_API gj_status gj_jet_set_text(gj_jet *jet, const char *name, const char *text);
 /** Writes a parameter as text into buf (size bytes, NUL included). */
-GJ_API gj_status gj_jet_get_text(gj_jet *jet, const char *name, char *buf, size_t size);
+GJ_API gj_status gj_jet_get_text(const gj_jet *jet, const char *name, char *buf, size_t size);
 /** Number of parameters. */
-GJ_API gj_status gj_jet_param_count(gj_jet *jet, size_t *count);
+GJ_API gj_status gj_jet_param_count(const gj_jet *jet, size_t *count);
 /** Name of parameter index (#GJ_ERR_RANGE past the last). */
-GJ_API gj_status gj_jet_param_name(gj_jet *jet, size_t index, const char **name);
+GJ_API gj_status gj_jet_param_name(const gj_jet *jet, size_t index, const char **name);
 /** Bounds of a parameter. */
-GJ_API gj_status gj_jet_param_bounds(gj_jet *jet, const char *name, double *lo, double *hi);
+GJ_API gj_status gj_jet_param_bounds(const gj_jet *jet, const char *name, double *lo, double *hi);
 /** One-line description of a parameter (static string). */
-GJ_API gj_status gj_jet_param_doc(gj_jet *jet, const char *name, const char **doc);
+GJ_API gj_status gj_jet_param_doc(const gj_jet *jet, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_jet_param_info(gj_jet *jet, const char *name, int *kind, int *lo_open,
+GJ_API gj_status gj_jet_param_info(const gj_jet *jet, const char *name, int *kind, int *lo_open,
                                    int *hi_open);
 /** Name of choice number `index` of choice parameter `name`: the jet has
  *  none, so #GJ_ERR_STATE for every parameter. */
-GJ_API gj_status gj_jet_param_choice(gj_jet *jet, const char *name, size_t index,
+GJ_API gj_status gj_jet_param_choice(const gj_jet *jet, const char *name, size_t index,
                                      const char **choice);
 /** @} */
 
@@ -201,7 +201,7 @@ GJ_API gj_status gj_jet_fill(gj_jet *jet, gj_grains *grains, double y_front);
  * the only source).
  * @return #GJ_OK, #GJ_ERR_NULL.
  */
-GJ_API gj_status gj_jet_injected(gj_jet *jet, uint64_t *count);
+GJ_API gj_status gj_jet_injected_count(const gj_jet *jet, uint64_t *count);
 /**
  * A diagnostic by name into *value: "time" (the clock), "front_y"
  * (y_inject - u0 time), "injected", "pending" (made, not yet injected),
@@ -216,7 +216,7 @@ GJ_API gj_status gj_jet_injected(gj_jet *jet, uint64_t *count);
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_UNKNOWN_PARAM for another name
  *         (the message lists the names).
  */
-GJ_API gj_status gj_jet_diagnostic(gj_jet *jet, const char *name, double *value);
+GJ_API gj_status gj_jet_diagnostic(const gj_jet *jet, const char *name, double *value);
 /** @} */
 
 #ifdef __cplusplus

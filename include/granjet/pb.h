@@ -54,26 +54,26 @@ GJ_API const char *gj_pb_errmsg(const gj_pb *pb);
 /** Sets parameter `name` to `value` (checked against its bounds; unchanged on error). */
 GJ_API gj_status gj_pb_set(gj_pb *pb, const char *name, double value);
 /** Reads parameter `name` into *value. */
-GJ_API gj_status gj_pb_get(gj_pb *pb, const char *name, double *value);
+GJ_API gj_status gj_pb_get(const gj_pb *pb, const char *name, double *value);
 /** Sets parameter `name` from text: a number, "inf", or a choice name. */
 GJ_API gj_status gj_pb_set_text(gj_pb *pb, const char *name, const char *text);
 /** Writes the text form of parameter `name` (shortest round-trip number or choice name) into buf. */
-GJ_API gj_status gj_pb_get_text(gj_pb *pb, const char *name, char *buf, size_t size);
+GJ_API gj_status gj_pb_get_text(const gj_pb *pb, const char *name, char *buf, size_t size);
 /** Number of parameters of the handle. */
-GJ_API gj_status gj_pb_param_count(gj_pb *pb, size_t *count);
+GJ_API gj_status gj_pb_param_count(const gj_pb *pb, size_t *count);
 /** Name of parameter number `index` (static string); #GJ_ERR_RANGE past the end. */
-GJ_API gj_status gj_pb_param_name(gj_pb *pb, size_t index, const char **name);
+GJ_API gj_status gj_pb_param_name(const gj_pb *pb, size_t index, const char **name);
 /** Lower and upper bound of parameter `name` (the header table says which ends are open). */
-GJ_API gj_status gj_pb_param_bounds(gj_pb *pb, const char *name, double *lo, double *hi);
+GJ_API gj_status gj_pb_param_bounds(const gj_pb *pb, const char *name, double *lo, double *hi);
 /** One-line description of parameter `name` (static string). */
-GJ_API gj_status gj_pb_param_doc(gj_pb *pb, const char *name, const char **doc);
+GJ_API gj_status gj_pb_param_doc(const gj_pb *pb, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_pb_param_info(gj_pb *pb, const char *name, int *kind, int *lo_open,
+GJ_API gj_status gj_pb_param_info(const gj_pb *pb, const char *name, int *kind, int *lo_open,
                                    int *hi_open);
 /** Name of choice number `index` of choice parameter `name` (static string);
  *  #GJ_ERR_RANGE past the end, #GJ_ERR_STATE if `name` is not a choice. */
-GJ_API gj_status gj_pb_param_choice(gj_pb *pb, const char *name, size_t index,
+GJ_API gj_status gj_pb_param_choice(const gj_pb *pb, const char *name, size_t index,
                                      const char **choice);
 /** @} */
 
@@ -81,19 +81,19 @@ GJ_API gj_status gj_pb_param_choice(gj_pb *pb, const char *name, size_t index,
  * Monodisperse density P(b) at the handle's lambda, for 0 <= b <= 1.
  * In the dense limit (lambda = 2) P(1) is +inf (an integrable singularity).
  */
-GJ_API gj_status gj_pb_density(gj_pb *pb, double b, double *density);
+GJ_API gj_status gj_pb_density(const gj_pb *pb, double b, double *density);
 
 /**
  * Probability that |b| lies in [b_lo, b_hi] (0 <= b_lo <= b_hi <= 1) for the
  * monodisperse P(b) at the handle's lambda. Exact (closed form).
  */
-GJ_API gj_status gj_pb_bin(gj_pb *pb, double b_lo, double b_hi, double *probability);
+GJ_API gj_status gj_pb_bin(const gj_pb *pb, double b_lo, double b_hi, double *probability);
 
 /**
  * Bin-averaged monodisperse density on nbins equal bins of [0, 1]:
  * density[i] = (probability of bin i) * nbins. density must hold nbins values.
  */
-GJ_API gj_status gj_pb_histogram(gj_pb *pb, size_t nbins, double *density);
+GJ_API gj_status gj_pb_histogram(const gj_pb *pb, size_t nbins, double *density);
 
 /**
  * Exact probability of [b_lo, b_hi] under the polydisperse model (radii
@@ -101,7 +101,7 @@ GJ_API gj_status gj_pb_histogram(gj_pb *pb, size_t nbins, double *density);
  * probability over the triangular distribution of r_i + r_j, by adaptive
  * quadrature. abserr (may be NULL) receives the quadrature's error estimate.
  */
-GJ_API gj_status gj_pb_bin_polydisperse(gj_pb *pb, double b_lo, double b_hi,
+GJ_API gj_status gj_pb_bin_polydisperse(const gj_pb *pb, double b_lo, double b_hi,
                                         double *probability, double *abserr);
 
 /**
@@ -112,7 +112,7 @@ GJ_API gj_status gj_pb_bin_polydisperse(gj_pb *pb, double b_lo, double b_hi,
  * 5e7 samples take about 4 s on one core (doc/performance.md); at most 1e12
  * samples per call (#GJ_ERR_SIZE beyond: about a day).
  */
-GJ_API gj_status gj_pb_sample(gj_pb *pb, uint64_t seed, uint64_t nsamples, size_t nbins,
+GJ_API gj_status gj_pb_sample(const gj_pb *pb, uint64_t seed, uint64_t nsamples, size_t nbins,
                               uint64_t *counts);
 
 #ifdef __cplusplus

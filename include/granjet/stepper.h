@@ -100,28 +100,28 @@ GJ_API const char *gj_stepper_errmsg(const gj_stepper *stepper);
 /** Sets parameter `name` to `value` (checked against its bounds; unchanged on error). */
 GJ_API gj_status gj_stepper_set(gj_stepper *stepper, const char *name, double value);
 /** Reads parameter `name` into *value. */
-GJ_API gj_status gj_stepper_get(gj_stepper *stepper, const char *name, double *value);
+GJ_API gj_status gj_stepper_get(const gj_stepper *stepper, const char *name, double *value);
 /** Sets parameter `name` from text: a number, "inf", or a choice name. */
 GJ_API gj_status gj_stepper_set_text(gj_stepper *stepper, const char *name, const char *text);
 /** Writes the text form of parameter `name` (shortest round-trip number or choice name) into buf. */
-GJ_API gj_status gj_stepper_get_text(gj_stepper *stepper, const char *name, char *buf,
+GJ_API gj_status gj_stepper_get_text(const gj_stepper *stepper, const char *name, char *buf,
                                      size_t size);
 /** Number of parameters of the handle. */
-GJ_API gj_status gj_stepper_param_count(gj_stepper *stepper, size_t *count);
+GJ_API gj_status gj_stepper_param_count(const gj_stepper *stepper, size_t *count);
 /** Name of parameter number `index` (static string); #GJ_ERR_RANGE past the end. */
-GJ_API gj_status gj_stepper_param_name(gj_stepper *stepper, size_t index, const char **name);
+GJ_API gj_status gj_stepper_param_name(const gj_stepper *stepper, size_t index, const char **name);
 /** Lower and upper bound of parameter `name` (the header table says which ends are open). */
-GJ_API gj_status gj_stepper_param_bounds(gj_stepper *stepper, const char *name, double *lo,
+GJ_API gj_status gj_stepper_param_bounds(const gj_stepper *stepper, const char *name, double *lo,
                                          double *hi);
 /** One-line description of parameter `name` (static string). */
-GJ_API gj_status gj_stepper_param_doc(gj_stepper *stepper, const char *name, const char **doc);
+GJ_API gj_status gj_stepper_param_doc(const gj_stepper *stepper, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_stepper_param_info(gj_stepper *stepper, const char *name, int *kind,
+GJ_API gj_status gj_stepper_param_info(const gj_stepper *stepper, const char *name, int *kind,
                                        int *lo_open, int *hi_open);
 /** Name of choice number `index` of choice parameter `name` (static string);
  *  #GJ_ERR_RANGE past the end, #GJ_ERR_STATE if `name` is not a choice. */
-GJ_API gj_status gj_stepper_param_choice(gj_stepper *stepper, const char *name, size_t index,
+GJ_API gj_status gj_stepper_param_choice(const gj_stepper *stepper, const char *name, size_t index,
                                          const char **choice);
 /** @} */
 
@@ -191,7 +191,7 @@ GJ_API gj_status gj_stepper_run(gj_stepper *stepper, gj_grains *grains, uint64_t
  * "dt" (the last step's length), and
  * cumulative "time" and "steps" since creation or reset.
  */
-GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, double *value);
+GJ_API gj_status gj_stepper_diagnostic(const gj_stepper *stepper, const char *name, double *value);
 
 /**
  * Attaches a target and the boundary rule at its surface (both borrowed:
@@ -207,7 +207,7 @@ GJ_API gj_status gj_stepper_attach(gj_stepper *stepper, gj_target *target, gj_bo
 
 /** Number of collisions recorded by the last gj_stepper_advance call (0
  *  unless "record_collisions" is 1). */
-GJ_API gj_status gj_stepper_collision_count(gj_stepper *stepper, size_t *count);
+GJ_API gj_status gj_stepper_collision_count(const gj_stepper *stepper, size_t *count);
 
 /**
  * Copies the record of the last gj_stepper_advance call into caller arrays
@@ -217,7 +217,7 @@ GJ_API gj_status gj_stepper_collision_count(gj_stepper *stepper, size_t *count);
  * velocity, over r_i + r_j; the quantity of pb.h, measured in the flow) and
  * the normal and tangential impulses.
  */
-GJ_API gj_status gj_stepper_collisions(gj_stepper *stepper, size_t n, uint64_t *id_a,
+GJ_API gj_status gj_stepper_collisions(const gj_stepper *stepper, size_t n, uint64_t *id_a,
                                        uint64_t *id_b, double *b, double *pn, double *pt);
 
 /** Forgets the contact memory and the cumulative time and step count. */

@@ -95,26 +95,26 @@ GJ_API const char *gj_target_errmsg(const gj_target *t);
 /** Sets parameter `name` to `value` (shape by index, see ::gj_target_shape; unchanged on error). */
 GJ_API gj_status gj_target_set(gj_target *t, const char *name, double value);
 /** Reads parameter `name` into *value (shape as its index). */
-GJ_API gj_status gj_target_get(gj_target *t, const char *name, double *value);
+GJ_API gj_status gj_target_get(const gj_target *t, const char *name, double *value);
 /** Sets parameter `name` from text: a number, "inf", or for shape "square", "rectangle", "disc". */
 GJ_API gj_status gj_target_set_text(gj_target *t, const char *name, const char *text);
 /** Writes the text form of parameter `name` (shortest round-trip number or shape name) into buf. */
-GJ_API gj_status gj_target_get_text(gj_target *t, const char *name, char *buf, size_t size);
+GJ_API gj_status gj_target_get_text(const gj_target *t, const char *name, char *buf, size_t size);
 /** Number of parameters of the handle. */
-GJ_API gj_status gj_target_param_count(gj_target *t, size_t *count);
+GJ_API gj_status gj_target_param_count(const gj_target *t, size_t *count);
 /** Name of parameter number `index` (static string); #GJ_ERR_RANGE past the end. */
-GJ_API gj_status gj_target_param_name(gj_target *t, size_t index, const char **name);
+GJ_API gj_status gj_target_param_name(const gj_target *t, size_t index, const char **name);
 /** Lower and upper bound of parameter `name` (for shape, the first and last index). */
-GJ_API gj_status gj_target_param_bounds(gj_target *t, const char *name, double *lo, double *hi);
+GJ_API gj_status gj_target_param_bounds(const gj_target *t, const char *name, double *lo, double *hi);
 /** One-line description of parameter `name` (static string). */
-GJ_API gj_status gj_target_param_doc(gj_target *t, const char *name, const char **doc);
+GJ_API gj_status gj_target_param_doc(const gj_target *t, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_target_param_info(gj_target *t, const char *name, int *kind, int *lo_open,
+GJ_API gj_status gj_target_param_info(const gj_target *t, const char *name, int *kind, int *lo_open,
                                    int *hi_open);
 /** Name of choice number `index` of choice parameter `name` (static string);
  *  #GJ_ERR_RANGE past the end, #GJ_ERR_STATE if `name` is not a choice. */
-GJ_API gj_status gj_target_param_choice(gj_target *t, const char *name, size_t index,
+GJ_API gj_status gj_target_param_choice(const gj_target *t, const char *name, size_t index,
                                      const char **choice);
 /** @} */
 
@@ -129,7 +129,7 @@ GJ_API gj_status gj_target_param_choice(gj_target *t, const char *name, size_t i
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_INVALID for a NaN or infinite
  *         coordinate; #GJ_ERR_NUMERIC if the distance overflows.
  */
-GJ_API gj_status gj_target_distance(gj_target *t, double x, double y, double *distance,
+GJ_API gj_status gj_target_distance(const gj_target *t, double x, double y, double *distance,
                                     double *nx, double *ny);
 
 /**
@@ -143,7 +143,7 @@ GJ_API gj_status gj_target_distance(gj_target *t, double x, double y, double *di
  * @return as gj_target_distance(), the message naming the index; #GJ_ERR_SIZE
  *         if n doubles overflow size_t.
  */
-GJ_API gj_status gj_target_distance_array(gj_target *t, size_t n, const double *x,
+GJ_API gj_status gj_target_distance_array(const gj_target *t, size_t n, const double *x,
                                           const double *y, double *distance, double *nx,
                                           double *ny);
 
@@ -154,7 +154,7 @@ GJ_API gj_status gj_target_distance_array(gj_target *t, size_t n, const double *
  * four outputs are required.
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_NUMERIC if a bound overflows.
  */
-GJ_API gj_status gj_target_bounds(gj_target *t, double *xmin, double *ymin, double *xmax,
+GJ_API gj_status gj_target_bounds(const gj_target *t, double *xmin, double *ymin, double *xmax,
                                   double *ymax);
 
 #ifdef __cplusplus

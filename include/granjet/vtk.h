@@ -25,18 +25,18 @@
  * | mass     | Float64  | 1          | m (the grain's own, also when frozen)        | grains.h           |
  * | flags    | UInt32   | 1          | the flag word (bit 0: #GJ_GRAIN_FROZEN)       |                    |
  * | id       | UInt64   | 1          | the stable id (grains.h), every bit kept      |                    |
- * Frozen grains have velocity and spin 0, as gj_grains_get_field() reports.
+ * Frozen grains have velocity and spin 0, as gj_grains_get_column() reports.
  *
  * **Fields (.vti).** The grid of the gj_field (x_min, x_max, nx, y_min,
  * y_max, ny) as an image of nx x ny cells: Origin (x_min, y_min, 0), Spacing
  * ((x_max - x_min) / nx, (y_max - y_min) / ny, 1), extent 0..nx, 0..ny,
  * 0..0. The values are **cell data**: each is an average over the area of
- * one grid cell (gj_field_data()), so it belongs to the cell, not to a
+ * one grid cell (gj_field_result()), so it belongs to the cell, not to a
  * corner; VTK's cell (i, j) is the field's cell out[j * nx + i]. Arrays:
  * "velocity" (vx, vy, 0) (active vectors; radii / time unit), "speed_l1",
  * "grain_speed_l1" (radii / time unit), "phi" (the active scalars), and
  * "samples" (a count, as Float64), each NaN or 0 in empty cells as
- * gj_field_data() says; field data "frames" (UInt64, one tuple): the number
+ * gj_field_result() says; field data "frames" (UInt64, one tuple): the number
  * of frames averaged.
  *
  * **Encodings** (parameter "encoding"):
@@ -165,26 +165,26 @@ GJ_API const char *gj_vtk_errmsg(const gj_vtk *vtk);
 /** Sets a parameter by name ("encoding" by index). */
 GJ_API gj_status gj_vtk_set(gj_vtk *vtk, const char *name, double value);
 /** Reads a parameter by name ("encoding" as its index). */
-GJ_API gj_status gj_vtk_get(gj_vtk *vtk, const char *name, double *value);
+GJ_API gj_status gj_vtk_get(const gj_vtk *vtk, const char *name, double *value);
 /** Sets a parameter from text ("encoding" by name: "binary", "ascii", "base64"). */
 GJ_API gj_status gj_vtk_set_text(gj_vtk *vtk, const char *name, const char *text);
 /** Writes a parameter as text into buf (size bytes, NUL included). */
-GJ_API gj_status gj_vtk_get_text(gj_vtk *vtk, const char *name, char *buf, size_t size);
+GJ_API gj_status gj_vtk_get_text(const gj_vtk *vtk, const char *name, char *buf, size_t size);
 /** Number of parameters. */
-GJ_API gj_status gj_vtk_param_count(gj_vtk *vtk, size_t *count);
+GJ_API gj_status gj_vtk_param_count(const gj_vtk *vtk, size_t *count);
 /** Name of parameter index (#GJ_ERR_RANGE past the last). */
-GJ_API gj_status gj_vtk_param_name(gj_vtk *vtk, size_t index, const char **name);
+GJ_API gj_status gj_vtk_param_name(const gj_vtk *vtk, size_t index, const char **name);
 /** Bounds of a parameter (for "encoding", the first and last index). */
-GJ_API gj_status gj_vtk_param_bounds(gj_vtk *vtk, const char *name, double *lo, double *hi);
+GJ_API gj_status gj_vtk_param_bounds(const gj_vtk *vtk, const char *name, double *lo, double *hi);
 /** One-line description of a parameter (static string). */
-GJ_API gj_status gj_vtk_param_doc(gj_vtk *vtk, const char *name, const char **doc);
+GJ_API gj_status gj_vtk_param_doc(const gj_vtk *vtk, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_vtk_param_info(gj_vtk *vtk, const char *name, int *kind, int *lo_open,
+GJ_API gj_status gj_vtk_param_info(const gj_vtk *vtk, const char *name, int *kind, int *lo_open,
                                    int *hi_open);
 /** Name of choice number `index` of choice parameter `name` (static string);
  *  #GJ_ERR_RANGE past the end, #GJ_ERR_STATE if `name` is not a choice. */
-GJ_API gj_status gj_vtk_param_choice(gj_vtk *vtk, const char *name, size_t index,
+GJ_API gj_status gj_vtk_param_choice(const gj_vtk *vtk, const char *name, size_t index,
                                      const char **choice);
 /** @} */
 
@@ -207,9 +207,9 @@ GJ_API gj_status gj_vtk_param_choice(gj_vtk *vtk, const char *name, size_t index
 GJ_API gj_status gj_vtk_write_grains(gj_vtk *vtk, const gj_grains *grains, const char *path);
 /**
  * Writes the time-averaged fields of `field` (every quantity of
- * gj_field_data(), velocity as one 3-component vector) as a VTK XML
+ * gj_field_result(), velocity as one 3-component vector) as a VTK XML
  * ImageData file with cell data, replacing `path` atomically. The field is
- * only read (through gj_field_data()).
+ * only read (through gj_field_result()).
  * @param vtk   the writer
  * @param field the fields (borrowed for the call); at least one frame
  * @param path  the file to write, conventionally ending in ".vti"
@@ -239,26 +239,26 @@ GJ_API const char *gj_pvd_errmsg(const gj_pvd *pvd);
 /** Sets a parameter by name. */
 GJ_API gj_status gj_pvd_set(gj_pvd *pvd, const char *name, double value);
 /** Reads a parameter by name. */
-GJ_API gj_status gj_pvd_get(gj_pvd *pvd, const char *name, double *value);
+GJ_API gj_status gj_pvd_get(const gj_pvd *pvd, const char *name, double *value);
 /** Sets a parameter from text. */
 GJ_API gj_status gj_pvd_set_text(gj_pvd *pvd, const char *name, const char *text);
 /** Writes a parameter as text into buf (size bytes, NUL included). */
-GJ_API gj_status gj_pvd_get_text(gj_pvd *pvd, const char *name, char *buf, size_t size);
+GJ_API gj_status gj_pvd_get_text(const gj_pvd *pvd, const char *name, char *buf, size_t size);
 /** Number of parameters. */
-GJ_API gj_status gj_pvd_param_count(gj_pvd *pvd, size_t *count);
+GJ_API gj_status gj_pvd_param_count(const gj_pvd *pvd, size_t *count);
 /** Name of parameter index (#GJ_ERR_RANGE past the last). */
-GJ_API gj_status gj_pvd_param_name(gj_pvd *pvd, size_t index, const char **name);
+GJ_API gj_status gj_pvd_param_name(const gj_pvd *pvd, size_t index, const char **name);
 /** Bounds of a parameter. */
-GJ_API gj_status gj_pvd_param_bounds(gj_pvd *pvd, const char *name, double *lo, double *hi);
+GJ_API gj_status gj_pvd_param_bounds(const gj_pvd *pvd, const char *name, double *lo, double *hi);
 /** One-line description of a parameter (static string). */
-GJ_API gj_status gj_pvd_param_doc(gj_pvd *pvd, const char *name, const char **doc);
+GJ_API gj_status gj_pvd_param_doc(const gj_pvd *pvd, const char *name, const char **doc);
 /** Kind of parameter `name` (GJ_PARAM_KIND_*) and whether each bound is
  *  excluded (lo_open, hi_open may be NULL). */
-GJ_API gj_status gj_pvd_param_info(gj_pvd *pvd, const char *name, int *kind, int *lo_open,
+GJ_API gj_status gj_pvd_param_info(const gj_pvd *pvd, const char *name, int *kind, int *lo_open,
                                    int *hi_open);
 /** Name of choice number `index` of choice parameter `name` (static string);
  *  #GJ_ERR_RANGE past the end, #GJ_ERR_STATE if `name` is not a choice. */
-GJ_API gj_status gj_pvd_param_choice(gj_pvd *pvd, const char *name, size_t index,
+GJ_API gj_status gj_pvd_param_choice(const gj_pvd *pvd, const char *name, size_t index,
                                      const char **choice);
 /** @} */
 
@@ -314,7 +314,7 @@ GJ_API gj_status gj_pvd_add(gj_pvd *pvd, double time, const char *file);
 GJ_API gj_status gj_pvd_add_grains(gj_pvd *pvd, gj_vtk *vtk, gj_grains *grains, double time,
                                    const char *file);
 /** Number of entries of the open collection (0 if none is open), into *count. */
-GJ_API gj_status gj_pvd_count(gj_pvd *pvd, size_t *count);
+GJ_API gj_status gj_pvd_count(const gj_pvd *pvd, size_t *count);
 /** @} */
 
 #ifdef __cplusplus

@@ -55,7 +55,7 @@ GJ_API void gj_bhist_destroy(gj_bhist *h)
 GJ_DEFINE_OBJECT_API(gj_bhist, gj_bhist)
 
 /* bins may not change under held counts. */
-static gj_status check_geometry(gj_bhist *h)
+static gj_status check_geometry(const gj_bhist *h)
 {
     if (h->total > 0 && (size_t)h->bins != h->acc_bins)
         return gj_fail(&h->base, GJ_ERR_STATE,
@@ -70,7 +70,7 @@ static size_t nbins(const gj_bhist *h)
     return h->total > 0 ? h->acc_bins : (size_t)h->bins;
 }
 
-GJ_API gj_status gj_bhist_add(gj_bhist *h, size_t n, const double *b)
+GJ_API gj_status gj_bhist_accumulate(gj_bhist *h, size_t n, const double *b)
 {
     GJ_CHECK_HANDLE(h);
     GJ_CHECK_COUNT(&h->base, n, sizeof(double));
@@ -103,8 +103,9 @@ GJ_API gj_status gj_bhist_add(gj_bhist *h, size_t n, const double *b)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_bhist_total(gj_bhist *h, uint64_t *total)
+GJ_API gj_status gj_bhist_sample_count(const gj_bhist *h, uint64_t *total)
 {
+    GJ_OUT_ZERO(total);
     GJ_CHECK_HANDLE(h);
     GJ_CHECK_PTR(&h->base, total);
     *total = h->total;
@@ -118,7 +119,7 @@ GJ_API gj_status gj_bhist_reset(gj_bhist *h)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_bhist_result(gj_bhist *h, const char *name, size_t n, double *out)
+GJ_API gj_status gj_bhist_result(const gj_bhist *h, const char *name, size_t n, double *out)
 {
     GJ_CHECK_HANDLE(h);
     GJ_CHECK_PTR(&h->base, name);
@@ -167,7 +168,7 @@ static double model_bin(const model *m, size_t k, size_t bins)
     return gj_pb_mono_bin(m->L, lo, hi);
 }
 
-static gj_status chi_square(gj_bhist *h, const model *m, double *chi2, double *dof,
+static gj_status chi_square(const gj_bhist *h, const model *m, double *chi2, double *dof,
                             double *p_value)
 {
     const size_t bins = h->acc_bins;
@@ -208,7 +209,7 @@ static gj_status chi_square(gj_bhist *h, const model *m, double *chi2, double *d
     return GJ_OK;
 }
 
-static gj_status check_counts(gj_bhist *h)
+static gj_status check_counts(const gj_bhist *h)
 {
     gj_status st = check_geometry(h);
     if (st != GJ_OK) return st;
@@ -217,9 +218,12 @@ static gj_status check_counts(gj_bhist *h)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_bhist_compare(gj_bhist *h, double lambda, double *chi2, double *dof,
+GJ_API gj_status gj_bhist_compare(const gj_bhist *h, double lambda, double *chi2, double *dof,
                                   double *p_value)
 {
+    GJ_OUT_NAN(chi2);
+    GJ_OUT_NAN(dof);
+    GJ_OUT_NAN(p_value);
     GJ_CHECK_HANDLE(h);
     GJ_CHECK_PTR(&h->base, chi2);
     if (!(lambda >= 2.0))
@@ -232,9 +236,12 @@ GJ_API gj_status gj_bhist_compare(gj_bhist *h, double lambda, double *chi2, doub
     return chi_square(h, &m, chi2, dof, p_value);
 }
 
-GJ_API gj_status gj_bhist_compare_probs(gj_bhist *h, size_t n, const double *prob,
+GJ_API gj_status gj_bhist_compare_probs(const gj_bhist *h, size_t n, const double *prob,
                                         double *chi2, double *dof, double *p_value)
 {
+    GJ_OUT_NAN(chi2);
+    GJ_OUT_NAN(dof);
+    GJ_OUT_NAN(p_value);
     GJ_CHECK_HANDLE(h);
     GJ_CHECK_COUNT(&h->base, n, sizeof(double));
     GJ_CHECK_PTR(&h->base, prob);
@@ -259,8 +266,9 @@ GJ_API gj_status gj_bhist_compare_probs(gj_bhist *h, size_t n, const double *pro
 
 /* ---- lambda from phi ------------------------------------------------------ */
 
-GJ_API gj_status gj_bhist_lambda_from_phi(gj_bhist *h, double phi, double p, double *lambda)
+GJ_API gj_status gj_bhist_lambda_from_phi(const gj_bhist *h, double phi, double p, double *lambda)
 {
+    GJ_OUT_NAN(lambda);
     GJ_CHECK_HANDLE(h);
     GJ_CHECK_PTR(&h->base, lambda);
     if (!(phi > 0.0 && phi < 1.0))

@@ -11,6 +11,7 @@
 #include "analysis/ckpt_sections.h"
 #include "base/object.h"
 #include "base/mathconst.h"
+#include "engine/grains_internal.h"
 
 /* Mass and outward/axial momentum of the grains that passed the cut. */
 typedef struct {
@@ -30,7 +31,6 @@ struct gj_cone {
     size_t nwindows, capacity;
 };
 
-enum { CONE_AUTO, CONE_DOWNSTREAM, CONE_LATERAL };
 static const char *const cone_modes[] = {"auto", "downstream", "lateral", NULL};
 
 /* The paper's four windows and a few restarts fit without reallocating. */
@@ -46,7 +46,7 @@ static const gj_param_desc cone_params[] = {
     {"cut_dx", "lateral mode takes the grains with |x - centre_x| >= cut_dx (mean radii)",
      GJ_PARAM_REAL, 0.0, INFINITY, 0, 1, 200.0, offsetof(gj_cone, cut_dx), NULL},
     {"mode", "grain selection: auto (lateral when chi >= 2), downstream or lateral",
-     GJ_PARAM_CHOICE, 0.0, 2.0, 0, 0, CONE_AUTO, offsetof(gj_cone, mode), cone_modes},
+     GJ_PARAM_CHOICE, 0.0, 2.0, 0, 0, GJ_CONE_AUTO, offsetof(gj_cone, mode), cone_modes},
 };
 static const gj_param_table cone_table = {cone_params,
                                           sizeof cone_params / sizeof cone_params[0]};
@@ -81,7 +81,7 @@ GJ_DEFINE_OBJECT_API(gj_cone, gj_cone)
 
 /* ---- Psi0 <-> A - B ---------------------------------------------------- */
 
-static gj_status check_chi(gj_cone *h, double chi)
+static gj_status check_chi(const gj_cone *h, double chi)
 {
     if (!(chi > 0.0 && chi < INFINITY))
         return gj_fail(&h->base, GJ_ERR_INVALID, "chi must be finite and > 0, got %s", GJ_NUM(chi));
@@ -89,7 +89,7 @@ static gj_status check_chi(gj_cone *h, double chi)
 }
 
 /* ab and chi valid, their product in [0, hi]. */
-static gj_status check_ab(gj_cone *h, double ab, double chi, double hi, double *x)
+static gj_status check_ab(const gj_cone *h, double ab, double chi, double hi, double *x)
 {
     gj_status st = check_chi(h, chi);
     if (st != GJ_OK) return st;
@@ -103,7 +103,7 @@ static gj_status check_ab(gj_cone *h, double ab, double chi, double hi, double *
     return GJ_OK;
 }
 
-static gj_status check_psi0(gj_cone *h, double psi0, double chi)
+static gj_status check_psi0(const gj_cone *h, double psi0, double chi)
 {
     gj_status st = check_chi(h, chi);
     if (st != GJ_OK) return st;
@@ -113,7 +113,7 @@ static gj_status check_psi0(gj_cone *h, double psi0, double chi)
 }
 
 /* A - B overflows for a tiny chi: refuse rather than return inf. */
-static gj_status store_ab(gj_cone *h, double value, double psi0, double chi, double *ab)
+static gj_status store_ab(const gj_cone *h, double value, double psi0, double chi, double *ab)
 {
     if (!isfinite(value))
         return gj_fail(&h->base, GJ_ERR_NUMERIC, "A - B overflows for psi0 = %s at chi = %s",
@@ -129,8 +129,9 @@ static double one_minus_cos(double psi)
     return 2.0 * s * s;
 }
 
-GJ_API gj_status gj_cone_psi0_from_ab(gj_cone *cone, double ab, double chi, double *psi0)
+GJ_API gj_status gj_cone_psi0_from_ab(const gj_cone *cone, double ab, double chi, double *psi0)
 {
+    GJ_OUT_NAN(psi0);
     GJ_CHECK_HANDLE(cone);
     GJ_CHECK_PTR(&cone->base, psi0);
     double x;
@@ -141,8 +142,9 @@ GJ_API gj_status gj_cone_psi0_from_ab(gj_cone *cone, double ab, double chi, doub
     return GJ_OK;
 }
 
-GJ_API gj_status gj_cone_psi0_from_ab_small(gj_cone *cone, double ab, double chi, double *psi0)
+GJ_API gj_status gj_cone_psi0_from_ab_small(const gj_cone *cone, double ab, double chi, double *psi0)
 {
+    GJ_OUT_NAN(psi0);
     GJ_CHECK_HANDLE(cone);
     GJ_CHECK_PTR(&cone->base, psi0);
     double x;
@@ -152,8 +154,9 @@ GJ_API gj_status gj_cone_psi0_from_ab_small(gj_cone *cone, double ab, double chi
     return GJ_OK;
 }
 
-GJ_API gj_status gj_cone_ab_from_psi0(gj_cone *cone, double psi0, double chi, double *ab)
+GJ_API gj_status gj_cone_ab_from_psi0(const gj_cone *cone, double psi0, double chi, double *ab)
 {
+    GJ_OUT_NAN(ab);
     GJ_CHECK_HANDLE(cone);
     GJ_CHECK_PTR(&cone->base, ab);
     gj_status st = check_psi0(cone, psi0, chi);
@@ -161,8 +164,9 @@ GJ_API gj_status gj_cone_ab_from_psi0(gj_cone *cone, double psi0, double chi, do
     return store_ab(cone, one_minus_cos(psi0) / chi, psi0, chi, ab);
 }
 
-GJ_API gj_status gj_cone_ab_from_psi0_small(gj_cone *cone, double psi0, double chi, double *ab)
+GJ_API gj_status gj_cone_ab_from_psi0_small(const gj_cone *cone, double psi0, double chi, double *ab)
 {
+    GJ_OUT_NAN(ab);
     GJ_CHECK_HANDLE(cone);
     GJ_CHECK_PTR(&cone->base, ab);
     gj_status st = check_psi0(cone, psi0, chi);
@@ -175,12 +179,12 @@ GJ_API gj_status gj_cone_ab_from_psi0_small(gj_cone *cone, double psi0, double c
 static int cone_lateral(const gj_cone *h)
 {
     int mode = (int)h->mode;
-    return mode == CONE_LATERAL || (mode == CONE_AUTO && h->chi >= 2.0);
+    return mode == GJ_CONE_LATERAL || (mode == GJ_CONE_AUTO && h->chi >= 2.0);
 }
 
 /* Checks every entry before anything is summed, so that a bad frame leaves
  * the open window as it was. */
-static gj_status check_frame(gj_cone *h, size_t n, const double *x, const double *y,
+static gj_status check_frame(const gj_cone *h, size_t n, const double *x, const double *y,
                              const double *vx, const double *vy, const double *m)
 {
     GJ_CHECK_PTR(&h->base, x);
@@ -236,7 +240,7 @@ static void describe_cut(const gj_cone *h, char *buf, size_t size)
 
 /* Psi0 = atan2(V_out, -V_y) of the sums; the common factor 1 / mass of the
  * two mean velocities cancels in atan2. */
-static gj_status sums_angle(gj_cone *h, const cone_sums *s, const char *what, double *psi0)
+static gj_status sums_angle(const gj_cone *h, const cone_sums *s, const char *what, double *psi0)
 {
     if (s->count == 0) {
         char cut[160];
@@ -259,10 +263,12 @@ static gj_status sums_angle(gj_cone *h, const cone_sums *s, const char *what, do
     return GJ_OK;
 }
 
-GJ_API gj_status gj_cone_estimate(gj_cone *cone, size_t n, const double *x, const double *y,
+GJ_API gj_status gj_cone_estimate(const gj_cone *cone, size_t n, const double *x, const double *y,
                                   const double *vx, const double *vy, const double *m,
                                   double *psi0, size_t *selected)
 {
+    GJ_OUT_NAN(psi0);
+    GJ_OUT_ZERO(selected);
     GJ_CHECK_HANDLE(cone);
     GJ_CHECK_COUNT(&cone->base, n, sizeof(double));
     GJ_CHECK_PTR(&cone->base, psi0);
@@ -275,25 +281,41 @@ GJ_API gj_status gj_cone_estimate(gj_cone *cone, size_t n, const double *x, cons
 
 /* ---- Windows ----------------------------------------------------------- */
 
-GJ_API gj_status gj_cone_accumulate(gj_cone *cone, size_t n, const double *x, const double *y,
-                                    const double *vx, const double *vy, const double *m)
+/* Summing each frame first, then the frames, keeps the rounding of long
+ * windows near that of one frame. */
+static void add_frame(gj_cone *cone, cone_sums s)
+{
+    cone->open.mass += s.mass;
+    cone->open.p_out += s.p_out;
+    cone->open.p_y += s.p_y;
+    cone->open.count += s.count;
+}
+
+GJ_API gj_status gj_cone_accumulate(gj_cone *cone, const gj_grains *grains)
+{
+    GJ_CHECK_HANDLE(cone);
+    GJ_CHECK_PTR(&cone->base, grains);
+    /* A grains handle holds finite values and positive masses only. */
+    add_frame(cone, tally(cone, grains->count, grains->x, grains->y, grains->vx, grains->vy,
+                          grains->m));
+    return GJ_OK;
+}
+
+GJ_API gj_status gj_cone_accumulate_arrays(gj_cone *cone, size_t n, const double *x,
+                                           const double *y, const double *vx, const double *vy,
+                                           const double *m)
 {
     GJ_CHECK_HANDLE(cone);
     GJ_CHECK_COUNT(&cone->base, n, sizeof(double));
     gj_status st = check_frame(cone, n, x, y, vx, vy, m);
     if (st != GJ_OK) return st;
-    /* Summing each frame first, then the frames, keeps the rounding of long
-     * windows near that of one frame. */
-    cone_sums s = tally(cone, n, x, y, vx, vy, m);
-    cone->open.mass += s.mass;
-    cone->open.p_out += s.p_out;
-    cone->open.p_y += s.p_y;
-    cone->open.count += s.count;
+    add_frame(cone, tally(cone, n, x, y, vx, vy, m));
     return GJ_OK;
 }
 
-GJ_API gj_status gj_cone_open_count(gj_cone *cone, size_t *selected)
+GJ_API gj_status gj_cone_open_count(const gj_cone *cone, size_t *selected)
 {
+    GJ_OUT_ZERO(selected);
     GJ_CHECK_HANDLE(cone);
     GJ_CHECK_PTR(&cone->base, selected);
     *selected = cone->open.count;
@@ -329,16 +351,19 @@ GJ_API gj_status gj_cone_close_window(gj_cone *cone)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_cone_window_count(gj_cone *cone, size_t *count)
+GJ_API gj_status gj_cone_window_count(const gj_cone *cone, size_t *count)
 {
+    GJ_OUT_ZERO(count);
     GJ_CHECK_HANDLE(cone);
     GJ_CHECK_PTR(&cone->base, count);
     *count = cone->nwindows;
     return GJ_OK;
 }
 
-GJ_API gj_status gj_cone_window(gj_cone *cone, size_t i, double *psi0, double *ab)
+GJ_API gj_status gj_cone_window(const gj_cone *cone, size_t i, double *psi0, double *ab)
 {
+    GJ_OUT_NAN(psi0);
+    GJ_OUT_NAN(ab);
     GJ_CHECK_HANDLE(cone);
     GJ_CHECK_PTR(&cone->base, psi0);
     GJ_CHECK_PTR(&cone->base, ab);
@@ -350,9 +375,13 @@ GJ_API gj_status gj_cone_window(gj_cone *cone, size_t i, double *psi0, double *a
     return GJ_OK;
 }
 
-GJ_API gj_status gj_cone_summary(gj_cone *cone, double *psi0_mean, double *psi0_std,
+GJ_API gj_status gj_cone_result(const gj_cone *cone, double *psi0_mean, double *psi0_std,
                                  double *ab_mean, double *ab_std)
 {
+    GJ_OUT_NAN(psi0_mean);
+    GJ_OUT_NAN(psi0_std);
+    GJ_OUT_NAN(ab_mean);
+    GJ_OUT_NAN(ab_std);
     GJ_CHECK_HANDLE(cone);
     GJ_CHECK_PTR(&cone->base, psi0_mean);
     GJ_CHECK_PTR(&cone->base, psi0_std);

@@ -137,7 +137,7 @@ static gj_status reserve_points(gj_corr *h, size_t n)
 /* ---- Checks -------------------------------------------------------------- */
 
 /* r_max and bins may not change under accumulated counts. */
-static gj_status check_geometry(gj_corr *h)
+static gj_status check_geometry(const gj_corr *h)
 {
     if (h->frames > 0 && ((size_t)h->bins != h->acc_bins || h->r_max != h->acc_rmax))
         return gj_fail(&h->base, GJ_ERR_STATE,
@@ -166,7 +166,7 @@ static gj_status check_region(gj_corr *h)
     return GJ_OK;
 }
 
-static gj_status check_data(gj_corr *h)
+static gj_status check_data(const gj_corr *h)
 {
     gj_status st = check_geometry(h);
     if (st != GJ_OK) return st;
@@ -268,7 +268,7 @@ GJ_API gj_status gj_corr_accumulate(gj_corr *corr, const gj_grains *grains)
     return accumulate(corr, grains->count, grains->x, grains->y);
 }
 
-GJ_API gj_status gj_corr_accumulate_points(gj_corr *corr, size_t n, const double *x,
+GJ_API gj_status gj_corr_accumulate_arrays(gj_corr *corr, size_t n, const double *x,
                                            const double *y)
 {
     GJ_CHECK_HANDLE(corr);
@@ -286,8 +286,10 @@ GJ_API gj_status gj_corr_accumulate_points(gj_corr *corr, size_t n, const double
     return accumulate(corr, n, x, y);
 }
 
-GJ_API gj_status gj_corr_frames(gj_corr *corr, size_t *frames, uint64_t *centres)
+GJ_API gj_status gj_corr_frame_count(const gj_corr *corr, size_t *frames, uint64_t *centres)
 {
+    GJ_OUT_ZERO(frames);
+    GJ_OUT_ZERO(centres);
     GJ_CHECK_HANDLE(corr);
     if (frames != NULL) *frames = corr->frames;
     if (centres != NULL) *centres = corr->centres;
@@ -317,7 +319,7 @@ static double bin_width(const gj_corr *h)
 }
 
 /* g, r and the Poisson error of g of every bin into the bin block. */
-static void fill_g(gj_corr *h)
+static void fill_g(const gj_corr *h)
 {
     const size_t bins = h->acc_bins;
     const double dr = bin_width(h);
@@ -330,7 +332,7 @@ static void fill_g(gj_corr *h)
     }
 }
 
-GJ_API gj_status gj_corr_result(gj_corr *corr, const char *name, size_t n, double *out)
+GJ_API gj_status gj_corr_result(const gj_corr *corr, const char *name, size_t n, double *out)
 {
     GJ_CHECK_HANDLE(corr);
     GJ_CHECK_PTR(&corr->base, name);
@@ -395,9 +397,10 @@ static size_t find_peaks(const double *r, const double *g, size_t nr, double win
     return found;
 }
 
-GJ_API gj_status gj_corr_peaks(gj_corr *corr, size_t n, double *r_peak, double *g_peak,
+GJ_API gj_status gj_corr_peaks(const gj_corr *corr, size_t n, double *r_peak, double *g_peak,
                                size_t *npeaks)
 {
+    GJ_OUT_ZERO(npeaks);
     GJ_CHECK_HANDLE(corr);
     GJ_CHECK_PTR(&corr->base, npeaks);
     if (n > 0) {
@@ -417,9 +420,10 @@ GJ_API gj_status gj_corr_peaks(gj_corr *corr, size_t n, double *r_peak, double *
     return GJ_OK;
 }
 
-GJ_API gj_status gj_corr_find_peaks(gj_corr *corr, size_t nr, const double *r, const double *g,
+GJ_API gj_status gj_corr_find_peaks(const gj_corr *corr, size_t nr, const double *r, const double *g,
                                     size_t n, double *r_peak, double *g_peak, size_t *npeaks)
 {
+    GJ_OUT_ZERO(npeaks);
     GJ_CHECK_HANDLE(corr);
     GJ_CHECK_COUNT(&corr->base, nr, sizeof(double));
     GJ_CHECK_PTR(&corr->base, r);
@@ -460,7 +464,7 @@ GJ_API gj_status gj_corr_find_peaks(gj_corr *corr, size_t nr, const double *r, c
 
 /* Weighted straight line ln(g - 1) = ln A - r / ell through points
  * idx[first .. n) (idx NULL: the identity) of (r, g, sigma). */
-static gj_status fit_decay(gj_corr *h, size_t n, const double *r, const double *g,
+static gj_status fit_decay(const gj_corr *h, size_t n, const double *r, const double *g,
                            const double *sigma, const size_t *idx, double *ell, double *ell_err,
                            double *amplitude, size_t *used)
 {
@@ -526,9 +530,13 @@ static gj_status fit_decay(gj_corr *h, size_t n, const double *r, const double *
     return GJ_OK;
 }
 
-GJ_API gj_status gj_corr_decay(gj_corr *corr, double *ell, double *ell_err, double *amplitude,
+GJ_API gj_status gj_corr_decay(const gj_corr *corr, double *ell, double *ell_err, double *amplitude,
                                size_t *used)
 {
+    GJ_OUT_NAN(ell);
+    GJ_OUT_NAN(ell_err);
+    GJ_OUT_NAN(amplitude);
+    GJ_OUT_ZERO(used);
     GJ_CHECK_HANDLE(corr);
     GJ_CHECK_PTR(&corr->base, ell);
     gj_status st = check_data(corr);
@@ -540,10 +548,14 @@ GJ_API gj_status gj_corr_decay(gj_corr *corr, double *ell, double *ell_err, doub
                      amplitude, used);
 }
 
-GJ_API gj_status gj_corr_fit_decay(gj_corr *corr, size_t n, const double *r_peak,
+GJ_API gj_status gj_corr_fit_decay(const gj_corr *corr, size_t n, const double *r_peak,
                                    const double *g_peak, const double *sigma, double *ell,
                                    double *ell_err, double *amplitude, size_t *used)
 {
+    GJ_OUT_NAN(ell);
+    GJ_OUT_NAN(ell_err);
+    GJ_OUT_NAN(amplitude);
+    GJ_OUT_ZERO(used);
     GJ_CHECK_HANDLE(corr);
     GJ_CHECK_COUNT(&corr->base, n, sizeof(double));
     GJ_CHECK_PTR(&corr->base, r_peak);

@@ -142,7 +142,7 @@ typedef struct {
 } grid;
 
 /* The grid of the current parameters, checked. */
-static gj_status get_grid(gj_field *h, grid *gr)
+static gj_status get_grid(const gj_field *h, grid *gr)
 {
     if (!(h->x_min < h->x_max))
         return gj_fail(&h->base, GJ_ERR_INVALID, "x_min must be < x_max, got x_min = %s, x_max = %s",
@@ -226,8 +226,9 @@ GJ_API gj_status gj_field_accumulate(gj_field *field, const gj_grains *grains)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_field_frames(gj_field *field, size_t *frames)
+GJ_API gj_status gj_field_frame_count(const gj_field *field, size_t *frames)
 {
+    GJ_OUT_ZERO(frames);
     GJ_CHECK_HANDLE(field);
     GJ_CHECK_PTR(&field->base, frames);
     *frames = field->frames;
@@ -245,7 +246,7 @@ GJ_API gj_status gj_field_reset(gj_field *field)
 
 /* ---- Reading ------------------------------------------------------------- */
 
-static gj_status need_frames(gj_field *h, grid *gr)
+static gj_status need_frames(const gj_field *h, grid *gr)
 {
     if (h->frames == 0)
         return gj_fail(&h->base, GJ_ERR_STATE, "no frame accumulated yet (gj_field_accumulate())");
@@ -258,7 +259,7 @@ static double cell_mean(const gj_field *h, int which, size_t k)
     return m > 0.0 ? h->sum[which][k] / m : NAN;
 }
 
-GJ_API gj_status gj_field_data(gj_field *field, const char *name, size_t n, double *out)
+GJ_API gj_status gj_field_result(const gj_field *field, const char *name, size_t n, double *out)
 {
     GJ_CHECK_HANDLE(field);
     GJ_CHECK_PTR(&field->base, name);
@@ -293,7 +294,7 @@ GJ_API gj_status gj_field_data(gj_field *field, const char *name, size_t n, doub
     return GJ_OK;
 }
 
-static gj_status cell_centres(gj_field *h, size_t n, double *out, int along_y)
+static gj_status cell_centres(const gj_field *h, size_t n, double *out, int along_y)
 {
     GJ_CHECK_HANDLE(h);
     GJ_CHECK_PTR(&h->base, out);
@@ -309,12 +310,12 @@ static gj_status cell_centres(gj_field *h, size_t n, double *out, int along_y)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_field_cell_x(gj_field *field, size_t n, double *out)
+GJ_API gj_status gj_field_cell_x(const gj_field *field, size_t n, double *out)
 {
     return cell_centres(field, n, out, 0);
 }
 
-GJ_API gj_status gj_field_cell_y(gj_field *field, size_t n, double *out)
+GJ_API gj_status gj_field_cell_y(const gj_field *field, size_t n, double *out)
 {
     return cell_centres(field, n, out, 1);
 }
@@ -326,7 +327,7 @@ typedef struct {
     double w;
 } line_pos;
 
-static gj_status locate_line(gj_field *h, const grid *gr, double X, const char *what, line_pos *p)
+static gj_status locate_line(const gj_field *h, const grid *gr, double X, const char *what, line_pos *p)
 {
     if (!(X >= h->x_min && X <= h->x_max))
         return gj_fail(&h->base, GJ_ERR_RANGE, "the %s x = %s lies outside [x_min, x_max] = [%s, %s]",
@@ -351,9 +352,10 @@ static double line_mean(const gj_field *h, const grid *gr, const line_pos *p, si
     return (1.0 - p->w) * a + p->w * cell_mean(h, which, k + 1);
 }
 
-GJ_API gj_status gj_field_profile(gj_field *field, const char *which, size_t n, double *coord,
+GJ_API gj_status gj_field_profile(const gj_field *field, const char *which, size_t n, double *coord,
                                   double *value, size_t *written)
 {
+    GJ_OUT_ZERO(written);
     GJ_CHECK_HANDLE(field);
     GJ_CHECK_PTR(&field->base, which);
     GJ_CHECK_PTR(&field->base, coord);
@@ -525,7 +527,7 @@ static void fit_exponential(int model, const double *hh, const double *s, size_t
     d->law = exp_wins ? GJ_FIELD_LAW_EXPONENTIAL : GJ_FIELD_LAW_LINEAR;
 }
 
-static gj_status compute_deadzone(gj_field *h, int want_fit, deadzone *d)
+static gj_status compute_deadzone(const gj_field *h, int want_fit, deadzone *d)
 {
     grid gr;
     gj_status st = need_frames(h, &gr);
@@ -583,8 +585,9 @@ static gj_status compute_deadzone(gj_field *h, int want_fit, deadzone *d)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_field_deadzone(gj_field *field, const char *name, double *value)
+GJ_API gj_status gj_field_deadzone(const gj_field *field, const char *name, double *value)
 {
+    GJ_OUT_NAN(value);
     GJ_CHECK_HANDLE(field);
     GJ_CHECK_PTR(&field->base, name);
     GJ_CHECK_PTR(&field->base, value);

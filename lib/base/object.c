@@ -50,12 +50,16 @@ const char *gj_fmt(char *buf, double v)
     return buf;
 }
 
-gj_status gj_fail(gj_object *obj, gj_status status, const char *fmt, ...)
+gj_status gj_fail(const gj_object *obj, gj_status status, const char *fmt, ...)
 {
     if (obj != NULL) {
+        /* The message is what a failing const call (a reader) may write:
+         * every handle is allocated by its _create, never a const object,
+         * so the cast is defined. */
+        gj_object *o = (gj_object *)obj;
         va_list ap;
         va_start(ap, fmt);
-        vsnprintf(obj->errmsg, sizeof obj->errmsg, fmt, ap);
+        vsnprintf(o->errmsg, sizeof o->errmsg, fmt, ap);
         va_end(ap);
     }
     return status;
@@ -75,7 +79,7 @@ const char *gj_object_errmsg(const gj_object *obj)
     return obj->errmsg;
 }
 
-static const gj_param_desc *find_param(gj_object *obj, const char *name)
+static const gj_param_desc *find_param(const gj_object *obj, const char *name)
 {
     if (obj->table == NULL) return NULL;
     for (size_t i = 0; i < obj->table->count; i++)
@@ -84,7 +88,7 @@ static const gj_param_desc *find_param(gj_object *obj, const char *name)
     return NULL;
 }
 
-static gj_status lookup(gj_object *obj, const char *name, const gj_param_desc **out)
+static gj_status lookup(const gj_object *obj, const char *name, const gj_param_desc **out)
 {
     GJ_CHECK_PTR(obj, name);
     *out = find_param(obj, name);
@@ -141,7 +145,7 @@ gj_status gj_object_set(gj_object *obj, const char *name, double value)
     return GJ_OK;
 }
 
-gj_status gj_object_get(gj_object *obj, const char *name, double *value)
+gj_status gj_object_get(const gj_object *obj, const char *name, double *value)
 {
     const gj_param_desc *d;
     gj_status st = lookup(obj, name, &d);
@@ -196,7 +200,7 @@ gj_status gj_object_set_text(gj_object *obj, const char *name, const char *text)
     return gj_object_set(obj, name, value);
 }
 
-gj_status gj_object_get_text(gj_object *obj, const char *name, char *buf, size_t size)
+gj_status gj_object_get_text(const gj_object *obj, const char *name, char *buf, size_t size)
 {
     const gj_param_desc *d;
     gj_status st = lookup(obj, name, &d);
@@ -216,14 +220,14 @@ gj_status gj_object_get_text(gj_object *obj, const char *name, char *buf, size_t
     return GJ_OK;
 }
 
-gj_status gj_object_param_count(gj_object *obj, size_t *count)
+gj_status gj_object_param_count(const gj_object *obj, size_t *count)
 {
     GJ_CHECK_PTR(obj, count);
     *count = obj->table ? obj->table->count : 0;
     return GJ_OK;
 }
 
-gj_status gj_object_param_name(gj_object *obj, size_t index, const char **name)
+gj_status gj_object_param_name(const gj_object *obj, size_t index, const char **name)
 {
     GJ_CHECK_PTR(obj, name);
     size_t n = obj->table ? obj->table->count : 0;
@@ -234,7 +238,7 @@ gj_status gj_object_param_name(gj_object *obj, size_t index, const char **name)
     return GJ_OK;
 }
 
-gj_status gj_object_param_bounds(gj_object *obj, const char *name, double *lo, double *hi)
+gj_status gj_object_param_bounds(const gj_object *obj, const char *name, double *lo, double *hi)
 {
     const gj_param_desc *d;
     gj_status st = lookup(obj, name, &d);
@@ -251,7 +255,7 @@ gj_status gj_object_param_bounds(gj_object *obj, const char *name, double *lo, d
     return GJ_OK;
 }
 
-gj_status gj_object_param_doc(gj_object *obj, const char *name, const char **doc)
+gj_status gj_object_param_doc(const gj_object *obj, const char *name, const char **doc)
 {
     const gj_param_desc *d;
     gj_status st = lookup(obj, name, &d);
@@ -261,7 +265,7 @@ gj_status gj_object_param_doc(gj_object *obj, const char *name, const char **doc
     return GJ_OK;
 }
 
-gj_status gj_object_param_info(gj_object *obj, const char *name, int *kind, int *lo_open,
+gj_status gj_object_param_info(const gj_object *obj, const char *name, int *kind, int *lo_open,
                                int *hi_open)
 {
     const gj_param_desc *d;
@@ -278,7 +282,7 @@ gj_status gj_object_param_info(gj_object *obj, const char *name, int *kind, int 
     return GJ_OK;
 }
 
-gj_status gj_object_param_choice(gj_object *obj, const char *name, size_t index,
+gj_status gj_object_param_choice(const gj_object *obj, const char *name, size_t index,
                                  const char **choice)
 {
     const gj_param_desc *d;

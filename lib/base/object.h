@@ -4,6 +4,7 @@
 #define GJ_LIB_OBJECT_H
 
 #include <locale.h>
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 #include "granjet/common.h"
@@ -36,8 +37,9 @@ typedef struct {
     const gj_param_table *table;
 } gj_object;
 
-/* Records a printf-style message on obj (may be NULL) and returns status. */
-gj_status gj_fail(gj_object *obj, gj_status status, const char *fmt, ...)
+/* Records a printf-style message on obj (may be NULL) and returns status;
+ * also from a const call: the message is the handle's one mutable field. */
+gj_status gj_fail(const gj_object *obj, gj_status status, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))
 #endif
@@ -47,16 +49,16 @@ void gj_object_init(gj_object *obj, const gj_param_table *table);
 const char *gj_object_errmsg(const gj_object *obj);
 
 gj_status gj_object_set(gj_object *obj, const char *name, double value);
-gj_status gj_object_get(gj_object *obj, const char *name, double *value);
+gj_status gj_object_get(const gj_object *obj, const char *name, double *value);
 gj_status gj_object_set_text(gj_object *obj, const char *name, const char *text);
-gj_status gj_object_get_text(gj_object *obj, const char *name, char *buf, size_t size);
-gj_status gj_object_param_count(gj_object *obj, size_t *count);
-gj_status gj_object_param_name(gj_object *obj, size_t index, const char **name);
-gj_status gj_object_param_bounds(gj_object *obj, const char *name, double *lo, double *hi);
-gj_status gj_object_param_doc(gj_object *obj, const char *name, const char **doc);
-gj_status gj_object_param_info(gj_object *obj, const char *name, int *kind, int *lo_open,
+gj_status gj_object_get_text(const gj_object *obj, const char *name, char *buf, size_t size);
+gj_status gj_object_param_count(const gj_object *obj, size_t *count);
+gj_status gj_object_param_name(const gj_object *obj, size_t index, const char **name);
+gj_status gj_object_param_bounds(const gj_object *obj, const char *name, double *lo, double *hi);
+gj_status gj_object_param_doc(const gj_object *obj, const char *name, const char **doc);
+gj_status gj_object_param_info(const gj_object *obj, const char *name, int *kind, int *lo_open,
                                int *hi_open);
-gj_status gj_object_param_choice(gj_object *obj, const char *name, size_t index,
+gj_status gj_object_param_choice(const gj_object *obj, const char *name, size_t index,
                                  const char **choice);
 
 /* For handles whose parameters freeze once a run has started. The value
@@ -117,6 +119,28 @@ int gj_parse_real(const char *text, double *out);
             return gj_fail((obj), GJ_ERR_NULL, "%s must not be NULL", #p);    \
     } while (0)
 
+/* Outputs defined on every failure (include/granjet/common.h, "Outputs"):
+ * each public function first sets its scalar outputs to NaN (doubles) or 0
+ * (counts, ids, flags), text outputs to "", and fixed-size outputs to NaN,
+ * so that a caller who skips a status check reads no garbage. */
+#define GJ_OUT_NAN(p)                                                         \
+    do {                                                                      \
+        if ((p) != NULL) *(p) = NAN;                                          \
+    } while (0)
+#define GJ_OUT_ZERO(p)                                                        \
+    do {                                                                      \
+        if ((p) != NULL) *(p) = 0;                                            \
+    } while (0)
+#define GJ_OUT_NAN_N(p, n)                                                    \
+    do {                                                                      \
+        if ((p) != NULL)                                                      \
+            for (size_t k_ = 0; k_ < (n); k_++) (p)[k_] = NAN;               \
+    } while (0)
+#define GJ_OUT_TEXT(buf, size)                                                \
+    do {                                                                      \
+        if ((buf) != NULL && (size) > 0) (buf)[0] = '\0';                     \
+    } while (0)
+
 /* Defines the by-name parameter functions of one public handle type:
  * gj_<obj>_errmsg, _set, _get, _set_text, _get_text, _param_count,
  * _param_name, _param_bounds, _param_doc, _param_info, _param_choice (eleven
@@ -127,24 +151,51 @@ int gj_parse_real(const char *text, double *out);
 #define GJ_DEFINE_OBJECT_QUERIES(prefix, type)                                \
     GJ_API const char *prefix##_errmsg(const type *h)                         \
     { return h ? gj_object_errmsg(&h->base) : "handle is NULL"; }             \
-    GJ_API gj_status prefix##_get(type *h, const char *name, double *value)   \
-    { GJ_CHECK_HANDLE(h); return gj_object_get(&h->base, name, value); } \
-    GJ_API gj_status prefix##_get_text(type *h, const char *name, char *buf, size_t size) \
-    { GJ_CHECK_HANDLE(h); return gj_object_get_text(&h->base, name, buf, size); } \
-    GJ_API gj_status prefix##_param_count(type *h, size_t *count)             \
-    { GJ_CHECK_HANDLE(h); return gj_object_param_count(&h->base, count); } \
-    GJ_API gj_status prefix##_param_name(type *h, size_t index, const char **name) \
-    { GJ_CHECK_HANDLE(h); return gj_object_param_name(&h->base, index, name); } \
-    GJ_API gj_status prefix##_param_bounds(type *h, const char *name, double *lo, double *hi) \
-    { GJ_CHECK_HANDLE(h); return gj_object_param_bounds(&h->base, name, lo, hi); } \
-    GJ_API gj_status prefix##_param_doc(type *h, const char *name, const char **doc) \
-    { GJ_CHECK_HANDLE(h); return gj_object_param_doc(&h->base, name, doc); }     \
-    GJ_API gj_status prefix##_param_info(type *h, const char *name, int *kind,   \
+    GJ_API gj_status prefix##_get(const type *h, const char *name, double *value)   \
+    { GJ_OUT_NAN(value); GJ_CHECK_HANDLE(h); return gj_object_get(&h->base, name, value); } \
+    GJ_API gj_status prefix##_get_text(const type *h, const char *name, char *buf, size_t size) \
+    {                                                                         \
+        GJ_OUT_TEXT(buf, size);                                               \
+        GJ_CHECK_HANDLE(h);                                                   \
+        return gj_object_get_text(&h->base, name, buf, size);                 \
+    }                                                                         \
+    GJ_API gj_status prefix##_param_count(const type *h, size_t *count)             \
+    { GJ_OUT_ZERO(count); GJ_CHECK_HANDLE(h); return gj_object_param_count(&h->base, count); } \
+    GJ_API gj_status prefix##_param_name(const type *h, size_t index, const char **name) \
+    {                                                                         \
+        if (name != NULL) *name = NULL;                                       \
+        GJ_CHECK_HANDLE(h);                                                   \
+        return gj_object_param_name(&h->base, index, name);                   \
+    }                                                                         \
+    GJ_API gj_status prefix##_param_bounds(const type *h, const char *name, double *lo, double *hi) \
+    {                                                                         \
+        GJ_OUT_NAN(lo);                                                       \
+        GJ_OUT_NAN(hi);                                                       \
+        GJ_CHECK_HANDLE(h);                                                   \
+        return gj_object_param_bounds(&h->base, name, lo, hi);                \
+    }                                                                         \
+    GJ_API gj_status prefix##_param_doc(const type *h, const char *name, const char **doc) \
+    {                                                                         \
+        if (doc != NULL) *doc = NULL;                                         \
+        GJ_CHECK_HANDLE(h);                                                   \
+        return gj_object_param_doc(&h->base, name, doc);                      \
+    }                                                                         \
+    GJ_API gj_status prefix##_param_info(const type *h, const char *name, int *kind,   \
                                          int *lo_open, int *hi_open)             \
-    { GJ_CHECK_HANDLE(h); return gj_object_param_info(&h->base, name, kind, lo_open, hi_open); } \
-    GJ_API gj_status prefix##_param_choice(type *h, const char *name, size_t index, \
+    {                                                                         \
+        if (kind != NULL) *kind = -1;                                         \
+        GJ_OUT_ZERO(lo_open);                                                 \
+        GJ_OUT_ZERO(hi_open);                                                 \
+        GJ_CHECK_HANDLE(h);                                                   \
+        return gj_object_param_info(&h->base, name, kind, lo_open, hi_open);  \
+    }                                                                         \
+    GJ_API gj_status prefix##_param_choice(const type *h, const char *name, size_t index, \
                                            const char **choice)                  \
-    { GJ_CHECK_HANDLE(h); return gj_object_param_choice(&h->base, name, index, choice); }
+    {                                                                         \
+        if (choice != NULL) *choice = NULL;                                   \
+        GJ_CHECK_HANDLE(h);                                                   \
+        return gj_object_param_choice(&h->base, name, index, choice);         \
+    }
 
 #define GJ_DEFINE_OBJECT_API(prefix, type)                                    \
     GJ_DEFINE_OBJECT_QUERIES(prefix, type)                                    \

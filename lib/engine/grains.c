@@ -182,16 +182,18 @@ static gj_status make_room(gj_grains *g, size_t extra)
     return gj_grains_grow(g, cap);
 }
 
-GJ_API gj_status gj_grains_count(gj_grains *g, size_t *n)
+GJ_API gj_status gj_grains_count(const gj_grains *g, size_t *n)
 {
+    GJ_OUT_ZERO(n);
     GJ_CHECK_HANDLE(g);
     GJ_CHECK_PTR(&g->base, n);
     *n = g->count;
     return GJ_OK;
 }
 
-GJ_API gj_status gj_grains_capacity(gj_grains *g, size_t *capacity)
+GJ_API gj_status gj_grains_capacity(const gj_grains *g, size_t *capacity)
 {
+    GJ_OUT_ZERO(capacity);
     GJ_CHECK_HANDLE(g);
     GJ_CHECK_PTR(&g->base, capacity);
     *capacity = g->capacity;
@@ -330,7 +332,7 @@ void gj_grains_remove_at(gj_grains *g, size_t i)
     g->count = last;
 }
 
-static gj_status no_such_id(gj_grains *g, uint64_t id)
+static gj_status no_such_id(const gj_grains *g, uint64_t id)
 {
     return gj_fail(&g->base, GJ_ERR_INVALID, "no grain has id %llu", (unsigned long long)id);
 }
@@ -390,8 +392,9 @@ GJ_API gj_status gj_grains_clear(gj_grains *g)
 
 /* ---- Ids and indices ---------------------------------------------------- */
 
-GJ_API gj_status gj_grains_index_of(gj_grains *g, uint64_t id, size_t *index)
+GJ_API gj_status gj_grains_index_of(const gj_grains *g, uint64_t id, size_t *index)
 {
+    GJ_OUT_ZERO(index);
     GJ_CHECK_HANDLE(g);
     GJ_CHECK_PTR(&g->base, index);
     size_t s = gj_grains_map_find(g, id);
@@ -400,7 +403,7 @@ GJ_API gj_status gj_grains_index_of(gj_grains *g, uint64_t id, size_t *index)
     return GJ_OK;
 }
 
-static gj_status check_index(gj_grains *g, size_t index)
+static gj_status check_index(const gj_grains *g, size_t index)
 {
     if (index >= g->count)
         return gj_fail(&g->base, GJ_ERR_RANGE, "index %zu is past the last grain (%zu grains)", index,
@@ -408,8 +411,9 @@ static gj_status check_index(gj_grains *g, size_t index)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_grains_id_at(gj_grains *g, size_t index, uint64_t *id)
+GJ_API gj_status gj_grains_id_at(const gj_grains *g, size_t index, uint64_t *id)
 {
+    GJ_OUT_ZERO(id);
     GJ_CHECK_HANDLE(g);
     GJ_CHECK_PTR(&g->base, id);
     gj_status st = check_index(g, index);
@@ -419,7 +423,7 @@ GJ_API gj_status gj_grains_id_at(gj_grains *g, size_t index, uint64_t *id)
 }
 
 /* Output room n must hold count values. */
-static gj_status check_room(gj_grains *g, size_t n)
+static gj_status check_room(const gj_grains *g, size_t n)
 {
     if (n < g->count)
         return gj_fail(&g->base, GJ_ERR_SIZE, "n = %zu is less than the grain count %zu", n, g->count);
@@ -434,7 +438,7 @@ static gj_status check_exact(gj_grains *g, size_t n)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_grains_get_ids(gj_grains *g, size_t n, uint64_t *out)
+GJ_API gj_status gj_grains_get_ids(const gj_grains *g, size_t n, uint64_t *out)
 {
     GJ_CHECK_HANDLE(g);
     GJ_CHECK_PTR(&g->base, out);
@@ -448,30 +452,30 @@ GJ_API gj_status gj_grains_get_ids(gj_grains *g, size_t n, uint64_t *out)
 
 static const char *const field_names[] = {"x", "y", "vx", "vy", "w", "r", "m", "I"};
 
-static double *field_array(gj_grains *g, int field)
+static double *field_array(const gj_grains *g, int field)
 {
     switch (field) {
-    case GJ_FIELD_X: return g->x;
-    case GJ_FIELD_Y: return g->y;
-    case GJ_FIELD_VX: return g->vx;
-    case GJ_FIELD_VY: return g->vy;
-    case GJ_FIELD_W: return g->w;
-    case GJ_FIELD_R: return g->r;
-    case GJ_FIELD_M: return g->m;
-    case GJ_FIELD_I: return g->I;
+    case GJ_COLUMN_X: return g->x;
+    case GJ_COLUMN_Y: return g->y;
+    case GJ_COLUMN_VX: return g->vx;
+    case GJ_COLUMN_VY: return g->vy;
+    case GJ_COLUMN_W: return g->w;
+    case GJ_COLUMN_R: return g->r;
+    case GJ_COLUMN_M: return g->m;
+    case GJ_COLUMN_I: return g->I;
     default: return NULL;
     }
 }
 
-static gj_status check_field(gj_grains *g, int field)
+static gj_status check_field(const gj_grains *g, int field)
 {
-    if (field < GJ_FIELD_X || field > GJ_FIELD_I)
+    if (field < GJ_COLUMN_X || field > GJ_COLUMN_I)
         return gj_fail(&g->base, GJ_ERR_INVALID,
-                       "field %d is not a gj_grains_field (GJ_FIELD_X = 0 .. GJ_FIELD_I = 7)", field);
+                       "field %d is not a gj_grains_column (GJ_COLUMN_X = 0 .. GJ_COLUMN_I = 7)", field);
     return GJ_OK;
 }
 
-GJ_API gj_status gj_grains_get_field(gj_grains *g, int field, size_t n, double *out)
+GJ_API gj_status gj_grains_get_column(const gj_grains *g, int field, size_t n, double *out)
 {
     GJ_CHECK_HANDLE(g);
     GJ_CHECK_PTR(&g->base, out);
@@ -490,9 +494,9 @@ static gj_status check_field_values(gj_grains *g, int field, const double *in)
     gj_status st = check_finite(g, name, n, in);
     if (st != GJ_OK) return st;
     switch (field) {
-    case GJ_FIELD_VX:
-    case GJ_FIELD_VY:
-    case GJ_FIELD_W:
+    case GJ_COLUMN_VX:
+    case GJ_COLUMN_VY:
+    case GJ_COLUMN_W:
         for (size_t i = 0; i < n; i++)
             if ((g->flags[i] & GJ_GRAIN_FROZEN) && in[i] != 0.0)
                 return gj_fail(&g->base, GJ_ERR_STATE,
@@ -500,14 +504,14 @@ static gj_status check_field_values(gj_grains *g, int field, const double *in)
                                "(unfreeze it first)",
                                name, i, GJ_NUM(in[i]), i, (unsigned long long)g->id[i]);
         break;
-    case GJ_FIELD_R:
+    case GJ_COLUMN_R:
         for (size_t i = 0; i < n; i++) {
             st = check_radius(g, name, i, in[i]);
             if (st != GJ_OK) return st;
         }
         break;
-    case GJ_FIELD_M:
-    case GJ_FIELD_I:
+    case GJ_COLUMN_M:
+    case GJ_COLUMN_I:
         for (size_t i = 0; i < n; i++)
             if (!positive_with_inverse(in[i]))
                 return gj_fail(&g->base, GJ_ERR_INVALID,
@@ -520,7 +524,7 @@ static gj_status check_field_values(gj_grains *g, int field, const double *in)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_grains_set_field(gj_grains *g, int field, size_t n, const double *in)
+GJ_API gj_status gj_grains_set_column(gj_grains *g, int field, size_t n, const double *in)
 {
     GJ_CHECK_HANDLE(g);
     GJ_CHECK_PTR(&g->base, in);
@@ -530,15 +534,15 @@ GJ_API gj_status gj_grains_set_field(gj_grains *g, int field, size_t n, const do
     if (st != GJ_OK) return st;
     const size_t count = g->count;
     switch (field) {
-    case GJ_FIELD_VX:
-    case GJ_FIELD_VY:
-    case GJ_FIELD_W: {
+    case GJ_COLUMN_VX:
+    case GJ_COLUMN_VY:
+    case GJ_COLUMN_W: {
         /* Frozen grains were checked to receive 0; store +0 exactly. */
         double *a = field_array(g, field);
         for (size_t i = 0; i < count; i++) a[i] = (g->flags[i] & GJ_GRAIN_FROZEN) ? 0.0 : in[i];
         break;
     }
-    case GJ_FIELD_R:
+    case GJ_COLUMN_R:
         for (size_t i = 0; i < count; i++) {
             double m, I;
             (void)mass_of(g, in[i], &m, &I);
@@ -550,13 +554,13 @@ GJ_API gj_status gj_grains_set_field(gj_grains *g, int field, size_t n, const do
             g->inv_I[i] = frozen ? 0.0 : 1.0 / I;
         }
         break;
-    case GJ_FIELD_M:
+    case GJ_COLUMN_M:
         for (size_t i = 0; i < count; i++) {
             g->m[i] = in[i];
             g->inv_m[i] = (g->flags[i] & GJ_GRAIN_FROZEN) ? 0.0 : 1.0 / in[i];
         }
         break;
-    case GJ_FIELD_I:
+    case GJ_COLUMN_I:
         for (size_t i = 0; i < count; i++) {
             g->I[i] = in[i];
             g->inv_I[i] = (g->flags[i] & GJ_GRAIN_FROZEN) ? 0.0 : 1.0 / in[i];
@@ -589,7 +593,7 @@ void gj_grains_unfreeze_at(gj_grains *g, size_t i)
     g->nfrozen--;
 }
 
-GJ_API gj_status gj_grains_get_flags(gj_grains *g, size_t n, uint32_t *out)
+GJ_API gj_status gj_grains_get_flags(const gj_grains *g, size_t n, uint32_t *out)
 {
     GJ_CHECK_HANDLE(g);
     GJ_CHECK_PTR(&g->base, out);
@@ -759,8 +763,10 @@ GJ_API gj_status gj_grains_sort_spatial(gj_grains *g, double cell_size)
 
 /* ---- Diagnostics ------------------------------------------------------------ */
 
-GJ_API gj_status gj_grains_kinetic_energy(gj_grains *g, double *translational, double *rotational)
+GJ_API gj_status gj_grains_kinetic_energy(const gj_grains *g, double *translational, double *rotational)
 {
+    GJ_OUT_NAN(translational);
+    GJ_OUT_NAN(rotational);
     GJ_CHECK_HANDLE(g);
     GJ_CHECK_PTR(&g->base, translational);
     GJ_CHECK_PTR(&g->base, rotational);
@@ -775,9 +781,12 @@ GJ_API gj_status gj_grains_kinetic_energy(gj_grains *g, double *translational, d
     return GJ_OK;
 }
 
-GJ_API gj_status gj_grains_momentum(gj_grains *g, double *px, double *py,
+GJ_API gj_status gj_grains_momentum(const gj_grains *g, double *px, double *py,
                                     double *angular_momentum_about_origin)
 {
+    GJ_OUT_NAN(px);
+    GJ_OUT_NAN(py);
+    GJ_OUT_NAN(angular_momentum_about_origin);
     GJ_CHECK_HANDLE(g);
     GJ_CHECK_PTR(&g->base, px);
     GJ_CHECK_PTR(&g->base, py);

@@ -226,8 +226,9 @@ GJ_API gj_status gj_stepper_attach(gj_stepper *stepper, gj_target *target,
     return GJ_OK;
 }
 
-GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, double *value)
+GJ_API gj_status gj_stepper_diagnostic(const gj_stepper *stepper, const char *name, double *value)
 {
+    GJ_OUT_NAN(value);
     GJ_CHECK_HANDLE(stepper);
     GJ_CHECK_PTR(&stepper->base, name);
     GJ_CHECK_PTR(&stepper->base, value);
@@ -260,15 +261,16 @@ GJ_API gj_status gj_stepper_diagnostic(gj_stepper *stepper, const char *name, do
     return gj_fail(&stepper->base, GJ_ERR_UNKNOWN_PARAM, "no diagnostic named '%.64s'", name);
 }
 
-GJ_API gj_status gj_stepper_collision_count(gj_stepper *stepper, size_t *count)
+GJ_API gj_status gj_stepper_collision_count(const gj_stepper *stepper, size_t *count)
 {
+    GJ_OUT_ZERO(count);
     GJ_CHECK_HANDLE(stepper);
     GJ_CHECK_PTR(&stepper->base, count);
     *count = stepper->step.nlog;
     return GJ_OK;
 }
 
-GJ_API gj_status gj_stepper_collisions(gj_stepper *stepper, size_t n, uint64_t *id_a,
+GJ_API gj_status gj_stepper_collisions(const gj_stepper *stepper, size_t n, uint64_t *id_a,
                                        uint64_t *id_b, double *b, double *pn, double *pt)
 {
     GJ_CHECK_HANDLE(stepper);

@@ -45,7 +45,7 @@ GJ_API void gj_target_destroy(gj_target *t)
 
 GJ_DEFINE_OBJECT_API(gj_target, gj_target)
 
-static gj_status check_point(gj_target *t, const char *xname, const char *yname, size_t i,
+static gj_status check_point(const gj_target *t, const char *xname, const char *yname, size_t i,
                              int indexed, double x, double y)
 {
     const double v[2] = {x, y};
@@ -61,16 +61,19 @@ static gj_status check_point(gj_target *t, const char *xname, const char *yname,
     return GJ_OK;
 }
 
-static gj_status overflowed(gj_target *t, double x, double y)
+static gj_status overflowed(const gj_target *t, double x, double y)
 {
     return gj_fail(&t->base, GJ_ERR_NUMERIC,
                    "the distance from (%s, %s) to the target overflows a double", GJ_NUM(x),
                    GJ_NUM(y));
 }
 
-GJ_API gj_status gj_target_distance(gj_target *t, double x, double y, double *distance,
+GJ_API gj_status gj_target_distance(const gj_target *t, double x, double y, double *distance,
                                     double *nx, double *ny)
 {
+    GJ_OUT_NAN(distance);
+    GJ_OUT_NAN(nx);
+    GJ_OUT_NAN(ny);
     GJ_CHECK_HANDLE(t);
     GJ_CHECK_PTR(&t->base, distance);
     gj_status st = check_point(t, "x", "y", 0, 0, x, y);
@@ -85,7 +88,7 @@ GJ_API gj_status gj_target_distance(gj_target *t, double x, double y, double *di
     return GJ_OK;
 }
 
-GJ_API gj_status gj_target_distance_array(gj_target *t, size_t n, const double *x,
+GJ_API gj_status gj_target_distance_array(const gj_target *t, size_t n, const double *x,
                                           const double *y, double *distance, double *nx,
                                           double *ny)
 {
@@ -124,9 +127,13 @@ GJ_API gj_status gj_target_distance_array(gj_target *t, size_t n, const double *
     return GJ_OK;
 }
 
-GJ_API gj_status gj_target_bounds(gj_target *t, double *xmin, double *ymin, double *xmax,
+GJ_API gj_status gj_target_bounds(const gj_target *t, double *xmin, double *ymin, double *xmax,
                                   double *ymax)
 {
+    GJ_OUT_NAN(xmin);
+    GJ_OUT_NAN(ymin);
+    GJ_OUT_NAN(xmax);
+    GJ_OUT_NAN(ymax);
     GJ_CHECK_HANDLE(t);
     GJ_CHECK_PTR(&t->base, xmin);
     GJ_CHECK_PTR(&t->base, ymin);

@@ -138,12 +138,6 @@ GJ_API gj_status gj_impact_create(gj_impact **out)
 
 static void free_scratch(gj_impact *imp)
 {
-    gj_impact_frame *f = &imp->frame;
-    free(f->x);
-    free(f->y);
-    free(f->vx);
-    free(f->vy);
-    free(f->m);
     free(imp->cid_b);
     free(imp->cb);
     free(imp->bvals);
@@ -352,9 +346,9 @@ gj_status gj_impact_configure(gj_impact *imp, const gj_impact_owned *h)
         {H_STEPPER, "beta0", imp->beta0},
         /* the cone estimators: the steady-state rule's and the measurement's */
         {H_PROBE, "chi", imp->chi}, {H_PROBE, "centre_x", 0.0}, {H_PROBE, "cut_y", s->cut_y},
-        {H_PROBE, "cut_dx", s->cut_dx}, {H_PROBE, "mode", s->lateral ? 2 : 1},
+        {H_PROBE, "cut_dx", s->cut_dx}, {H_PROBE, "mode", s->lateral ? GJ_CONE_LATERAL : GJ_CONE_DOWNSTREAM},
         {H_CONE, "chi", imp->chi}, {H_CONE, "centre_x", 0.0}, {H_CONE, "cut_y", s->cut_y},
-        {H_CONE, "cut_dx", s->cut_dx}, {H_CONE, "mode", s->lateral ? 2 : 1},
+        {H_CONE, "cut_dx", s->cut_dx}, {H_CONE, "mode", s->lateral ? GJ_CONE_LATERAL : GJ_CONE_DOWNSTREAM},
         /* the field grid around the target */
         {H_FIELD, "x_min", s->fx0}, {H_FIELD, "x_max", s->fx1}, {H_FIELD, "y_min", s->fy0},
         {H_FIELD, "y_max", s->fy1}, {H_FIELD, "nx", s->fnx}, {H_FIELD, "ny", s->fny},
@@ -496,35 +490,6 @@ static gj_status fail_run(gj_impact *imp, gj_status st)
             return fail_run(imp, gj_fail(&imp->base, st_, "%s: %s", #call, (handle_msg)));    \
     } while (0)
 
-/* Grows the frame's arrays to n grains. */
-static gj_status frame_read(gj_impact *imp)
-{
-    gj_impact_frame *f = &imp->frame;
-    gj_grains *g = imp->h.grains;
-    size_t n;
-    gj_grains_count(g, &n);
-    if (n > f->cap) {
-        size_t cap = f->cap;
-        const gj_grow_array arrays[] = {{(void **)&f->x, sizeof *f->x},
-                                        {(void **)&f->y, sizeof *f->y},
-                                        {(void **)&f->vx, sizeof *f->vx},
-                                        {(void **)&f->vy, sizeof *f->vy},
-                                        {(void **)&f->m, sizeof *f->m}};
-        if (gj_grow_together(arrays, sizeof arrays / sizeof arrays[0], &cap, n) != 0)
-            return gj_fail(&imp->base, GJ_ERR_NOMEM, "out of memory reading %zu grains", n);
-        f->cap = cap;
-    }
-    f->n = n;
-    if (n == 0) return GJ_OK;
-    const int fields[] = {GJ_FIELD_X, GJ_FIELD_Y, GJ_FIELD_VX, GJ_FIELD_VY, GJ_FIELD_M};
-    double *outs[] = {f->x, f->y, f->vx, f->vy, f->m};
-    for (size_t k = 0; k < sizeof fields / sizeof fields[0]; k++) {
-        gj_status st = gj_grains_get_field(g, fields[k], f->cap, outs[k]);
-        if (st != GJ_OK) return gj_fail(&imp->base, st, "%s", gj_grains_errmsg(g));
-    }
-    return GJ_OK;
-}
-
 static void mean_sd(const double *v, size_t n, double *mean, double *sd)
 {
     double s = 0, q = 0;
@@ -560,7 +525,7 @@ static gj_status record_b(gj_impact *imp)
         imp->bvals[nb++] = fmin(fabs(imp->cb[k]), 1.0);
     }
     if (nb) {
-        gj_status st = gj_bhist_add(imp->h.bhist, nb, imp->bvals);
+        gj_status st = gj_bhist_accumulate(imp->h.bhist, nb, imp->bvals);
         if (st != GJ_OK) return gj_fail(&imp->base, st, "%s", gj_bhist_errmsg(imp->h.bhist));
     }
     return GJ_OK;
@@ -573,30 +538,27 @@ static gj_status measure_frame(gj_impact *imp)
 {
     gj_impact_run_state *rs = &imp->rs;
     gj_impact_owned *h = &imp->h;
-    gj_impact_frame *fr = &imp->frame;
-    gj_status st = frame_read(imp);
-    if (st != GJ_OK) return fail_run(imp, st);
-    if (fr->n > rs->max_grains) rs->max_grains = fr->n;
+    size_t n;
+    gj_grains_count(h->grains, &n);
+    if (n > rs->max_grains) rs->max_grains = n;
     /* bookkeeping: the jet is the only source, the exits the only sink */
     uint64_t inj;
     double del;
-    gj_jet_injected(h->jet, &inj);
+    gj_jet_injected_count(h->jet, &inj);
     gj_stepper_diagnostic(h->stepper, "deleted_total", &del);
-    if (inj != (uint64_t)fr->n + (uint64_t)del) rs->book_ok = 0;
+    if (inj != (uint64_t)n + (uint64_t)del) rs->book_ok = 0;
     if (!rs->steady) {
-        RUN(gj_cone_accumulate(h->probe, fr->n, fr->x, fr->y, fr->vx, fr->vy, fr->m),
-            gj_cone_errmsg(h->probe));
-        rs->q_n += (double)fr->n;
+        RUN(gj_cone_accumulate(h->probe, h->grains), gj_cone_errmsg(h->probe));
+        rs->q_n += (double)n;
         rs->q_frames += 1;
         return GJ_OK;
     }
-    RUN(gj_cone_accumulate(h->cone, fr->n, fr->x, fr->y, fr->vx, fr->vy, fr->m),
-        gj_cone_errmsg(h->cone));
+    RUN(gj_cone_accumulate(h->cone, h->grains), gj_cone_errmsg(h->cone));
     RUN(gj_field_accumulate(h->field, h->grains), gj_field_errmsg(h->field));
     RUN(gj_corr_accumulate(h->corr, h->grains), gj_corr_errmsg(h->corr));
     rs->frames_measured += 1;
     RUN(gj_stepper_set(h->stepper, "record_collisions", 0), gj_stepper_errmsg(h->stepper));
-    st = record_b(imp);
+    gj_status st = record_b(imp);
     return st == GJ_OK ? GJ_OK : fail_run(imp, st);
 }
 
@@ -773,6 +735,7 @@ static gj_status ready(gj_impact *imp)
 
 GJ_API gj_status gj_impact_advance(gj_impact *imp, uint64_t steps, int *done)
 {
+    GJ_OUT_ZERO(done);
     GJ_CHECK_HANDLE(imp);
     if (done != NULL) *done = imp->rs.finished;
     gj_status st = ready(imp);

@@ -266,7 +266,6 @@ void gj_impact_ckpt_swap(gj_impact *live, gj_impact *staged)
      * and this process's clock: the live one's */
     *live = *staged;
     live->h = old.h;
-    live->frame = old.frame;
     live->cid_b = old.cid_b;
     live->cb = old.cb;
     live->bvals = old.bvals;

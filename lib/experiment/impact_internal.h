@@ -62,13 +62,6 @@ typedef struct {
     double *win; /* 4 x windows: psi0, A - B, t_start, t_end of each */
 } gj_impact_run_state;
 
-/* Per-grain buffers of a measured frame (what the cones take), grown with
- * the grain count. */
-typedef struct {
-    double *x, *y, *vx, *vy, *m;
-    size_t cap, n;
-} gj_impact_frame;
-
 struct gj_impact {
     gj_object base;
     /* parameters, in impact_params' order */
@@ -87,7 +80,6 @@ struct gj_impact {
     size_t nref;
 
     /* scratch */
-    gj_impact_frame frame;
     uint64_t *cid_b;
     double *cb, *bvals;
     size_t ccap;
@@ -143,7 +135,7 @@ gj_status gj_impact_run_init(gj_impact *imp);
 
 /* The JSON of results.json into a malloc'ed NUL-terminated text (*len
  * bytes without the NUL); out_dir NULL writes "out": null. */
-gj_status gj_impact_json(gj_impact *imp, const char *out_dir, char **text, size_t *len);
+gj_status gj_impact_json(const gj_impact *imp, const char *out_dir, char **text, size_t *len);
 
 GJ_DECLARE_CKPT(gj_impact, struct gj_impact, 1)
 

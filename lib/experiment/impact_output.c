@@ -45,20 +45,20 @@ typedef struct {
  * summary, the fits and the theory (the whole report). */
 enum { LEVEL_COUNTS, LEVEL_GRAINS, LEVEL_ALL };
 
-static gj_status compute(gj_impact *imp, results *res, int level)
+static gj_status compute(const gj_impact *imp, results *res, int level)
 {
     const gj_impact_run_state *rs = &imp->rs;
-    gj_impact_owned *h = &imp->h;
+    const gj_impact_owned *h = &imp->h;
     memset(res, 0, sizeof *res);
     if (imp->started)
         res->sc = imp->sc;
     else
         gj_impact_layout(imp, &res->sc);
     res->measured = rs->finished && rs->steady;
-    gj_jet_injected(h->jet, &res->injected);
+    gj_jet_injected_count(h->jet, &res->injected);
     gj_stepper_diagnostic(h->stepper, "deleted_total", &res->deleted);
     gj_grains_count(h->grains, &res->in_domain);
-    gj_bhist_total(h->bhist, &res->btotal);
+    gj_bhist_sample_count(h->bhist, &res->btotal);
     res->psi_m = res->psi_sd = res->ab_m = res->ab_sd = NAN;
     res->theta_euler = res->a_euler = res->psi_paper = NAN;
     res->ell = res->ell_err = res->ell_amp = NAN;
@@ -74,7 +74,7 @@ static gj_status compute(gj_impact *imp, results *res, int level)
     }
     res->book_end = res->injected == (uint64_t)res->in_domain + (uint64_t)res->deleted;
     if (level < LEVEL_ALL) return GJ_OK;
-    if (res->measured) gj_cone_summary(h->cone, &res->psi_m, &res->psi_sd, &res->ab_m, &res->ab_sd);
+    if (res->measured) gj_cone_result(h->cone, &res->psi_m, &res->psi_sd, &res->ab_m, &res->ab_sd);
     gj_euler *eu;
     if (gj_euler_create(&eu) != GJ_OK) return gj_fail(&imp->base, GJ_ERR_NOMEM, "out of memory");
     if (gj_euler_theta(eu, imp->chi, &res->theta_euler) != GJ_OK) res->theta_euler = NAN;
@@ -98,8 +98,9 @@ static gj_status compute(gj_impact *imp, results *res, int level)
 
 enum { ANY, STEADY, MEASURED, CORR_FIT, BHIST_FIT };
 
-GJ_API gj_status gj_impact_result(gj_impact *imp, const char *name, double *value)
+GJ_API gj_status gj_impact_result(const gj_impact *imp, const char *name, double *value)
 {
+    GJ_OUT_NAN(value);
     if (value != NULL) *value = NAN;
     GJ_CHECK_HANDLE(imp);
     GJ_CHECK_PTR(&imp->base, value);
@@ -269,7 +270,7 @@ static void json_str(text *t, const char *s)
     tprintf(t, "\"");
 }
 
-gj_status gj_impact_json(gj_impact *imp, const char *out_dir, char **out, size_t *len)
+gj_status gj_impact_json(const gj_impact *imp, const char *out_dir, char **out, size_t *len)
 {
     *out = NULL;
     *len = 0;
@@ -437,8 +438,10 @@ gj_status gj_impact_json(gj_impact *imp, const char *out_dir, char **out, size_t
     return GJ_OK;
 }
 
-GJ_API gj_status gj_impact_results_json(gj_impact *imp, char *buf, size_t size, size_t *length)
+GJ_API gj_status gj_impact_results_json(const gj_impact *imp, char *buf, size_t size, size_t *length)
 {
+    GJ_OUT_ZERO(length);
+    GJ_OUT_TEXT(buf, size);
     GJ_CHECK_HANDLE(imp);
     GJ_CHECK_PTR(&imp->base, length);
     char *json;
@@ -473,9 +476,9 @@ static char *join(const char *dir, const char *name)
 }
 
 /* One CSV file: `header`, then rows(imp, ctx, file). */
-typedef void (*rows_fn)(gj_impact *imp, const void *ctx, gj_afile *f);
+typedef void (*rows_fn)(const gj_impact *imp, const void *ctx, gj_afile *f);
 
-static gj_status write_table(gj_impact *imp, const char *dir, const char *name, const char *header,
+static gj_status write_table(const gj_impact *imp, const char *dir, const char *name, const char *header,
                              rows_fn rows, const void *ctx)
 {
     char *path = join(dir, name);
@@ -498,7 +501,7 @@ typedef struct {
     size_t ncols, n;
 } columns;
 
-static void column_rows(gj_impact *imp, const void *ctx, gj_afile *f)
+static void column_rows(const gj_impact *imp, const void *ctx, gj_afile *f)
 {
     (void)imp;
     const columns *c = ctx;
@@ -507,14 +510,14 @@ static void column_rows(gj_impact *imp, const void *ctx, gj_afile *f)
             gj_afile_printf(f, k + 1 < c->ncols ? "%.17g," : "%.17g\n", c->col[k][i]);
 }
 
-static gj_status write_columns(gj_impact *imp, const char *dir, const char *name,
+static gj_status write_columns(const gj_impact *imp, const char *dir, const char *name,
                                const char *header, size_t n, size_t ncols, const double *const *col)
 {
     const columns c = {col, ncols, n};
     return write_table(imp, dir, name, header, column_rows, &c);
 }
 
-static void windows_rows(gj_impact *imp, const void *ctx, gj_afile *f)
+static void windows_rows(const gj_impact *imp, const void *ctx, gj_afile *f)
 {
     (void)ctx;
     const gj_impact_run_state *rs = &imp->rs;
@@ -524,7 +527,7 @@ static void windows_rows(gj_impact *imp, const void *ctx, gj_afile *f)
                         rs->win[3 * nwin + k], rs->win[k] * DEG, rs->win[nwin + k]);
 }
 
-static void probes_rows(gj_impact *imp, const void *ctx, gj_afile *f)
+static void probes_rows(const gj_impact *imp, const void *ctx, gj_afile *f)
 {
     (void)ctx;
     const gj_impact_run_state *rs = &imp->rs;
@@ -541,10 +544,10 @@ static void probes_rows(gj_impact *imp, const void *ctx, gj_afile *f)
 
 /* The files of a steady run: fields, profiles, C(r), the b histogram. buf
  * holds 8 ncell + 3 ny + 3 bins doubles. */
-static gj_status write_measured(gj_impact *imp, const char *dir, double *buf)
+static gj_status write_measured(const gj_impact *imp, const char *dir, double *buf)
 {
     const gj_impact_scene *sc = &imp->sc;
-    gj_impact_owned *h = &imp->h;
+    const gj_impact_owned *h = &imp->h;
     const size_t nx = (size_t)sc->fnx, ny = (size_t)sc->fny, ncell = nx * ny;
     double *data = buf, *x = data + 6 * ncell, *y = x + ncell, *pc = y + ncell, *ph = pc + ny,
            *pv = ph + ny;
@@ -552,7 +555,7 @@ static gj_status write_measured(gj_impact *imp, const char *dir, double *buf)
                                          "samples"};
     gj_status st = GJ_OK;
     for (size_t k = 0; k < 6 && st == GJ_OK; k++)
-        st = gj_field_data(h->field, fnames[k], ncell, data + k * ncell);
+        st = gj_field_result(h->field, fnames[k], ncell, data + k * ncell);
     if (st == GJ_OK) st = gj_field_cell_x(h->field, nx, x);
     if (st == GJ_OK) st = gj_field_cell_y(h->field, ny, y);
     if (st != GJ_OK) return gj_fail(&imp->base, st, "%s", gj_field_errmsg(h->field));
@@ -592,7 +595,7 @@ static gj_status write_measured(gj_impact *imp, const char *dir, double *buf)
     if (st != GJ_OK) return st;
     /* the b histogram against the mean-field P(b) */
     uint64_t btotal = 0;
-    gj_bhist_total(h->bhist, &btotal);
+    gj_bhist_sample_count(h->bhist, &btotal);
     double lambda, bins;
     if (btotal == 0 || gj_bhist_lambda_from_phi(h->bhist, imp->phi, imp->p, &lambda) != GJ_OK)
         return GJ_OK;
@@ -626,7 +629,7 @@ static gj_status write_measured(gj_impact *imp, const char *dir, double *buf)
     return st;
 }
 
-GJ_API gj_status gj_impact_write_results(gj_impact *imp, const char *dir)
+GJ_API gj_status gj_impact_write_results(const gj_impact *imp, const char *dir)
 {
     GJ_CHECK_HANDLE(imp);
     GJ_CHECK_PTR(&imp->base, dir);
@@ -637,7 +640,7 @@ GJ_API gj_status gj_impact_write_results(gj_impact *imp, const char *dir)
     gj_afile_remove_stale(dir);
     gj_status st = GJ_OK;
     size_t frames = 0;
-    gj_field_frames(imp->h.field, &frames);
+    gj_field_frame_count(imp->h.field, &frames);
     if (imp->rs.steady && frames > 0) { /* the measured files, once there is a frame */
         const gj_impact_scene *sc = &imp->sc;
         const size_t nx = (size_t)sc->fnx, ny = (size_t)sc->fny;

@@ -33,7 +33,7 @@ static void release(gj_afile *a)
     a->f = NULL;
 }
 
-gj_status gj_afile_open(gj_afile *a, gj_object *obj, const char *path)
+gj_status gj_afile_open(gj_afile *a, const gj_object *obj, const char *path)
 {
     memset(a, 0, sizeof *a);
     a->obj = obj;

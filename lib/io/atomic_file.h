@@ -22,7 +22,7 @@
 #include "base/object.h"
 
 typedef struct {
-    gj_object *obj;   /* where the error goes */
+    const gj_object *obj;   /* where the error goes */
     const char *path; /* the target's name (borrowed until the commit or abort) */
     char *tmp;        /* the temporary's name; NULL when none is open */
     FILE *f;
@@ -36,7 +36,7 @@ typedef struct {
 /* Opens a new temporary file for `path` (not empty; it must stay valid
  * until the commit or abort). GJ_ERR_NULL, GJ_ERR_INVALID, GJ_ERR_NOMEM or
  * GJ_ERR_IO, with *a closed. */
-gj_status gj_afile_open(gj_afile *a, gj_object *obj, const char *path);
+gj_status gj_afile_open(gj_afile *a, const gj_object *obj, const char *path);
 
 /* Appends bytes or formatted text; a failure is kept for the commit, so
  * that a writer is a straight sequence of calls with one check at the end. */

@@ -212,8 +212,9 @@ GJ_API gj_status gj_checkpoint_clear(gj_checkpoint *ck)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_checkpoint_count(gj_checkpoint *ck, size_t *count)
+GJ_API gj_status gj_checkpoint_count(const gj_checkpoint *ck, size_t *count)
 {
+    GJ_OUT_ZERO(count);
     GJ_CHECK_HANDLE(ck);
     GJ_CHECK_PTR(&ck->base, count);
     *count = ck->count;
@@ -237,15 +238,16 @@ GJ_API gj_status gj_checkpoint_set_user_data(gj_checkpoint *ck, const void *data
     return GJ_OK;
 }
 
-GJ_API gj_status gj_checkpoint_user_size(gj_checkpoint *ck, size_t *size)
+GJ_API gj_status gj_checkpoint_user_size(const gj_checkpoint *ck, size_t *size)
 {
+    GJ_OUT_ZERO(size);
     GJ_CHECK_HANDLE(ck);
     GJ_CHECK_PTR(&ck->base, size);
     *size = ck->user_size;
     return GJ_OK;
 }
 
-GJ_API gj_status gj_checkpoint_user_data(gj_checkpoint *ck, void *buf, size_t size)
+GJ_API gj_status gj_checkpoint_user_data(const gj_checkpoint *ck, void *buf, size_t size)
 {
     GJ_CHECK_HANDLE(ck);
     if (size < ck->user_size)

@@ -94,9 +94,9 @@ GJ_API gj_status gj_file_abort(gj_file *f)
 
 GJ_API gj_status gj_file_remove_stale(gj_file *f, const char *dir, size_t *removed)
 {
+    GJ_OUT_ZERO(removed);
     GJ_CHECK_HANDLE(f);
     GJ_CHECK_PTR(&f->base, dir);
-    if (removed != NULL) *removed = 0;
     long n = gj_afile_remove_stale(dir);
     if (n < 0) {
         char why[96];

@@ -133,8 +133,8 @@ typedef enum {
     SRC_U32,   /* u32[i] */
     SRC_U64,   /* u64[i] */
     SRC_SEQ,   /* seq0 + i, as Int64 */
-    SRC_FIELD, /* gj_field_data(name) */
-    SRC_FIELD_VELOCITY /* (vx, vy, 0) from gj_field_data */
+    SRC_FIELD, /* gj_field_result(name) */
+    SRC_FIELD_VELOCITY /* (vx, vy, 0) from gj_field_result */
 } src_kind;
 
 typedef struct {
@@ -186,15 +186,15 @@ static writer writer_make(gj_vtk *w, gj_afile *o, gj_field *field, double *fbuf)
 }
 
 /* The data of SRC_FIELD* arrays, fetched into fbuf (the count was checked
- * by the caller, so gj_field_data cannot fail). */
+ * by the caller, so gj_field_result cannot fail). */
 static void fetch_field(writer *wr, array_spec *s)
 {
     if (s->kind == SRC_FIELD) {
-        gj_field_data(wr->field, s->name, s->n, wr->fbuf);
+        gj_field_result(wr->field, s->name, s->n, wr->fbuf);
         s->a = wr->fbuf;
     } else if (s->kind == SRC_FIELD_VELOCITY) {
-        gj_field_data(wr->field, "vx", s->n, wr->fbuf);
-        gj_field_data(wr->field, "vy", s->n, wr->fbuf + s->n);
+        gj_field_result(wr->field, "vx", s->n, wr->fbuf);
+        gj_field_result(wr->field, "vy", s->n, wr->fbuf + s->n);
         s->a = wr->fbuf;
         s->b = wr->fbuf + s->n;
     }
@@ -482,7 +482,7 @@ GJ_API gj_status gj_vtk_write_field(gj_vtk *vtk, gj_field *field, const char *pa
     gj_status st = check_path(&vtk->base, path);
     if (st != GJ_OK) return st;
     size_t frames = 0;
-    gj_field_frames(field, &frames);
+    gj_field_frame_count(field, &frames);
     if (frames == 0)
         return gj_fail(&vtk->base, GJ_ERR_STATE,
                        "the field holds no frame yet (gj_field_accumulate()): nothing to write");
@@ -820,8 +820,9 @@ GJ_API gj_status gj_pvd_add_grains(gj_pvd *pvd, gj_vtk *vtk, gj_grains *grains, 
     return gj_pvd_add(pvd, time, file);
 }
 
-GJ_API gj_status gj_pvd_count(gj_pvd *pvd, size_t *count)
+GJ_API gj_status gj_pvd_count(const gj_pvd *pvd, size_t *count)
 {
+    GJ_OUT_ZERO(count);
     GJ_CHECK_HANDLE(pvd);
     GJ_CHECK_PTR(&pvd->base, count);
     *count = pvd->path != NULL ? pvd->count : 0;

@@ -718,16 +718,18 @@ GJ_API gj_status gj_jet_fill(gj_jet *j, gj_grains *g, double y_front)
     return gj_jet_feed(j, g, (front - y_front) / j->u0);
 }
 
-GJ_API gj_status gj_jet_injected(gj_jet *j, uint64_t *count)
+GJ_API gj_status gj_jet_injected_count(const gj_jet *j, uint64_t *count)
 {
+    GJ_OUT_ZERO(count);
     GJ_CHECK_HANDLE(j);
     GJ_CHECK_PTR(&j->base, count);
     *count = j->injected;
     return GJ_OK;
 }
 
-GJ_API gj_status gj_jet_diagnostic(gj_jet *j, const char *name, double *value)
+GJ_API gj_status gj_jet_diagnostic(const gj_jet *j, const char *name, double *value)
 {
+    GJ_OUT_NAN(value);
     GJ_CHECK_HANDLE(j);
     GJ_CHECK_PTR(&j->base, name);
     GJ_CHECK_PTR(&j->base, value);

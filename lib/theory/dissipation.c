@@ -107,15 +107,16 @@ static double slip_gamma(const branches *br, double s, double c)
     return br->e * c * c + 2.0 * br->a * s * c - ac * ac / br->slip_div;
 }
 
-static gj_status check_mu(gj_dissipation *d, double mu)
+static gj_status check_mu(const gj_dissipation *d, double mu)
 {
     if (!(mu >= 0.0))
         return gj_fail(&d->base, GJ_ERR_INVALID, "mu must be >= 0 (inf allowed), got %s", GJ_NUM(mu));
     return GJ_OK;
 }
 
-GJ_API gj_status gj_dissipation_bstar(gj_dissipation *d, double mu, double *bstar)
+GJ_API gj_status gj_dissipation_bstar(const gj_dissipation *d, double mu, double *bstar)
 {
+    GJ_OUT_NAN(bstar);
     GJ_CHECK_HANDLE(d);
     GJ_CHECK_PTR(&d->base, bstar);
     gj_status st = check_mu(d, mu);
@@ -135,12 +136,13 @@ static double gamma_of(const branches *br, double b)
     return sticks ? stick_gamma(br, s, c) : slip_gamma(br, s, c);
 }
 
-GJ_API gj_status gj_dissipation_gamma(gj_dissipation *d, double mu, double b, double *gamma)
+GJ_API gj_status gj_dissipation_gamma(const gj_dissipation *d, double mu, double b, double *gamma)
 {
+    GJ_OUT_NAN(gamma);
     return gj_dissipation_gamma_array(d, mu, 1, &b, gamma);
 }
 
-GJ_API gj_status gj_dissipation_gamma_array(gj_dissipation *d, double mu, size_t n,
+GJ_API gj_status gj_dissipation_gamma_array(const gj_dissipation *d, double mu, size_t n,
                                             const double *b, double *gamma)
 {
     GJ_CHECK_HANDLE(d);
@@ -242,7 +244,7 @@ static double rough_scale(integrand_params *p, const branches *br)
     return fabs(v1) + fabs(v2);
 }
 
-static gj_status integral_one(gj_dissipation *d, double mu, double *value, double *abserr,
+static gj_status integral_one(const gj_dissipation *d, double mu, double *value, double *abserr,
                               double *bstar)
 {
     branches br = make_branches(d, mu);
@@ -266,9 +268,12 @@ static gj_status integral_one(gj_dissipation *d, double mu, double *value, doubl
     return GJ_OK;
 }
 
-GJ_API gj_status gj_dissipation_integral(gj_dissipation *d, double mu, double *value,
+GJ_API gj_status gj_dissipation_integral(const gj_dissipation *d, double mu, double *value,
                                          double *abserr, double *bstar)
 {
+    GJ_OUT_NAN(value);
+    GJ_OUT_NAN(abserr);
+    GJ_OUT_NAN(bstar);
     GJ_CHECK_HANDLE(d);
     GJ_CHECK_PTR(&d->base, value);
     gj_status st = check_mu(d, mu);
@@ -276,7 +281,7 @@ GJ_API gj_status gj_dissipation_integral(gj_dissipation *d, double mu, double *v
     return integral_one(d, mu, value, abserr, bstar);
 }
 
-GJ_API gj_status gj_dissipation_integral_array(gj_dissipation *d, size_t n, const double *mu,
+GJ_API gj_status gj_dissipation_integral_array(const gj_dissipation *d, size_t n, const double *mu,
                                                double *value, double *abserr, double *bstar)
 {
     GJ_CHECK_HANDLE(d);

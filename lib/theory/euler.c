@@ -72,7 +72,7 @@ static double euler_guess(double chi)
 /* theta(chi) for finite chi > 0 by Newton inside a bracket [lo, hi] kept by
  * the sign of chi(t) - chi (chi(t) is increasing and convex); a step that
  * would leave the bracket is replaced by bisection. */
-static gj_status euler_solve(gj_euler *h, double chi, double *theta)
+static gj_status euler_solve(const gj_euler *h, double chi, double *theta)
 {
     double chi_top = euler_chi_of(GJ_PI_2, NULL);
     if (chi >= chi_top) {
@@ -127,7 +127,7 @@ static gj_status euler_solve(gj_euler *h, double chi, double *theta)
 }
 
 /* chi in [0, +inf]; the caller has checked it. */
-static gj_status euler_theta_of(gj_euler *h, double chi, double *theta)
+static gj_status euler_theta_of(const gj_euler *h, double chi, double *theta)
 {
     if (chi == 0.0) {
         *theta = 0.0;
@@ -149,15 +149,16 @@ static double euler_a_of(double chi, double theta)
     return 2.0 * half * half / chi;
 }
 
-static gj_status check_chi(gj_euler *h, double chi)
+static gj_status check_chi(const gj_euler *h, double chi)
 {
     if (!(chi >= 0.0))
         return gj_fail(&h->base, GJ_ERR_INVALID, "chi must be in [0, inf], got %s", GJ_NUM(chi));
     return GJ_OK;
 }
 
-GJ_API gj_status gj_euler_theta(gj_euler *euler, double chi, double *theta)
+GJ_API gj_status gj_euler_theta(const gj_euler *euler, double chi, double *theta)
 {
+    GJ_OUT_NAN(theta);
     GJ_CHECK_HANDLE(euler);
     GJ_CHECK_PTR(&euler->base, theta);
     gj_status st = check_chi(euler, chi);
@@ -165,8 +166,9 @@ GJ_API gj_status gj_euler_theta(gj_euler *euler, double chi, double *theta)
     return euler_theta_of(euler, chi, theta);
 }
 
-GJ_API gj_status gj_euler_chi(gj_euler *euler, double theta, double *chi)
+GJ_API gj_status gj_euler_chi(const gj_euler *euler, double theta, double *chi)
 {
+    GJ_OUT_NAN(chi);
     GJ_CHECK_HANDLE(euler);
     GJ_CHECK_PTR(&euler->base, chi);
     if (!(theta >= 0.0 && theta <= GJ_PI_2))
@@ -176,8 +178,9 @@ GJ_API gj_status gj_euler_chi(gj_euler *euler, double theta, double *chi)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_euler_a(gj_euler *euler, double chi, double *a_euler)
+GJ_API gj_status gj_euler_a(const gj_euler *euler, double chi, double *a_euler)
 {
+    GJ_OUT_NAN(a_euler);
     GJ_CHECK_HANDLE(euler);
     GJ_CHECK_PTR(&euler->base, a_euler);
     gj_status st = check_chi(euler, chi);
@@ -189,7 +192,7 @@ GJ_API gj_status gj_euler_a(gj_euler *euler, double chi, double *a_euler)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_euler_eval(gj_euler *euler, size_t n, const double *chi, double *theta,
+GJ_API gj_status gj_euler_eval(const gj_euler *euler, size_t n, const double *chi, double *theta,
                                double *a_euler)
 {
     GJ_CHECK_HANDLE(euler);

@@ -52,7 +52,7 @@ GJ_DEFINE_OBJECT_API(gj_fit, gj_fit)
 
 /* Checks the values of x, y, sigma (and group, if not NULL); the pointers
  * have been checked already. On success *s0 is the smallest sigma. */
-static gj_status check_data(gj_fit *fit, size_t n, const double *x, const double *y,
+static gj_status check_data(const gj_fit *fit, size_t n, const double *x, const double *y,
                             const double *sigma, const int *group, double *s0)
 {
     double smin = INFINITY;
@@ -161,7 +161,7 @@ static int all_finite(const double *v, size_t k)
     return 1;
 }
 
-static gj_status overflow(gj_fit *fit, const char *what)
+static gj_status overflow(const gj_fit *fit, const char *what)
 {
     return gj_fail(&fit->base, GJ_ERR_NUMERIC,
                    "%s: the result is not finite (data too large or sigma spanning too many "
@@ -171,9 +171,12 @@ static gj_status overflow(gj_fit *fit, const char *what)
 
 /* ---- one line ------------------------------------------------------------ */
 
-GJ_API gj_status gj_fit_line(gj_fit *fit, size_t n, const double *x, const double *y,
+GJ_API gj_status gj_fit_line(const gj_fit *fit, size_t n, const double *x, const double *y,
                              const double *sigma, double coef[2], double cov[4], double *chi2)
 {
+    GJ_OUT_NAN(chi2);
+    GJ_OUT_NAN_N(coef, 2);
+    GJ_OUT_NAN_N(cov, 4);
     GJ_CHECK_HANDLE(fit);
     GJ_CHECK_COUNT(&fit->base, n, sizeof(double));
     GJ_CHECK_PTR(&fit->base, x);
@@ -223,7 +226,7 @@ GJ_API gj_status gj_fit_line(gj_fit *fit, size_t n, const double *x, const doubl
 /* ---- stick and slip, shared slope ---------------------------------------- */
 
 /* Checks pointers, the count, labels and values, then sums both groups. */
-static gj_status joint_sums(gj_fit *fit, size_t n, size_t min_n, const char *why, const double *x,
+static gj_status joint_sums(const gj_fit *fit, size_t n, size_t min_n, const char *why, const double *x,
                             const double *y, const double *sigma, const int *group, double *s0,
                             group_sums gs[2])
 {
@@ -239,10 +242,13 @@ static gj_status joint_sums(gj_fit *fit, size_t n, size_t min_n, const char *why
     return GJ_OK;
 }
 
-GJ_API gj_status gj_fit_joint(gj_fit *fit, size_t n, const double *x, const double *y,
+GJ_API gj_status gj_fit_joint(const gj_fit *fit, size_t n, const double *x, const double *y,
                               const double *sigma, const int *group, double coef[3], double cov[9],
                               double *chi2)
 {
+    GJ_OUT_NAN(chi2);
+    GJ_OUT_NAN_N(coef, 3);
+    GJ_OUT_NAN_N(cov, 9);
     GJ_CHECK_HANDLE(fit);
     GJ_CHECK_COUNT(&fit->base, n, sizeof(double));
     GJ_CHECK_PTR(&fit->base, coef);
@@ -292,10 +298,14 @@ GJ_API gj_status gj_fit_joint(gj_fit *fit, size_t n, const double *x, const doub
 
 /* ---- shared slope vs separate slopes ------------------------------------- */
 
-GJ_API gj_status gj_fit_shared_slope_test(gj_fit *fit, size_t n, const double *x, const double *y,
+GJ_API gj_status gj_fit_shared_slope_test(const gj_fit *fit, size_t n, const double *x, const double *y,
                                           const double *sigma, const int *group, double *delta_chi2,
                                           double *p_chi2, double *f_stat, double *p_f)
 {
+    GJ_OUT_NAN(delta_chi2);
+    GJ_OUT_NAN(p_chi2);
+    GJ_OUT_NAN(f_stat);
+    GJ_OUT_NAN(p_f);
     GJ_CHECK_HANDLE(fit);
     GJ_CHECK_COUNT(&fit->base, n, sizeof(double));
     double s0;

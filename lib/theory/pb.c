@@ -46,14 +46,14 @@ GJ_API void gj_pb_destroy(gj_pb *pb)
 
 GJ_DEFINE_OBJECT_API(gj_pb, gj_pb)
 
-static gj_status check_b(gj_pb *pb, const char *what, double b)
+static gj_status check_b(const gj_pb *pb, const char *what, double b)
 {
     if (!(b >= 0.0 && b <= 1.0))
         return gj_fail(&pb->base, GJ_ERR_INVALID, "%s must be in [0, 1], got %s", what, GJ_NUM(b));
     return GJ_OK;
 }
 
-static gj_status check_bin(gj_pb *pb, double b_lo, double b_hi)
+static gj_status check_bin(const gj_pb *pb, double b_lo, double b_hi)
 {
     gj_status st = check_b(pb, "b_lo", b_lo);
     if (st == GJ_OK) st = check_b(pb, "b_hi", b_hi);
@@ -68,7 +68,7 @@ static gj_status check_bin(gj_pb *pb, double b_lo, double b_hi)
  * no longer be exact. */
 #define GJ_PB_MAX_BINS (UINT64_C(1) << 32)
 
-static gj_status check_nbins(gj_pb *pb, size_t nbins)
+static gj_status check_nbins(const gj_pb *pb, size_t nbins)
 {
     if (nbins == 0) return gj_fail(&pb->base, GJ_ERR_SIZE, "nbins must be >= 1, got 0");
     if ((uint64_t)nbins > GJ_PB_MAX_BINS)
@@ -76,7 +76,7 @@ static gj_status check_nbins(gj_pb *pb, size_t nbins)
     return GJ_OK;
 }
 
-static gj_status check_radii(gj_pb *pb)
+static gj_status check_radii(const gj_pb *pb)
 {
     if (pb->r_min > pb->r_max)
         return gj_fail(&pb->base, GJ_ERR_INVALID, "r_min (%s) must not exceed r_max (%s)",
@@ -84,8 +84,9 @@ static gj_status check_radii(gj_pb *pb)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_pb_density(gj_pb *pb, double b, double *density)
+GJ_API gj_status gj_pb_density(const gj_pb *pb, double b, double *density)
 {
+    GJ_OUT_NAN(density);
     GJ_CHECK_HANDLE(pb);
     GJ_CHECK_PTR(&pb->base, density);
     gj_status st = check_b(pb, "b", b);
@@ -94,8 +95,9 @@ GJ_API gj_status gj_pb_density(gj_pb *pb, double b, double *density)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_pb_bin(gj_pb *pb, double b_lo, double b_hi, double *probability)
+GJ_API gj_status gj_pb_bin(const gj_pb *pb, double b_lo, double b_hi, double *probability)
 {
+    GJ_OUT_NAN(probability);
     GJ_CHECK_HANDLE(pb);
     GJ_CHECK_PTR(&pb->base, probability);
     gj_status st = check_bin(pb, b_lo, b_hi);
@@ -104,7 +106,7 @@ GJ_API gj_status gj_pb_bin(gj_pb *pb, double b_lo, double b_hi, double *probabil
     return GJ_OK;
 }
 
-GJ_API gj_status gj_pb_histogram(gj_pb *pb, size_t nbins, double *density)
+GJ_API gj_status gj_pb_histogram(const gj_pb *pb, size_t nbins, double *density)
 {
     GJ_CHECK_HANDLE(pb);
     GJ_CHECK_PTR(&pb->base, density);
@@ -142,9 +144,11 @@ static double poly_integrand(double t, void *vp)
     return (1.0 - fabs(t)) * gj_pb_mono_bin(pair_L(s, p->gap), p->lo, p->hi);
 }
 
-GJ_API gj_status gj_pb_bin_polydisperse(gj_pb *pb, double b_lo, double b_hi,
+GJ_API gj_status gj_pb_bin_polydisperse(const gj_pb *pb, double b_lo, double b_hi,
                                         double *probability, double *abserr)
 {
+    GJ_OUT_NAN(probability);
+    GJ_OUT_NAN(abserr);
     GJ_CHECK_HANDLE(pb);
     GJ_CHECK_PTR(&pb->base, probability);
     gj_status st = check_bin(pb, b_lo, b_hi);
@@ -175,7 +179,7 @@ GJ_API gj_status gj_pb_bin_polydisperse(gj_pb *pb, double b_lo, double b_hi,
     return GJ_OK;
 }
 
-GJ_API gj_status gj_pb_sample(gj_pb *pb, uint64_t seed, uint64_t nsamples, size_t nbins,
+GJ_API gj_status gj_pb_sample(const gj_pb *pb, uint64_t seed, uint64_t nsamples, size_t nbins,
                               uint64_t *counts)
 {
     GJ_CHECK_HANDLE(pb);

@@ -31,7 +31,7 @@ from ._core import (Error, ClosedHandleError, Handle, HAVE_NUMPY, lib, library_p
                     ERR_STATE, ERR_NUMERIC, ERR_RANGE, ERR_PARSE, ERR_IO)
 from ._handles import (Grains, Target, Boundary, Stepper, Jet, Cone, Field, Corr, Bhist, Pb,
                        Dissipation, Euler, Fit, Vtk, Pvd, Checkpoint, File, Impact,
-                       HANDLE_CLASSES, FIELDS,
+                       HANDLE_CLASSES, COLUMNS,
                        GRAIN_FROZEN,
                        UINT64_MAX)
 from ._lib import LibraryNotFound, VersionMismatch, EXPECTED_MAJOR, SIGNATURES
@@ -45,6 +45,6 @@ __all__ = ["Error", "ClosedHandleError", "LibraryNotFound", "VersionMismatch", "
            "Target", "Boundary", "Stepper", "Jet", "Cone", "Field", "Corr", "Bhist", "Pb",
            "Dissipation", "Euler", "Fit", "Vtk", "Pvd", "Checkpoint", "File", "Impact", "strerror", "status_name", "version",
            "version_number", "lib", "library_path", "HAVE_NUMPY", "DECLARED", "Handle",
-           "HANDLE_CLASSES", "FIELDS", "GRAIN_FROZEN", "UINT64_MAX", "EXPECTED_MAJOR",
+           "HANDLE_CLASSES", "COLUMNS", "GRAIN_FROZEN", "UINT64_MAX", "EXPECTED_MAJOR",
            "SIGNATURES", "OK", "ERR_NULL", "ERR_INVALID", "ERR_NOMEM", "ERR_SIZE",
            "ERR_UNKNOWN_PARAM", "ERR_STATE", "ERR_NUMERIC", "ERR_RANGE", "ERR_PARSE", "ERR_IO"]

@@ -9,7 +9,7 @@ from ._core import (ClosedHandleError, Handle, _In, _Out, _Users, _in, _ptr, _sa
                     lib)
 from ._lib import HANDLE, PROGRESS_FN
 
-FIELDS = {"x": 0, "y": 1, "vx": 2, "vy": 3, "w": 4, "r": 5, "m": 6, "I": 7}
+COLUMNS = {"x": 0, "y": 1, "vx": 2, "vy": 3, "w": 4, "r": 5, "m": 6, "I": 7}
 GRAIN_FROZEN = 1
 UINT64_MAX = 2 ** 64 - 1
 
@@ -68,13 +68,13 @@ def _with_progress(progress, every, call):
     return result
 
 
-def _field_index(field):
+def _column_index(field):
     if isinstance(field, str):
         try:
-            return FIELDS[field]
+            return COLUMNS[field]
         except KeyError:
-            raise ValueError("unknown grain field %r (one of %s)"
-                             % (field, ", ".join(FIELDS))) from None
+            raise ValueError("unknown grain column %r (one of %s)"
+                             % (field, ", ".join(COLUMNS))) from None
     return int(field)
 
 
@@ -130,16 +130,16 @@ class Grains(Handle):
         self._call("get_ids", n, out.ptr)
         return out.value()
 
-    def get_field(self, field):
+    def get_column(self, field):
         """One per-grain quantity ("x", "y", "vx", "vy", "w", "r", "m", "I")."""
         n = self.count()
         out = _Out(n)
-        self._call("get_field", _field_index(field), n, out.ptr)
+        self._call("get_column", _column_index(field), n, out.ptr)
         return out.value()
 
-    def set_field(self, field, values):
+    def set_column(self, field, values):
         a = _In(values)
-        self._call("set_field", _field_index(field), a.n, a.ptr)
+        self._call("set_column", _column_index(field), a.n, a.ptr)
 
     def flags(self):
         n = self.count()
@@ -317,9 +317,9 @@ class Jet(Handle):
     def fill(self, grains, y_front):
         self._call("fill", grains._handle(), float(y_front))
 
-    def injected(self):
+    def injected_count(self):
         v = c_uint64()
-        self._call("injected", byref(v))
+        self._call("injected_count", byref(v))
         return v.value
 
     def diagnostic(self, name):
@@ -354,9 +354,14 @@ class Cone(Handle):
         self._call("estimate", n, *(_ptr(v) for v in a), byref(psi), byref(sel))
         return psi.value, sel.value
 
-    def accumulate(self, x, y, vx, vy, m=None):
+    def accumulate(self, grains):
+        """Adds every grain of a Grains handle (one frame) to the open window."""
+        self._call("accumulate", grains._handle())
+
+    def accumulate_arrays(self, x, y, vx, vy, m=None):
+        """Adds one frame given as arrays (m None: equal masses)."""
         n, a = self._frame(x, y, vx, vy, m)
-        self._call("accumulate", n, *(_ptr(v) for v in a))
+        self._call("accumulate_arrays", n, *(_ptr(v) for v in a))
 
     def open_count(self):
         return self._size("open_count")
@@ -373,10 +378,10 @@ class Cone(Handle):
         self._call("window", int(i), byref(p), byref(ab))
         return p.value, ab.value
 
-    def summary(self):
-        """(psi0_mean, psi0_std, ab_mean, ab_std)."""
+    def result(self):
+        """(psi0_mean, psi0_std, ab_mean, ab_std) over the closed windows."""
         v = [c_double() for _ in range(4)]
-        self._call("summary", *(byref(a) for a in v))
+        self._call("result", *(byref(a) for a in v))
         return tuple(a.value for a in v)
 
     def reset(self):
@@ -390,22 +395,22 @@ class Field(Handle):
     def accumulate(self, grains):
         self._call("accumulate", grains._handle())
 
-    def frames(self):
-        return self._size("frames")
+    def frame_count(self):
+        return self._size("frame_count")
 
     def reset(self):
         self._call("reset")
 
     def shape(self):
-        """(ny, nx): data() is row-major with row 0 at y_min."""
+        """(ny, nx): result() is row-major with row 0 at y_min."""
         return int(self.get("ny")), int(self.get("nx"))
 
-    def data(self, name):
+    def result(self, name):
         """A field ("vx", "vy", "speed_l1", "grain_speed_l1", "phi",
         "samples"), flat row-major of nx * ny (numpy: shaped (ny, nx))."""
         ny, nx = self.shape()
         out = _Out(nx * ny)
-        self._call("data", name.encode(), nx * ny, out.ptr)
+        self._call("result", name.encode(), nx * ny, out.ptr)
         v = out.value()
         return v.reshape(ny, nx) if hasattr(v, "reshape") else v
 
@@ -445,15 +450,16 @@ class Corr(Handle):
     def accumulate(self, grains):
         self._call("accumulate", grains._handle())
 
-    def accumulate_points(self, x, y):
+    def accumulate_arrays(self, x, y):
+        """Adds one frame of points given as arrays."""
         ax, ay = _In(x), _In(y)
         n = _same_length([("x", ax), ("y", ay)])
-        self._call("accumulate_points", n, ax.ptr, ay.ptr)
+        self._call("accumulate_arrays", n, ax.ptr, ay.ptr)
 
-    def frames(self):
+    def frame_count(self):
         """(frames, centres)."""
         f, c = c_size_t(), c_uint64()
-        self._call("frames", byref(f), byref(c))
+        self._call("frame_count", byref(f), byref(c))
         return f.value, c.value
 
     def reset(self):
@@ -504,13 +510,13 @@ class Bhist(Handle):
     """gj_bhist: histogram of resolved collision parameters b (bhist.h)."""
     _module = "bhist"
 
-    def add(self, b):
+    def accumulate(self, b):
         a = _In(b)
-        self._call("add", a.n, a.ptr)
+        self._call("accumulate", a.n, a.ptr)
 
-    def total(self):
+    def sample_count(self):
         v = c_uint64()
-        self._call("total", byref(v))
+        self._call("sample_count", byref(v))
         return v.value
 
     def reset(self):

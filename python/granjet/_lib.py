@@ -10,7 +10,7 @@ Lookup order of the shared library:
   2. a build tree: build*/lib/libgranjet.so* in the package's directory or
      any directory above it (the newest file wins);
   3. the installed library: ctypes.util.find_library("granjet"), then the
-     soname "libgranjet.so.0".
+     soname "libgranjet.so.1".
 """
 import ctypes
 import ctypes.util
@@ -21,7 +21,7 @@ from ctypes import (POINTER, c_char, c_char_p, c_double, c_int, c_size_t, c_uint
                     c_uint64)
 
 #: The ABI major version this module was written against (the soname's).
-EXPECTED_MAJOR = 0
+EXPECTED_MAJOR = 1
 SONAME = "libgranjet.so.%d" % EXPECTED_MAJOR
 
 
@@ -103,8 +103,8 @@ SIGNATURES = {
     "gj_grains_index_of": (gj_status, [_G, c_uint64, _sz]),
     "gj_grains_id_at": (gj_status, [_G, c_size_t, _u64]),
     "gj_grains_get_ids": (gj_status, [_G, c_size_t, _u64]),
-    "gj_grains_get_field": (gj_status, [_G, c_int, c_size_t, _d]),
-    "gj_grains_set_field": (gj_status, [_G, c_int, c_size_t, _d]),
+    "gj_grains_get_column": (gj_status, [_G, c_int, c_size_t, _d]),
+    "gj_grains_set_column": (gj_status, [_G, c_int, c_size_t, _d]),
     "gj_grains_get_flags": (gj_status, [_G, c_size_t, _u32]),
     "gj_grains_set_flags": (gj_status, [_G, c_size_t, _u32]),
     "gj_grains_freeze": (gj_status, [_G, c_uint64]),
@@ -130,7 +130,7 @@ SIGNATURES = {
     "gj_jet_reset": (gj_status, [_J]),
     "gj_jet_feed": (gj_status, [_J, _G, c_double]),
     "gj_jet_fill": (gj_status, [_J, _G, c_double]),
-    "gj_jet_injected": (gj_status, [_J, _u64]),
+    "gj_jet_injected_count": (gj_status, [_J, _u64]),
     "gj_jet_diagnostic": (gj_status, [_J, c_char_p, _d]),
     # cone.h
     "gj_cone_psi0_from_ab": (gj_status, [_CO, c_double, c_double, _d]),
@@ -138,26 +138,27 @@ SIGNATURES = {
     "gj_cone_ab_from_psi0": (gj_status, [_CO, c_double, c_double, _d]),
     "gj_cone_ab_from_psi0_small": (gj_status, [_CO, c_double, c_double, _d]),
     "gj_cone_estimate": (gj_status, [_CO, c_size_t, _d, _d, _d, _d, _d, _d, _sz]),
-    "gj_cone_accumulate": (gj_status, [_CO, c_size_t, _d, _d, _d, _d, _d]),
+    "gj_cone_accumulate": (gj_status, [_CO, _G]),
+    "gj_cone_accumulate_arrays": (gj_status, [_CO, c_size_t, _d, _d, _d, _d, _d]),
     "gj_cone_open_count": (gj_status, [_CO, _sz]),
     "gj_cone_close_window": (gj_status, [_CO]),
     "gj_cone_window_count": (gj_status, [_CO, _sz]),
     "gj_cone_window": (gj_status, [_CO, c_size_t, _d, _d]),
-    "gj_cone_summary": (gj_status, [_CO, _d, _d, _d, _d]),
+    "gj_cone_result": (gj_status, [_CO, _d, _d, _d, _d]),
     "gj_cone_reset": (gj_status, [_CO]),
     # field.h
     "gj_field_accumulate": (gj_status, [_FI, _G]),
-    "gj_field_frames": (gj_status, [_FI, _sz]),
+    "gj_field_frame_count": (gj_status, [_FI, _sz]),
     "gj_field_reset": (gj_status, [_FI]),
-    "gj_field_data": (gj_status, [_FI, c_char_p, c_size_t, _d]),
+    "gj_field_result": (gj_status, [_FI, c_char_p, c_size_t, _d]),
     "gj_field_cell_x": (gj_status, [_FI, c_size_t, _d]),
     "gj_field_cell_y": (gj_status, [_FI, c_size_t, _d]),
     "gj_field_profile": (gj_status, [_FI, c_char_p, c_size_t, _d, _d, _sz]),
     "gj_field_deadzone": (gj_status, [_FI, c_char_p, _d]),
     # corr.h
     "gj_corr_accumulate": (gj_status, [_CR, _G]),
-    "gj_corr_accumulate_points": (gj_status, [_CR, c_size_t, _d, _d]),
-    "gj_corr_frames": (gj_status, [_CR, _sz, _u64]),
+    "gj_corr_accumulate_arrays": (gj_status, [_CR, c_size_t, _d, _d]),
+    "gj_corr_frame_count": (gj_status, [_CR, _sz, _u64]),
     "gj_corr_reset": (gj_status, [_CR]),
     "gj_corr_result": (gj_status, [_CR, c_char_p, c_size_t, _d]),
     "gj_corr_peaks": (gj_status, [_CR, c_size_t, _d, _d, _sz]),
@@ -165,8 +166,8 @@ SIGNATURES = {
     "gj_corr_decay": (gj_status, [_CR, _d, _d, _d, _sz]),
     "gj_corr_fit_decay": (gj_status, [_CR, c_size_t, _d, _d, _d, _d, _d, _d, _sz]),
     # bhist.h
-    "gj_bhist_add": (gj_status, [_BH, c_size_t, _d]),
-    "gj_bhist_total": (gj_status, [_BH, _u64]),
+    "gj_bhist_accumulate": (gj_status, [_BH, c_size_t, _d]),
+    "gj_bhist_sample_count": (gj_status, [_BH, _u64]),
     "gj_bhist_reset": (gj_status, [_BH]),
     "gj_bhist_result": (gj_status, [_BH, c_char_p, c_size_t, _d]),
     "gj_bhist_compare": (gj_status, [_BH, c_double, _d, _d, _d]),

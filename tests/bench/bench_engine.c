@@ -91,9 +91,9 @@ static int bench(size_t n)
         int reps = 0;
         double total = 0;
         do {
-            CHECK(gj_grains_get_field(g, GJ_FIELD_Y, n, d));
+            CHECK(gj_grains_get_column(g, GJ_COLUMN_Y, n, d));
             for (size_t i = 0; i < n; i++) d[i] -= 0.7;
-            CHECK(gj_grains_set_field(g, GJ_FIELD_Y, n, d));
+            CHECK(gj_grains_set_column(g, GJ_COLUMN_Y, n, d));
             double t0 = now();
             CHECK(gj_grains_sort_spatial(g, 2.4));
             total += now() - t0;
@@ -132,7 +132,7 @@ static int bench(size_t n)
             CHECK(gj_grains_momentum(g, &p[0], &p[1], &p[2]));
         });
     }
-    TIME(t_get, 1.0, CHECK(gj_grains_get_field(g, GJ_FIELD_X, n, d)));
+    TIME(t_get, 1.0, CHECK(gj_grains_get_column(g, GJ_COLUMN_X, n, d)));
     gj_target *t;
     CHECK(gj_target_create(&t));
     TIME(t_target, 1.0, CHECK(gj_target_distance_array(t, n, x, y, d, nx, ny)));
@@ -147,7 +147,7 @@ static int bench(size_t n)
     printf("grains_remove_plus_add_one_n%zu,%.1f,ns\n", n, 1e9 * t_churn);
     printf("grains_index_of_n%zu,%.1f,ns\n", n, 1e9 * t_lookup);
     printf("grains_energy_plus_momentum_n%zu,%.2f,ns/grain\n", n, t_diag * per);
-    printf("grains_get_field_n%zu,%.2f,ns/grain\n", n, t_get * per);
+    printf("grains_get_column_n%zu,%.2f,ns/grain\n", n, t_get * per);
     printf("target_distance_array_square_n%zu,%.2f,ns/point\n", n, t_target * per);
     gj_target_destroy(t);
     gj_grains_destroy(g);

@@ -95,9 +95,9 @@ static double overlap_everywhere(overlap_check *oc, gj_grains *g, gj_target *t)
         if (!oc->x || !oc->y || !oc->r || !oc->d) exit(1);
         oc->cap = n;
     }
-    CHECK(gj_grains_get_field(g, GJ_FIELD_X, n, oc->x));
-    CHECK(gj_grains_get_field(g, GJ_FIELD_Y, n, oc->y));
-    CHECK(gj_grains_get_field(g, GJ_FIELD_R, n, oc->r));
+    CHECK(gj_grains_get_column(g, GJ_COLUMN_X, n, oc->x));
+    CHECK(gj_grains_get_column(g, GJ_COLUMN_Y, n, oc->y));
+    CHECK(gj_grains_get_column(g, GJ_COLUMN_R, n, oc->r));
     CHECK(gj_cells_build(&oc->cells, n, oc->x, oc->y, 2.4, 0.0, 0.0));
     CHECK(gj_cells_pairs(&oc->cells, oc->x, oc->y, oc->r, 0.0, &oc->pairs));
     double worst = 0.0;

@@ -107,7 +107,7 @@ static void exercise(scene *sc)
     if (cells <= 4096) {
         (void)gj_field_accumulate(sc->f, sc->g);
         static double fbuf[4096];
-        (void)gj_field_data(sc->f, "speed_l1", 4096, fbuf);
+        (void)gj_field_result(sc->f, "speed_l1", 4096, fbuf);
         (void)gj_field_deadzone(sc->f, "height", &v);
     }
     if (param(get_corr, sc->c, "bins") <= 64 && n <= 2000) {
@@ -120,7 +120,7 @@ static void exercise(scene *sc)
         (void)gj_bhist_compare(sc->h, 2.5, &v, &v, &v);
     }
     (void)gj_cone_close_window(sc->cone);
-    (void)gj_cone_summary(sc->cone, &v, &v, &v, &v);
+    (void)gj_cone_result(sc->cone, &v, &v, &v, &v);
     size_t w;
     if (gj_cone_window_count(sc->probe, &w) == GJ_OK && w > 0)
         (void)gj_cone_window(sc->probe, w - 1, &v, &v);

@@ -287,12 +287,12 @@ elif GROUP == "arrays":
     xs = [0.0, 3.0, 6.0, 9.0]
     ids = g.add(xs, [1.0] * 4, [1.0] * 4, vx=[1.0, 2.0, 3.0, 4.0])
     check(list(ids) == [0, 1, 2, 3], "ids %r" % (ids,))
-    check(list(g.get_field("x")) == xs and list(g.get_field("vx")) == [1.0, 2.0, 3.0, 4.0],
-          "get_field round trip")
-    check(list(g.get_field("m")) == [1.0] * 4 and list(g.get_field("I")) == [0.5] * 4,
+    check(list(g.get_column("x")) == xs and list(g.get_column("vx")) == [1.0, 2.0, 3.0, 4.0],
+          "get_column round trip")
+    check(list(g.get_column("m")) == [1.0] * 4 and list(g.get_column("I")) == [0.5] * 4,
           "mass and inertia from the parameters")
-    g.set_field("w", [0.5] * 4)
-    check(list(g.get_field("w")) == [0.5] * 4, "set_field")
+    g.set_column("w", [0.5] * 4)
+    check(list(g.get_column("w")) == [0.5] * 4, "set_column")
     g.freeze(2)
     check(list(g.flags()) == [0, 0, granjet.GRAIN_FROZEN, 0], "flags %r" % (g.flags(),))
     g.remove_many([0, 3])
@@ -386,7 +386,7 @@ elif GROUP == "jet":
         st.advance(gr, 1)
         jet.feed(gr, st.diagnostic("dt"))
     n = len(gr)
-    injected = jet.injected()
+    injected = jet.injected_count()
     deleted = st.diagnostic("deleted_total")
     frozen = sum(1 for f in gr.flags() if f & granjet.GRAIN_FROZEN)
     print("%d steps: %d grains, %d injected, %d deleted, %d frozen"
@@ -396,7 +396,7 @@ elif GROUP == "jet":
     check(deleted > 0, "some grains left the domain")
     check(frozen > 0, "stick froze grains on the target")
     check(st.diagnostic("steps") == steps, "steps diagnostic")
-    ys = gr.get_field("y")
+    ys = gr.get_column("y")
     check(min(ys) >= -12 - 1e-9, "no grain below the exit: %r" % min(ys))
     done()
 
@@ -438,7 +438,7 @@ elif GROUP == "progress":
     # The same steps with and without a callback: the same bits.
     g2, s2 = gas()
     s2.advance(g2, 14)
-    check(list(g.get_field("x")) == list(g2.get_field("x")), "callback changes no bit")
+    check(list(g.get_column("x")) == list(g2.get_column("x")), "callback changes no bit")
 
     # A real Ctrl-C in the middle of a long run.
     before = s.diagnostic("steps")
@@ -454,7 +454,7 @@ elif GROUP == "progress":
     print("Ctrl-C after %d steps" % ran)
     check(interrupted, "Ctrl-C raised KeyboardInterrupt")
     check(0 < ran < 10 ** 7, "stopped between steps: %d" % ran)
-    check(len(g) == 400 and all(math.isfinite(v) for v in g.get_field("x")),
+    check(len(g) == 400 and all(math.isfinite(v) for v in g.get_column("x")),
           "grains intact after Ctrl-C")
     check(s.advance(g, 5) == 5, "the stepper goes on after Ctrl-C")
     check(signal.getsignal(signal.SIGINT) is signal.default_int_handler,
@@ -484,8 +484,8 @@ elif GROUP == "analysis":
     g.unfreeze(3)
     f = granjet.Field(x_min=-20, x_max=20, y_min=60, y_max=90, nx=10, ny=6)
     f.accumulate(g)
-    check(f.frames() == 1, "field frames")
-    vy = f.data("vy")
+    check(f.frame_count() == 1, "field frames")
+    vy = f.result("vy")
     check(len(f.cell_x()) == 10 and len(f.cell_y()) == 6, "cell centres")
     flat = [v for row in vy for v in row] if hasattr(vy, "shape") else vy
     check(len(flat) == 60 and all(v == -1.0 for v in flat), "vy field %r" % (flat[:3],))
@@ -494,8 +494,8 @@ elif GROUP == "analysis":
     f.reset()
     c = granjet.Corr(r_max=8, bins=40, x_min=-22, x_max=22, y_min=60, y_max=96)
     c.accumulate(g)
-    c.accumulate_points(xs, ys)
-    frames, centres = c.frames()
+    c.accumulate_arrays(xs, ys)
+    frames, centres = c.frame_count()
     check(frames == 2 and centres > 0, "corr frames %r" % ((frames, centres),))
     gr = c.result("g")
     rr = c.result("r")
@@ -512,8 +512,8 @@ elif GROUP == "analysis":
     c.reset()
     b = granjet.Bhist(bins=10)
     vals = [(k + 0.5) / 1000 for k in range(1000)]
-    b.add(vals)
-    check(b.total() == 1000, "bhist total")
+    b.accumulate(vals)
+    check(b.sample_count() == 1000, "bhist total")
     check(len(b.result("edges")) == 11 and list(b.result("count")) == [100.0] * 10,
           "bhist edges and counts")
     chi2, dof, p = b.compare(math.inf)
@@ -526,11 +526,11 @@ elif GROUP == "analysis":
     psi, sel = co.estimate([1.0, -1.0], [-1.0, -1.0], [1.0, -1.0], [-1.0, -1.0])
     check(abs(psi - math.pi / 4) < 1e-15 and sel == 2, "cone estimate %r" % psi)
     for k in range(2):
-        co.accumulate([1.0, -1.0], [-1.0, -1.0], [1.0, -1.0], [-1.0, -1.0], m=[1.0, 1.0])
+        co.accumulate_arrays([1.0, -1.0], [-1.0, -1.0], [1.0, -1.0], [-1.0, -1.0], m=[1.0, 1.0])
         check(co.open_count() == 2, "open count")
         co.close_window()
     check(co.window_count() == 2 and co.window(1)[0] == psi, "windows")
-    pm, ps, am, ast = co.summary()
+    pm, ps, am, ast = co.result()
     check(pm == psi and ps == 0.0 and am == co.ab_from_psi0(psi, 0.5), "summary")
     check(abs(co.ab_from_psi0_small(0.1, 0.5) - 0.01) < 1e-15, "ab small")
     co.reset()
@@ -597,15 +597,14 @@ elif GROUP == "checkpoint":
         for _ in range(steps):
             st.advance(gr, 1)
             jet.feed(gr, st.diagnostic("dt"))
-            cone.accumulate(gr.get_field("x"), gr.get_field("y"), gr.get_field("vx"),
-                            gr.get_field("vy"), gr.get_field("m"))
+            cone.accumulate(gr)
 
     def state(objs):
         gr, jet, tg, bd, st, cone = objs
         out = [list(gr.ids()), list(gr.flags())]
-        out += [list(gr.get_field(f)) for f in granjet.FIELDS]
+        out += [list(gr.get_column(f)) for f in granjet.COLUMNS]
         out += [st.diagnostic(n) for n in ("time", "steps", "deleted_total", "contacts")]
-        out += [jet.injected(), jet.diagnostic("pending"), cone.open_count()]
+        out += [jet.injected_count(), jet.diagnostic("pending"), cone.open_count()]
         return out
 
     ref = scene()

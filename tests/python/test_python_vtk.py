@@ -101,7 +101,7 @@ def check_polydata(path, g, what):
         return False
     ok = True
     pts = vtk_to_numpy(p.GetPoints().GetData())
-    ok &= same_bits(pts[:, 0], g.get_field("x")) and same_bits(pts[:, 1], g.get_field("y"))
+    ok &= same_bits(pts[:, 0], g.get_column("x")) and same_bits(pts[:, 1], g.get_column("y"))
     ok &= not np.any(pts[:, 2])
     pd = p.GetPointData()
     check(pd.GetScalars() is not None and pd.GetScalars().GetName() == "radius",
@@ -109,12 +109,12 @@ def check_polydata(path, g, what):
     check(pd.GetVectors() is not None and pd.GetVectors().GetName() == "velocity",
           "%s: velocity is the active vector" % what)
     vel = vtk_to_numpy(pd.GetArray("velocity"))
-    ok &= vel.shape == (n, 3) and same_bits(vel[:, 0], g.get_field("vx")) and \
-        same_bits(vel[:, 1], g.get_field("vy")) and not np.any(vel[:, 2])
+    ok &= vel.shape == (n, 3) and same_bits(vel[:, 0], g.get_column("vx")) and \
+        same_bits(vel[:, 1], g.get_column("vy")) and not np.any(vel[:, 2])
     for name, field in (("radius", "r"), ("spin", "w"), ("mass", "m")):
         a = pd.GetArray(name)
         ok &= a is not None and a.GetDataType() == 11 and same_bits(vtk_to_numpy(a),
-                                                                     g.get_field(field))
+                                                                     g.get_column(field))
     ids = pd.GetArray("id")
     ok &= ids is not None and ids.GetDataTypeSize() == 8 and \
         same_bits(vtk_to_numpy(ids).astype(np.uint64), g.ids())
@@ -261,7 +261,7 @@ elif GROUP == "vti":
     for k in range(3):
         f.accumulate(g)
         st.advance(g, 1)
-    check(f.frames() == 3, "3 frames")
+    check(f.frame_count() == 3, "3 frames")
     ny, nx = f.shape()
     for enc in ("binary", "ascii", "base64"):
         path = os.path.join(TMP, "f_%s.vti" % enc)
@@ -287,14 +287,14 @@ elif GROUP == "vti":
         check(cd.GetScalars() is not None and cd.GetScalars().GetName() == "phi",
               "%s: phi is the active scalar" % enc)
         vel = vtk_to_numpy(cd.GetArray("velocity"))
-        vx, vy = f.data("vx").ravel(), f.data("vy").ravel()
+        vx, vy = f.result("vx").ravel(), f.result("vy").ravel()
         check(np.isnan(vx).any() and not np.isnan(vx).all(), "some cells are empty (NaN)")
         check(vel.shape == (nx * ny, 3) and same_bits(vel[:, 0], vx) and
               same_bits(vel[:, 1], vy) and not np.any(vel[:, 2]),
               "%s: velocity bit for bit, NaN in empty cells" % enc)
         for name in ("speed_l1", "grain_speed_l1", "phi", "samples"):
             a = cd.GetArray(name)
-            check(a is not None and same_bits(vtk_to_numpy(a), f.data(name).ravel()),
+            check(a is not None and same_bits(vtk_to_numpy(a), f.result(name).ravel()),
                   "%s: %s bit for bit" % (enc, name))
         fr = im.GetFieldData().GetArray("frames")
         check(fr is not None and int(fr.GetTuple1(0)) == 3, "%s: frames field data" % enc)

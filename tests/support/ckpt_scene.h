@@ -174,14 +174,14 @@ static inline gj_status scene_cones(scene *sc)
     if (n == 0) return GJ_OK;
     double *a = malloc(5 * n * sizeof *a);
     if (a == NULL) return GJ_ERR_NOMEM;
-    const int f[5] = {GJ_FIELD_X, GJ_FIELD_Y, GJ_FIELD_VX, GJ_FIELD_VY, GJ_FIELD_M};
+    const int f[5] = {GJ_COLUMN_X, GJ_COLUMN_Y, GJ_COLUMN_VX, GJ_COLUMN_VY, GJ_COLUMN_M};
     gj_status st = GJ_OK;
-    for (int k = 0; k < 5 && st == GJ_OK; k++) st = gj_grains_get_field(sc->g, f[k], n, a + k * n);
-    if (st == GJ_OK) st = gj_cone_accumulate(sc->cone, n, a, a + n, a + 2 * n, a + 3 * n, a + 4 * n);
+    for (int k = 0; k < 5 && st == GJ_OK; k++) st = gj_grains_get_column(sc->g, f[k], n, a + k * n);
+    if (st == GJ_OK) st = gj_cone_accumulate_arrays(sc->cone, n, a, a + n, a + 2 * n, a + 3 * n, a + 4 * n);
     if (st == GJ_OK) {
         /* The lateral probe may select nothing yet: then it accumulates an
          * empty frame, which is no error. */
-        st = gj_cone_accumulate(sc->probe, n, a, a + n, a + 2 * n, a + 3 * n, a + 4 * n);
+        st = gj_cone_accumulate_arrays(sc->probe, n, a, a + n, a + 2 * n, a + 3 * n, a + 4 * n);
     }
     free(a);
     return st;
@@ -199,7 +199,7 @@ static inline gj_status scene_collisions(scene *sc)
     size_t m = 0;
     for (size_t k = 0; k < n && st == GJ_OK; k++)
         if (idb[k] != UINT64_MAX) b[m++] = b[k] > 1.0 ? 1.0 : b[k];
-    if (st == GJ_OK && m > 0) st = gj_bhist_add(sc->h, m, b);
+    if (st == GJ_OK && m > 0) st = gj_bhist_accumulate(sc->h, m, b);
     free(idb);
     free(b);
     return st;

@@ -85,7 +85,7 @@ static void histogram(void **state)
     (void)state;
     gj_bhist *h = new_bhist(4);
     double b[] = {0.0, 0.1, 0.25, 0.3, 0.74999, 0.75, 1.0, 0.999};
-    assert_int_equal(gj_bhist_add(h, 8, b), GJ_OK);
+    assert_int_equal(gj_bhist_accumulate(h, 8, b), GJ_OK);
     double count[4], dens[4], edges[5], centres[4];
     assert_int_equal(gj_bhist_result(h, "count", 4, count), GJ_OK);
     assert_true(count[0] == 2 && count[1] == 2 && count[2] == 1 && count[3] == 3);
@@ -102,10 +102,10 @@ static void histogram(void **state)
     }
     assert_true(edges[4] == 1.0);
     uint64_t total = 0;
-    assert_int_equal(gj_bhist_total(h, &total), GJ_OK);
+    assert_int_equal(gj_bhist_sample_count(h, &total), GJ_OK);
     assert_int_equal(total, 8);
     assert_int_equal(gj_bhist_reset(h), GJ_OK);
-    assert_int_equal(gj_bhist_total(h, &total), GJ_OK);
+    assert_int_equal(gj_bhist_sample_count(h, &total), GJ_OK);
     assert_int_equal(total, 0);
     assert_int_equal(gj_bhist_result(h, "count", 4, count), GJ_OK);
     assert_true(count[0] == 0 && count[3] == 0);
@@ -130,7 +130,7 @@ static gj_bhist *sampled(gj_pb *pb, uint64_t seed, uint64_t n, double bins)
         for (uint64_t c = 0; c < counts[k]; c++) b[m++] = ((double)k + 0.5) / FINE;
     assert_int_equal(m, n);
     gj_bhist *h = new_bhist(bins);
-    assert_int_equal(gj_bhist_add(h, m, b), GJ_OK);
+    assert_int_equal(gj_bhist_accumulate(h, m, b), GJ_OK);
     free(counts);
     free(b);
     return h;
@@ -209,7 +209,7 @@ static void compare_by_hand(void **state)
     int m = 0;
     for (int k = 0; k < 4; k++)
         for (int c = 0; c < counts[k]; c++) b[m++] = 0.25 * k + 0.1;
-    assert_int_equal(gj_bhist_add(h, 40, b), GJ_OK);
+    assert_int_equal(gj_bhist_accumulate(h, 40, b), GJ_OK);
     const double uni[4] = {0.25, 0.25, 0.25, 0.25};
     double chi2, dof, p;
     assert_int_equal(gj_bhist_compare_probs(h, 4, uni, &chi2, &dof, &p), GJ_OK);
@@ -230,7 +230,7 @@ static void compare_by_hand(void **state)
     m = 0;
     for (int k = 0; k < 4; k++)
         for (int c = 0; c < c2[k]; c++) v[m++] = 0.25 * k + 0.2;
-    assert_int_equal(gj_bhist_add(h, 100, v), GJ_OK);
+    assert_int_equal(gj_bhist_accumulate(h, 100, v), GJ_OK);
     const double edge[4] = {0.02, 0.48, 0.48, 0.02};
     assert_int_equal(gj_bhist_compare_probs(h, 4, edge, &chi2, &dof, &p), GJ_OK);
     gj_assert_close(chi2, 1.0, 1e-14); /* (55 - 50)^2 / 50 + (45 - 50)^2 / 50 */
@@ -261,7 +261,7 @@ static void lambda_phi(void **state)
                     gj_bhist_errmsg(h), "p must be in [0, 2), got 2");
     gj_assert_fails(gj_bhist_lambda_from_phi(h, 0.5, 0.0, NULL), GJ_ERR_NULL, gj_bhist_errmsg(h),
                     "lambda");
-    assert_true(l == -1.0);
+    assert_true(isnan(l)); /* a failure's output is NaN */
     gj_bhist_destroy(h);
 }
 
@@ -280,17 +280,17 @@ static void errors(void **state)
 
     double b[3] = {0.5, 1.5, 0.2}, out[21], chi2 = -1.0;
     uint64_t total;
-    assert_int_equal(gj_bhist_add(NULL, 3, b), GJ_ERR_NULL);
-    gj_assert_fails(gj_bhist_add(h, 3, NULL), GJ_ERR_NULL, gj_bhist_errmsg(h), "b");
-    gj_assert_fails(gj_bhist_add(h, 3, b), GJ_ERR_INVALID, gj_bhist_errmsg(h),
+    assert_int_equal(gj_bhist_accumulate(NULL, 3, b), GJ_ERR_NULL);
+    gj_assert_fails(gj_bhist_accumulate(h, 3, NULL), GJ_ERR_NULL, gj_bhist_errmsg(h), "b");
+    gj_assert_fails(gj_bhist_accumulate(h, 3, b), GJ_ERR_INVALID, gj_bhist_errmsg(h),
                     "b[1] must be in [0, 1], got 1.5");
     b[1] = NAN;
-    gj_assert_fails(gj_bhist_add(h, 3, b), GJ_ERR_INVALID, gj_bhist_errmsg(h), "got nan");
+    gj_assert_fails(gj_bhist_accumulate(h, 3, b), GJ_ERR_INVALID, gj_bhist_errmsg(h), "got nan");
     b[1] = -0.1;
-    gj_assert_fails(gj_bhist_add(h, 3, b), GJ_ERR_INVALID, gj_bhist_errmsg(h), "b[1]");
-    assert_int_equal(gj_bhist_total(h, &total), GJ_OK);
+    gj_assert_fails(gj_bhist_accumulate(h, 3, b), GJ_ERR_INVALID, gj_bhist_errmsg(h), "b[1]");
+    assert_int_equal(gj_bhist_sample_count(h, &total), GJ_OK);
     assert_int_equal(total, 0); /* nothing was added */
-    gj_assert_fails(gj_bhist_total(h, NULL), GJ_ERR_NULL, gj_bhist_errmsg(h), "total");
+    gj_assert_fails(gj_bhist_sample_count(h, NULL), GJ_ERR_NULL, gj_bhist_errmsg(h), "total");
 
     /* Before any value. */
     gj_assert_fails(gj_bhist_result(h, "density", 20, out), GJ_ERR_STATE, gj_bhist_errmsg(h),
@@ -306,7 +306,7 @@ static void errors(void **state)
 
     /* Too few values for two groups of 5 expected. */
     b[1] = 0.7;
-    assert_int_equal(gj_bhist_add(h, 3, b), GJ_OK);
+    assert_int_equal(gj_bhist_accumulate(h, 3, b), GJ_OK);
     gj_assert_fails(gj_bhist_compare(h, 2.1, &chi2, NULL, NULL), GJ_ERR_STATE,
                     gj_bhist_errmsg(h), "3 values leave 0 group(s)");
     gj_assert_fails(gj_bhist_compare(h, 1.9, &chi2, NULL, NULL), GJ_ERR_INVALID,
@@ -315,7 +315,7 @@ static void errors(void **state)
                     gj_bhist_errmsg(h), "got nan");
     gj_assert_fails(gj_bhist_compare(h, 2.1, NULL, NULL, NULL), GJ_ERR_NULL, gj_bhist_errmsg(h),
                     "chi2");
-    assert_true(chi2 == -1.0);
+    assert_true(isnan(chi2)); /* a failure's output is NaN */
 
     /* Caller probabilities. */
     double prob[20];
@@ -331,11 +331,11 @@ static void errors(void **state)
 
     /* bins is fixed while values are held. */
     assert_int_equal(gj_bhist_set(h, "bins", 10), GJ_OK);
-    gj_assert_fails(gj_bhist_add(h, 3, b), GJ_ERR_STATE, gj_bhist_errmsg(h), "gj_bhist_reset");
+    gj_assert_fails(gj_bhist_accumulate(h, 3, b), GJ_ERR_STATE, gj_bhist_errmsg(h), "gj_bhist_reset");
     gj_assert_fails(gj_bhist_result(h, "count", 20, out), GJ_ERR_STATE, gj_bhist_errmsg(h),
                     "bins changed (now 10) while 3 values are held in 20 bins");
     assert_int_equal(gj_bhist_reset(h), GJ_OK);
-    assert_int_equal(gj_bhist_add(h, 3, b), GJ_OK);
+    assert_int_equal(gj_bhist_accumulate(h, 3, b), GJ_OK);
     gj_assert_fails(gj_bhist_result(h, "count", 9, out), GJ_ERR_SIZE, gj_bhist_errmsg(h),
                     "n must be >= 10");
     assert_int_equal(gj_bhist_result(h, "count", 10, out), GJ_OK);

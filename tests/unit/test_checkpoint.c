@@ -228,9 +228,9 @@ static void assert_same_scene(scene *a, scene *b)
     uint32_t *fa = malloc(na * sizeof *fa), *fb = malloc(na * sizeof *fb);
     assert_true(da && db && ia && ib && fa && fb);
     static const char *const fields[] = {"x", "y", "vx", "vy", "w", "r", "m", "I"};
-    for (int f = GJ_FIELD_X; f <= GJ_FIELD_I; f++) {
-        assert_int_equal(gj_grains_get_field(a->g, f, na, da), GJ_OK);
-        assert_int_equal(gj_grains_get_field(b->g, f, na, db), GJ_OK);
+    for (int f = GJ_COLUMN_X; f <= GJ_COLUMN_I; f++) {
+        assert_int_equal(gj_grains_get_column(a->g, f, na, da), GJ_OK);
+        assert_int_equal(gj_grains_get_column(b->g, f, na, db), GJ_OK);
         compare_doubles(fields[f], da, db, na);
     }
     assert_int_equal(gj_grains_get_ids(a->g, na, ia), GJ_OK);
@@ -292,8 +292,8 @@ static void assert_same_scene(scene *a, scene *b)
     static const char *const fnames[] = {"vx", "vy", "speed_l1", "grain_speed_l1", "phi",
                                          "samples"};
     for (size_t k = 0; k < 6; k++) {
-        assert_int_equal(gj_field_data(a->f, fnames[k], cells, ga), GJ_OK);
-        assert_int_equal(gj_field_data(b->f, fnames[k], cells, gb), GJ_OK);
+        assert_int_equal(gj_field_result(a->f, fnames[k], cells, ga), GJ_OK);
+        assert_int_equal(gj_field_result(b->f, fnames[k], cells, gb), GJ_OK);
         compare_doubles(fnames[k], ga, gb, cells);
     }
     free(ga);
@@ -309,8 +309,8 @@ static void assert_same_scene(scene *a, scene *b)
     assert_int_equal(gj_corr_result(b->c, "g", bins, db), GJ_OK);
     compare_doubles("corr g", da, db, bins);
     uint64_t ta, tb;
-    assert_int_equal(gj_bhist_total(a->h, &ta), GJ_OK);
-    assert_int_equal(gj_bhist_total(b->h, &tb), GJ_OK);
+    assert_int_equal(gj_bhist_sample_count(a->h, &ta), GJ_OK);
+    assert_int_equal(gj_bhist_sample_count(b->h, &tb), GJ_OK);
     assert_true(ta == tb && ta > 0);
     assert_int_equal(gj_bhist_get(a->h, "bins", &binsd), GJ_OK);
     assert_int_equal(gj_bhist_result(a->h, "count", (size_t)binsd, da), GJ_OK);
@@ -340,7 +340,7 @@ static void restart_matches(int kind, uint64_t split, uint64_t total)
     assert_int_equal(gj_stepper_diagnostic(run.s, "deleted_total", &deleted), GJ_OK);
     if (kind != SCENE_GAS) assert_true(contacts > 0); /* the gas may be between collisions */
     uint64_t resolved;
-    assert_int_equal(gj_bhist_total(run.h, &resolved), GJ_OK);
+    assert_int_equal(gj_bhist_sample_count(run.h, &resolved), GJ_OK);
     assert_true(resolved > 0);
     char path[300];
     snprintf(path, sizeof path, "%s/run.gjk", tmpdir);
@@ -875,7 +875,7 @@ static void target_exercise(target_scene *ts)
     (void)gj_field_deadzone(ts->sc.f, "height", &v);
     (void)gj_corr_decay(ts->sc.c, &v, &v, &v, NULL);
     (void)gj_bhist_compare(ts->sc.h, 2.5, &v, &v, &v);
-    (void)gj_cone_summary(ts->sc.cone, &v, &v, &v, &v);
+    (void)gj_cone_result(ts->sc.cone, &v, &v, &v, &v);
     assert_int_equal(gj_grains_check(ts->sc.g), GJ_OK);
     /* Back to the reference state for the next try. */
     assert_int_equal(gj_checkpoint_load_buffer(ts->ck, ts->before, ts->before_size, "ref"), GJ_OK);
@@ -1047,26 +1047,26 @@ static void hostile_files(void **state)
     put64(b + gp, count + 1);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "grains '':");
     FRESH();
-    put_double(b + GRAIN(GJ_FIELD_X, 3), NAN);
+    put_double(b + GRAIN(GJ_COLUMN_X, 3), NAN);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "x[3] must be finite, got nan");
     FRESH();
-    put_double(b + GRAIN(GJ_FIELD_VY, 5), -INFINITY);
+    put_double(b + GRAIN(GJ_COLUMN_VY, 5), -INFINITY);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "vy[5] must be finite, got -inf");
     FRESH();
-    put_double(b + GRAIN(GJ_FIELD_R, 7), -1.0);
+    put_double(b + GRAIN(GJ_COLUMN_R, 7), -1.0);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "grain 7: r must be > 0, got -1");
     FRESH();
-    put_double(b + GRAIN(GJ_FIELD_M, 2), 0.0);
+    put_double(b + GRAIN(GJ_COLUMN_M, 2), 0.0);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "grain 2: m = 0");
     FRESH();
-    put_double(b + GRAIN(GJ_FIELD_I, 2), 1e-320); /* 1 / I overflows */
+    put_double(b + GRAIN(GJ_COLUMN_I, 2), 1e-320); /* 1 / I overflows */
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "with finite inverses");
     const size_t flags = arr + 8 * 8 * count, ids = flags + 4 * count;
     FRESH();
     put32(b + flags + 4 * 4, 2);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "grain 4: flags 0x2 use reserved bits");
     size_t moving = 0; /* a grain that is not frozen and moves */
-    while (le32(file + flags + 4 * moving) != 0 || le64(file + GRAIN(GJ_FIELD_VY, moving)) == 0)
+    while (le32(file + flags + 4 * moving) != 0 || le64(file + GRAIN(GJ_COLUMN_VY, moving)) == 0)
         moving++;
     assert_true(moving < count);
     FRESH();

@@ -368,7 +368,7 @@ static void four_windows(void **state)
             add_sheet(f, &r, 800, +1, angles[w], 0.0, 0.0, 1.0, 500.0, -700.0, -200.0, -1.0);
             add_sheet(f, &r, 1200, -1, angles[w], 0.0, 0.0, 1.0, 500.0, -700.0, -200.0, -1.0);
             add_distractors(f, &r, 1000, -300.0, 300.0, -150.0, 400.0);
-            assert_int_equal(gj_cone_accumulate(h, f->n, f->x, f->y, f->vx, f->vy, f->m), GJ_OK);
+            assert_int_equal(gj_cone_accumulate_arrays(h, f->n, f->x, f->y, f->vx, f->vy, f->m), GJ_OK);
         }
         size_t open = 0;
         assert_int_equal(gj_cone_open_count(h, &open), GJ_OK);
@@ -388,7 +388,7 @@ static void four_windows(void **state)
         gj_assert_close(ab, ab_expect[w], 1e-12);
     }
     double pm, ps, am, as, epm, eps, eam, eas;
-    assert_int_equal(gj_cone_summary(h, &pm, &ps, &am, &as), GJ_OK);
+    assert_int_equal(gj_cone_result(h, &pm, &ps, &am, &as), GJ_OK);
     mean_std(angles, 4, &epm, &eps);
     mean_std(ab_expect, 4, &eam, &eas);
     print_message("4 windows: Psi0 %.4f +- %.4f deg, A - B %.5f +- %.5f\n", pm / DEG, ps / DEG, am,
@@ -408,7 +408,7 @@ static void four_windows(void **state)
     assert_int_equal(gj_cone_reset(h), GJ_OK);
     assert_int_equal(gj_cone_window_count(h, &count), GJ_OK);
     assert_int_equal(count, 0);
-    gj_assert_fails(gj_cone_summary(h, &pm, &ps, &am, &as), GJ_ERR_STATE, gj_cone_errmsg(h),
+    gj_assert_fails(gj_cone_result(h, &pm, &ps, &am, &as), GJ_ERR_STATE, gj_cone_errmsg(h),
                     "have 0");
     gj_cone_destroy(h);
     frame_free(f);
@@ -423,7 +423,7 @@ static void windows_grow(void **state)
         double psi = (10.0 + w) * DEG;
         double x[] = {5.0, -5.0}, y[] = {-300.0, -300.0};
         double vx[] = {sin(psi), -sin(psi)}, vy[] = {-cos(psi), -cos(psi)};
-        assert_int_equal(gj_cone_accumulate(h, 2, x, y, vx, vy, NULL), GJ_OK);
+        assert_int_equal(gj_cone_accumulate_arrays(h, 2, x, y, vx, vy, NULL), GJ_OK);
         assert_int_equal(gj_cone_close_window(h), GJ_OK);
     }
     size_t count = 0;
@@ -439,11 +439,66 @@ static void windows_grow(void **state)
         v[w] = psi0;
     }
     double pm, ps, am, as, em, es;
-    assert_int_equal(gj_cone_summary(h, &pm, &ps, &am, &as), GJ_OK);
+    assert_int_equal(gj_cone_result(h, &pm, &ps, &am, &as), GJ_OK);
     mean_std(v, 50, &em, &es);
     gj_assert_close(pm, em, 1e-14);
     gj_assert_close(ps, es, 1e-14);
     gj_cone_destroy(h);
+}
+
+/* A frame from a grains handle: the same sums, to the bit, as the same
+ * grains given as arrays (frozen ones with zero velocity and their own
+ * mass), and an empty handle adds nothing without an error. */
+static void grains_frame(void **state)
+{
+    (void)state;
+    rng r = {41};
+    frame *f = frame_new(400);
+    add_sheet(f, &r, 150, +1, 30.0 * DEG, 0.1, 0.0, 40.0, 150.0, -400.0, -210.0, -1.0);
+    add_sheet(f, &r, 150, -1, 30.0 * DEG, 0.1, 0.0, 40.0, 150.0, -400.0, -210.0, -1.0);
+    add_distractors(f, &r, 100, -50.0, 50.0, -150.0, 100.0);
+    double *rad = malloc(f->n * sizeof *rad);
+    assert_non_null(rad);
+    for (size_t i = 0; i < f->n; i++) rad[i] = sqrt(f->m[i]);
+    gj_grains *g;
+    uint64_t ids[400];
+    assert_int_equal(gj_grains_create(&g), GJ_OK);
+    assert_int_equal(gj_grains_add(g, f->n, f->x, f->y, f->vx, f->vy, NULL, rad, ids), GJ_OK);
+    /* the arrays the handle holds: masses as it computed them, one frozen */
+    assert_int_equal(gj_grains_freeze(g, ids[7]), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_M, f->n, f->m), GJ_OK);
+    f->vx[7] = f->vy[7] = 0.0;
+    gj_cone *a = new_cone(), *b = new_cone();
+    for (int w = 0; w < 2; w++) {
+        assert_int_equal(gj_cone_accumulate(a, g), GJ_OK);
+        assert_int_equal(gj_cone_accumulate_arrays(b, f->n, f->x, f->y, f->vx, f->vy, f->m), GJ_OK);
+        size_t na, nb;
+        assert_int_equal(gj_cone_open_count(a, &na), GJ_OK);
+        assert_int_equal(gj_cone_open_count(b, &nb), GJ_OK);
+        assert_true(na == nb && na > 250);
+        assert_int_equal(gj_cone_close_window(a), GJ_OK);
+        assert_int_equal(gj_cone_close_window(b), GJ_OK);
+        double pa, aa, pb, ab;
+        assert_int_equal(gj_cone_window(a, (size_t)w, &pa, &aa), GJ_OK);
+        assert_int_equal(gj_cone_window(b, (size_t)w, &pb, &ab), GJ_OK);
+        assert_memory_equal(&pa, &pb, sizeof pa);
+        assert_memory_equal(&aa, &ab, sizeof aa);
+        gj_assert_close(pa, 30.0 * DEG, 0.02);
+    }
+    gj_grains *empty;
+    size_t n = 99;
+    assert_int_equal(gj_grains_create(&empty), GJ_OK);
+    assert_int_equal(gj_cone_accumulate(a, empty), GJ_OK);
+    assert_int_equal(gj_cone_open_count(a, &n), GJ_OK);
+    assert_int_equal(n, 0);
+    gj_assert_fails(gj_cone_accumulate(a, NULL), GJ_ERR_NULL, gj_cone_errmsg(a), "grains");
+    assert_int_equal(gj_cone_accumulate(NULL, g), GJ_ERR_NULL);
+    gj_grains_destroy(empty);
+    gj_grains_destroy(g);
+    gj_cone_destroy(a);
+    gj_cone_destroy(b);
+    free(rad);
+    frame_free(f);
 }
 
 static void window_errors(void **state)
@@ -455,20 +510,20 @@ static void window_errors(void **state)
     double pm, ps, am, as;
     gj_assert_fails(gj_cone_close_window(h), GJ_ERR_STATE, gj_cone_errmsg(h), "no grain passed");
     /* A frame with nothing past the cut is fine, but leaves the window empty. */
-    assert_int_equal(gj_cone_accumulate(h, 1, x + 2, y + 2, vx + 2, vy + 2, NULL), GJ_OK);
+    assert_int_equal(gj_cone_accumulate_arrays(h, 1, x + 2, y + 2, vx + 2, vy + 2, NULL), GJ_OK);
     gj_assert_fails(gj_cone_close_window(h), GJ_ERR_STATE, gj_cone_errmsg(h),
                     "no grain passed the cut (downstream mode: y <= -200)");
-    assert_int_equal(gj_cone_accumulate(h, 3, x, y, vx, vy, NULL), GJ_OK);
+    assert_int_equal(gj_cone_accumulate_arrays(h, 3, x, y, vx, vy, NULL), GJ_OK);
     /* A bad frame adds nothing. */
     double bad_vx[] = {0.5, NAN, 0.0};
-    gj_assert_fails(gj_cone_accumulate(h, 3, x, y, bad_vx, vy, NULL), GJ_ERR_INVALID,
+    gj_assert_fails(gj_cone_accumulate_arrays(h, 3, x, y, bad_vx, vy, NULL), GJ_ERR_INVALID,
                     gj_cone_errmsg(h), "vx[1] must be finite, got nan");
     double bad_m[] = {1.0, 1.0, -0.5};
-    gj_assert_fails(gj_cone_accumulate(h, 3, x, y, vx, vy, bad_m), GJ_ERR_INVALID,
+    gj_assert_fails(gj_cone_accumulate_arrays(h, 3, x, y, vx, vy, bad_m), GJ_ERR_INVALID,
                     gj_cone_errmsg(h), "m[2] must be finite and >= 0, got -0.5");
-    gj_assert_fails(gj_cone_accumulate(h, 0, x, y, vx, vy, NULL), GJ_ERR_SIZE, gj_cone_errmsg(h),
+    gj_assert_fails(gj_cone_accumulate_arrays(h, 0, x, y, vx, vy, NULL), GJ_ERR_SIZE, gj_cone_errmsg(h),
                     "n must be >= 1");
-    gj_assert_fails(gj_cone_accumulate(h, 3, x, NULL, vx, vy, NULL), GJ_ERR_NULL,
+    gj_assert_fails(gj_cone_accumulate_arrays(h, 3, x, NULL, vx, vy, NULL), GJ_ERR_NULL,
                     gj_cone_errmsg(h), "y must not be NULL");
     size_t open = 0;
     assert_int_equal(gj_cone_open_count(h, &open), GJ_OK);
@@ -477,14 +532,14 @@ static void window_errors(void **state)
     double psi0, ab;
     assert_int_equal(gj_cone_window(h, 0, &psi0, &ab), GJ_OK);
     gj_assert_close(psi0, atan2(0.5, 1.0), 1e-15);
-    gj_assert_fails(gj_cone_summary(h, &pm, &ps, &am, &as), GJ_ERR_STATE, gj_cone_errmsg(h),
+    gj_assert_fails(gj_cone_result(h, &pm, &ps, &am, &as), GJ_ERR_STATE, gj_cone_errmsg(h),
                     "at least 2 closed windows for a standard deviation, have 1");
     /* Zero mass or zero velocity: no angle, window kept open and unchanged. */
     double zero_m[] = {0.0, 0.0, 0.0};
-    assert_int_equal(gj_cone_accumulate(h, 3, x, y, vx, vy, zero_m), GJ_OK);
+    assert_int_equal(gj_cone_accumulate_arrays(h, 3, x, y, vx, vy, zero_m), GJ_OK);
     gj_assert_fails(gj_cone_close_window(h), GJ_ERR_STATE, gj_cone_errmsg(h), "zero total mass");
     double still[] = {0.0, 0.0, 0.0};
-    assert_int_equal(gj_cone_accumulate(h, 3, x, y, still, still, NULL), GJ_OK);
+    assert_int_equal(gj_cone_accumulate_arrays(h, 3, x, y, still, still, NULL), GJ_OK);
     gj_assert_fails(gj_cone_close_window(h), GJ_ERR_STATE, gj_cone_errmsg(h), "zero mean velocity");
     size_t count = 0;
     assert_int_equal(gj_cone_window_count(h, &count), GJ_OK);
@@ -494,21 +549,21 @@ static void window_errors(void **state)
     gj_assert_fails(gj_cone_window_count(h, NULL), GJ_ERR_NULL, gj_cone_errmsg(h), "count");
     gj_assert_fails(gj_cone_window(h, 0, NULL, &ab), GJ_ERR_NULL, gj_cone_errmsg(h), "psi0");
     gj_assert_fails(gj_cone_window(h, 0, &psi0, NULL), GJ_ERR_NULL, gj_cone_errmsg(h), "ab");
-    gj_assert_fails(gj_cone_summary(h, NULL, &ps, &am, &as), GJ_ERR_NULL, gj_cone_errmsg(h),
+    gj_assert_fails(gj_cone_result(h, NULL, &ps, &am, &as), GJ_ERR_NULL, gj_cone_errmsg(h),
                     "psi0_mean");
-    gj_assert_fails(gj_cone_summary(h, &pm, NULL, &am, &as), GJ_ERR_NULL, gj_cone_errmsg(h),
+    gj_assert_fails(gj_cone_result(h, &pm, NULL, &am, &as), GJ_ERR_NULL, gj_cone_errmsg(h),
                     "psi0_std");
-    gj_assert_fails(gj_cone_summary(h, &pm, &ps, NULL, &as), GJ_ERR_NULL, gj_cone_errmsg(h),
+    gj_assert_fails(gj_cone_result(h, &pm, &ps, NULL, &as), GJ_ERR_NULL, gj_cone_errmsg(h),
                     "ab_mean");
-    gj_assert_fails(gj_cone_summary(h, &pm, &ps, &am, NULL), GJ_ERR_NULL, gj_cone_errmsg(h),
+    gj_assert_fails(gj_cone_result(h, &pm, &ps, &am, NULL), GJ_ERR_NULL, gj_cone_errmsg(h),
                     "ab_std");
     /* NULL handles. */
-    assert_int_equal(gj_cone_accumulate(NULL, 3, x, y, vx, vy, NULL), GJ_ERR_NULL);
+    assert_int_equal(gj_cone_accumulate_arrays(NULL, 3, x, y, vx, vy, NULL), GJ_ERR_NULL);
     assert_int_equal(gj_cone_open_count(NULL, &open), GJ_ERR_NULL);
     assert_int_equal(gj_cone_close_window(NULL), GJ_ERR_NULL);
     assert_int_equal(gj_cone_window_count(NULL, &count), GJ_ERR_NULL);
     assert_int_equal(gj_cone_window(NULL, 0, &psi0, &ab), GJ_ERR_NULL);
-    assert_int_equal(gj_cone_summary(NULL, &pm, &ps, &am, &as), GJ_ERR_NULL);
+    assert_int_equal(gj_cone_result(NULL, &pm, &ps, &am, &as), GJ_ERR_NULL);
     assert_int_equal(gj_cone_reset(NULL), GJ_ERR_NULL);
     gj_cone_destroy(h);
 }
@@ -556,7 +611,7 @@ static void conversion_errors(void **state)
                     gj_cone_errmsg(h), "psi0");
     gj_assert_fails(gj_cone_ab_from_psi0_small(h, 0.5, -2.0, &out), GJ_ERR_INVALID,
                     gj_cone_errmsg(h), "chi");
-    assert_true(out == 42);
+    assert_true(isnan(out)); /* a failure's output is NaN */
     gj_assert_fails(gj_cone_psi0_from_ab(h, 0.35, 0.5, NULL), GJ_ERR_NULL, gj_cone_errmsg(h), "psi0");
     gj_assert_fails(gj_cone_psi0_from_ab_small(h, 0.35, 0.5, NULL), GJ_ERR_NULL, gj_cone_errmsg(h),
                     "psi0");
@@ -613,7 +668,7 @@ static void estimate_errors(void **state)
     gj_assert_fails(gj_cone_estimate(h, 4, x, y, vx, vy, m, &psi0, &sel), GJ_ERR_INVALID,
                     gj_cone_errmsg(h), "m[2]");
     m[2] = 1.0;
-    assert_true(psi0 == 42 && sel == 42);
+    assert_true(isnan(psi0) && sel == 0); /* a failure's outputs: NaN and 0 */
     /* Nothing past the cut. */
     assert_int_equal(gj_cone_set(h, "cut_y", -1000.0), GJ_OK);
     gj_assert_fails(gj_cone_estimate(h, 4, x, y, vx, vy, m, &psi0, &sel), GJ_ERR_STATE,
@@ -708,6 +763,7 @@ static const struct CMUnitTest estimate_tests[] = {
 static const struct CMUnitTest window_tests[] = {
     cmocka_unit_test(four_windows),
     cmocka_unit_test(windows_grow),
+    cmocka_unit_test(grains_frame),
     cmocka_unit_test(window_errors),
 };
 static const struct CMUnitTest error_tests[] = {

@@ -63,7 +63,7 @@ static void reserve_keeps_pointers(void **state)
         if (round % 5 == 0) assert_int_equal(gj_grains_sort_spatial(g, 2.4), GJ_OK);
         if (round % 4 == 0) gj_grains_freeze_at(g, below(&R, g->count));
         for (size_t i = 0; i < g->count; i++) v[i] = (g->flags[i] & GJ_GRAIN_FROZEN) ? 0.0 : 1.0;
-        assert_int_equal(gj_grains_set_field(g, GJ_FIELD_VX, g->count, v), GJ_OK);
+        assert_int_equal(gj_grains_set_column(g, GJ_COLUMN_VX, g->count, v), GJ_OK);
         if (round == 20) assert_int_equal(gj_grains_clear(g), GJ_OK);
         assert_checked(g);
         pointers Q = pointers_of(g);
@@ -248,36 +248,36 @@ static void op_set_flags(gj_grains *g, model *M, rng *R)
     free(f);
 }
 
-static void op_set_field(gj_grains *g, model *M, rng *R)
+static void op_set_column(gj_grains *g, model *M, rng *R)
 {
     int field = (int)below(R, 8);
     double *in = malloc((g->count + 1) * sizeof *in);
     assert_non_null(in);
     for (size_t i = 0; i < g->count; i++) {
         int frozen = (g->flags[i] & GJ_GRAIN_FROZEN) != 0;
-        if (field >= GJ_FIELD_VX && field <= GJ_FIELD_W)
+        if (field >= GJ_COLUMN_VX && field <= GJ_COLUMN_W)
             in[i] = frozen ? 0.0 : between(R, -2, 2);
-        else if (field >= GJ_FIELD_R)
+        else if (field >= GJ_COLUMN_R)
             in[i] = between(R, 0.5, 1.5);
         else
             in[i] = between(R, -60, 60);
     }
-    assert_int_equal(gj_grains_set_field(g, field, g->count, in), GJ_OK);
+    assert_int_equal(gj_grains_set_column(g, field, g->count, in), GJ_OK);
     for (size_t i = 0; i < g->count; i++) {
         model_grain *e = &M->a[model_find(M, g->id[i])];
         double v = in[i];
         switch (field) {
-        case GJ_FIELD_X: e->x = v; break;
-        case GJ_FIELD_Y: e->y = v; break;
-        case GJ_FIELD_VX: e->vx = v; break;
-        case GJ_FIELD_VY: e->vy = v; break;
-        case GJ_FIELD_W: e->w = v; break;
-        case GJ_FIELD_R:
+        case GJ_COLUMN_X: e->x = v; break;
+        case GJ_COLUMN_Y: e->y = v; break;
+        case GJ_COLUMN_VX: e->vx = v; break;
+        case GJ_COLUMN_VY: e->vy = v; break;
+        case GJ_COLUMN_W: e->w = v; break;
+        case GJ_COLUMN_R:
             e->r = v;
             e->m = M->mass_per_r2 * v * v;
             e->I = M->inertia_factor * e->m * v * v;
             break;
-        case GJ_FIELD_M: e->m = v; break;
+        case GJ_COLUMN_M: e->m = v; break;
         default: e->I = v; break;
         }
     }
@@ -313,7 +313,7 @@ static void random_operations(void **state)
             else if (op < 74)
                 op_set_flags(g, &M, &R);
             else if (op < 86)
-                op_set_field(g, &M, &R);
+                op_set_column(g, &M, &R);
             else if (op < 94)
                 assert_int_equal(gj_grains_sort_spatial(g, between(&R, 0.5, 20)), GJ_OK);
             else if (op < 96)

@@ -371,7 +371,7 @@ static void bad_input(void **state)
     gj_assert_fails(gj_euler_chi(h, -1e-300, &out), GJ_ERR_INVALID, gj_euler_errmsg(h), "theta");
     gj_assert_fails(gj_euler_chi(h, NAN, &out), GJ_ERR_INVALID, gj_euler_errmsg(h), "theta");
     gj_assert_fails(gj_euler_chi(h, INFINITY, &out), GJ_ERR_INVALID, gj_euler_errmsg(h), "inf");
-    assert_true(out == 42);
+    assert_true(isnan(out)); /* a failure's output is NaN */
     gj_assert_fails(gj_euler_theta(h, 1.0, NULL), GJ_ERR_NULL, gj_euler_errmsg(h), "theta");
     gj_assert_fails(gj_euler_chi(h, 1.0, NULL), GJ_ERR_NULL, gj_euler_errmsg(h), "chi");
     gj_assert_fails(gj_euler_a(h, 1.0, NULL), GJ_ERR_NULL, gj_euler_errmsg(h), "a_euler");

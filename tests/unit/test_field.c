@@ -104,21 +104,21 @@ static void uniform_flow_exact(void **state)
     assert_int_equal(gj_grains_count(g, &n), GJ_OK);
     double *before = malloc(8 * n * sizeof(double)), *after = malloc(8 * n * sizeof(double));
     assert_true(before && after);
-    for (int q = GJ_FIELD_X; q <= GJ_FIELD_I; q++)
-        assert_int_equal(gj_grains_get_field(g, q, n, before + (size_t)q * n), GJ_OK);
+    for (int q = GJ_COLUMN_X; q <= GJ_COLUMN_I; q++)
+        assert_int_equal(gj_grains_get_column(g, q, n, before + (size_t)q * n), GJ_OK);
     for (int frame = 0; frame < 3; frame++) assert_int_equal(gj_field_accumulate(f, g), GJ_OK);
     /* Observes only: every quantity of every grain unchanged, bit for bit. */
-    for (int q = GJ_FIELD_X; q <= GJ_FIELD_I; q++)
-        assert_int_equal(gj_grains_get_field(g, q, n, after + (size_t)q * n), GJ_OK);
+    for (int q = GJ_COLUMN_X; q <= GJ_COLUMN_I; q++)
+        assert_int_equal(gj_grains_get_column(g, q, n, after + (size_t)q * n), GJ_OK);
     assert_memory_equal(before, after, 8 * n * sizeof(double));
-    assert_int_equal(gj_field_frames(f, &frames), GJ_OK);
+    assert_int_equal(gj_field_frame_count(f, &frames), GJ_OK);
     assert_int_equal(frames, 3);
 
     double out[NC];
     const char *names[] = {"vx", "vy", "speed_l1", "grain_speed_l1"};
     const double want[] = {VX, VY, fabs(VX) + fabs(VY), fabs(VX) + fabs(VY)};
     for (int q = 0; q < 4; q++) {
-        assert_int_equal(gj_field_data(f, names[q], NC, out), GJ_OK);
+        assert_int_equal(gj_field_result(f, names[q], NC, out), GJ_OK);
         for (int k = 0; k < NC; k++) {
             if (expected[k] == 0)
                 assert_true(isnan(out[k])); /* empty cell */
@@ -126,9 +126,9 @@ static void uniform_flow_exact(void **state)
                 gj_assert_close(out[k], want[q], 1e-15);
         }
     }
-    assert_int_equal(gj_field_data(f, "samples", NC, out), GJ_OK);
+    assert_int_equal(gj_field_result(f, "samples", NC, out), GJ_OK);
     for (int k = 0; k < NC; k++) assert_true(out[k] == 3.0 * expected[k]);
-    assert_int_equal(gj_field_data(f, "phi", NC, out), GJ_OK);
+    assert_int_equal(gj_field_result(f, "phi", NC, out), GJ_OK);
     for (int k = 0; k < NC; k++) gj_assert_close(out[k], area[k] / 4.0, 1e-15);
 
     double xc[NX], yc[NY];
@@ -164,10 +164,10 @@ static void weights_and_frozen(void **state)
     gj_field *f = new_field(0.0, 3.0, 3, 0.0, 1.0, 1);
     assert_int_equal(gj_field_accumulate(f, g), GJ_OK);
     double vx[3], vy[3], l1[3], gl1[3];
-    assert_int_equal(gj_field_data(f, "vx", 3, vx), GJ_OK);
-    assert_int_equal(gj_field_data(f, "vy", 3, vy), GJ_OK);
-    assert_int_equal(gj_field_data(f, "speed_l1", 3, l1), GJ_OK);
-    assert_int_equal(gj_field_data(f, "grain_speed_l1", 3, gl1), GJ_OK);
+    assert_int_equal(gj_field_result(f, "vx", 3, vx), GJ_OK);
+    assert_int_equal(gj_field_result(f, "vy", 3, vy), GJ_OK);
+    assert_int_equal(gj_field_result(f, "speed_l1", 3, l1), GJ_OK);
+    assert_int_equal(gj_field_result(f, "grain_speed_l1", 3, gl1), GJ_OK);
     gj_assert_close(vx[0], 0.2, 1e-15);
     gj_assert_close(vx[1], 0.0, 1e-15);
     gj_assert_close(l1[1], 0.5, 1e-15);
@@ -190,7 +190,7 @@ static void phi_square_lattice(void **state)
     gj_field *f = new_field(0.0, 40.0, 10, 0.0, 40.0, 10);
     assert_int_equal(gj_field_accumulate(f, g), GJ_OK);
     double phi[100];
-    assert_int_equal(gj_field_data(f, "phi", 100, phi), GJ_OK);
+    assert_int_equal(gj_field_result(f, "phi", 100, phi), GJ_OK);
     for (int k = 0; k < 100; k++) gj_assert_close(phi[k], PI / 4.0, 1e-15);
     gj_field_destroy(f);
     gj_grains_destroy(g);
@@ -219,7 +219,7 @@ static void phi_hex_lattice(void **state)
         gj_grains_destroy(g);
     }
     double phi[64], mean = 0.0, worst = 0.0;
-    assert_int_equal(gj_field_data(f, "phi", 64, phi), GJ_OK);
+    assert_int_equal(gj_field_result(f, "phi", 64, phi), GJ_OK);
     for (int k = 0; k < 64; k++) {
         mean += phi[k] / 64.0;
         worst = fmax(worst, fabs(phi[k] / exact - 1.0));
@@ -429,7 +429,7 @@ static void frozen_layer_height(void **state)
     assert_int_equal(gj_grains_count(g, &n), GJ_OK);
     double *y = malloc(n * sizeof(double));
     assert_non_null(y);
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_Y, n, y), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_Y, n, y), GJ_OK);
     for (size_t i = 0; i < n; i++)
         if (y[i] < 60.0) {
             uint64_t id;
@@ -456,9 +456,9 @@ static void errors(void **state)
     size_t n;
     assert_int_equal(gj_field_create(NULL), GJ_ERR_NULL);
     assert_int_equal(gj_field_accumulate(NULL, NULL), GJ_ERR_NULL);
-    assert_int_equal(gj_field_frames(NULL, &n), GJ_ERR_NULL);
+    assert_int_equal(gj_field_frame_count(NULL, &n), GJ_ERR_NULL);
     assert_int_equal(gj_field_reset(NULL), GJ_ERR_NULL);
-    assert_int_equal(gj_field_data(NULL, "vx", 64, v), GJ_ERR_NULL);
+    assert_int_equal(gj_field_result(NULL, "vx", 64, v), GJ_ERR_NULL);
     assert_int_equal(gj_field_cell_x(NULL, 64, v), GJ_ERR_NULL);
     assert_int_equal(gj_field_cell_y(NULL, 64, v), GJ_ERR_NULL);
     assert_int_equal(gj_field_profile(NULL, "transverse", 64, c, v, NULL), GJ_ERR_NULL);
@@ -471,10 +471,10 @@ static void errors(void **state)
     f = new_field(0.0, 8.0, 4, 0.0, 8.0, 4);
 #define FAILS(call, code, needle) gj_assert_fails(call, code, gj_field_errmsg(f), needle)
     FAILS(gj_field_accumulate(f, NULL), GJ_ERR_NULL, "grains");
-    FAILS(gj_field_frames(f, NULL), GJ_ERR_NULL, "frames");
-    FAILS(gj_field_data(f, NULL, 64, v), GJ_ERR_NULL, "name");
-    FAILS(gj_field_data(f, "vx", 64, NULL), GJ_ERR_NULL, "out");
-    FAILS(gj_field_data(f, "vx", 64, v), GJ_ERR_STATE, "no frame");
+    FAILS(gj_field_frame_count(f, NULL), GJ_ERR_NULL, "frames");
+    FAILS(gj_field_result(f, NULL, 64, v), GJ_ERR_NULL, "name");
+    FAILS(gj_field_result(f, "vx", 64, NULL), GJ_ERR_NULL, "out");
+    FAILS(gj_field_result(f, "vx", 64, v), GJ_ERR_STATE, "no frame");
     FAILS(gj_field_profile(f, "transverse", 64, c, v, NULL), GJ_ERR_STATE, "no frame");
     FAILS(gj_field_deadzone(f, "height", v), GJ_ERR_STATE, "no frame");
     FAILS(gj_field_cell_x(f, 3, v), GJ_ERR_SIZE, "n = 3");
@@ -506,7 +506,7 @@ static void errors(void **state)
     FAILS(gj_field_accumulate(f, g), GJ_ERR_SIZE, "4294967296 cells exceeds the limit of 4194304");
     assert_int_equal(gj_field_set(f, "nx", 4), GJ_OK);
     assert_int_equal(gj_field_set(f, "ny", 4), GJ_OK);
-    assert_int_equal(gj_field_frames(f, &n), GJ_OK);
+    assert_int_equal(gj_field_frame_count(f, &n), GJ_OK);
     assert_int_equal(n, 0); /* none of the failures counted a frame */
 
     /* The geometry is fixed while frames are held. */
@@ -524,9 +524,9 @@ static void errors(void **state)
     assert_true(nx == 4.0);
 
     /* Reading: names, sizes, lines outside the region. */
-    FAILS(gj_field_data(f, "vz", 64, v), GJ_ERR_UNKNOWN_PARAM, "vz");
-    FAILS(gj_field_data(f, "vx", 15, v), GJ_ERR_SIZE, "4 x 4 = 16 cells");
-    assert_int_equal(gj_field_data(f, "vx", 16, v), GJ_OK);
+    FAILS(gj_field_result(f, "vz", 64, v), GJ_ERR_UNKNOWN_PARAM, "vz");
+    FAILS(gj_field_result(f, "vx", 15, v), GJ_ERR_SIZE, "4 x 4 = 16 cells");
+    assert_int_equal(gj_field_result(f, "vx", 16, v), GJ_OK);
     FAILS(gj_field_profile(f, "diagonal", 64, c, v, NULL), GJ_ERR_UNKNOWN_PARAM, "diagonal");
     FAILS(gj_field_profile(f, "transverse", 3, c, v, NULL), GJ_ERR_SIZE, "4 cell rows");
     FAILS(gj_field_profile(f, "transverse", 64, NULL, v, NULL), GJ_ERR_NULL, "coord");
@@ -550,7 +550,7 @@ static void errors(void **state)
     assert_true(v[0] == 0.0);
     FAILS(gj_field_deadzone(f, "ell", v), GJ_ERR_STATE, "at least 3 rows");
     assert_int_equal(gj_field_reset(f), GJ_OK);
-    assert_int_equal(gj_field_frames(f, &n), GJ_OK);
+    assert_int_equal(gj_field_frame_count(f, &n), GJ_OK);
     assert_int_equal(n, 0);
     assert_int_equal(gj_field_set(f, "nx", 8), GJ_OK); /* free again after the reset */
     gj_field_destroy(f);

@@ -972,9 +972,9 @@ static void errors_line(void **state)
     const double xo2[] = {0, 1, 2}, yo2[] = {1e300, -1e300, 1e300};
     gj_assert_fails(gj_fit_line(fit, 3, xo2, yo2, so, coef, cov, &chi2), GJ_ERR_NUMERIC, ERRMSG,
                     "not finite");
-    /* No output was touched by any failure; the handle still works. */
-    assert_true(coef[0] == -7 && coef[1] == -7 && chi2 == -7);
-    for (int k = 0; k < 4; k++) assert_true(cov[k] == -7);
+    /* Every failure left NaN in the outputs; the handle still works. */
+    assert_true(isnan(coef[0]) && isnan(coef[1]) && isnan(chi2));
+    for (int k = 0; k < 4; k++) assert_true(isnan(cov[k]));
     assert_int_equal(gj_fit_line(fit, 4, x, y, s, coef, cov, &chi2), GJ_OK);
     /* Handle functions. */
     assert_int_equal(gj_fit_create(NULL), GJ_ERR_NULL);
@@ -1035,8 +1035,8 @@ static void errors_joint(void **state)
     gj_assert_fails(gj_fit_joint(fit, 5, xd, y, s, g, coef, cov, &chi2), GJ_ERR_INVALID, ERRMSG,
                     "undetermined");
     assert_non_null(strstr(gj_fit_errmsg(fit), "0.7"));
-    assert_true(coef[0] == -7 && coef[1] == -7 && coef[2] == -7 && chi2 == -7);
-    for (int k = 0; k < 9; k++) assert_true(cov[k] == -7);
+    assert_true(isnan(coef[0]) && isnan(coef[1]) && isnan(coef[2]) && isnan(chi2));
+    for (int k = 0; k < 9; k++) assert_true(isnan(cov[k]));
     assert_int_equal(gj_fit_joint(fit, 5, x, y, s, g, coef, NULL, NULL), GJ_OK);
     gj_fit_destroy(fit);
 }
@@ -1082,7 +1082,7 @@ static void errors_slope_test(void **state)
     gj_assert_fails(gj_fit_shared_slope_test(fit, 7, xd, y, s, g, &d, &pc, &f, &pf), GJ_ERR_INVALID,
                     ERRMSG, "group 1 (slip) needs two distinct x");
     assert_non_null(strstr(gj_fit_errmsg(fit), "all 4 are 0.45"));
-    assert_true(d == -7 && pc == -7 && f == -7 && pf == -7);
+    assert_true(isnan(d) && isnan(pc) && isnan(f) && isnan(pf));
     assert_int_equal(gj_fit_shared_slope_test(fit, 7, x, y, s, g, &d, &pc, &f, &pf), GJ_OK);
     assert_true(d >= 0 && pc > 0 && pc <= 1 && f >= 0 && pf > 0 && pf <= 1);
 #undef ERRMSG

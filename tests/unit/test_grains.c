@@ -28,7 +28,7 @@ static double *field_of(gj_grains *g, int field)
     size_t n = count_of(g);
     double *a = malloc((n + 1) * sizeof *a);
     assert_non_null(a);
-    assert_int_equal(gj_grains_get_field(g, field, n, a), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, field, n, a), GJ_OK);
     return a;
 }
 
@@ -42,7 +42,7 @@ static double field_at(gj_grains *g, int field, size_t index)
 
 /* Everything about one grain, read through the public API. */
 typedef struct {
-    double v[8]; /* by gj_grains_field */
+    double v[8]; /* by gj_grains_column */
     uint32_t flags;
 } grain_rec;
 
@@ -52,7 +52,7 @@ static grain_rec grain_by_id(gj_grains *g, uint64_t id)
     size_t index = 0, n = count_of(g);
     assert_int_equal(gj_grains_index_of(g, id, &index), GJ_OK);
     assert_true(index < n);
-    for (int f = GJ_FIELD_X; f <= GJ_FIELD_I; f++) rec.v[f] = field_at(g, f, index);
+    for (int f = GJ_COLUMN_X; f <= GJ_COLUMN_I; f++) rec.v[f] = field_at(g, f, index);
     uint32_t *flags = malloc((n + 1) * sizeof *flags);
     assert_non_null(flags);
     assert_int_equal(gj_grains_get_flags(g, n, flags), GJ_OK);
@@ -94,20 +94,20 @@ static void add_assigns_ids_and_defaults(void **state)
          * at rest; flags clear. */
         grain_rec rec = grain_by_id(g, k);
         double rr = r[k];
-        assert_true(rec.v[GJ_FIELD_X] == x[k] && rec.v[GJ_FIELD_Y] == y[k]);
-        assert_true(rec.v[GJ_FIELD_VX] == 0.0 && rec.v[GJ_FIELD_VY] == 0.0);
-        assert_true(rec.v[GJ_FIELD_W] == 0.0);
-        assert_true(rec.v[GJ_FIELD_R] == rr);
-        gj_assert_close(rec.v[GJ_FIELD_M], rr * rr, 1e-15);
-        gj_assert_close(rec.v[GJ_FIELD_I], 0.5 * rr * rr * rr * rr, 1e-15);
+        assert_true(rec.v[GJ_COLUMN_X] == x[k] && rec.v[GJ_COLUMN_Y] == y[k]);
+        assert_true(rec.v[GJ_COLUMN_VX] == 0.0 && rec.v[GJ_COLUMN_VY] == 0.0);
+        assert_true(rec.v[GJ_COLUMN_W] == 0.0);
+        assert_true(rec.v[GJ_COLUMN_R] == rr);
+        gj_assert_close(rec.v[GJ_COLUMN_M], rr * rr, 1e-15);
+        gj_assert_close(rec.v[GJ_COLUMN_I], 0.5 * rr * rr * rr * rr, 1e-15);
         assert_int_equal(rec.flags, 0);
     }
     /* Velocities and spins given; ids_out may be NULL; ids continue. */
     double x2[] = {5}, y2[] = {6}, vx[] = {0.5}, vy[] = {-1.5}, w[] = {2.5}, r2[] = {1.1};
     assert_int_equal(gj_grains_add(g, 1, x2, y2, vx, vy, w, r2, NULL), GJ_OK);
     grain_rec rec = grain_by_id(g, 3);
-    assert_true(rec.v[GJ_FIELD_VX] == 0.5 && rec.v[GJ_FIELD_VY] == -1.5);
-    assert_true(rec.v[GJ_FIELD_W] == 2.5);
+    assert_true(rec.v[GJ_COLUMN_VX] == 0.5 && rec.v[GJ_COLUMN_VY] == -1.5);
+    assert_true(rec.v[GJ_COLUMN_W] == 2.5);
     /* n = 0 adds nothing and consumes no id. */
     assert_int_equal(gj_grains_add(g, 0, x2, y2, NULL, NULL, NULL, r2, NULL), GJ_OK);
     assert_int_equal(count_of(g), 4);
@@ -129,8 +129,8 @@ static void parameters_apply_to_later_grains(void **state)
     assert_int_equal(gj_grains_set(g, "inertia_factor", 0.25), GJ_OK);
     assert_int_equal(gj_grains_add(g, 1, x, y, NULL, NULL, NULL, r, NULL), GJ_OK);
     grain_rec old = grain_by_id(g, 0), young = grain_by_id(g, 1);
-    assert_true(old.v[GJ_FIELD_M] == 4.0 && old.v[GJ_FIELD_I] == 8.0);     /* 1 r^2, r^2 / 2 */
-    assert_true(young.v[GJ_FIELD_M] == 12.0 && young.v[GJ_FIELD_I] == 12.0); /* 3 r^2, m r^2 / 4 */
+    assert_true(old.v[GJ_COLUMN_M] == 4.0 && old.v[GJ_COLUMN_I] == 8.0);     /* 1 r^2, r^2 / 2 */
+    assert_true(young.v[GJ_COLUMN_M] == 12.0 && young.v[GJ_COLUMN_I] == 12.0); /* 3 r^2, m r^2 / 4 */
     /* Bounds: mass_per_r2 in (0, inf), inertia_factor in (0, 1]. */
     gj_assert_fails(gj_grains_set(g, "mass_per_r2", 0.0), GJ_ERR_INVALID, gj_grains_errmsg(g),
                     "mass_per_r2 must be in (0, inf)");
@@ -215,8 +215,8 @@ static void remove_moves_the_last_grain(void **state)
         assert_int_equal(gj_grains_index_of(g, id, &index), GJ_OK);
         assert_int_equal(index, id);
     }
-    assert_true(field_at(g, GJ_FIELD_X, 1) == 4.0);
-    assert_true(field_at(g, GJ_FIELD_VX, 1) == -4.0);
+    assert_true(field_at(g, GJ_COLUMN_X, 1) == 4.0);
+    assert_true(field_at(g, GJ_COLUMN_VX, 1) == -4.0);
     gj_assert_fails(gj_grains_index_of(g, 1, &index), GJ_ERR_INVALID, gj_grains_errmsg(g),
                     "no grain has id 1");
     gj_assert_fails(gj_grains_remove(g, 1), GJ_ERR_INVALID, gj_grains_errmsg(g), "id 1");
@@ -263,7 +263,7 @@ static void remove_many_checks_all_first(void **state)
     assert_int_equal(gj_grains_get_ids(g, 4, ids), GJ_OK);
     const uint64_t expect[] = {0, 4, 2, 5};
     for (int k = 0; k < 4; k++) assert_int_equal(ids[k], expect[k]);
-    for (int k = 0; k < 4; k++) assert_true(field_at(g, GJ_FIELD_X, (size_t)k) == (double)expect[k]);
+    for (int k = 0; k < 4; k++) assert_true(field_at(g, GJ_COLUMN_X, (size_t)k) == (double)expect[k]);
     assert_int_equal(gj_grains_remove_many(g, 0, ok), GJ_OK);
     /* Everything at once. */
     assert_int_equal(gj_grains_remove_many(g, 4, expect), GJ_OK);
@@ -339,11 +339,11 @@ static void bulk_round_trips(void **state)
     gj_grains *g = numbered(50);
     const size_t n = 50;
     double in[51], out[51];
-    for (int f = GJ_FIELD_X; f <= GJ_FIELD_I; f++) {
-        for (size_t i = 0; i < n; i++) in[i] = f >= GJ_FIELD_R ? between(&R, 0.5, 2) : between(&R, -9, 9);
-        assert_int_equal(gj_grains_set_field(g, f, n, in), GJ_OK);
+    for (int f = GJ_COLUMN_X; f <= GJ_COLUMN_I; f++) {
+        for (size_t i = 0; i < n; i++) in[i] = f >= GJ_COLUMN_R ? between(&R, 0.5, 2) : between(&R, -9, 9);
+        assert_int_equal(gj_grains_set_column(g, f, n, in), GJ_OK);
         out[n] = 12345.0; /* room for more than count: only count written */
-        assert_int_equal(gj_grains_get_field(g, f, n + 1, out), GJ_OK);
+        assert_int_equal(gj_grains_get_column(g, f, n + 1, out), GJ_OK);
         assert_memory_equal(in, out, n * sizeof *in);
         assert_true(out[n] == 12345.0);
     }
@@ -367,23 +367,23 @@ static void set_radius_recomputes_mass(void **state)
     gj_grains *g = numbered(3);
     double m[] = {5, 6, 7}, I[] = {0.1, 0.2, 0.3}, r[] = {2, 3, 0.5};
     /* M and I alone: only themselves change. */
-    assert_int_equal(gj_grains_set_field(g, GJ_FIELD_M, 3, m), GJ_OK);
-    double r_before = field_at(g, GJ_FIELD_R, 1), I_before = field_at(g, GJ_FIELD_I, 1);
-    assert_true(field_at(g, GJ_FIELD_M, 1) == 6.0);
-    assert_true(field_at(g, GJ_FIELD_I, 1) == I_before && field_at(g, GJ_FIELD_R, 1) == r_before);
-    assert_int_equal(gj_grains_set_field(g, GJ_FIELD_I, 3, I), GJ_OK);
-    assert_true(field_at(g, GJ_FIELD_I, 2) == 0.3 && field_at(g, GJ_FIELD_M, 2) == 7.0);
+    assert_int_equal(gj_grains_set_column(g, GJ_COLUMN_M, 3, m), GJ_OK);
+    double r_before = field_at(g, GJ_COLUMN_R, 1), I_before = field_at(g, GJ_COLUMN_I, 1);
+    assert_true(field_at(g, GJ_COLUMN_M, 1) == 6.0);
+    assert_true(field_at(g, GJ_COLUMN_I, 1) == I_before && field_at(g, GJ_COLUMN_R, 1) == r_before);
+    assert_int_equal(gj_grains_set_column(g, GJ_COLUMN_I, 3, I), GJ_OK);
+    assert_true(field_at(g, GJ_COLUMN_I, 2) == 0.3 && field_at(g, GJ_COLUMN_M, 2) == 7.0);
     /* R: as if added anew under the current parameters. */
     assert_int_equal(gj_grains_set(g, "mass_per_r2", 2.0), GJ_OK);
-    assert_int_equal(gj_grains_set_field(g, GJ_FIELD_R, 3, r), GJ_OK);
+    assert_int_equal(gj_grains_set_column(g, GJ_COLUMN_R, 3, r), GJ_OK);
     for (size_t i = 0; i < 3; i++) {
-        assert_true(field_at(g, GJ_FIELD_R, i) == r[i]);
-        assert_true(field_at(g, GJ_FIELD_M, i) == 2.0 * r[i] * r[i]);
-        assert_true(field_at(g, GJ_FIELD_I, i) == 0.5 * (2.0 * r[i] * r[i]) * r[i] * r[i]);
+        assert_true(field_at(g, GJ_COLUMN_R, i) == r[i]);
+        assert_true(field_at(g, GJ_COLUMN_M, i) == 2.0 * r[i] * r[i]);
+        assert_true(field_at(g, GJ_COLUMN_I, i) == 0.5 * (2.0 * r[i] * r[i]) * r[i] * r[i]);
     }
     /* The new mass is the one the diagnostics use. */
     double v[] = {1, 1, 1}, et, er;
-    assert_int_equal(gj_grains_set_field(g, GJ_FIELD_VX, 3, v), GJ_OK);
+    assert_int_equal(gj_grains_set_column(g, GJ_COLUMN_VX, 3, v), GJ_OK);
     assert_int_equal(gj_grains_kinetic_energy(g, &et, &er), GJ_OK);
     gj_assert_close(et, 0.5 * (8.0 + 18.0 + 0.5), 1e-15);
     gj_grains_destroy(g);
@@ -394,20 +394,20 @@ static void bulk_bad_input_changes_nothing(void **state)
     (void)state;
     gj_grains *g = numbered(4);
     double good[4] = {1, 2, 3, 4}, out[4];
-    double *x0 = field_of(g, GJ_FIELD_X);
-    gj_assert_fails(gj_grains_set_field(g, GJ_FIELD_X, 3, good), GJ_ERR_SIZE, gj_grains_errmsg(g),
+    double *x0 = field_of(g, GJ_COLUMN_X);
+    gj_assert_fails(gj_grains_set_column(g, GJ_COLUMN_X, 3, good), GJ_ERR_SIZE, gj_grains_errmsg(g),
                     "n = 3 must equal the grain count 4");
-    gj_assert_fails(gj_grains_set_field(g, GJ_FIELD_X, 5, good), GJ_ERR_SIZE, gj_grains_errmsg(g),
+    gj_assert_fails(gj_grains_set_column(g, GJ_COLUMN_X, 5, good), GJ_ERR_SIZE, gj_grains_errmsg(g),
                     "n = 5");
-    gj_assert_fails(gj_grains_get_field(g, GJ_FIELD_X, 3, out), GJ_ERR_SIZE, gj_grains_errmsg(g),
+    gj_assert_fails(gj_grains_get_column(g, GJ_COLUMN_X, 3, out), GJ_ERR_SIZE, gj_grains_errmsg(g),
                     "n = 3 is less than the grain count 4");
-    gj_assert_fails(gj_grains_get_field(g, 8, 4, out), GJ_ERR_INVALID, gj_grains_errmsg(g),
+    gj_assert_fails(gj_grains_get_column(g, 8, 4, out), GJ_ERR_INVALID, gj_grains_errmsg(g),
                     "field 8");
-    gj_assert_fails(gj_grains_set_field(g, -1, 4, good), GJ_ERR_INVALID, gj_grains_errmsg(g),
+    gj_assert_fails(gj_grains_set_column(g, -1, 4, good), GJ_ERR_INVALID, gj_grains_errmsg(g),
                     "field -1");
-    gj_assert_fails(gj_grains_get_field(g, GJ_FIELD_X, 4, NULL), GJ_ERR_NULL, gj_grains_errmsg(g),
+    gj_assert_fails(gj_grains_get_column(g, GJ_COLUMN_X, 4, NULL), GJ_ERR_NULL, gj_grains_errmsg(g),
                     "out");
-    gj_assert_fails(gj_grains_set_field(g, GJ_FIELD_X, 4, NULL), GJ_ERR_NULL, gj_grains_errmsg(g),
+    gj_assert_fails(gj_grains_set_column(g, GJ_COLUMN_X, 4, NULL), GJ_ERR_NULL, gj_grains_errmsg(g),
                     "in");
     /* A bad last entry: nothing written (checked before writing). */
     const struct {
@@ -415,25 +415,25 @@ static void bulk_bad_input_changes_nothing(void **state)
         double bad;
         const char *needle;
     } cases[] = {
-        {GJ_FIELD_X, NAN, "x[3] must be finite"},
-        {GJ_FIELD_W, INFINITY, "w[3] must be finite, got inf"},
-        {GJ_FIELD_R, 0.0, "r[3] must be finite and > 0, got 0"},
-        {GJ_FIELD_R, 1e200, "r[3] = 1e+200 gives mass inf"},
-        {GJ_FIELD_M, -2.0, "m[3] must be finite and > 0 with a finite inverse, got -2"},
-        {GJ_FIELD_M, 1e-320, "m[3] must be finite and > 0 with a finite inverse, got 1e-320"},
-        {GJ_FIELD_I, 0.0, "I[3] must be finite and > 0"},
+        {GJ_COLUMN_X, NAN, "x[3] must be finite"},
+        {GJ_COLUMN_W, INFINITY, "w[3] must be finite, got inf"},
+        {GJ_COLUMN_R, 0.0, "r[3] must be finite and > 0, got 0"},
+        {GJ_COLUMN_R, 1e200, "r[3] = 1e+200 gives mass inf"},
+        {GJ_COLUMN_M, -2.0, "m[3] must be finite and > 0 with a finite inverse, got -2"},
+        {GJ_COLUMN_M, 1e-320, "m[3] must be finite and > 0 with a finite inverse, got 1e-320"},
+        {GJ_COLUMN_I, 0.0, "I[3] must be finite and > 0"},
     };
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
         double *before = field_of(g, cases[c].field);
         double in[4] = {1.5, 1.5, 1.5, cases[c].bad};
-        gj_assert_fails(gj_grains_set_field(g, cases[c].field, 4, in), GJ_ERR_INVALID,
+        gj_assert_fails(gj_grains_set_column(g, cases[c].field, 4, in), GJ_ERR_INVALID,
                         gj_grains_errmsg(g), cases[c].needle);
         double *after = field_of(g, cases[c].field);
         assert_memory_equal(before, after, 4 * sizeof *before);
         free(before);
         free(after);
     }
-    double *x1 = field_of(g, GJ_FIELD_X);
+    double *x1 = field_of(g, GJ_COLUMN_X);
     assert_memory_equal(x0, x1, 4 * sizeof *x0);
     free(x0);
     free(x1);
@@ -466,9 +466,9 @@ static void freezing_semantics(void **state)
     grain_rec f = grain_by_id(g, 1);
     assert_int_equal(f.flags, GJ_GRAIN_FROZEN);
     /* At rest, but keeps its own mass and inertia (and position, radius). */
-    assert_true(f.v[GJ_FIELD_VX] == 0.0 && f.v[GJ_FIELD_VY] == 0.0 && f.v[GJ_FIELD_W] == 0.0);
-    assert_true(f.v[GJ_FIELD_M] == 4.0 && f.v[GJ_FIELD_I] == 8.0);
-    assert_true(f.v[GJ_FIELD_X] == 2.0 && f.v[GJ_FIELD_Y] == 3.0 && f.v[GJ_FIELD_R] == 2.0);
+    assert_true(f.v[GJ_COLUMN_VX] == 0.0 && f.v[GJ_COLUMN_VY] == 0.0 && f.v[GJ_COLUMN_W] == 0.0);
+    assert_true(f.v[GJ_COLUMN_M] == 4.0 && f.v[GJ_COLUMN_I] == 8.0);
+    assert_true(f.v[GJ_COLUMN_X] == 2.0 && f.v[GJ_COLUMN_Y] == 3.0 && f.v[GJ_COLUMN_R] == 2.0);
     assert_int_equal(gj_grains_freeze(g, 1), GJ_OK); /* idempotent */
     /* Left out of the diagnostics: only grain 0 counts. */
     double et, er, px, py, L;
@@ -479,24 +479,24 @@ static void freezing_semantics(void **state)
     gj_assert_close(L, 1.0 * (1.0 * -1.0 - 0.0 * 1.0) + 0.5 * 3.0, 1e-15);
     /* A frozen grain takes only zero velocities or spins. */
     double v[] = {5, 0};
-    gj_assert_fails(gj_grains_set_field(g, GJ_FIELD_VX, 2, (double[]){5, 1}), GJ_ERR_STATE,
+    gj_assert_fails(gj_grains_set_column(g, GJ_COLUMN_VX, 2, (double[]){5, 1}), GJ_ERR_STATE,
                     gj_grains_errmsg(g), "vx[1] = 1: grain 1 (id 1) is frozen");
-    gj_assert_fails(gj_grains_set_field(g, GJ_FIELD_W, 2, (double[]){0, -0.5}), GJ_ERR_STATE,
+    gj_assert_fails(gj_grains_set_column(g, GJ_COLUMN_W, 2, (double[]){0, -0.5}), GJ_ERR_STATE,
                     gj_grains_errmsg(g), "frozen");
-    assert_true(field_at(g, GJ_FIELD_VX, 0) == 1.0); /* unchanged by the failure */
-    assert_int_equal(gj_grains_set_field(g, GJ_FIELD_VX, 2, v), GJ_OK);
-    assert_true(field_at(g, GJ_FIELD_VX, 0) == 5.0);
+    assert_true(field_at(g, GJ_COLUMN_VX, 0) == 1.0); /* unchanged by the failure */
+    assert_int_equal(gj_grains_set_column(g, GJ_COLUMN_VX, 2, v), GJ_OK);
+    assert_true(field_at(g, GJ_COLUMN_VX, 0) == 5.0);
     /* R, M and I of a frozen grain: accepted, and what it gets back. */
-    assert_int_equal(gj_grains_set_field(g, GJ_FIELD_M, 2, (double[]){1, 10}), GJ_OK);
-    assert_int_equal(gj_grains_set_field(g, GJ_FIELD_I, 2, (double[]){0.5, 20}), GJ_OK);
+    assert_int_equal(gj_grains_set_column(g, GJ_COLUMN_M, 2, (double[]){1, 10}), GJ_OK);
+    assert_int_equal(gj_grains_set_column(g, GJ_COLUMN_I, 2, (double[]){0.5, 20}), GJ_OK);
     assert_int_equal(gj_grains_unfreeze(g, 1), GJ_OK);
     assert_int_equal(gj_grains_unfreeze(g, 1), GJ_OK); /* idempotent */
     f = grain_by_id(g, 1);
     assert_int_equal(f.flags, 0);
-    assert_true(f.v[GJ_FIELD_M] == 10.0 && f.v[GJ_FIELD_I] == 20.0);
-    assert_true(f.v[GJ_FIELD_VX] == 0.0 && f.v[GJ_FIELD_W] == 0.0); /* still at rest */
+    assert_true(f.v[GJ_COLUMN_M] == 10.0 && f.v[GJ_COLUMN_I] == 20.0);
+    assert_true(f.v[GJ_COLUMN_VX] == 0.0 && f.v[GJ_COLUMN_W] == 0.0); /* still at rest */
     /* Moving again, it counts again, with the restored mass. */
-    assert_int_equal(gj_grains_set_field(g, GJ_FIELD_VY, 2, (double[]){0, 1}), GJ_OK);
+    assert_int_equal(gj_grains_set_column(g, GJ_COLUMN_VY, 2, (double[]){0, 1}), GJ_OK);
     assert_int_equal(gj_grains_momentum(g, &px, &py, &L), GJ_OK);
     assert_true(py == 10.0);
     /* Bulk flags freeze and unfreeze the same way. */
@@ -504,7 +504,7 @@ static void freezing_semantics(void **state)
     assert_int_equal(gj_grains_set_flags(g, 2, fl), GJ_OK);
     assert_int_equal(gj_grains_kinetic_energy(g, &et, &er), GJ_OK);
     assert_true(et == 0.0 && er == 0.0);
-    assert_true(field_at(g, GJ_FIELD_VY, 1) == 0.0);
+    assert_true(field_at(g, GJ_COLUMN_VY, 1) == 0.0);
     fl[0] = 0;
     assert_int_equal(gj_grains_set_flags(g, 2, fl), GJ_OK);
     assert_true(grain_by_id(g, 0).flags == 0 && grain_by_id(g, 1).flags == GJ_GRAIN_FROZEN);
@@ -530,7 +530,7 @@ static uint64_t spread(uint64_t v)
 static void morton_keys(gj_grains *g, double cell, uint64_t *keys)
 {
     size_t n = count_of(g);
-    double *x = field_of(g, GJ_FIELD_X), *y = field_of(g, GJ_FIELD_Y);
+    double *x = field_of(g, GJ_COLUMN_X), *y = field_of(g, GJ_COLUMN_Y);
     double lx = INFINITY, ly = INFINITY;
     for (size_t i = 0; i < n; i++) {
         lx = fmin(lx, floor(x[i] / cell));
@@ -584,7 +584,7 @@ static gj_grains *shuffled_lattice(size_t k, rng *R)
 static double neighbour_index_gap(gj_grains *g)
 {
     size_t n = count_of(g), pairs = 0;
-    double *x = field_of(g, GJ_FIELD_X), *y = field_of(g, GJ_FIELD_Y), sum = 0;
+    double *x = field_of(g, GJ_COLUMN_X), *y = field_of(g, GJ_COLUMN_Y), sum = 0;
     for (size_t i = 0; i < n; i++)
         for (size_t j = i + 1; j < n; j++) {
             double dx = x[i] - x[j], dy = y[i] - y[j];
@@ -689,7 +689,7 @@ static void sort_is_stable_within_a_cell(void **state)
     assert_int_equal(gj_grains_sort_spatial(g, 1.0), GJ_OK);
     for (uint64_t id = 6; id < 9; id++) {
         grain_rec rec = grain_by_id(g, id);
-        assert_true(rec.v[GJ_FIELD_X] == x2[id - 6] && rec.v[GJ_FIELD_R] == r2[id - 6]);
+        assert_true(rec.v[GJ_COLUMN_X] == x2[id - 6] && rec.v[GJ_COLUMN_R] == r2[id - 6]);
     }
     gj_assert_fails(gj_grains_sort_spatial(g, 0.0), GJ_ERR_INVALID, gj_grains_errmsg(g),
                     "cell_size must be finite and > 0, got 0");
@@ -730,10 +730,10 @@ static void energy_and_momentum_by_hand(void **state)
     gj_assert_close(py, 5.0, 1e-15);
     gj_assert_close(L, -9.0, 1e-15);
     /* Moving the origin's view: a uniform shift of every position by (a, b)
-     * changes L by a py - b px (checked through set_field). */
+     * changes L by a py - b px (checked through set_column). */
     double xs[] = {1 + 10, -2 + 10}, ys[] = {2 - 3, 0.5 - 3};
-    assert_int_equal(gj_grains_set_field(g, GJ_FIELD_X, 2, xs), GJ_OK);
-    assert_int_equal(gj_grains_set_field(g, GJ_FIELD_Y, 2, ys), GJ_OK);
+    assert_int_equal(gj_grains_set_column(g, GJ_COLUMN_X, 2, xs), GJ_OK);
+    assert_int_equal(gj_grains_set_column(g, GJ_COLUMN_Y, 2, ys), GJ_OK);
     double L2;
     assert_int_equal(gj_grains_momentum(g, &px, &py, &L2), GJ_OK);
     gj_assert_close(L2, -9.0 + 10 * 5.0 - (-3) * (-1.0), 1e-14);
@@ -768,8 +768,8 @@ static void null_handles_and_pointers(void **state)
     assert_int_equal(gj_grains_index_of(NULL, 0, &n), GJ_ERR_NULL);
     assert_int_equal(gj_grains_id_at(NULL, 0, &id), GJ_ERR_NULL);
     assert_int_equal(gj_grains_get_ids(NULL, 1, ids), GJ_ERR_NULL);
-    assert_int_equal(gj_grains_get_field(NULL, GJ_FIELD_X, 1, &d), GJ_ERR_NULL);
-    assert_int_equal(gj_grains_set_field(NULL, GJ_FIELD_X, 1, &d), GJ_ERR_NULL);
+    assert_int_equal(gj_grains_get_column(NULL, GJ_COLUMN_X, 1, &d), GJ_ERR_NULL);
+    assert_int_equal(gj_grains_set_column(NULL, GJ_COLUMN_X, 1, &d), GJ_ERR_NULL);
     assert_int_equal(gj_grains_get_flags(NULL, 1, fl), GJ_ERR_NULL);
     assert_int_equal(gj_grains_set_flags(NULL, 1, fl), GJ_ERR_NULL);
     assert_int_equal(gj_grains_freeze(NULL, 0), GJ_ERR_NULL);
@@ -800,8 +800,8 @@ static void null_handles_and_pointers(void **state)
     gj_assert_fails(gj_grains_freeze(e, 0), GJ_ERR_INVALID, gj_grains_errmsg(e), "id 0");
     gj_assert_fails(gj_grains_id_at(e, 0, &id), GJ_ERR_RANGE, gj_grains_errmsg(e), "index 0");
     assert_int_equal(gj_grains_clear(e), GJ_OK);
-    assert_int_equal(gj_grains_get_field(e, GJ_FIELD_X, 0, &d), GJ_OK);
-    assert_int_equal(gj_grains_set_field(e, GJ_FIELD_X, 0, &d), GJ_OK);
+    assert_int_equal(gj_grains_get_column(e, GJ_COLUMN_X, 0, &d), GJ_OK);
+    assert_int_equal(gj_grains_set_column(e, GJ_COLUMN_X, 0, &d), GJ_OK);
     assert_int_equal(gj_grains_remove_many(e, 0, ids), GJ_OK);
     gj_grains_destroy(e);
     gj_grains_destroy(g);

@@ -28,11 +28,11 @@ static snapshot take(gj_grains *g)
     s.vx = malloc(m * sizeof *s.vx);
     s.vy = malloc(m * sizeof *s.vy);
     assert_true(s.x && s.y && s.r && s.vx && s.vy);
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_X, s.n, s.x), GJ_OK);
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_Y, s.n, s.y), GJ_OK);
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_R, s.n, s.r), GJ_OK);
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_VX, s.n, s.vx), GJ_OK);
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_VY, s.n, s.vy), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_X, s.n, s.x), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_Y, s.n, s.y), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_R, s.n, s.r), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_VX, s.n, s.vx), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_VY, s.n, s.vy), GJ_OK);
     return s;
 }
 
@@ -130,7 +130,7 @@ static void free_flight(void **state)
         snapshot s = take(g);
         uint64_t injected;
         double deleted;
-        assert_int_equal(gj_jet_injected(j, &injected), GJ_OK);
+        assert_int_equal(gj_jet_injected_count(j, &injected), GJ_OK);
         assert_int_equal(gj_stepper_diagnostic(st, "deleted_total", &deleted), GJ_OK);
         assert_true(injected == (uint64_t)s.n + (uint64_t)deleted);
         double band = 0.0;
@@ -324,8 +324,8 @@ static void errors(void **state)
     gj_assert_fails(gj_jet_feed(j, NULL, 0.1), GJ_ERR_NULL, gj_jet_errmsg(j), "NULL");
     assert_int_equal(gj_jet_fill(NULL, g, 0.0), GJ_ERR_NULL);
     gj_assert_fails(gj_jet_fill(j, NULL, 0.0), GJ_ERR_NULL, gj_jet_errmsg(j), "NULL");
-    assert_int_equal(gj_jet_injected(NULL, NULL), GJ_ERR_NULL);
-    gj_assert_fails(gj_jet_injected(j, NULL), GJ_ERR_NULL, gj_jet_errmsg(j), "count");
+    assert_int_equal(gj_jet_injected_count(NULL, NULL), GJ_ERR_NULL);
+    gj_assert_fails(gj_jet_injected_count(j, NULL), GJ_ERR_NULL, gj_jet_errmsg(j), "count");
     double v;
     gj_assert_fails(gj_jet_diagnostic(j, NULL, &v), GJ_ERR_NULL, gj_jet_errmsg(j), "name");
     gj_assert_fails(gj_jet_diagnostic(j, "time", NULL), GJ_ERR_NULL, gj_jet_errmsg(j), "value");
@@ -350,7 +350,7 @@ static void errors(void **state)
     assert_int_equal(gj_grains_add(g, 1, &x, &y, NULL, NULL, NULL, &r, NULL), GJ_OK);
     gj_assert_fails(gj_jet_fill(j, g, 380.0), GJ_ERR_STATE, gj_jet_errmsg(j), "id 0");
     uint64_t injected;
-    assert_int_equal(gj_jet_injected(j, &injected), GJ_OK);
+    assert_int_equal(gj_jet_injected_count(j, &injected), GJ_OK);
     assert_true(injected == 0);
     assert_int_equal(gj_grains_count(g, &n), GJ_OK);
     assert_true(n == 1);
@@ -433,9 +433,9 @@ static column run_column(double width, double p, double seed, size_t blocks)
             y = realloc(y, cap * sizeof *y);
             assert_true(s && x && r && y);
         }
-        assert_int_equal(gj_grains_get_field(g, GJ_FIELD_X, m, x + nprev), GJ_OK);
-        assert_int_equal(gj_grains_get_field(g, GJ_FIELD_Y, m, y), GJ_OK);
-        assert_int_equal(gj_grains_get_field(g, GJ_FIELD_R, m, r + nprev), GJ_OK);
+        assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_X, m, x + nprev), GJ_OK);
+        assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_Y, m, y), GJ_OK);
+        assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_R, m, r + nprev), GJ_OK);
         const double now = lb * (double)(b + 1); /* y_inject 0: s = y + travel */
         for (size_t k = 0; k < m; k++) {
             const double sk = y[k] + now, a = PI_ * r[nprev + k] * r[nprev + k];

@@ -107,7 +107,7 @@ static void add_window(gj_cone *h, double psi)
 {
     double x[] = {5.0, -5.0}, y[] = {-300.0, -300.0};
     double vx[] = {sin(psi), -sin(psi)}, vy[] = {-cos(psi), -cos(psi)};
-    assert_int_equal(gj_cone_accumulate(h, 2, x, y, vx, vy, NULL), GJ_OK);
+    assert_int_equal(gj_cone_accumulate_arrays(h, 2, x, y, vx, vy, NULL), GJ_OK);
 }
 
 static void cone_window_growth_fails(void **state)
@@ -152,8 +152,8 @@ static void cone_window_growth_fails(void **state)
 
 static void grains_snapshot(gj_grains *g, double *fields, uint64_t *ids, uint32_t *flags, size_t n)
 {
-    for (int f = GJ_FIELD_X; f <= GJ_FIELD_I; f++)
-        assert_int_equal(gj_grains_get_field(g, f, n, fields + (size_t)f * n), GJ_OK);
+    for (int f = GJ_COLUMN_X; f <= GJ_COLUMN_I; f++)
+        assert_int_equal(gj_grains_get_column(g, f, n, fields + (size_t)f * n), GJ_OK);
     assert_int_equal(gj_grains_get_ids(g, n, ids), GJ_OK);
     assert_int_equal(gj_grains_get_flags(g, n, flags), GJ_OK);
 }
@@ -242,7 +242,7 @@ static void grains_growth_fails(void **state)
     size_t index;
     assert_int_equal(gj_grains_index_of(g, 3, &index), GJ_OK);
     double m[2 * N];
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_M, 2 * N, m), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_M, 2 * N, m), GJ_OK);
     gj_assert_close(m[index], r[3] * r[3], 1e-15);
     gj_grains_destroy(g);
 }
@@ -274,10 +274,10 @@ static void grains_steady_state_allocates_nothing(void **state)
         assert_int_equal(n, CAP);
         assert_int_equal(gj_grains_sort_spatial(g, 2.0), GJ_OK);
         for (size_t i = 0; i < n; i++) v[i] = 0.25;
-        assert_int_equal(gj_grains_set_field(g, GJ_FIELD_VX, n, v), GJ_OK);
+        assert_int_equal(gj_grains_set_column(g, GJ_COLUMN_VX, n, v), GJ_OK);
         for (size_t i = 0; i < n; i++) fl[i] = i % 5 == 0 ? GJ_GRAIN_FROZEN : 0;
         assert_int_equal(gj_grains_set_flags(g, n, fl), GJ_OK);
-        assert_int_equal(gj_grains_set_field(g, GJ_FIELD_R, n, r), GJ_OK);
+        assert_int_equal(gj_grains_set_column(g, GJ_COLUMN_R, n, r), GJ_OK);
         assert_int_equal(gj_grains_remove_many(g, 100, ids), GJ_OK);
         assert_int_equal(gj_grains_remove(g, ids[200]), GJ_OK);
         assert_int_equal(gj_grains_freeze(g, ids[300]), GJ_OK);
@@ -310,7 +310,7 @@ static void grains_steady_state_allocates_nothing(void **state)
 static void jet_read_y(gj_grains *g, size_t *n, double *y)
 {
     assert_int_equal(gj_grains_count(g, n), GJ_OK);
-    if (*n > 0) assert_int_equal(gj_grains_get_field(g, GJ_FIELD_Y, *n, y), GJ_OK);
+    if (*n > 0) assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_Y, *n, y), GJ_OK);
 }
 
 static void jet_allocations_fail(void **state)
@@ -351,7 +351,7 @@ static void jet_allocations_fail(void **state)
             assert_non_null(strstr(gj_jet_errmsg(j), "memory"));
             uint64_t injected;
             double t;
-            assert_int_equal(gj_jet_injected(j, &injected), GJ_OK);
+            assert_int_equal(gj_jet_injected_count(j, &injected), GJ_OK);
             assert_int_equal(gj_jet_diagnostic(j, "time", &t), GJ_OK);
             assert_true(injected == 0 && t == 0.0);
             assert_int_equal(gj_grains_count(g, &ngot), GJ_OK);
@@ -475,7 +475,7 @@ static void field_allocations_fail(void **state)
     gj_assert_fails(gj_field_accumulate(f, g), GJ_ERR_NOMEM, gj_field_errmsg(f),
                     "out of memory allocating the grid of 4 x 4 cells");
     malloc_budget = -1;
-    assert_int_equal(gj_field_frames(f, &frames), GJ_OK);
+    assert_int_equal(gj_field_frame_count(f, &frames), GJ_OK);
     assert_int_equal(frames, 0);
     /* Memory back: the same handle works, and from then on nothing
      * allocates: more frames, every reading, a reset on the same grid. */
@@ -483,7 +483,7 @@ static void field_allocations_fail(void **state)
     malloc_budget = realloc_budget = 0;
     assert_int_equal(gj_field_accumulate(f, g), GJ_OK);
     double out[16], coord[4], h;
-    assert_int_equal(gj_field_data(f, "vy", 16, out), GJ_OK);
+    assert_int_equal(gj_field_result(f, "vy", 16, out), GJ_OK);
     assert_true(out[15] == -0.4);
     assert_int_equal(gj_field_profile(f, "longitudinal", 4, coord, out, NULL), GJ_OK);
     assert_int_equal(gj_field_deadzone(f, "height", &h), GJ_OK);
@@ -496,10 +496,10 @@ static void field_allocations_fail(void **state)
     assert_int_equal(gj_field_set(f, "nx", 2.0), GJ_OK);
     gj_assert_fails(gj_field_accumulate(f, g), GJ_ERR_NOMEM, gj_field_errmsg(f), "2 x 4 cells");
     malloc_budget = realloc_budget = -1;
-    assert_int_equal(gj_field_frames(f, &frames), GJ_OK);
+    assert_int_equal(gj_field_frame_count(f, &frames), GJ_OK);
     assert_int_equal(frames, 0);
     assert_int_equal(gj_field_accumulate(f, g), GJ_OK);
-    assert_int_equal(gj_field_data(f, "samples", 8, out), GJ_OK);
+    assert_int_equal(gj_field_result(f, "samples", 8, out), GJ_OK);
     for (int k = 0; k < 8; k++) assert_true(out[k] == 2.0);
     gj_field_destroy(f);
     gj_grains_destroy(g);
@@ -549,7 +549,7 @@ static void corr_allocations_fail(void **state)
     static double x[1600], y[1600], want[50], got[50];
     corr_frame(x, y);
     gj_corr *ref = corr_handle();
-    assert_int_equal(gj_corr_accumulate_points(ref, 1600, x, y), GJ_OK);
+    assert_int_equal(gj_corr_accumulate_arrays(ref, 1600, x, y), GJ_OK);
     assert_int_equal(gj_corr_result(ref, "count", 50, want), GJ_OK);
     gj_corr_destroy(ref);
 
@@ -557,10 +557,10 @@ static void corr_allocations_fail(void **state)
     size_t frames = 9;
     for (int budget = 0; budget < 2; budget++) {
         malloc_budget = budget;
-        gj_assert_fails(gj_corr_accumulate_points(c, 1600, x, y), GJ_ERR_NOMEM, gj_corr_errmsg(c),
+        gj_assert_fails(gj_corr_accumulate_arrays(c, 1600, x, y), GJ_ERR_NOMEM, gj_corr_errmsg(c),
                         "out of memory");
         malloc_budget = -1;
-        assert_int_equal(gj_corr_frames(c, &frames, NULL), GJ_OK);
+        assert_int_equal(gj_corr_frame_count(c, &frames, NULL), GJ_OK);
         assert_int_equal(frames, 0);
     }
     /* The grid keeps what it grew before a failure (cells.h), so each retry
@@ -568,20 +568,20 @@ static void corr_allocations_fail(void **state)
     gj_status st = GJ_ERR_NOMEM;
     for (int budget = 0; budget < 3 && st != GJ_OK; budget++) {
         realloc_budget = budget;
-        st = gj_corr_accumulate_points(c, 1600, x, y);
+        st = gj_corr_accumulate_arrays(c, 1600, x, y);
         realloc_budget = -1;
-        assert_int_equal(gj_corr_frames(c, &frames, NULL), GJ_OK);
+        assert_int_equal(gj_corr_frame_count(c, &frames, NULL), GJ_OK);
         if (st == GJ_OK) break;
         assert_int_equal(st, GJ_ERR_NOMEM);
         assert_non_null(strstr(gj_corr_errmsg(c), "out of memory for the cell grid of 1600"));
         assert_int_equal(frames, 0);
     }
-    if (st != GJ_OK) assert_int_equal(gj_corr_accumulate_points(c, 1600, x, y), GJ_OK);
+    if (st != GJ_OK) assert_int_equal(gj_corr_accumulate_arrays(c, 1600, x, y), GJ_OK);
     assert_int_equal(gj_corr_result(c, "count", 50, got), GJ_OK);
     assert_memory_equal(got, want, sizeof want);
     /* Steady state: results, peaks, fits and further frames allocate nothing. */
     malloc_budget = realloc_budget = 0;
-    assert_int_equal(gj_corr_accumulate_points(c, 1600, x, y), GJ_OK);
+    assert_int_equal(gj_corr_accumulate_arrays(c, 1600, x, y), GJ_OK);
     size_t np;
     assert_int_equal(gj_corr_peaks(c, 0, NULL, NULL, &np), GJ_OK);
     assert_int_equal(gj_corr_result(c, "g", 50, got), GJ_OK);
@@ -603,15 +603,15 @@ static void bhist_allocations_fail(void **state)
     double b[3] = {0.1, 0.5, 0.9}, count[20];
     uint64_t total = 7;
     malloc_budget = 0;
-    gj_assert_fails(gj_bhist_add(h, 3, b), GJ_ERR_NOMEM, gj_bhist_errmsg(h),
+    gj_assert_fails(gj_bhist_accumulate(h, 3, b), GJ_ERR_NOMEM, gj_bhist_errmsg(h),
                     "out of memory for 20 bins");
     malloc_budget = -1;
-    assert_int_equal(gj_bhist_total(h, &total), GJ_OK);
+    assert_int_equal(gj_bhist_sample_count(h, &total), GJ_OK);
     assert_int_equal(total, 0);
-    assert_int_equal(gj_bhist_add(h, 3, b), GJ_OK);
+    assert_int_equal(gj_bhist_accumulate(h, 3, b), GJ_OK);
     /* Counts, results and tests allocate nothing once the bins exist. */
     malloc_budget = realloc_budget = 0;
-    assert_int_equal(gj_bhist_add(h, 3, b), GJ_OK);
+    assert_int_equal(gj_bhist_accumulate(h, 3, b), GJ_OK);
     assert_int_equal(gj_bhist_result(h, "count", 20, count), GJ_OK);
     malloc_budget = realloc_budget = -1;
     assert_true(count[2] == 2.0 && count[10] == 2.0 && count[18] == 2.0);

@@ -25,10 +25,10 @@ static void head_on_collision(void **state)
     assert_true(collisions == 1.0);
     /* They touch at t = 1.5 (gap 3, closing at 2) and leave at +-0.9. */
     double out[2];
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_VX, 2, out), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_VX, 2, out), GJ_OK);
     gj_assert_close(out[0], -0.9, 1e-14);
     gj_assert_close(out[1], 0.9, 1e-14);
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_X, 2, out), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_X, 2, out), GJ_OK);
     gj_assert_close(out[0], 1.5 - 0.9 * 1.5, 1e-12);
     gj_assert_close(out[1], 3.5 + 0.9 * 1.5, 1e-12);
     assert_int_equal(gj_stepper_diagnostic(s, "time", &v), GJ_OK);
@@ -75,10 +75,10 @@ static void contact_memory_follows_ids_and_reset(void **state)
     for (int round = 0; round < 2; round++) {
         vx[ia] = 0.5;
         vx[ib] = -0.5;
-        assert_int_equal(gj_grains_set_field(g, GJ_FIELD_VX, 2, vx), GJ_OK);
+        assert_int_equal(gj_grains_set_column(g, GJ_COLUMN_VX, 2, vx), GJ_OK);
         assert_int_equal(gj_stepper_advance(s, g, 1), GJ_OK);
         assert_int_equal(gj_stepper_diagnostic(s, "collisions", &v), GJ_OK);
-        assert_int_equal(gj_grains_get_field(g, GJ_FIELD_VX, 2, vx), GJ_OK);
+        assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_VX, 2, vx), GJ_OK);
         if (round == 0) { /* the same contact: approach stopped, no rebound */
             assert_true(v == 0.0);
             gj_assert_close(vx[ia], 0.0, 1e-14);
@@ -135,9 +135,9 @@ static void run_with_progress(void **state)
     assert_true(steps == 14.0);
     assert_int_equal(gj_stepper_advance(s[1], g[1], 14), GJ_OK);
     double a[2], b[2];
-    for (int f = GJ_FIELD_X; f <= GJ_FIELD_W; f++) {
-        assert_int_equal(gj_grains_get_field(g[0], f, 2, a), GJ_OK);
-        assert_int_equal(gj_grains_get_field(g[1], f, 2, b), GJ_OK);
+    for (int f = GJ_COLUMN_X; f <= GJ_COLUMN_W; f++) {
+        assert_int_equal(gj_grains_get_column(g[0], f, 2, a), GJ_OK);
+        assert_int_equal(gj_grains_get_column(g[1], f, 2, b), GJ_OK);
         assert_memory_equal(a, b, sizeof a);
     }
     /* No callback: every is ignored; a callback needs every >= 1. */
@@ -221,7 +221,7 @@ static void free_scene(scene *sc)
 static double field(gj_grains *g, int f, size_t i)
 {
     double v[4];
-    assert_int_equal(gj_grains_get_field(g, f, 4, v), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, f, 4, v), GJ_OK);
     return v[i];
 }
 
@@ -230,11 +230,11 @@ static void slip_target_reverses_the_normal_velocity(void **state)
     (void)state;
     scene sc = falling_grain("slip");
     assert_int_equal(gj_stepper_advance(sc.s, sc.g, 200), GJ_OK); /* t = 6 */
-    gj_assert_close(field(sc.g, GJ_FIELD_VX, 0), 0.3, 1e-15);
-    gj_assert_close(field(sc.g, GJ_FIELD_VY, 0), 1.0, 1e-15);
-    gj_assert_close(field(sc.g, GJ_FIELD_W, 0), 0.0, 1e-15);
-    gj_assert_close(field(sc.g, GJ_FIELD_X, 0), 0.3 * 6.0, 1e-12);
-    gj_assert_close(field(sc.g, GJ_FIELD_Y, 0), 6.0 + 2.0, 1e-12); /* the exact reflection */
+    gj_assert_close(field(sc.g, GJ_COLUMN_VX, 0), 0.3, 1e-15);
+    gj_assert_close(field(sc.g, GJ_COLUMN_VY, 0), 1.0, 1e-15);
+    gj_assert_close(field(sc.g, GJ_COLUMN_W, 0), 0.0, 1e-15);
+    gj_assert_close(field(sc.g, GJ_COLUMN_X, 0), 0.3 * 6.0, 1e-12);
+    gj_assert_close(field(sc.g, GJ_COLUMN_Y, 0), 6.0 + 2.0, 1e-12); /* the exact reflection */
     free_scene(&sc);
 }
 
@@ -246,15 +246,15 @@ static void stick_target_freezes_then_grains_meet_it(void **state)
     uint32_t flags;
     assert_int_equal(gj_grains_get_flags(sc.g, 1, &flags), GJ_OK);
     assert_true(flags & GJ_GRAIN_FROZEN);
-    gj_assert_close(field(sc.g, GJ_FIELD_X, 0), 0.3 * 4.0, 1e-12); /* where it touched */
-    gj_assert_close(field(sc.g, GJ_FIELD_Y, 0), 6.0, 1e-12);
+    gj_assert_close(field(sc.g, GJ_COLUMN_X, 0), 0.3 * 4.0, 1e-12); /* where it touched */
+    gj_assert_close(field(sc.g, GJ_COLUMN_Y, 0), 6.0, 1e-12);
     /* A second grain falls straight onto it and bounces with -eps v. */
     double x = 1.2, y = 12, vx = 0, vy = -1, r = 1;
     assert_int_equal(gj_grains_add(sc.g, 1, &x, &y, &vx, &vy, NULL, &r, NULL), GJ_OK);
     assert_int_equal(gj_stepper_advance(sc.s, sc.g, 200), GJ_OK);
-    gj_assert_close(field(sc.g, GJ_FIELD_VY, 1), 0.9, 1e-14);
-    gj_assert_close(field(sc.g, GJ_FIELD_VX, 1), 0.0, 1e-14);
-    gj_assert_close(field(sc.g, GJ_FIELD_Y, 0), 6.0, 1e-12); /* the frozen one stays */
+    gj_assert_close(field(sc.g, GJ_COLUMN_VY, 1), 0.9, 1e-14);
+    gj_assert_close(field(sc.g, GJ_COLUMN_VX, 1), 0.0, 1e-14);
+    gj_assert_close(field(sc.g, GJ_COLUMN_Y, 0), 6.0, 1e-12); /* the frozen one stays */
     free_scene(&sc);
 }
 
@@ -266,9 +266,9 @@ static void frictional_target_follows_the_rule(void **state)
     assert_int_equal(gj_boundary_set(sc.b, "mu_t", INFINITY), GJ_OK);
     assert_int_equal(gj_stepper_advance(sc.s, sc.g, 200), GJ_OK);
     /* Sticking on a wall, disc (m_t = m/3): v_t' = 2 v_t / 3, w' = -2 v_t / (3 r). */
-    gj_assert_close(field(sc.g, GJ_FIELD_VY, 0), 0.5, 1e-14);
-    gj_assert_close(field(sc.g, GJ_FIELD_VX, 0), 0.2, 1e-14);
-    gj_assert_close(field(sc.g, GJ_FIELD_W, 0), -0.2, 1e-14);
+    gj_assert_close(field(sc.g, GJ_COLUMN_VY, 0), 0.5, 1e-14);
+    gj_assert_close(field(sc.g, GJ_COLUMN_VX, 0), 0.2, 1e-14);
+    gj_assert_close(field(sc.g, GJ_COLUMN_W, 0), -0.2, 1e-14);
     free_scene(&sc);
 }
 
@@ -284,9 +284,9 @@ static double worst_everywhere(gj_grains *g, gj_target *t)
     double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *r = malloc(n * sizeof *r);
     double *d = malloc(n * sizeof *d);
     assert_true(x && y && r && d);
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_X, n, x), GJ_OK);
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_Y, n, y), GJ_OK);
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_R, n, r), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_X, n, x), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_Y, n, y), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_R, n, r), GJ_OK);
     assert_int_equal(gj_target_distance_array(t, n, x, y, d, NULL, NULL), GJ_OK);
     double worst = 0;
     for (size_t i = 0; i < n; i++) {
@@ -376,7 +376,7 @@ static void drift_overflow_is_an_error(void **state)
     gj_assert_fails(gj_stepper_advance(s, g, 1), GJ_ERR_NUMERIC, gj_stepper_errmsg(s),
                     "position overflowed in the drift");
     double after[2];
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_X, 2, after), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_X, 2, after), GJ_OK);
     assert_true(after[0] == 0 && after[1] == 10);
     double steps;
     assert_int_equal(gj_stepper_diagnostic(s, "steps", &steps), GJ_OK);
@@ -417,7 +417,7 @@ static void outflow_bookkeeping(void **state)
     size_t count;
     assert_int_equal(gj_grains_count(sc.g, &count), GJ_OK);
     double y[64];
-    assert_int_equal(gj_grains_get_field(sc.g, GJ_FIELD_Y, 64, y), GJ_OK);
+    assert_int_equal(gj_grains_get_column(sc.g, GJ_COLUMN_Y, 64, y), GJ_OK);
     for (size_t i = 0; i < count; i++) assert_true(y[i] >= -20.0);
     free_scene(&sc);
 }
@@ -483,11 +483,11 @@ static void reflecting_walls(void **state)
     if (uy < 0) uy += 10.0;
     double ex = 1.0 + (ux <= 8.0 ? ux : 16.0 - ux), ey = -2.0 + (uy <= 5.0 ? uy : 10.0 - uy);
     double got[5];
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_X, 1, &got[0]), GJ_OK);
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_Y, 1, &got[1]), GJ_OK);
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_VX, 1, &got[2]), GJ_OK);
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_VY, 1, &got[3]), GJ_OK);
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_W, 1, &got[4]), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_X, 1, &got[0]), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_Y, 1, &got[1]), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_VX, 1, &got[2]), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_VY, 1, &got[3]), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_W, 1, &got[4]), GJ_OK);
     gj_assert_close(got[0], ex, 1e-11);
     gj_assert_close(got[1], ey, 1e-11);
     assert_true(fabs(got[2]) == 1.7 && fabs(got[3]) == 0.9 && got[4] == 0.3);
@@ -515,8 +515,8 @@ static void reflecting_walls(void **state)
     assert_int_equal(gj_grains_kinetic_energy(g, &e0, &rot), GJ_OK);
     assert_int_equal(gj_stepper_advance(s, g, 4000), GJ_OK);
     assert_int_equal(gj_grains_kinetic_energy(g, &e1, &rot), GJ_OK);
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_X, 200, gx), GJ_OK);
-    assert_int_equal(gj_grains_get_field(g, GJ_FIELD_Y, 200, gy), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_X, 200, gx), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, GJ_COLUMN_Y, 200, gy), GJ_OK);
     for (int k = 0; k < 200; k++) {
         assert_true(gx[k] - gr[k] >= -1e-12 && gx[k] + gr[k] <= 60.0 + 1e-12);
         assert_true(gy[k] - gr[k] >= -3.0 - 1e-12 && gy[k] + gr[k] <= 57.0 + 1e-12);

@@ -22,7 +22,7 @@ typedef struct {
 
 static void get(gj_grains *g, int field, size_t n, double *out)
 {
-    assert_int_equal(gj_grains_get_field(g, field, n, out), GJ_OK);
+    assert_int_equal(gj_grains_get_column(g, field, n, out), GJ_OK);
 }
 
 /* All fields finite. */
@@ -32,7 +32,7 @@ static void assert_finite(gj_grains *g)
     assert_int_equal(gj_grains_count(g, &n), GJ_OK);
     double *v = malloc((n ? n : 1) * sizeof *v);
     assert_non_null(v);
-    for (int f = GJ_FIELD_X; f <= GJ_FIELD_W; f++) {
+    for (int f = GJ_COLUMN_X; f <= GJ_COLUMN_W; f++) {
         get(g, f, n, v);
         for (size_t i = 0; i < n; i++)
             if (!isfinite(v[i])) {
@@ -86,7 +86,7 @@ static void run_checked(gj_stepper *s, gj_grains *g, gj_jet *jet, uint64_t steps
             }
             uint64_t injected;
             size_t n;
-            assert_int_equal(gj_jet_injected(jet, &injected), GJ_OK);
+            assert_int_equal(gj_jet_injected_count(jet, &injected), GJ_OK);
             assert_int_equal(gj_grains_count(g, &n), GJ_OK);
             assert_int_equal(gj_stepper_diagnostic(s, "deleted_total", &deleted), GJ_OK);
             assert_true((double)injected == (double)n + deleted);
@@ -233,11 +233,11 @@ static void touching_at_rest(void **state)
         assert_int_equal(gj_stepper_set(s, "dt", 0.125), GJ_OK);
         assert_int_equal(gj_stepper_advance(s, g, 64), GJ_OK);
         double out[N];
-        get(g, GJ_FIELD_VX, N, out);
+        get(g, GJ_COLUMN_VX, N, out);
         for (int k = 0; k < N; k++) assert_true(out[k] == vx[k]);
-        get(g, GJ_FIELD_X, N, out);
+        get(g, GJ_COLUMN_X, N, out);
         for (int k = 0; k < N; k++) assert_true(out[k] == x[k] + 64 * 0.125 * vx[k]);
-        get(g, GJ_FIELD_W, N, out);
+        get(g, GJ_COLUMN_W, N, out);
         for (int k = 0; k < N; k++) assert_true(out[k] == 0.0);
         gj_stepper_destroy(s);
         gj_grains_destroy(g);
@@ -265,15 +265,15 @@ static void pressed_to_jamming(void **state)
         double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y);
         double *vx = malloc(n * sizeof *vx), *vy = malloc(n * sizeof *vy);
         assert_true(x && y && vx && vy);
-        get(g, GJ_FIELD_X, n, x);
-        get(g, GJ_FIELD_Y, n, y);
+        get(g, GJ_COLUMN_X, n, x);
+        get(g, GJ_COLUMN_Y, n, y);
         double c = 0.5 * a * (double)side;
         for (size_t k = 0; k < n; k++) {
             vx[k] = -(x[k] - c) / c;
             vy[k] = -(y[k] - c) / c;
         }
-        assert_int_equal(gj_grains_set_field(g, GJ_FIELD_VX, n, vx), GJ_OK);
-        assert_int_equal(gj_grains_set_field(g, GJ_FIELD_VY, n, vy), GJ_OK);
+        assert_int_equal(gj_grains_set_column(g, GJ_COLUMN_VX, n, vx), GJ_OK);
+        assert_int_equal(gj_grains_set_column(g, GJ_COLUMN_VY, n, vy), GJ_OK);
         run_checked(s, g, NULL, 600, STRESS_OVERLAP, &st);
         free(x);
         free(y);
@@ -329,9 +329,9 @@ static void target_surrounded(void **state)
             double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *r = malloc(n * sizeof *r);
             double *d = malloc(n * sizeof *d);
             assert_true(x && y && r && d);
-            get(g, GJ_FIELD_X, n, x);
-            get(g, GJ_FIELD_Y, n, y);
-            get(g, GJ_FIELD_R, n, r);
+            get(g, GJ_COLUMN_X, n, x);
+            get(g, GJ_COLUMN_Y, n, y);
+            get(g, GJ_COLUMN_R, n, r);
             assert_int_equal(gj_target_distance_array(t, n, x, y, d, NULL, NULL), GJ_OK);
             for (size_t k = 0; k < n; k++) assert_true(d[k] >= r[k] * (1.0 - STRESS_OVERLAP));
             free(x);
@@ -389,7 +389,7 @@ static void million_step_jet(void **state)
     uint64_t injected;
     double deleted;
     size_t n;
-    assert_int_equal(gj_jet_injected(jet, &injected), GJ_OK);
+    assert_int_equal(gj_jet_injected_count(jet, &injected), GJ_OK);
     assert_int_equal(gj_stepper_diagnostic(s, "deleted_total", &deleted), GJ_OK);
     assert_int_equal(gj_grains_count(g, &n), GJ_OK);
     printf("small jet (D_j = 8 diameters, stick): %llu steps, %llu injected, %zu in the domain, "

@@ -323,7 +323,7 @@ static void bad_input(void **state)
                     gj_target_errmsg(t), "y must be finite, got inf");
     gj_assert_fails(gj_target_distance(t, 0, 0, NULL, &nx, &ny), GJ_ERR_NULL, gj_target_errmsg(t),
                     "distance must not be NULL");
-    assert_true(d == 7 && nx == 7 && ny == 7);
+    assert_true(isnan(d) && isnan(nx) && isnan(ny)); /* a failure's outputs are NaN */
     gj_assert_fails(gj_target_bounds(t, &b, NULL, &b, &b), GJ_ERR_NULL, gj_target_errmsg(t), "ymin");
     /* Parameters: sizes > 0, a shape among the three. */
     gj_assert_fails(gj_target_set(t, "width", 0), GJ_ERR_INVALID, gj_target_errmsg(t),
@@ -343,7 +343,7 @@ static void bad_input(void **state)
     assert_int_equal(gj_target_set(t, "cx", 1.5e308), GJ_OK);
     gj_assert_fails(gj_target_distance(t, -1.5e308, 0, &d, &nx, &ny), GJ_ERR_NUMERIC,
                     gj_target_errmsg(t), "overflows");
-    assert_true(d == 7);
+    assert_true(isnan(d)); /* a failure's output is NaN */
     double px[] = {0, -1.5e308}, py[] = {0, 0}, pd[2] = {5, 5};
     gj_assert_fails(gj_target_distance_array(t, 2, px, py, pd, NULL, NULL), GJ_ERR_NUMERIC,
                     gj_target_errmsg(t), "point 1");

@@ -546,7 +546,7 @@ static void grains_appended_large(const char *encoding)
     double *f[8], *vec = malloc(3 * n * sizeof *vec);
     for (int k = 0; k < 8; k++) {
         f[k] = malloc(n * sizeof *f[k]);
-        assert_int_equal(gj_grains_get_field(g, k, n, f[k]), GJ_OK);
+        assert_int_equal(gj_grains_get_column(g, k, n, f[k]), GJ_OK);
     }
     uint64_t *ids = malloc(n * sizeof *ids);
     uint32_t *flags = malloc(n * sizeof *flags);
@@ -558,20 +558,20 @@ static void grains_appended_large(const char *encoding)
     char piece[128];
     snprintf(piece, sizeof piece, "<Piece NumberOfPoints=\"%zu\" NumberOfVerts=\"%zu\"", n, n);
     assert_non_null(strstr(buf, piece));
-    check_block(buf, &a, "radius", f[GJ_FIELD_R], n * sizeof(double));
-    check_block(buf, &a, "spin", f[GJ_FIELD_W], n * sizeof(double));
-    check_block(buf, &a, "mass", f[GJ_FIELD_M], n * sizeof(double));
+    check_block(buf, &a, "radius", f[GJ_COLUMN_R], n * sizeof(double));
+    check_block(buf, &a, "spin", f[GJ_COLUMN_W], n * sizeof(double));
+    check_block(buf, &a, "mass", f[GJ_COLUMN_M], n * sizeof(double));
     check_block(buf, &a, "flags", flags, n * sizeof *flags);
     check_block(buf, &a, "id", ids, n * sizeof *ids);
     for (size_t i = 0; i < n; i++) {
-        vec[3 * i] = f[GJ_FIELD_VX][i];
-        vec[3 * i + 1] = f[GJ_FIELD_VY][i];
+        vec[3 * i] = f[GJ_COLUMN_VX][i];
+        vec[3 * i + 1] = f[GJ_COLUMN_VY][i];
         vec[3 * i + 2] = 0.0;
     }
     check_block(buf, &a, "velocity", vec, 3 * n * sizeof *vec);
     for (size_t i = 0; i < n; i++) {
-        vec[3 * i] = f[GJ_FIELD_X][i];
-        vec[3 * i + 1] = f[GJ_FIELD_Y][i];
+        vec[3 * i] = f[GJ_COLUMN_X][i];
+        vec[3 * i + 1] = f[GJ_COLUMN_Y][i];
     }
     check_block(buf, &a, "Points", vec, 3 * n * sizeof *vec);
     for (size_t i = 0; i < n; i++) seq[i] = (int64_t)i;
@@ -674,7 +674,7 @@ static void field_ascii_exact(void **state)
     rm_dir(dir);
 }
 
-/* A 7 x 5 grid with many grains: the blocks are gj_field_data's values bit
+/* A 7 x 5 grid with many grains: the blocks are gj_field_result's values bit
  * for bit (NaN in the empty cells included); origin and spacing exact. */
 static void field_appended_exact(const char *encoding)
 {
@@ -701,8 +701,8 @@ static void field_appended_exact(const char *encoding)
     const uint64_t frames = 2;
     check_block(buf, &a, "frames", &frames, sizeof frames);
     double vx[35], vy[35], vec[105], v[35];
-    assert_int_equal(gj_field_data(f, "vx", 35, vx), GJ_OK);
-    assert_int_equal(gj_field_data(f, "vy", 35, vy), GJ_OK);
+    assert_int_equal(gj_field_result(f, "vx", 35, vx), GJ_OK);
+    assert_int_equal(gj_field_result(f, "vy", 35, vy), GJ_OK);
     int empty = 0;
     for (int k = 0; k < 35; k++) {
         vec[3 * k] = vx[k];
@@ -714,7 +714,7 @@ static void field_appended_exact(const char *encoding)
     check_block(buf, &a, "velocity", vec, sizeof vec);
     const char *scalars[] = {"speed_l1", "grain_speed_l1", "phi", "samples"};
     for (int s = 0; s < 4; s++) {
-        assert_int_equal(gj_field_data(f, scalars[s], 35, v), GJ_OK);
+        assert_int_equal(gj_field_result(f, scalars[s], 35, v), GJ_OK);
         check_block(buf, &a, scalars[s], v, sizeof v);
     }
     free(buf);
@@ -731,7 +731,7 @@ static void field_exact(void **state)
 }
 
 /* The small field in base64: its six arrays inline, field data first, each
- * decoded to gj_field_data's values (samples {1, 0}, the last, included). */
+ * decoded to gj_field_result's values (samples {1, 0}, the last, included). */
 static void field_base64_small(void **state)
 {
     (void)state;
@@ -770,12 +770,12 @@ static void field_base64_small(void **state)
     check_block(buf, &a, "phi", phi, sizeof phi);
     check_block(buf, &a, "frames", &frames, sizeof frames);
     double v[6];
-    assert_int_equal(gj_field_data(f, "vx", 2, v), GJ_OK); /* the field's own NaN bits */
+    assert_int_equal(gj_field_result(f, "vx", 2, v), GJ_OK); /* the field's own NaN bits */
     assert_true(isnan(v[1]));
     double vel[6];
     memcpy(vel, velocity, sizeof vel);
     vel[3] = v[1];
-    assert_int_equal(gj_field_data(f, "vy", 2, v), GJ_OK);
+    assert_int_equal(gj_field_result(f, "vy", 2, v), GJ_OK);
     vel[4] = v[1];
     check_block(buf, &a, "velocity", vel, sizeof vel);
     free(buf);
