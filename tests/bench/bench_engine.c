@@ -10,12 +10,9 @@
 #include <time.h>
 
 #include "bench_util.h"
+#include "gj_rng.h"
 
-static uint64_t state = 1;
-static double uniform(void)
-{
-    return bench_uniform(&state);
-}
+static rng R = {1};
 
 #define now bench_now
 
@@ -51,10 +48,10 @@ static int bench(size_t n)
     uint64_t *ids = malloc(n * sizeof *ids);
     if (!x || !y || !r || !vy || !d || !nx || !ny || !ids) return 1;
     for (size_t i = 0; i < n; i++) {
-        x[i] = width * (uniform() - 0.5);
-        y[i] = 60.0 + height * uniform();
-        r[i] = 0.8 + 0.4 * uniform();
-        vy[i] = -1.0 + 0.1 * (uniform() - 0.5);
+        x[i] = width * (uniform(&R) - 0.5);
+        y[i] = 60.0 + height * uniform(&R);
+        r[i] = 0.8 + 0.4 * uniform(&R);
+        vy[i] = -1.0 + 0.1 * (uniform(&R) - 0.5);
     }
     gj_grains *g;
     CHECK(gj_grains_create(&g));

@@ -43,18 +43,11 @@
 
 #include "bench_util.h"
 #include "engine/cells.h"
+#include "gj_rng.h"
 #include "source/pack.h"
 
-static uint64_t rng_state = 20261214;
-static double uniform01(void)
-{
-    return bench_uniform_open(&rng_state);
-}
+static rng R = {20261214};
 #define now bench_now
-static double gauss(void)
-{
-    return sqrt(-2.0 * log(uniform01())) * cos(6.283185307179586 * uniform01());
-}
 
 #define CHECK(call)                                                          \
     do {                                                                     \
@@ -128,13 +121,13 @@ static void block_packing(double *x, double *y, double *r, double *length)
     }
     double area = 0.0;
     for (size_t k = 0; k < BLOCK; k++) {
-        r[k] = 0.8 + 0.4 * uniform01();
+        r[k] = 0.8 + 0.4 * uniform_open(&R);
         area += 3.141592653589793 * r[k] * r[k];
     }
     *length = area / (PHI * WIDTH);
     for (size_t k = 0; k < BLOCK; k++) {
-        x[k] = WIDTH * uniform01();
-        y[k] = *length * uniform01();
+        x[k] = WIDTH * uniform_open(&R);
+        y[k] = *length * uniform_open(&R);
     }
     gj_pack_stats ps;
     double t0 = now();
@@ -198,11 +191,11 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
     /* The same noise for every run; GJ_BENCH_NOISE_SEED picks another
      * realisation of it (the spread of the overlap over realisations). */
     const char *noise_seed = getenv("GJ_BENCH_NOISE_SEED");
-    rng_state = noise_seed != NULL ? strtoull(noise_seed, NULL, 10) : 7;
+    R.s = noise_seed != NULL ? strtoull(noise_seed, NULL, 10) : 7;
     for (size_t k = 0; k < n; k++) {
         y[k] += -1.2 - ymin; /* the lowest grain 0.1 above the target's top at -1.3 */
-        vx[k] = 0.1 * gauss();
-        vy[k] = -1.0 + 0.1 * gauss();
+        vx[k] = 0.1 * normal(&R);
+        vy[k] = -1.0 + 0.1 * normal(&R);
     }
     int frictionless = strcmp(variant, "frictionless") == 0;
     int no_target = strcmp(variant, "no_target") == 0;
@@ -336,15 +329,15 @@ static void run_gas(double dt, int sweeps, double *energy_error, double *z_error
     double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *vx = malloc(n * sizeof *vx),
            *vy = malloc(n * sizeof *vy), *r = malloc(n * sizeof *r);
     if (!x || !y || !vx || !vy || !r) exit(1);
-    rng_state = 11;
+    R.s = 11;
     double mx = 0, my = 0;
     for (size_t k = 0; k < n; k++) {
         size_t row = k / side, col = k % side;
         x[k] = a * ((double)col + (row % 2 ? 0.5 : 0.0));
         y[k] = a * 0.8660254037844386 * (double)row;
         r[k] = 1.0;
-        vx[k] = gauss();
-        vy[k] = gauss();
+        vx[k] = normal(&R);
+        vy[k] = normal(&R);
         mx += vx[k];
         my += vy[k];
     }

@@ -11,12 +11,9 @@
 #include <time.h>
 
 #include "bench_util.h"
+#include "gj_rng.h"
 
-static uint64_t state = 1;
-static double uniform01(void)
-{
-    return bench_uniform(&state);
-}
+static rng R = {1};
 
 #define now bench_now
 
@@ -26,7 +23,7 @@ static int run(size_t n, double phi, int steps)
            *vy = malloc(n * sizeof *vy), *r = malloc(n * sizeof *r);
     double area = 0;
     for (size_t k = 0; k < n; k++) {
-        r[k] = 0.8 + 0.4 * uniform01();
+        r[k] = 0.8 + 0.4 * uniform(&R);
         area += 3.141592653589793 * r[k] * r[k];
     }
     size_t rows = 2 * (size_t)ceil(sqrt((double)n / 3.4641016)), cols = (n + rows - 1) / rows;
@@ -39,7 +36,7 @@ static int run(size_t n, double phi, int steps)
         size_t row = k / cols, col = k % cols;
         x[k] = a * ((double)col + (row % 2 ? 0.5 : 0.0));
         y[k] = a * 0.8660254037844386 * (double)row;
-        double ang = 6.283185307179586 * uniform01();
+        double ang = 6.283185307179586 * uniform(&R);
         vx[k] = 1.4142 * cos(ang);
         vy[k] = 1.4142 * sin(ang);
     }

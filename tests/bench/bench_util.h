@@ -1,9 +1,8 @@
-/* What the benchmark programs share: a monotonic clock and a small seeded
- * generator (splitmix64), so that every run draws the same scene. */
+/* What the benchmark programs share: a monotonic clock (their seeded
+ * stream is the tests' one, gj_rng.h). */
 #ifndef GJ_TESTS_BENCH_UTIL_H
 #define GJ_TESTS_BENCH_UTIL_H
 
-#include <stdint.h>
 #include <stdlib.h>
 #include <time.h>
 
@@ -17,26 +16,6 @@ static inline double bench_now(void)
     struct timespec t;
     clock_gettime(cpu ? CLOCK_THREAD_CPUTIME_ID : CLOCK_MONOTONIC, &t);
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static inline uint64_t bench_splitmix(uint64_t *state)
-{
-    uint64_t z = (*state += UINT64_C(0x9E3779B97F4A7C15));
-    z = (z ^ (z >> 30)) * UINT64_C(0xBF58476D1CE4E5B9);
-    z = (z ^ (z >> 27)) * UINT64_C(0x94D049BB133111EB);
-    return z ^ (z >> 31);
-}
-
-/* Uniform on [0, 1). */
-static inline double bench_uniform(uint64_t *state)
-{
-    return (double)(bench_splitmix(state) >> 11) * 0x1p-53;
-}
-
-/* Uniform on (0, 1): safe for log(). */
-static inline double bench_uniform_open(uint64_t *state)
-{
-    return ((double)(bench_splitmix(state) >> 11) + 0.5) * 0x1p-53;
 }
 
 #endif

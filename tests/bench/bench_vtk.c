@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "bench_util.h"
+#include "gj_rng.h"
 
 static int cmp(const void *a, const void *b)
 {
@@ -73,14 +74,14 @@ int main(int argc, char **argv)
      * 600 x 600 square, velocities of order 1, every 50th grain frozen. */
     double *a = malloc(6 * n * sizeof *a);
     if (a == NULL) return 1;
-    uint64_t s = 1;
+    rng s = {1};
     for (size_t i = 0; i < n; i++) {
-        a[i] = 600.0 * bench_uniform(&s) - 300.0;
-        a[n + i] = 600.0 * bench_uniform(&s);
-        a[2 * n + i] = bench_uniform(&s) - 0.5;
-        a[3 * n + i] = -bench_uniform(&s);
-        a[4 * n + i] = 0.1 * (bench_uniform(&s) - 0.5);
-        a[5 * n + i] = 0.8 + 0.4 * bench_uniform(&s);
+        a[i] = 600.0 * uniform(&s) - 300.0;
+        a[n + i] = 600.0 * uniform(&s);
+        a[2 * n + i] = uniform(&s) - 0.5;
+        a[3 * n + i] = -uniform(&s);
+        a[4 * n + i] = 0.1 * (uniform(&s) - 0.5);
+        a[5 * n + i] = 0.8 + 0.4 * uniform(&s);
     }
     if (gj_grains_add(g, n, a, a + n, a + 2 * n, a + 3 * n, a + 4 * n, a + 5 * n, NULL)) return 1;
     free(a);
