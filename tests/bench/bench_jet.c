@@ -43,6 +43,7 @@
 
 #include "bench_util.h"
 #include "engine/cells.h"
+#include "gj_gas.h"
 #include "gj_rng.h"
 #include "source/pack.h"
 
@@ -322,36 +323,19 @@ static double luding_Z(double phi)
  * sweep budget. */
 static void run_gas(double dt, int sweeps, double *energy_error, double *z_error)
 {
-    const size_t side = 40, n = side * side;
     const double phi = 0.5;
-    double a = sqrt(3.141592653589793 / (phi * 0.8660254037844386));
-    double lx = a * (double)side, ly = a * 0.8660254037844386 * (double)side;
-    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *vx = malloc(n * sizeof *vx),
-           *vy = malloc(n * sizeof *vy), *r = malloc(n * sizeof *r);
-    if (!x || !y || !vx || !vy || !r) exit(1);
-    R.s = 11;
-    double mx = 0, my = 0;
-    for (size_t k = 0; k < n; k++) {
-        size_t row = k / side, col = k % side;
-        x[k] = a * ((double)col + (row % 2 ? 0.5 : 0.0));
-        y[k] = a * 0.8660254037844386 * (double)row;
-        r[k] = 1.0;
-        vx[k] = normal(&R);
-        vy[k] = normal(&R);
-        mx += vx[k];
-        my += vy[k];
-    }
-    for (size_t k = 0; k < n; k++) {
-        vx[k] -= mx / (double)n;
-        vy[k] -= my / (double)n;
-    }
+    const gj_gas_options o = {.n = 1600, .lattice = GJ_GAS_TRIANGULAR, .cols = 40, .phi = phi,
+                              .r_min = 1.0, .velocities = GJ_GAS_GAUSSIAN, .speed = 1.0,
+                              .momentum = GJ_GAS_ZERO_COUNT};
+    const size_t n = o.n;
+    gj_gas shape;
     gj_grains *g;
     gj_stepper *s;
-    CHECK(gj_grains_create(&g));
-    CHECK(gj_grains_add(g, n, x, y, vx, vy, NULL, r, NULL));
+    R.s = 11;
+    CHECK(gj_gas_make(&o, &R, &g, &shape));
     CHECK(gj_stepper_create(&s));
-    CHECK(gj_stepper_set(s, "box_x", lx));
-    CHECK(gj_stepper_set(s, "box_y", ly));
+    CHECK(gj_stepper_set(s, "box_x", shape.box_x));
+    CHECK(gj_stepper_set(s, "box_y", shape.box_y));
     CHECK(gj_stepper_set(s, "dt", dt));
     CHECK(gj_stepper_set(s, "eps", 1.0));
     CHECK(gj_stepper_set(s, "mu", 0.0));
@@ -381,11 +365,6 @@ static void run_gas(double dt, int sweeps, double *energy_error, double *z_error
     *z_error = Z / luding_Z(phi) - 1.0;
     gj_stepper_destroy(s);
     gj_grains_destroy(g);
-    free(x);
-    free(y);
-    free(vx);
-    free(vy);
-    free(r);
 }
 
 static double peak_rss_mib(void)

@@ -11,41 +11,29 @@
 #include <time.h>
 
 #include "bench_util.h"
-#include "gj_rng.h"
-
-static rng R = {1};
+#include "gj_gas.h"
 
 #define now bench_now
 
 static int run(size_t n, double phi, int steps)
 {
-    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *vx = malloc(n * sizeof *vx),
-           *vy = malloc(n * sizeof *vy), *r = malloc(n * sizeof *r);
-    double area = 0;
-    for (size_t k = 0; k < n; k++) {
-        r[k] = 0.8 + 0.4 * uniform(&R);
-        area += 3.141592653589793 * r[k] * r[k];
-    }
-    size_t rows = 2 * (size_t)ceil(sqrt((double)n / 3.4641016)), cols = (n + rows - 1) / rows;
-    double a = sqrt(area / (phi * (double)cols * (double)rows * 0.8660254));
-    if (a < 2.4) {
+    /* |v| = sqrt 2: T = 1. */
+    const gj_gas_options opts = {.n = n, .lattice = GJ_GAS_TRIANGULAR, .phi = phi, .r_min = 0.8,
+                                 .r_max = 1.2, .velocities = GJ_GAS_FIXED_SPEED,
+                                 .speed = 1.4142};
+    rng R = {1};
+    gj_gas shape;
+    gj_grains *g;
+    if (gj_gas_make(&opts, &R, &g, &shape)) return 1;
+    if (shape.spacing < 2.4) {
         fprintf(stderr, "phi %g too high for the lattice\n", phi);
+        gj_grains_destroy(g);
         return 1;
     }
-    for (size_t k = 0; k < n; k++) {
-        size_t row = k / cols, col = k % cols;
-        x[k] = a * ((double)col + (row % 2 ? 0.5 : 0.0));
-        y[k] = a * 0.8660254037844386 * (double)row;
-        double ang = 6.283185307179586 * uniform(&R);
-        vx[k] = 1.4142 * cos(ang);
-        vy[k] = 1.4142 * sin(ang);
-    }
-    gj_grains *g;
     gj_stepper *s;
-    if (gj_grains_create(&g) || gj_stepper_create(&s)) return 1;
-    if (gj_grains_add(g, n, x, y, vx, vy, NULL, r, NULL)) return 1;
-    gj_stepper_set(s, "box_x", (double)cols * a);
-    gj_stepper_set(s, "box_y", (double)rows * a * 0.8660254037844386);
+    if (gj_stepper_create(&s)) return 1;
+    gj_stepper_set(s, "box_x", shape.box_x);
+    gj_stepper_set(s, "box_y", shape.box_y);
     gj_stepper_set(s, "dt", 0.02);
     gj_stepper_set(s, "eps", 0.9);
     gj_stepper_set(s, "mu", 0.5);
@@ -64,11 +52,6 @@ static int run(size_t n, double phi, int steps)
            0.02 * steps / t, 2.0 * collisions / (double)n / (0.02 * steps), maxo);
     gj_stepper_destroy(s);
     gj_grains_destroy(g);
-    free(x);
-    free(y);
-    free(vx);
-    free(vy);
-    free(r);
     return 0;
 }
 

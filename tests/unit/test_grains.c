@@ -3,6 +3,7 @@
  * input. The layout-level checks (pointer stability, the invariant checker
  * under random operation sequences) are in test_engine_internal.c. */
 #include "gj_test.h"
+#include "gj_gas.h"
 #include "gj_rng.h"
 #include <stdlib.h>
 #include <granjet/granjet.h>
@@ -544,38 +545,28 @@ static void morton_keys(gj_grains *g, double cell, uint64_t *keys)
     free(y);
 }
 
-/* A square lattice of side k (spacing 2), added in a shuffled order, with
- * every quantity distinct so that identity can be checked. */
+/* A square lattice of side k (spacing 2, jittered by 0.2), added in a
+ * shuffled order, with every quantity distinct so that identity can be
+ * checked. */
 static gj_grains *shuffled_lattice(size_t k, rng *R)
 {
-    size_t n = k * k;
-    size_t *order = malloc(n * sizeof *order);
-    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *vx = malloc(n * sizeof *vx);
-    double *vy = malloc(n * sizeof *vy), *w = malloc(n * sizeof *w), *r = malloc(n * sizeof *r);
-    assert_true(order && x && y && vx && vy && w && r);
-    for (size_t i = 0; i < n; i++) order[i] = i;
-    for (size_t i = n - 1; i > 0; i--) {
-        size_t j = (size_t)(next_u64(R) % (i + 1)), t = order[i];
-        order[i] = order[j];
-        order[j] = t;
-    }
-    for (size_t i = 0; i < n; i++) {
-        x[i] = 2.0 * (double)(order[i] % k) + 1.0 + between(R, -0.2, 0.2);
-        y[i] = 2.0 * (double)(order[i] / k) + 1.0 + between(R, -0.2, 0.2);
-        vx[i] = between(R, -1, 1);
-        vy[i] = between(R, -1, 1);
-        w[i] = between(R, -1, 1);
-        r[i] = between(R, 0.8, 1.0);
+    const gj_gas_options o = {.n = k * k, .cols = k, .spacing = 2.0, .centred = 1, .jitter = 0.2,
+                              .r_min = 0.8, .r_max = 1.0, .velocities = GJ_GAS_UNIFORM,
+                              .speed = 1.0, .spin = 1.0};
+    gj_gas gas;
+    assert_int_equal(gj_gas_fill(&gas, &o, R), GJ_OK);
+    double *f[6] = {gas.x, gas.y, gas.vx, gas.vy, gas.w, gas.r};
+    for (size_t i = gas.n - 1; i > 0; i--) {
+        size_t j = below(R, i + 1);
+        for (int c = 0; c < 6; c++) {
+            double t = f[c][i];
+            f[c][i] = f[c][j];
+            f[c][j] = t;
+        }
     }
     gj_grains *g = new_grains();
-    assert_int_equal(gj_grains_add(g, n, x, y, vx, vy, w, r, NULL), GJ_OK);
-    free(order);
-    free(x);
-    free(y);
-    free(vx);
-    free(vy);
-    free(w);
-    free(r);
+    assert_int_equal(gj_gas_add(&gas, &o, g), GJ_OK);
+    gj_gas_free(&gas);
     return g;
 }
 
@@ -637,7 +628,7 @@ static void sort_keeps_identity(void **state)
     for (size_t i = 1; i < m; i++) assert_true(keys[i - 1] <= keys[i]);
     /* Neighbours in space are close in index: a shuffled lattice has them
      * ~n/3 apart; Z-order keeps the mean gap within a few rows' worth of a
-     * 40 x 40 lattice (measured 21 against 463 shuffled; bound 10% of n). */
+     * 40 x 40 lattice (measured 20 against 451 shuffled; bound 10% of n). */
     double gap_after = neighbour_index_gap(g);
     print_message("mean neighbour index gap: %.1f shuffled, %.1f sorted (n = %zu)\n", gap_before,
                   gap_after, m);

@@ -7,15 +7,10 @@
 
 #include "engine/grains_internal.h"
 #include "engine/timestep.h"
+#include "gj_gas.h"
+#include "gj_rng.h"
 
-static uint64_t rng = 0xB7E151628AED2A6BULL;
-static double uniform(void)
-{
-    rng ^= rng << 13;
-    rng ^= rng >> 7;
-    rng ^= rng << 17;
-    return (double)(rng >> 11) / 9007199254740992.0;
-}
+static rng R = {0xB7E151628AED2A6BULL};
 
 /* The continuous-time answer for two discs: fly to contact, apply the rule
  * of doc/theory.md, section 2, at the touching normal, fly on to time T. */
@@ -68,15 +63,17 @@ static void binary_collision_is_exact(void **state)
     (void)state;
     double worst = 0;
     for (int trial = 0; trial < 400; trial++) {
-        double r[2] = {0.8 + 0.4 * uniform(), 0.8 + 0.4 * uniform()};
-        double x[2] = {0, 4 + 2 * uniform()}, y[2] = {0, (r[0] + r[1]) * (1.8 * uniform() - 0.9)};
-        double vx[2] = {1 + uniform(), -uniform()}, vy[2] = {0.2 * uniform() - 0.1, 0.2 * uniform() - 0.1};
-        double w[2] = {uniform() - 0.5, uniform() - 0.5};
-        double eps = uniform(), mu = trial % 4 == 0 ? 0.0 : uniform();
+        double r[2] = {0.8 + 0.4 * uniform(&R), 0.8 + 0.4 * uniform(&R)};
+        double x[2] = {0, 4 + 2 * uniform(&R)};
+        double y[2] = {0, (r[0] + r[1]) * (1.8 * uniform(&R) - 0.9)};
+        double vx[2] = {1 + uniform(&R), -uniform(&R)};
+        double vy[2] = {0.2 * uniform(&R) - 0.1, 0.2 * uniform(&R) - 0.1};
+        double w[2] = {uniform(&R) - 0.5, uniform(&R) - 0.5};
+        double eps = uniform(&R), mu = trial % 4 == 0 ? 0.0 : uniform(&R);
         gj_grains *g = make_grains(2, x, y, vx, vy, w, r);
         gj_step s;
         gj_step_init(&s);
-        s.dt = 0.01 + 0.04 * uniform();
+        s.dt = 0.01 + 0.04 * uniform(&R);
         s.eps = eps;
         s.mu = mu;
         const int steps = 200;
@@ -96,51 +93,31 @@ static void binary_collision_is_exact(void **state)
     assert_true(worst < 1e-11);
 }
 
-/* A periodic gas at packing fraction phi with zero total momentum. */
-static gj_grains *make_gas(size_t n, double phi, double *box)
+/* A periodic gas at packing fraction phi with zero total momentum: radii
+ * on [0.8, 1.2), a square lattice, velocities uniform on [-1, 1). */
+static gj_grains *make_gas(size_t n, double phi, double box[2])
 {
-    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *vx = malloc(n * sizeof *vx),
-           *vy = malloc(n * sizeof *vy), *r = malloc(n * sizeof *r);
-    double area = 0, px = 0, py = 0, m = 0;
-    for (size_t k = 0; k < n; k++) {
-        r[k] = 0.8 + 0.4 * uniform();
-        area += 3.141592653589793 * r[k] * r[k];
-    }
-    /* A square lattice of spacing a, then random velocities. */
-    size_t side = (size_t)ceil(sqrt((double)n));
-    double L = sqrt(area / phi), a = L / (double)side;
-    assert_true(a > 2.4);
-    for (size_t k = 0; k < n; k++) {
-        x[k] = a * (0.5 + (double)(k % side));
-        y[k] = a * (0.5 + (double)(k / side));
-        vx[k] = 2 * uniform() - 1;
-        vy[k] = 2 * uniform() - 1;
-        px += r[k] * r[k] * vx[k];
-        py += r[k] * r[k] * vy[k];
-        m += r[k] * r[k];
-    }
-    for (size_t k = 0; k < n; k++) {
-        vx[k] -= px / m;
-        vy[k] -= py / m;
-    }
-    gj_grains *g = make_grains(n, x, y, vx, vy, NULL, r);
-    free(x);
-    free(y);
-    free(vx);
-    free(vy);
-    free(r);
-    *box = L;
+    const gj_gas_options o = {.n = n, .phi = phi, .r_min = 0.8, .r_max = 1.2,
+                              .velocities = GJ_GAS_UNIFORM, .speed = 1.0,
+                              .momentum = GJ_GAS_ZERO_MASS};
+    gj_gas shape;
+    gj_grains *g;
+    assert_int_equal(gj_gas_make(&o, &R, &g, &shape), GJ_OK);
+    assert_true(shape.spacing > 2.4);
+    box[0] = shape.box_x;
+    box[1] = shape.box_y;
     return g;
 }
 
 static void gas_conserves_and_dissipates(void **state)
 {
     (void)state;
-    double L;
-    gj_grains *g = make_gas(400, 0.3, &L);
+    double box[2];
+    gj_grains *g = make_gas(400, 0.3, box);
     gj_step s;
     gj_step_init(&s);
-    s.lx = s.ly = L;
+    s.lx = box[0];
+    s.ly = box[1];
     s.dt = 0.02;
     s.eps = 0.9;
     s.mu = 0.5;
@@ -169,7 +146,7 @@ static void gas_conserves_and_dissipates(void **state)
     print_message("frictional gas, phi 0.3: %zu collisions in 500 steps, energy never rose, "
                   "momentum kept to 1e-12 of sum m|v|, dissipated %.6f of %.6f as reported\n",
                   collisions, dissipated, E_start);
-    assert_true(collisions > 800); /* 1017 at this seed: the test exercises collisions */
+    assert_true(collisions > 800); /* 1006 at this seed: the test exercises collisions */
     gj_step_free(&s);
     gj_grains_destroy(g);
 }
@@ -177,11 +154,12 @@ static void gas_conserves_and_dissipates(void **state)
 static void elastic_gas_keeps_energy(void **state)
 {
     (void)state;
-    double L;
-    gj_grains *g = make_gas(400, 0.3, &L);
+    double box[2];
+    gj_grains *g = make_gas(400, 0.3, box);
     gj_step s;
     gj_step_init(&s);
-    s.lx = s.ly = L;
+    s.lx = box[0];
+    s.ly = box[1];
     s.dt = 0.005;
     s.eps = 1.0;
     s.mu = 0.0;
@@ -196,7 +174,7 @@ static void elastic_gas_keeps_energy(void **state)
     double drift = (tr - tr0) / tr0;
     print_message("elastic frictionless gas, phi 0.3, dt 0.005: %zu collisions, relative energy "
                   "change %.2e\n", collisions, drift);
-    assert_true(collisions > 1000); /* 1332 at this seed */
+    assert_true(collisions > 1000); /* 1289 at this seed */
     /* Binary collisions are exact; only simultaneous contacts lose energy
      * (collide.h): at this density and dt they are rare. */
     assert_true(drift <= 1e-13 && drift > -1e-2);
@@ -207,13 +185,13 @@ static void elastic_gas_keeps_energy(void **state)
 static void deterministic_and_scale_invariant(void **state)
 {
     (void)state;
-    double L;
-    uint64_t saved = rng;
-    gj_grains *a = make_gas(300, 0.4, &L);
-    rng = saved;
-    gj_grains *b = make_gas(300, 0.4, &L);
-    rng = saved;
-    gj_grains *c = make_gas(300, 0.4, &L);
+    double box[2];
+    rng saved = R;
+    gj_grains *a = make_gas(300, 0.4, box);
+    R = saved;
+    gj_grains *b = make_gas(300, 0.4, box);
+    R = saved;
+    gj_grains *c = make_gas(300, 0.4, box);
     for (size_t k = 0; k < c->count; k++) { /* speeds x 4, dt / 4 */
         c->vx[k] *= 4.0;
         c->vy[k] *= 4.0;
@@ -222,7 +200,8 @@ static void deterministic_and_scale_invariant(void **state)
     gj_step_init(&sa);
     gj_step_init(&sb);
     gj_step_init(&sc);
-    sa.lx = sa.ly = sb.lx = sb.ly = sc.lx = sc.ly = L;
+    sa.lx = sb.lx = sc.lx = box[0];
+    sa.ly = sb.ly = sc.ly = box[1];
     sa.dt = sb.dt = 0.02;
     sc.dt = 0.005;
     for (int k = 0; k < 300; k++) {
@@ -261,33 +240,18 @@ static const struct CMUnitTest step_tests[] = {
 
 /* ---- Physics validation (doc/method.md, "Verified") ------------------- */
 
-/* Monodisperse elastic discs, periodic box, zero total momentum. */
+/* Monodisperse elastic discs (r = 1) on a square lattice of side x side,
+ * velocities uniform on [-1, 1), zero total momentum; the periodic box is
+ * square, *box wide. */
 static gj_grains *mono_gas(size_t side, double phi, double *box)
 {
-    size_t n = side * side;
-    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *vx = malloc(n * sizeof *vx),
-           *vy = malloc(n * sizeof *vy), *r = malloc(n * sizeof *r);
-    double L = sqrt((double)n * 3.141592653589793 / phi), a = L / (double)side, px = 0, py = 0;
-    for (size_t k = 0; k < n; k++) {
-        r[k] = 1.0;
-        x[k] = a * (0.5 + (double)(k % side));
-        y[k] = a * (0.5 + (double)(k / side));
-        vx[k] = 2 * uniform() - 1;
-        vy[k] = 2 * uniform() - 1;
-        px += vx[k];
-        py += vy[k];
-    }
-    for (size_t k = 0; k < n; k++) {
-        vx[k] -= px / (double)n;
-        vy[k] -= py / (double)n;
-    }
-    gj_grains *g = make_grains(n, x, y, vx, vy, NULL, r);
-    free(x);
-    free(y);
-    free(vx);
-    free(vy);
-    free(r);
-    *box = L;
+    const gj_gas_options o = {.n = side * side, .cols = side, .phi = phi, .r_min = 1.0,
+                              .velocities = GJ_GAS_UNIFORM, .speed = 1.0,
+                              .momentum = GJ_GAS_ZERO_COUNT};
+    gj_gas shape;
+    gj_grains *g;
+    assert_int_equal(gj_gas_make(&o, &R, &g, &shape), GJ_OK);
+    *box = shape.box_x;
     return g;
 }
 

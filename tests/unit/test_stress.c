@@ -7,6 +7,7 @@
  * doc/reliability.md). Whatever breaks is fixed in the engine, not
  * excluded here. Each group prints what it ran and the worst values seen. */
 #include "gj_test.h"
+#include "gj_gas.h"
 #include "gj_rng.h"
 #include <granjet/granjet.h>
 #include <stdlib.h>
@@ -106,37 +107,18 @@ static void run_checked(gj_stepper *s, gj_grains *g, gj_jet *jet, uint64_t steps
 static gj_grains *lattice_gas(gj_stepper *s, size_t side, double a, double p, double v,
                               uint64_t seed)
 {
-    size_t n = side * side;
-    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y), *vx = malloc(n * sizeof *vx);
-    double *vy = malloc(n * sizeof *vy), *w = malloc(n * sizeof *w), *r = malloc(n * sizeof *r);
-    assert_true(x && y && vx && vy && w && r);
+    const double rmax = 1.0 + 0.5 * p;
+    const gj_gas_options o = {.n = side * side, .cols = side, .spacing = a, .centred = 1,
+                              .jitter = 0.5 * (a - 2.0 * rmax), .r_min = 1.0 - 0.5 * p,
+                              .r_max = rmax, .velocities = GJ_GAS_UNIFORM,
+                              .speed = v * 1.7320508075688772, .spin = v,
+                              .momentum = GJ_GAS_ZERO_COUNT};
     rng rg = {seed};
-    double rmax = 1.0 + 0.5 * p, jitter = 0.5 * (a - 2.0 * rmax), mx = 0, my = 0;
-    for (size_t k = 0; k < n; k++) {
-        r[k] = 1.0 + p * (uniform(&rg) - 0.5);
-        x[k] = a * (double)(k % side) + 0.5 * a + jitter * (2.0 * uniform(&rg) - 1.0);
-        y[k] = a * (double)(k / side) + 0.5 * a + jitter * (2.0 * uniform(&rg) - 1.0);
-        vx[k] = v * (2.0 * uniform(&rg) - 1.0) * 1.7320508075688772;
-        vy[k] = v * (2.0 * uniform(&rg) - 1.0) * 1.7320508075688772;
-        w[k] = v * (2.0 * uniform(&rg) - 1.0);
-        mx += vx[k];
-        my += vy[k];
-    }
-    for (size_t k = 0; k < n; k++) {
-        vx[k] -= mx / (double)n;
-        vy[k] -= my / (double)n;
-    }
+    gj_gas shape;
     gj_grains *g;
-    assert_int_equal(gj_grains_create(&g), GJ_OK);
-    assert_int_equal(gj_grains_add(g, n, x, y, vx, vy, w, r, NULL), GJ_OK);
-    assert_int_equal(gj_stepper_set(s, "box_x", a * (double)side), GJ_OK);
-    assert_int_equal(gj_stepper_set(s, "box_y", a * (double)side), GJ_OK);
-    free(x);
-    free(y);
-    free(vx);
-    free(vy);
-    free(w);
-    free(r);
+    assert_int_equal(gj_gas_make(&o, &rg, &g, &shape), GJ_OK);
+    assert_int_equal(gj_stepper_set(s, "box_x", shape.box_x), GJ_OK);
+    assert_int_equal(gj_stepper_set(s, "box_y", shape.box_y), GJ_OK);
     return g;
 }
 
