@@ -2,20 +2,11 @@
  * lattices, linear fields, stagnation flows with a known decay law, a frozen
  * layer), the geometry rule, and every error path. */
 #include "gj_test.h"
+#include "gj_rng.h"
 #include <stdlib.h>
 #include <granjet/granjet.h>
 
 #define PI 3.14159265358979323846
-
-/* splitmix64: a seeded stream, identical on every platform. */
-static double uniform(uint64_t *s) /* [0, 1) */
-{
-    uint64_t z = (*s += 0x9E3779B97F4A7C15u);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9u;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBu;
-    z ^= z >> 31;
-    return (double)(z >> 11) * 0x1p-53;
-}
 
 /* Grains to be added in one call. */
 typedef struct {
@@ -80,7 +71,7 @@ static void uniform_flow_exact(void **state)
     enum { NX = 10, NY = 5, NC = NX * NY };
     const double VX = 0.3, VY = -0.7;
     batch b = {0};
-    uint64_t seed = 7;
+    rng seed = {7};
     double expected[NC], area[NC];
     for (int j = 0; j < NY; j++)
         for (int i = 0; i < NX; i++) {
@@ -207,7 +198,7 @@ static void phi_hex_lattice(void **state)
     (void)state;
     const double a = 2.0, h = sqrt(3.0), exact = PI / (2.0 * sqrt(3.0));
     gj_field *f = new_field(0.0, 80.0, 8, 0.0, 80.0, 8);
-    uint64_t seed = 11;
+    rng seed = {11};
     for (int frame = 0; frame < 400; frame++) {
         double ox = a * uniform(&seed), oy = 2.0 * h * uniform(&seed);
         batch b = {0};
@@ -383,7 +374,7 @@ static void linear_is_linear(void **state)
  * within 4 of its reported standard errors, and the error is a fraction
  * of ell, not 0 or inf (it comes from the residuals). */
 typedef struct {
-    uint64_t seed;
+    rng seed;
 } noise_ctx;
 
 /* Uniform noise of standard deviation 0.02, relative. */
@@ -398,7 +389,7 @@ static void noisy_fit_error_is_honest(void **state)
     (void)state;
     int within = 0;
     for (uint64_t seed = 1; seed <= 20; seed++) {
-        noise_ctx c = {seed};
+        noise_ctx c = {{seed}};
         gj_field *f = stagnation_field(noisy_saturating, &c, 30, 0.5);
         assert_int_equal(gj_field_set(f, "decay_model", GJ_FIELD_SATURATING), GJ_OK);
         assert_int_equal(gj_field_set(f, "fit_fraction", 0.95), GJ_OK);
