@@ -52,9 +52,16 @@ gj_status gj_separate(const gj_cell_pair *pairs, size_t npairs, double *x, doubl
                       const double *r, const double *inv_m, double lx, double ly,
                       size_t max_passes, double slop, gj_separate_stats *stats)
 {
-    size_t n = grains_referenced(pairs, npairs);
-    return gj_separate_active(pairs, npairs, n, x, y, r, inv_m, NULL, lx, ly, max_passes, slop,
-                              NULL, NULL, NULL, NULL, NULL, stats);
+    const size_t n = grains_referenced(pairs, npairs);
+    if (n > SIZE_MAX / sizeof(gj_sep_body)) return GJ_ERR_SIZE;
+    gj_sep_body *scratch = NULL;
+    if (n > 0 && (scratch = malloc(n * sizeof *scratch)) == NULL) return GJ_ERR_NOMEM;
+    const gj_separate_args a = {.pairs = pairs, .npairs = npairs, .n = n, .x = x, .y = y, .r = r,
+                                .inv_m = inv_m, .lx = lx, .ly = ly, .max_passes = max_passes,
+                                .slop = slop, .scratch = scratch};
+    gj_separate_active(&a, stats);
+    free(scratch);
+    return GJ_OK;
 }
 
 /* Wall pushes of one pass; marks the grains moved. */
@@ -336,21 +343,21 @@ static void accelerate(const gj_cell_pair *pairs, size_t npairs, gj_sep_body *b,
     a->steps = steps;
 }
 
-gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n, double *x,
-                             double *y, const double *r, const double *inv_m, const size_t *map,
-                             double lx, double ly, size_t max_passes, double slop,
-                             const gj_separate_wall *wall, gj_active *active,
-                             gj_sep_body *scratch, gj_separate_accel *accel,
-                             const gj_separate_bound *bound, gj_separate_stats *stats)
+void gj_separate_active(const gj_separate_args *a, gj_separate_stats *stats)
 {
+    const gj_cell_pair *pairs = a->pairs;
+    const size_t npairs = a->npairs, n = a->n, max_passes = a->max_passes;
+    const size_t *map = a->map;
+    double *x = a->x, *y = a->y;
+    const double *r = a->r, *inv_m = a->inv_m;
+    const double lx = a->lx, ly = a->ly, slop = a->slop;
+    const gj_separate_wall *wall = a->wall;
+    gj_active *active = a->active;
+    gj_separate_accel *accel = a->accel;
+    const gj_separate_bound *bound = a->bound;
     /* The passes work on a compact copy: one cache line per grain holds
      * what a push reads and writes. */
-    gj_sep_body *b = scratch;
-    if (b == NULL && n > 0) {
-        if (n > SIZE_MAX / sizeof *b) return GJ_ERR_SIZE;
-        b = malloc(n * sizeof *b);
-        if (b == NULL) return GJ_ERR_NOMEM;
-    }
+    gj_sep_body *b = a->scratch;
     for (size_t k = 0; k < n; k++) {
         size_t src = map != NULL ? map[k] : k;
         b[k] = (gj_sep_body){x[src], y[src], r[src], inv_m[src]};
@@ -422,6 +429,4 @@ gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n,
         x[dst] = b[k].x;
         y[dst] = b[k].y;
     }
-    if (scratch == NULL) free(b);
-    return GJ_OK;
 }

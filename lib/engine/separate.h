@@ -136,24 +136,38 @@ void gj_separate_accel_free(gj_separate_accel *a);
  * that it cannot fail. GJ_ERR_NOMEM keeps what was there. */
 gj_status gj_separate_accel_reserve(gj_separate_accel *a, size_t n, size_t npairs, size_t nwall);
 
-/* gj_separate() for n grains, with a wall (NULL: none) and an active set
- * (active.h, built over these pairs; NULL: none). Passes alternate between
- * forward and backward order over the pairs, so that a push crosses a
- * chain of contacts listed in either direction in one pass. A pass skips
- * the pairs neither of whose grains moved in this pass or the previous one,
- * which cannot have changed; the result is the same as without it.
- * scratch: n entries (NULL: allocated here). map (NULL: the identity):
- * the pairs, the wall's grains and the active set refer to slots, slot k
- * being the grain map[k] of x, y, r, inv_m (the stepper passes the cell
- * order, so that the passes read the grains sequentially). accel (NULL:
- * none; needs the active set) runs the accelerated stage above, in room
- * reserved for these n slots, pairs and wall grains. bound (NULL: none)
- * keeps every grain within its reach of its origin. */
-gj_status gj_separate_active(const gj_cell_pair *pairs, size_t npairs, size_t n, double *x,
-                             double *y, const double *r, const double *inv_m, const size_t *map,
-                             double lx, double ly, size_t max_passes, double slop,
-                             const gj_separate_wall *wall, gj_active *active,
-                             gj_sep_body *scratch, gj_separate_accel *accel,
-                             const gj_separate_bound *bound, gj_separate_stats *stats);
+/* What gj_separate_active() works on: n slots (slot k is the grain map[k]
+ * of x, y, r, inv_m; map NULL: the identity), the pairs over them, and
+ * what the passes may also use (each NULL: none). */
+typedef struct {
+    const gj_cell_pair *pairs; /* by slot */
+    size_t npairs;
+    size_t n;                  /* slots */
+    double *x, *y;             /* by grain: read, and the result written back */
+    const double *r, *inv_m;   /* by grain */
+    const size_t *map;         /* slot -> grain (NULL: the identity) */
+    double lx, ly;             /* periods (0: open) */
+    size_t max_passes;
+    double slop;
+    const gj_separate_wall *wall;   /* the target, over slots */
+    gj_active *active;              /* the active set, built over these pairs */
+    gj_sep_body *scratch;           /* n entries (required when n > 0) */
+    gj_separate_accel *accel;       /* the accelerated stage (needs the active set) */
+    const gj_separate_bound *bound; /* each slot's origin and reach */
+} gj_separate_args;
+
+/* gj_separate() for the grains and pairs of `a`, with a wall and an active
+ * set (active.h). Passes alternate between forward and backward order over
+ * the pairs, so that a push crosses a chain of contacts listed in either
+ * direction in one pass. A pass skips the pairs neither of whose grains
+ * moved in this pass or the previous one, which cannot have changed; the
+ * result is the same as without it. The pairs, the wall's grains and the
+ * active set refer to slots (the stepper passes the cell order as the map,
+ * so that the passes read the grains sequentially). The accelerated stage
+ * above runs in room reserved for these n slots, pairs and wall grains; the
+ * bound keeps every grain within its reach of its origin. Works in the
+ * caller's scratch and allocates nothing, so it cannot fail. stats: NULL,
+ * or what the passes did. */
+void gj_separate_active(const gj_separate_args *a, gj_separate_stats *stats);
 
 #endif

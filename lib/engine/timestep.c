@@ -651,9 +651,14 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
                 if (g->inv_m[i] != 0.0 && near_target(&geom, g->x[i], g->y[i], rmax + reach))
                     s->near[wall.count++] = s->slot[i]; /* the correction's wall grains are slots */
         }
-        gj_separate_active(s->pairs.pairs, np, n, g->x, g->y, g->r, g->inv_m, grain, s->lx, s->ly,
-                           s->passes, s->slop, s->target != NULL ? &wall : NULL, &s->correct_set,
-                           s->sep_body, accel, &bound, &sep);
+        const gj_separate_args args = {.pairs = s->pairs.pairs, .npairs = np, .n = n, .x = g->x,
+                                       .y = g->y, .r = g->r, .inv_m = g->inv_m, .map = grain,
+                                       .lx = s->lx, .ly = s->ly, .max_passes = s->passes,
+                                       .slop = s->slop,
+                                       .wall = s->target != NULL ? &wall : NULL,
+                                       .active = &s->correct_set, .scratch = s->sep_body,
+                                       .accel = accel, .bound = &bound};
+        gj_separate_active(&args, &sep);
         passes += sep.passes;
         rounds++;
         if (sep.bounded == 0 || sep.max_overlap <= s->slop * (1.0 + 1e-3) || rounds == GJ_STEP_ROUNDS)

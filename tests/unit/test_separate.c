@@ -213,10 +213,11 @@ static double pile_correct(pile *p, size_t passes, size_t accel_after, gj_separa
         acc->iterations = 1000;
         assert_int_equal(gj_separate_accel_reserve(acc, PILE_N, pairs.count, nw), GJ_OK);
     }
-    assert_int_equal(gj_separate_active(pairs.pairs, pairs.count, PILE_N, p->x, p->y, p->r,
-                                        p->inv_m, NULL, 0, 0, passes, 5e-3, &wall, &active,
-                                        p->scratch, acc, NULL, stats),
-                     GJ_OK);
+    const gj_separate_args args = {.pairs = pairs.pairs, .npairs = pairs.count, .n = PILE_N,
+                                   .x = p->x, .y = p->y, .r = p->r, .inv_m = p->inv_m,
+                                   .max_passes = passes, .slop = 5e-3, .wall = &wall,
+                                   .active = &active, .scratch = p->scratch, .accel = acc};
+    gj_separate_active(&args, stats);
     gj_target_destroy(t);
     unwatch_pairs(&cells, &pairs, &active);
     return stats->max_overlap;
@@ -283,9 +284,10 @@ static void accelerated_stage_keeps_the_centre_of_mass(void **state)
     acc.iterations = 200;
     assert_int_equal(gj_separate_accel_reserve(&acc, N, pairs.count, 0), GJ_OK);
     gj_separate_stats stats;
-    assert_int_equal(gj_separate_active(pairs.pairs, pairs.count, N, x, y, r, inv_m, NULL, 0, 0, 10,
-                                        5e-3, NULL, &active, scratch, &acc, NULL, &stats),
-                     GJ_OK);
+    const gj_separate_args args = {.pairs = pairs.pairs, .npairs = pairs.count, .n = N, .x = x,
+                                   .y = y, .r = r, .inv_m = inv_m, .max_passes = 10, .slop = 5e-3,
+                                   .active = &active, .scratch = scratch, .accel = &acc};
+    gj_separate_active(&args, &stats);
     assert_true(acc.rows > 0 && acc.steps > 0);
     double mx = 0, my = 0;
     for (int k = 0; k < N; k++) {
@@ -319,9 +321,10 @@ static void bound_keeps_grains_within_reach(void **state)
     const double reach = 0.05;
     const gj_separate_bound bound = {origin, 2, reach};
     gj_separate_stats stats;
-    assert_int_equal(gj_separate_active(pairs.pairs, pairs.count, N, x, y, r, inv_m, NULL, 0, 0, 50,
-                                        5e-3, NULL, NULL, scratch, NULL, &bound, &stats),
-                     GJ_OK);
+    const gj_separate_args args = {.pairs = pairs.pairs, .npairs = pairs.count, .n = N, .x = x,
+                                   .y = y, .r = r, .inv_m = inv_m, .max_passes = 50, .slop = 5e-3,
+                                   .scratch = scratch, .bound = &bound};
+    gj_separate_active(&args, &stats);
     double farthest = 0;
     for (int k = 1; k < N; k++)
         farthest = fmax(farthest, hypot(x[k] - origin[2 * k], y[k] - origin[2 * k + 1]));
