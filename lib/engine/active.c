@@ -43,6 +43,13 @@ gj_status gj_active_build(gj_active *a, size_t ngrains, const void *base, size_t
 {
     gj_status st = gj_active_reserve(a, ngrains, nitems);
     if (st != GJ_OK) return st;
+    gj_active_fill(a, ngrains, base, stride, nitems, first);
+    return GJ_OK;
+}
+
+void gj_active_fill(gj_active *a, size_t ngrains, const void *base, size_t stride, size_t nitems,
+                    uint32_t first)
+{
     a->ngrains = ngrains;
     a->nitems = nitems;
     /* Counting sort of the item ends by grain. */
@@ -64,7 +71,6 @@ gj_status gj_active_build(gj_active *a, size_t ngrains, const void *base, size_t
     for (size_t g = ngrains; g > 0; g--) a->start[g] = a->start[g - 1];
     a->start[0] = 0;
     gj_active_reset(a, first);
-    return GJ_OK;
 }
 
 void gj_active_reset(gj_active *a, uint32_t first)

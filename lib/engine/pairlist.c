@@ -134,8 +134,16 @@ gj_status gj_pairlist_filter(const gj_pairlist *L, double margin, double lx, dou
                              gj_cell_pairs *out)
 {
     if (L->staged == 2) return GJ_OK; /* staged without a skin: out holds the pairs */
+    if (reserve_pairs(out, gj_pairlist_candidates(L)) != 0) return GJ_ERR_NOMEM;
+    gj_pairlist_refilter(L, margin, lx, ly, out);
+    return GJ_OK;
+}
+
+void gj_pairlist_refilter(const gj_pairlist *L, double margin, double lx, double ly,
+                          gj_cell_pairs *out)
+{
+    if (L->staged == 2) return; /* staged without a skin: out holds the pairs */
     const gj_cell_pairs *cand = L->staged ? &L->spare : &L->cand;
-    if (reserve_pairs(out, cand->count) != 0) return GJ_ERR_NOMEM;
     const gj_cell_pair *c = cand->pairs;
     const gj_pairlist_pos *pos = L->pos;
     gj_cell_pair *dst = out->pairs;
@@ -149,5 +157,4 @@ gj_status gj_pairlist_filter(const gj_pairlist *L, double margin, double lx, dou
         count += dx * dx + dy * dy < reach * reach;
     }
     out->count = count;
-    return GJ_OK;
 }

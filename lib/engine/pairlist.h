@@ -87,6 +87,12 @@ static inline size_t gj_pairlist_candidates(const gj_pairlist *L)
 gj_status gj_pairlist_filter(const gj_pairlist *L, double margin, double lx, double ly,
                              gj_cell_pairs *out);
 
+/* gj_pairlist_filter() into an `out` that has room for the candidates
+ * already (a filter or a stage into it since they last changed): it cannot
+ * fail (the correction's later rounds filter with it). */
+void gj_pairlist_refilter(const gj_pairlist *L, double margin, double lx, double ly,
+                          gj_cell_pairs *out);
+
 /* Forgets the list: the next step builds. */
 void gj_pairlist_forget(gj_pairlist *L);
 

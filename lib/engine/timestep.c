@@ -375,36 +375,31 @@ static size_t target_contacts(gj_step *s, gj_grains *g, double rmax, size_t nc,
     return nc;
 }
 
-/* A step that cannot get its memory fails before changing anything but the
- * drift (every allocation comes first), and this undoes the drift from the
- * copies kept in the grains' sort scratch: the grains and the diagnostics
- * are as before the step, bit for bit. */
-static gj_status undo_drift(gj_step *s, gj_grains *g, const gj_step_diag *before, gj_status st)
-{
-    const double *pos = (const double *)(void *)g->sort_a;
-    const double *vel = (const double *)(void *)g->sort_b;
-    for (size_t k = 0; k < g->count; k++) {
-        g->x[k] = pos[2 * k];
-        g->y[k] = pos[2 * k + 1];
-    }
-    if (s->walls) /* the only velocities changed so far: the reflections */
-        for (size_t k = 0; k < g->count; k++) {
-            g->vx[k] = vel[2 * k];
-            g->vy[k] = vel[2 * k + 1];
-        }
-    s->diag = *before;
-    return st;
-}
+/* ---- The step ------------------------------------------------------------
+ * A preparation that may fail (the drift, the pairs, room for everything
+ * the phases write), then phases that cannot: each returns void, so once
+ * the preparation succeeded the step runs to its end. A failed preparation
+ * undoes the drift, the only change it makes to the grains. */
 
-gj_status gj_step_run(gj_step *s, gj_grains *g)
+/* What the preparation works out for the phases, and what they pass on. */
+typedef struct {
+    size_t n;            /* grains */
+    double rmax;         /* the largest radius */
+    double margin, skin; /* absolute: the correction's watched gap, the pair list's extra one */
+    size_t nc;           /* contacts in s->contacts (find_contacts) */
+    size_t np;           /* watched pairs with something movable, in s->pairs (in place) */
+    gj_target_geom geom; /* the target's, with a target */
+    size_t nwall;        /* with a target: the slots in s->near after the correction */
+} step_work;
+
+/* Step 1: every grain moves ballistically, reflected at the walls and
+ * wrapped into the box. The sort scratch holds 2 x 16 bytes per grain of
+ * capacity and nothing of value between calls (grains_internal.h): it keeps
+ * the positions and, with walls, velocities from before, for undo_drift(). */
+static void drift(const gj_step *s, gj_grains *g)
 {
     const size_t n = g->count;
     const double dt = s->dt;
-    const gj_step_diag diag_before = s->diag;
-    memset(&s->diag, 0, sizeof s->diag);
-    /* The sort scratch holds 2 x 16 bytes per grain of capacity and nothing
-     * of value between calls (grains_internal.h): the positions and, with
-     * walls, velocities from before the drift, for undo_drift(). */
     double *pos = (double *)(void *)g->sort_a;
     for (size_t k = 0; k < n; k++) {
         pos[2 * k] = g->x[k];
@@ -421,11 +416,37 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         reflect_walls(s, g);
     }
     wrap_all(g, s->lx, s->ly);
-    if (n == 0) return GJ_OK;
+}
 
+/* Undoes drift() from the copies it kept: the grains are as before the
+ * step, bit for bit, and the diagnostics are `before`. */
+static void undo_drift(gj_step *s, gj_grains *g, const gj_step_diag *before)
+{
+    const double *pos = (const double *)(void *)g->sort_a;
+    const double *vel = (const double *)(void *)g->sort_b;
+    for (size_t k = 0; k < g->count; k++) {
+        g->x[k] = pos[2 * k];
+        g->y[k] = pos[2 * k + 1];
+    }
+    if (s->walls) /* the only velocities the drift changes: the reflections */
+        for (size_t k = 0; k < g->count; k++) {
+            g->vx[k] = vel[2 * k];
+            g->vy[k] = vel[2 * k + 1];
+        }
+    s->diag = *before;
+}
+
+/* The step's lengths, from the drifted grains: the largest radius, the
+ * margin of the pairs that join the position correction (its pushes and
+ * the collision shifts move grains into neighbours that did not overlap
+ * after the drift) and the skin of the pair list (pairlist.h; a periodic
+ * box needs three cells across, which bounds it). GJ_ERR_NUMERIC: a
+ * position overflowed. */
+static gj_status measure(gj_step *s, const gj_grains *g, step_work *w)
+{
     double rmax = 0.0, rmin = INFINITY;
     int finite = 1;
-    for (size_t k = 0; k < n; k++) {
+    for (size_t k = 0; k < g->count; k++) {
         rmax = max2(rmax, g->r[k]);
         rmin = min2(rmin, g->r[k]);
         finite &= isfinite(g->x[k]) & isfinite(g->y[k]);
@@ -433,51 +454,62 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     s->why = NULL;
     if (!finite) { /* speed x dt beyond the double range: nothing to search */
         s->why = "a grain's position overflowed in the drift (speed x dt beyond the double range)";
-        return undo_drift(s, g, &diag_before, GJ_ERR_NUMERIC);
+        return GJ_ERR_NUMERIC;
     }
-    /* Pairs closer than the margin join the position correction: its pushes
-     * and the collision shifts move grains into neighbours that did not
-     * overlap after the drift. */
     const double margin = s->margin * rmin;
-    /* The pairs come from the list of the last build while it holds
-     * (pairlist.h). A periodic box needs three cells across, which bounds
-     * the skin. */
     double skin = s->skin * rmin;
     const double period[2] = {s->lx, s->ly};
     for (int a = 0; a < 2; a++)
         if (period[a] > 0.0) skin = fmin(skin, fmax(0.0, 0.999 * period[a] / 3.0 - 2.0 * rmax - margin));
-    gj_status st = GJ_OK;
-    if (!gj_pairlist_holds(&s->list, g, margin, skin, s->lx, s->ly)) {
-        st = gj_pairlist_stage(&s->list, &s->cells, g, margin, skin, rmax, s->lx, s->ly, &s->pairs);
-        if (st != GJ_OK) return undo_drift(s, g, &diag_before, st);
+    w->rmax = rmax;
+    w->margin = margin;
+    w->skin = skin;
+    return GJ_OK;
+}
+
+/* This step's watched pairs, into s->pairs: filtered from the list of the
+ * last build while it holds (pairlist.h), else from a build staged now,
+ * which adopt_pairs() commits. The solve and the correction work on copies
+ * of the grains in the list's order (slots: by cell at the build), so their
+ * sweeps read memory sequentially whatever the grains' own order: pairs and
+ * contacts name slots. */
+static gj_status stage_pairs(gj_step *s, const gj_grains *g, const step_work *w)
+{
+    if (!gj_pairlist_holds(&s->list, g, w->margin, w->skin, s->lx, s->ly)) {
+        gj_status st = gj_pairlist_stage(&s->list, &s->cells, g, w->margin, w->skin, w->rmax, s->lx,
+                                         s->ly, &s->pairs);
+        if (st != GJ_OK) return st;
         s->diag.list_built = 1;
     }
-    /* The solve and the correction work on copies of the grains in the
-     * list's order (slots: by cell at the build), so their sweeps read
-     * memory sequentially whatever the grains' own order: pairs and
-     * contacts name slots. */
-    st = gj_pairlist_filter(&s->list, margin, s->lx, s->ly, &s->pairs);
-    if (st != GJ_OK) return undo_drift(s, g, &diag_before, st);
+    return gj_pairlist_filter(&s->list, w->margin, s->lx, s->ly, &s->pairs);
+}
+
+/* The collision record's room for `contacts` more entries. */
+static int grow_log(gj_step *s, size_t contacts)
+{
+    if (!s->record || s->nlog + contacts <= s->cap_log) return 0;
+    size_t cap = s->cap_log ? s->cap_log : 256;
+    while (cap < s->nlog + contacts) cap *= 2;
+    gj_step_collision *log = realloc(s->log, cap * sizeof *log);
+    if (log == NULL) return -1;
+    s->log = log;
+    s->cap_log = cap;
+    return 0;
+}
+
+/* Room for everything the phases write, for n grains and this step's
+ * pairs: the contacts and their memory, the per-grain scratch, the
+ * collision record, the active sets and the correction's accelerated
+ * stage. */
+static gj_status reserve_room(gj_step *s, size_t n)
+{
     /* At most one contact per watched pair and one per grain at the target. */
     const size_t max_contacts = s->pairs.count + (s->target ? n : 0);
     if (grow_scratch(s, max_contacts + 1) != 0 ||
-        grow_memory(&s->memory, max_contacts > s->memory.count ? max_contacts : s->memory.count, n) != 0)
-        return undo_drift(s, g, &diag_before, GJ_ERR_NOMEM);
-    if (grow_per_grain(s, n) != 0) return undo_drift(s, g, &diag_before, GJ_ERR_NOMEM);
-    /* The collision record gets room for every contact of this step now,
-     * before any velocity or position changes, so that running out of memory
-     * cannot leave a half-done step. */
-    if (s->record && s->nlog + max_contacts > s->cap_log) {
-        size_t cap = s->cap_log ? s->cap_log : 256;
-        while (cap < s->nlog + max_contacts) cap *= 2;
-        gj_step_collision *log = realloc(s->log, cap * sizeof *log);
-        if (log == NULL) return undo_drift(s, g, &diag_before, GJ_ERR_NOMEM);
-        s->log = log;
-        s->cap_log = cap;
-    }
-    /* The active sets' room too: after this nothing can fail, and the
-     * target's stick rule below freezes grains. */
-    st = gj_active_reserve(&s->solve_set, n, max_contacts);
+        grow_memory(&s->memory, max_contacts > s->memory.count ? max_contacts : s->memory.count, n) != 0 ||
+        grow_per_grain(s, n) != 0 || grow_log(s, max_contacts) != 0)
+        return GJ_ERR_NOMEM;
+    gj_status st = gj_active_reserve(&s->solve_set, n, max_contacts);
     /* The correction's pairs: this step's, or (in a later round) any the
      * candidates give; its accelerated stage: a row for each of them and
      * for every grain at the target at most. */
@@ -487,85 +519,130 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     if (st == GJ_OK) st = gj_active_reserve(&s->correct_set, n, max_pairs);
     if (st == GJ_OK && accelerated(s))
         st = gj_separate_accel_reserve(&s->accel, n, max_pairs, s->target != NULL ? n : 0);
-    if (st != GJ_OK) return undo_drift(s, g, &diag_before, st);
-    /* Nothing fails from here on. */
-    gj_pairlist_commit(&s->list, &s->cells, g, margin, skin, s->lx, s->ly);
-    const size_t *grain = s->list.grain; /* slot -> grain */
-    for (size_t a = 0; a < n; a++) s->slot[grain[a]] = a;
-    memory_refresh(&s->memory, g);
+    return st;
+}
 
-    /* The solve's copy of the grains, by slot, now: the pairs below read
-     * it (and the list's radii) sequentially instead of the grains' arrays
-     * through the slot map. The stick rule's freezes patch it. */
-    gj_collide_gather(s->body, n, grain, g->vx, g->vy, g->w, g->inv_m, g->inv_I);
-    const gj_body *body = s->body;
+/* Everything of the step that can fail: the drift, then what it needs the
+ * drifted grains for (their lengths, the pairs) and every allocation. Any
+ * failure undoes the drift, so the grains, the contact memory and the
+ * diagnostics are as before the step. */
+static gj_status prepare(gj_step *s, gj_grains *g, step_work *w)
+{
+    const gj_step_diag before = s->diag;
+    memset(&s->diag, 0, sizeof s->diag);
+    memset(w, 0, sizeof *w);
+    w->n = g->count;
+    drift(s, g);
+    if (w->n == 0) return GJ_OK;
+    gj_status st = measure(s, g, w);
+    if (st == GJ_OK) st = stage_pairs(s, g, w);
+    if (st == GJ_OK) st = reserve_room(s, w->n);
+    if (st != GJ_OK) undo_drift(s, g, &before);
+    return st;
+}
+
+/* Phase: the staged build becomes the pair list, the slot map and the
+ * contact memory follow the grains, and the solve gets its copy of them by
+ * slot: the contacts read it (and the list's radii) sequentially instead of
+ * the grains' arrays through the slot map. The stick rule's freezes patch
+ * it. */
+static void adopt_pairs(gj_step *s, gj_grains *g, const step_work *w)
+{
+    gj_pairlist_commit(&s->list, &s->cells, g, w->margin, w->skin, s->lx, s->ly);
+    const size_t *grain = s->list.grain; /* slot -> grain */
+    for (size_t a = 0; a < w->n; a++) s->slot[grain[a]] = a;
+    memory_refresh(&s->memory, g);
+    gj_collide_gather(s->body, w->n, grain, g->vx, g->vy, g->w, g->inv_m, g->inv_I);
+}
+
+/* Steps 2 and 3 for a touching pair (d2: its squared distance): contact
+ * nc, its tau and collision parameter. */
+static void pair_contact(gj_step *s, const gj_cell_pair *p, double d2, size_t nc,
+                         double *overlap_sum)
+{
+    const gj_body *bi = &s->body[p->i], *bj = &s->body[p->j];
     const gj_pairlist_pos *at = s->list.pos;
-    /* Contacts: every overlapping pair with something movable. The pairs
-     * list keeps (in place) those with something movable, for the position
-     * correction. */
+    const double ri = at[p->i].r, rj = at[p->j].r, sigma = ri + rj;
+    size_t i = s->list.grain[p->i], j = s->list.grain[p->j];
+    double d = sqrt(d2);
+    double rel = (sigma - d) / min2(ri, rj);
+    s->diag.max_overlap = max2(s->diag.max_overlap, rel);
+    *overlap_sum += rel;
+    const gj_step_entry *before = previous_contact(s, i < j ? i : j, i < j ? j : i);
+    int fresh = before == NULL;
+    double dx = p->dx, dy = p->dy, tau = 0.0;
+    if (fresh) {
+        /* Normal and lever arms at the touching instant. */
+        tau = backtrack(dx, dy, bj->vx - bi->vx, bj->vy - bi->vy, sigma, s->dt);
+        dx -= (bj->vx - bi->vx) * tau;
+        dy -= (bj->vy - bi->vy) * tau;
+    }
+    double dn = sqrt(dx * dx + dy * dy);
+    if (dn == 0.0) { /* coincident centres: a fixed direction */
+        dx = 1.0;
+        dy = 0.0;
+        dn = 1.0;
+    }
+    s->contacts[nc] = (gj_contact){.i = p->i, .j = p->j, .nx = dx / dn, .ny = dy / dn,
+                                    .li = ri * dn / sigma, .lj = rj * dn / sigma,
+                                    .eps = s->eps, .mu = s->mu, .beta0 = s->beta0,
+                                    .fresh = fresh};
+    if (!fresh && s->warm) {
+        /* (pn, pt) do not depend on which grain is i: swapping them
+         * flips both the normal and the impulse. */
+        s->contacts[nc].pn_warm = before->pn;
+        s->contacts[nc].pt_warm = before->pt;
+    }
+    s->tau[nc] = tau;
+    if (s->record) /* only when recording: zero cost otherwise */
+        s->bcol[nc] = collision_parameter(bi->vx - bj->vx, bi->vy - bj->vy, dx / dn, dy / dn);
+}
+
+/* Phase, steps 2 and 3: the contacts, every overlapping pair with
+ * something movable, then the grains at the target. The pairs keep (in
+ * place) those with something movable, for the position correction. */
+static void find_contacts(gj_step *s, gj_grains *g, step_work *w)
+{
     size_t nc = 0, np = 0;
     double overlap_sum = 0.0;
+    const gj_pairlist_pos *at = s->list.pos;
     for (size_t k = 0; k < s->pairs.count; k++) {
         const gj_cell_pair *p = &s->pairs.pairs[k];
-        const gj_body *bi = &body[p->i], *bj = &body[p->j];
-        if (!movable(body, p)) continue;
+        if (!movable(s->body, p)) continue;
         s->pairs.pairs[np++] = *p;
-        const double ri = at[p->i].r, rj = at[p->j].r;
-        double d2 = p->dx * p->dx + p->dy * p->dy, sigma = ri + rj;
+        const double sigma = at[p->i].r + at[p->j].r, d2 = p->dx * p->dx + p->dy * p->dy;
         if (d2 >= sigma * sigma) continue; /* watched, not touching: no sqrt */
-        size_t i = grain[p->i], j = grain[p->j];
-        double d = sqrt(d2);
-        double rel = (sigma - d) / min2(ri, rj);
-        s->diag.max_overlap = max2(s->diag.max_overlap, rel);
-        overlap_sum += rel;
-        const gj_step_entry *before = previous_contact(s, i < j ? i : j, i < j ? j : i);
-        int fresh = before == NULL;
-        double dx = p->dx, dy = p->dy, tau = 0.0;
-        if (fresh) {
-            /* Normal and lever arms at the touching instant. */
-            tau = backtrack(dx, dy, bj->vx - bi->vx, bj->vy - bi->vy, sigma, dt);
-            dx -= (bj->vx - bi->vx) * tau;
-            dy -= (bj->vy - bi->vy) * tau;
-        }
-        double dn = sqrt(dx * dx + dy * dy);
-        if (dn == 0.0) { /* coincident centres: a fixed direction */
-            dx = 1.0;
-            dy = 0.0;
-            dn = 1.0;
-        }
-        s->contacts[nc] = (gj_contact){.i = p->i, .j = p->j, .nx = dx / dn, .ny = dy / dn,
-                                        .li = ri * dn / sigma, .lj = rj * dn / sigma,
-                                        .eps = s->eps, .mu = s->mu, .beta0 = s->beta0,
-                                        .fresh = fresh};
-        if (!fresh && s->warm) {
-            /* (pn, pt) do not depend on which grain is i: swapping them
-             * flips both the normal and the impulse. */
-            s->contacts[nc].pn_warm = before->pn;
-            s->contacts[nc].pt_warm = before->pt;
-        }
-        s->tau[nc] = tau;
-        if (s->record) /* only when recording: zero cost otherwise */
-            s->bcol[nc] = collision_parameter(bi->vx - bj->vx, bi->vy - bj->vy, dx / dn, dy / dn);
-        nc++;
+        pair_contact(s, p, d2, nc++, &overlap_sum);
     }
-    if (s->target != NULL) nc = target_contacts(s, g, rmax, nc, &overlap_sum);
+    if (s->target != NULL) nc = target_contacts(s, g, w->rmax, nc, &overlap_sum);
     s->diag.contacts = nc;
     s->diag.mean_overlap = nc ? overlap_sum / (double)nc : 0.0;
+    w->nc = nc;
+    w->np = np;
+}
 
-    /* The active sets, in the room reserved above: these cannot fail. */
-    st = gj_active_build(&s->solve_set, n, s->contacts, sizeof *s->contacts, nc, 2);
-    if (st == GJ_OK)
-        st = gj_active_build(&s->correct_set, n, s->pairs.pairs, sizeof *s->pairs.pairs, np, 2);
-    if (st != GJ_OK) return st;
+/* Phase: the active sets of the solve and the correction, in the room
+ * reserve_room() made. */
+static void fill_active_sets(gj_step *s, const step_work *w)
+{
+    gj_active_fill(&s->solve_set, w->n, s->contacts, sizeof *s->contacts, w->nc, 2);
+    gj_active_fill(&s->correct_set, w->n, s->pairs.pairs, sizeof *s->pairs.pairs, w->np, 2);
+}
+
+/* Phase, step 4: the collision solve, its velocities back into the grains.
+ * A solve that added kinetic energy (beyond the rounding of the energy it
+ * moved) is done again from cold, where only unconverged restitution kicks
+ * can add any; if they did, once more with the kicks cut to the budget,
+ * which cannot (collide.h). The grains still hold the velocities from
+ * before the solve. */
+static void solve_collisions(gj_step *s, gj_grains *g, const step_work *w)
+{
+    const size_t n = w->n, nc = w->nc;
+    const size_t *grain = s->list.grain;
     gj_collide_state cs = {s->body, 0.0, 0.0, 0.0, 0};
     int friction = gj_collide_prepare(s->contacts, nc, &cs);
     gj_collide_stats stats = {0, 0, 0.0, 0.0};
     if (nc > 0) gj_collide_solve(s->contacts, nc, &cs, s->sweeps, s->tol, friction, &s->solve_set, &stats);
-    /* A solve that added kinetic energy (beyond the rounding of the energy
-     * it moved) is done again from cold, where only unconverged restitution
-     * kicks can add any; if they did, once more with the kicks cut to the
-     * budget, which cannot (collide.h). The grains still hold the
-     * velocities from before the solve. */
     for (int retry = 0; retry < 2 && stats.work > 1e-10 * stats.moved; retry++) {
         if (retry == 0 && !s->warm) continue;
         s->diag.cold_restarts++;
@@ -578,20 +655,24 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     s->diag.dissipated = scatter_and_dissipation(s->body, s->slot, g);
     s->diag.sweeps = stats.iterations;
     s->diag.residual = stats.residual;
+}
 
-    /* New collisions: move each grain by its velocity change times tau,
-     * which puts an isolated pair on its continuous-time trajectory. The
-     * moves are summed per grain in the sort scratch (free since the
-     * commit). A collision moves neither grain by more than twice its
-     * overlap: an isolated pair's shift is within that (it undoes the
-     * overlap, scaled by the restitution and the mass ratio), a pair in a
-     * pile can carry an impulse that would throw its grains into their
-     * neighbours. */
+/* Phase, step 5: each grain of a new collision moves by its velocity
+ * change times tau, which puts an isolated pair on its continuous-time
+ * trajectory; every contact goes into the diagnostics, and each new
+ * collision into the record. The moves are summed per grain in the sort
+ * scratch (free since adopt_pairs()). A collision moves neither grain by
+ * more than twice its overlap: an isolated pair's shift is within that (it
+ * undoes the overlap, scaled by the restitution and the mass ratio), a pair
+ * in a pile can carry an impulse that would throw its grains into their
+ * neighbours. */
+static void collision_shifts(gj_step *s, gj_grains *g, const step_work *w)
+{
+    const size_t n = w->n;
+    const size_t *grain = s->list.grain;
     double *shift = (double *)(void *)g->sort_a;
     memset(shift, 0, 2 * n * sizeof *shift);
-    gj_target_geom tgeom;
-    if (s->target != NULL) gj_target_geom_of(s->target, &tgeom);
-    for (size_t k = 0; k < nc; k++) {
+    for (size_t k = 0; k < w->nc; k++) {
         const gj_contact *c = &s->contacts[k];
         size_t i = grain[c->i], j = c->j == GJ_CONTACT_WALL ? GJ_CONTACT_WALL : grain[c->j];
         if (c->gn0 > 0.0 && c->fresh) {
@@ -608,7 +689,7 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         /* The overlap now: the stick rule may have moved a partner back. */
         double depth, nx, ny;
         if (j == GJ_CONTACT_WALL)
-            depth = g->r[i] - gj_target_geom_distance(&tgeom, g->x[i], g->y[i], &nx, &ny);
+            depth = g->r[i] - gj_target_geom_distance(&w->geom, g->x[i], g->y[i], &nx, &ny);
         else
             depth = g->r[i] + g->r[j] - hypot(gj_min_image(g->x[j] - g->x[i], s->lx),
                                               gj_min_image(g->y[j] - g->y[i], s->ly));
@@ -626,55 +707,76 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         g->x[k] += shift[2 * k];
         g->y[k] += shift[2 * k + 1];
     }
+}
 
-    /* What overlap remains is pushed out, velocities untouched, over the
-     * pairs within the margin, no grain farther than half the margin from
-     * where they were found (separate.h): so the correction cannot push a
-     * grain into a pair it does not watch. Where that bound stopped a push,
-     * another round starts from where the grains are, with the pairs within
-     * the margin there, while the pair list's candidates still hold them
-     * all (a skin > 0; pairlist.h): those come without a search and without
-     * memory, which a step may not ask for now. */
-    const double reach = 0.5 * margin;
-    gj_separate_stats sep;
-    gj_target_geom geom;
-    gj_separate_wall wall = {&geom, s->near, 0};
-    if (s->target != NULL) gj_target_geom_of(s->target, &geom);
-    gj_separate_accel *accel = accelerated(s) ? &s->accel : NULL;
+/* The slots of the movable grains within `reach` of the target (radius
+ * included), into s->near; returns how many. */
+static size_t near_grains(gj_step *s, const gj_grains *g, const gj_target_geom *geom, double reach)
+{
+    size_t count = 0;
+    for (size_t i = 0; i < g->count; i++)
+        if (g->inv_m[i] != 0.0 && near_target(geom, g->x[i], g->y[i], reach))
+            s->near[count++] = s->slot[i]; /* the correction's wall grains are slots */
+    return count;
+}
+
+/* The next correction round's pairs, into s->pairs and the correction's
+ * active set: those within the margin where the grains are now, with
+ * something movable, while the pair list's candidates still hold them all
+ * (a skin > 0; pairlist.h). Those come without a search and in the room the
+ * first filter made: nothing to allocate, which the step may not do now. 0:
+ * the candidates do not hold. */
+static int next_round_pairs(gj_step *s, const gj_grains *g, step_work *w)
+{
+    /* The list holds where the grains are now (it refreshes the positions
+     * by slot, the bound's origins). */
+    if (!(w->skin > 0.0) || !gj_pairlist_holds(&s->list, g, w->margin, w->skin, s->lx, s->ly))
+        return 0;
+    gj_pairlist_refilter(&s->list, w->margin, s->lx, s->ly, &s->pairs);
+    size_t np = 0;
+    for (size_t k = 0; k < s->pairs.count; k++) {
+        const gj_cell_pair *p = &s->pairs.pairs[k];
+        if (movable(s->body, p)) s->pairs.pairs[np++] = *p;
+    }
+    gj_active_fill(&s->correct_set, w->n, s->pairs.pairs, sizeof *s->pairs.pairs, np, 2);
+    w->np = np;
+    return 1;
+}
+
+/* Phase, step 6: what overlap remains is pushed out, velocities untouched,
+ * over the pairs within the margin, no grain farther than half the margin
+ * from where they were found (separate.h): so the correction cannot push a
+ * grain into a pair it does not watch. Where that bound stopped a push,
+ * another round starts from where the grains are (next_round_pairs()).
+ * Then the rims go back inside the walls and the grains into the box. */
+static void correct_positions(gj_step *s, gj_grains *g, step_work *w)
+{
+    const double reach = 0.5 * w->margin;
+    const gj_pairlist_pos *at = s->list.pos;
     const gj_separate_bound bound = {&at[0].x, sizeof *at / sizeof(double), reach};
+    gj_separate_wall wall = {&w->geom, s->near, 0};
+    gj_separate_accel *accel = accelerated(s) ? &s->accel : NULL;
+    gj_separate_args args = {.n = w->n, .x = g->x, .y = g->y, .r = g->r, .inv_m = g->inv_m,
+                             .map = s->list.grain, .lx = s->lx, .ly = s->ly,
+                             .max_passes = s->passes, .slop = s->slop,
+                             .wall = s->target != NULL ? &wall : NULL,
+                             .active = &s->correct_set, .scratch = s->sep_body, .accel = accel,
+                             .bound = &bound};
+    gj_separate_stats sep;
     size_t passes = 0, rounds = 0;
     for (;;) {
-        if (s->target != NULL) {
-            /* Every grain the bound lets reach the target. */
-            wall.count = 0;
-            for (size_t i = 0; i < n; i++)
-                if (g->inv_m[i] != 0.0 && near_target(&geom, g->x[i], g->y[i], rmax + reach))
-                    s->near[wall.count++] = s->slot[i]; /* the correction's wall grains are slots */
-        }
-        const gj_separate_args args = {.pairs = s->pairs.pairs, .npairs = np, .n = n, .x = g->x,
-                                       .y = g->y, .r = g->r, .inv_m = g->inv_m, .map = grain,
-                                       .lx = s->lx, .ly = s->ly, .max_passes = s->passes,
-                                       .slop = s->slop,
-                                       .wall = s->target != NULL ? &wall : NULL,
-                                       .active = &s->correct_set, .scratch = s->sep_body,
-                                       .accel = accel, .bound = &bound};
+        /* Every grain the bound lets reach the target. */
+        if (s->target != NULL) wall.count = near_grains(s, g, &w->geom, w->rmax + reach);
+        args.pairs = s->pairs.pairs;
+        args.npairs = w->np;
         gj_separate_active(&args, &sep);
         passes += sep.passes;
         rounds++;
         if (sep.bounded == 0 || sep.max_overlap <= s->slop * (1.0 + 1e-3) || rounds == GJ_STEP_ROUNDS)
             break;
-        /* The list holds where the grains are now (it refreshes `at`, the
-         * bound's origins), and its filter writes into room it has. */
-        if (!(skin > 0.0) || !gj_pairlist_holds(&s->list, g, margin, skin, s->lx, s->ly)) break;
-        if (gj_pairlist_filter(&s->list, margin, s->lx, s->ly, &s->pairs) != GJ_OK) break;
-        np = 0;
-        for (size_t k = 0; k < s->pairs.count; k++) {
-            const gj_cell_pair *p = &s->pairs.pairs[k];
-            if (movable(body, p)) s->pairs.pairs[np++] = *p;
-        }
-        if (gj_active_build(&s->correct_set, n, s->pairs.pairs, sizeof *s->pairs.pairs, np, 2) != GJ_OK)
-            break; /* cannot happen: reserved for every candidate */
+        if (!next_round_pairs(s, g, w)) break;
     }
+    w->nwall = wall.count;
     s->diag.overlap_after = sep.max_overlap;
     s->diag.passes = passes;
     s->diag.rounds = rounds;
@@ -682,22 +784,50 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
     s->diag.accel_steps = accel != NULL ? accel->steps : 0;
     if (s->walls) clamp_walls(s, g);
     wrap_all(g, s->lx, s->ly);
+}
 
-    /* The contact memory for the next step: the pairs (and grains at the
-     * target) that end this step overlapping, within the slop the
-     * correction leaves. If they still overlap after the next drift, that
-     * is the same contact going on (no new restitution), which keeps a
-     * pressed pile from chattering; a pair that ends apart collides afresh.
-     * (Taking the contacts found after the drift instead would call a pile
-     * contact that the correction opened a new collision each step.) Only
-     * a contact of this step can go on: a pair that the correction pushed
-     * into overlap without having touched collides afresh. Each contact
-     * keeps its impulses for the warm start. */
+/* The grains touching the target at the end of the step, with the
+ * impulses of their wall contact if they had a lasting one, as memory
+ * entries from `count` on; returns the new count. */
+static size_t remember_target(gj_step *s, const gj_grains *g, const step_work *w, size_t count)
+{
+    const size_t *grain = s->list.grain;
+    for (size_t q = 0; q < w->nwall; q++) s->wall_of[grain[s->near[q]]] = SIZE_MAX;
+    for (size_t k = 0; k < w->nc; k++)
+        if (s->contacts[k].j == GJ_CONTACT_WALL) s->wall_of[grain[s->contacts[k].i]] = k;
+    for (size_t q = 0; q < w->nwall; q++) {
+        size_t i = grain[s->near[q]];
+        double nx, ny, d = gj_target_geom_distance(&w->geom, g->x[i], g->y[i], &nx, &ny);
+        if (d >= g->r[i]) continue;
+        gj_step_entry e = {i, GJ_STEP_AT_TARGET, g->id[i], UINT64_MAX, 0.0, 0.0};
+        size_t k = s->wall_of[i];
+        if (k != SIZE_MAX && !s->contacts[k].fresh) {
+            e.pn = s->contacts[k].pn;
+            e.pt = s->contacts[k].pt;
+        }
+        s->memory.raw[count++] = e;
+    }
+    return count;
+}
+
+/* Phase: the contact memory for the next step, the pairs (and grains at
+ * the target) that end this step overlapping, within the slop the
+ * correction leaves. If they still overlap after the next drift, that is
+ * the same contact going on (no new restitution), which keeps a pressed
+ * pile from chattering; a pair that ends apart collides afresh. (Taking
+ * the contacts found after the drift instead would call a pile contact
+ * that the correction opened a new collision each step.) Only a contact of
+ * this step can go on: a pair that the correction pushed into overlap
+ * without having touched collides afresh. Each contact keeps its impulses
+ * for the warm start. */
+static void remember_contacts(gj_step *s, const gj_grains *g, const step_work *w)
+{
+    const size_t *grain = s->list.grain;
     gj_step_memory *mem = &s->memory;
     size_t count = 0;
-    for (size_t k = 0; k < nc; k++) {
+    for (size_t k = 0; k < w->nc; k++) {
         const gj_contact *c = &s->contacts[k];
-        if (c->j == GJ_CONTACT_WALL) continue; /* the target's below */
+        if (c->j == GJ_CONTACT_WALL) continue; /* remember_target()'s */
         size_t i = grain[c->i], j = grain[c->j];
         if (i > j) { /* entries name the lower grain index first */
             size_t t = i;
@@ -712,26 +842,29 @@ gj_status gj_step_run(gj_step *s, gj_grains *g)
         mem->raw[count++] = (gj_step_entry){i, j, g->id[i], g->id[j], lasting ? c->pn : 0.0,
                                              lasting ? c->pt : 0.0};
     }
-    if (s->target != NULL) {
-        /* Grains touching the target at the end, with the impulses of their
-         * wall contact if they had one. */
-        for (size_t q = 0; q < wall.count; q++) s->wall_of[grain[s->near[q]]] = SIZE_MAX;
-        for (size_t k = 0; k < nc; k++)
-            if (s->contacts[k].j == GJ_CONTACT_WALL) s->wall_of[grain[s->contacts[k].i]] = k;
-        for (size_t q = 0; q < wall.count; q++) {
-            size_t i = grain[s->near[q]];
-            double nx, ny, d = gj_target_geom_distance(&geom, g->x[i], g->y[i], &nx, &ny);
-            if (d >= g->r[i]) continue;
-            gj_step_entry e = {i, GJ_STEP_AT_TARGET, g->id[i], UINT64_MAX, 0.0, 0.0};
-            size_t k = s->wall_of[i];
-            if (k != SIZE_MAX && !s->contacts[k].fresh) {
-                e.pn = s->contacts[k].pn;
-                e.pt = s->contacts[k].pt;
-            }
-            mem->raw[count++] = e;
-        }
-    }
+    if (s->target != NULL) count = remember_target(s, g, w, count);
     mem->count = count;
-    memory_sort(mem, n);
+    memory_sort(mem, w->n);
+}
+
+/* The phases, in the room prepare() made: none can fail. */
+static void execute(gj_step *s, gj_grains *g, step_work *w)
+{
+    if (s->target != NULL) gj_target_geom_of(s->target, &w->geom);
+    adopt_pairs(s, g, w);
+    find_contacts(s, g, w);
+    fill_active_sets(s, w);
+    solve_collisions(s, g, w);
+    collision_shifts(s, g, w);
+    correct_positions(s, g, w);
+    remember_contacts(s, g, w);
+}
+
+gj_status gj_step_run(gj_step *s, gj_grains *g)
+{
+    step_work w;
+    gj_status st = prepare(s, g, &w);
+    if (st != GJ_OK) return st;
+    if (w.n > 0) execute(s, g, &w);
     return GJ_OK;
 }

@@ -1,12 +1,15 @@
 /* Private: one timestep of the hard-disc engine (doc/method.md), assembled from
- * the cell grid (cells.h), the collision solve (collide.h) and the overlap
- * removal (separate.h), on a grains handle. The public stepper handle, the
- * target and the boundary rules are built on this next; for now it serves
- * periodic and open boxes without a target.
+ * the cell grid (cells.h), the pair list (pairlist.h), the collision solve
+ * (collide.h) and the overlap removal (separate.h), on a grains handle. The
+ * public stepper (stepper.c) runs it with its parameters, its target and its
+ * boundary: periodic or open boxes, reflecting walls, and a target with the
+ * slip, stick or frictional rule.
  *
  * One step of length dt:
  *  1. drift: every grain moves ballistically, x += v dt (frozen grains have
- *     v = 0); periodic coordinates are wrapped into [0, L);
+ *     v = 0), a grain that crossed a reflecting wall is mirrored back with
+ *     its normal velocity reversed; periodic coordinates are wrapped into
+ *     [0, L);
  *  2. contacts: the pairs that now overlap (cell grid); a pair that did not
  *     overlap at the end of the previous step is a new collision;
  *  3. for a new collision the touching instant is found by backtracking the
@@ -135,11 +138,16 @@ typedef struct {
 void gj_step_init(gj_step *s);
 void gj_step_free(gj_step *s);
 
-/* Advances g by s->dt. Every allocation comes before anything but the drift
- * changes, so GJ_ERR_NOMEM (or any other failure) leaves the grains, the
- * contact memory and the diagnostics as they were before the step, bit for
- * bit, and the scratch usable: retrying gives the step that would have
- * been. Uses the grains' sort scratch during the call. */
+/* Advances g by s->dt, in two parts (timestep.c). A preparation does
+ * everything that can fail: the drift, the pair search that needs it, and
+ * every allocation (the scratch, the contact memory, the collision record,
+ * the active sets, the accelerated stage); on any failure it undoes the
+ * drift. Then the phases (contacts, collision solve, shifts, position
+ * correction, contact memory) run in that room; each returns void. So
+ * GJ_ERR_NOMEM (or GJ_ERR_NUMERIC, GJ_ERR_INVALID from the cell grid)
+ * leaves the grains, the contact memory and the diagnostics as they were
+ * before the step, bit for bit, and the scratch usable: retrying gives the
+ * step that would have been. Uses the grains' sort scratch during the call. */
 gj_status gj_step_run(gj_step *s, gj_grains *g);
 
 /* Forgets every contact: the next step treats every overlap as new. */
