@@ -83,7 +83,14 @@ endforeach
 # Allocation failures: the library's objects linked statically, so that
 # -Wl,--wrap reaches the malloc/realloc calls inside them (it cannot reach
 # calls made inside a shared library).
-gj_wrap_args = ['-Wl,--wrap=malloc', '-Wl,--wrap=realloc', '-Wl,--wrap=calloc']
+gj_wrap_args = ['-Wl,--wrap=malloc', '-Wl,--wrap=realloc', '-Wl,--wrap=calloc',
+                '-Wl,--wrap=aligned_alloc']
+# The engine's other fallible calls from the step (timestep.c), so that the
+# step group can make each of them fail in turn.
+foreach f : ['gj_pairlist_stage', 'gj_pairlist_filter', 'gj_active_reserve', 'gj_active_build',
+             'gj_separate_accel_reserve']
+  gj_wrap_args += '-Wl,--wrap=' + f
+endforeach
 if cc.has_multi_link_arguments(gj_wrap_args)
   nomem_exe = executable('test_nomem', files('unit/test_nomem.c'),
     c_args : gj_test_c_args,

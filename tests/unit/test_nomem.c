@@ -10,40 +10,118 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include "engine/active.h"
 #include "engine/cells.h"
+#include "engine/pairlist.h"
+#include "engine/separate.h"
 #include "io/checkpoint_internal.h"
 #include "ckpt_scene.h"
 
 void *__real_malloc(size_t size);
 void *__real_realloc(void *p, size_t size);
 void *__real_calloc(size_t n, size_t size);
+void *__real_aligned_alloc(size_t align, size_t size);
 void *__wrap_malloc(size_t size);
 void *__wrap_realloc(void *p, size_t size);
 void *__wrap_calloc(size_t n, size_t size);
+void *__wrap_aligned_alloc(size_t align, size_t size);
 
 /* Allocations still allowed before the next one fails; < 0: never fail.
- * malloc and calloc share one budget. */
-static int malloc_budget = -1, realloc_budget = -1;
+ * malloc, calloc and aligned_alloc share one budget. `injected` counts the
+ * failures made. */
+static int malloc_budget = -1, realloc_budget = -1, injected = 0;
+
+static int allocation_fails(int *budget)
+{
+    if (*budget == 0) {
+        injected++;
+        return 1;
+    }
+    if (*budget > 0) (*budget)--;
+    return 0;
+}
 
 void *__wrap_calloc(size_t n, size_t size)
 {
-    if (malloc_budget == 0) return NULL;
-    if (malloc_budget > 0) malloc_budget--;
-    return __real_calloc(n, size);
+    return allocation_fails(&malloc_budget) ? NULL : __real_calloc(n, size);
 }
 
 void *__wrap_malloc(size_t size)
 {
-    if (malloc_budget == 0) return NULL;
-    if (malloc_budget > 0) malloc_budget--;
-    return __real_malloc(size);
+    return allocation_fails(&malloc_budget) ? NULL : __real_malloc(size);
+}
+
+void *__wrap_aligned_alloc(size_t align, size_t size)
+{
+    return allocation_fails(&malloc_budget) ? NULL : __real_aligned_alloc(align, size);
 }
 
 void *__wrap_realloc(void *p, size_t size)
 {
-    if (realloc_budget == 0) return NULL;
-    if (realloc_budget > 0) realloc_budget--;
-    return __real_realloc(p, size);
+    return allocation_fails(&realloc_budget) ? NULL : __real_realloc(p, size);
+}
+
+/* The engine's calls that can fail, other than allocations, as the step
+ * (timestep.c) makes them after the drift: -Wl,--wrap sends its calls into
+ * other objects of the library here, and `engine_budget` (as above: calls
+ * still allowed, < 0 never fail) makes the next one fail with GJ_ERR_NOMEM
+ * before it does anything, as each does when out of memory. */
+static int engine_budget = -1;
+
+gj_status __real_gj_pairlist_stage(gj_pairlist *L, gj_cells *cells, const gj_grains *g,
+                                   double margin, double skin, double rmax, double lx, double ly,
+                                   gj_cell_pairs *out);
+gj_status __real_gj_pairlist_filter(const gj_pairlist *L, double margin, double lx, double ly,
+                                    gj_cell_pairs *out);
+gj_status __real_gj_active_reserve(gj_active *a, size_t ngrains, size_t nitems);
+gj_status __real_gj_active_build(gj_active *a, size_t ngrains, const void *base, size_t stride,
+                                 size_t nitems, uint32_t first);
+gj_status __real_gj_separate_accel_reserve(gj_separate_accel *a, size_t n, size_t npairs,
+                                           size_t nwall);
+gj_status __wrap_gj_pairlist_stage(gj_pairlist *L, gj_cells *cells, const gj_grains *g,
+                                   double margin, double skin, double rmax, double lx, double ly,
+                                   gj_cell_pairs *out);
+gj_status __wrap_gj_pairlist_filter(const gj_pairlist *L, double margin, double lx, double ly,
+                                    gj_cell_pairs *out);
+gj_status __wrap_gj_active_reserve(gj_active *a, size_t ngrains, size_t nitems);
+gj_status __wrap_gj_active_build(gj_active *a, size_t ngrains, const void *base, size_t stride,
+                                 size_t nitems, uint32_t first);
+gj_status __wrap_gj_separate_accel_reserve(gj_separate_accel *a, size_t n, size_t npairs,
+                                           size_t nwall);
+
+gj_status __wrap_gj_pairlist_stage(gj_pairlist *L, gj_cells *cells, const gj_grains *g,
+                                   double margin, double skin, double rmax, double lx, double ly,
+                                   gj_cell_pairs *out)
+{
+    if (allocation_fails(&engine_budget)) return GJ_ERR_NOMEM;
+    return __real_gj_pairlist_stage(L, cells, g, margin, skin, rmax, lx, ly, out);
+}
+
+gj_status __wrap_gj_pairlist_filter(const gj_pairlist *L, double margin, double lx, double ly,
+                                    gj_cell_pairs *out)
+{
+    if (allocation_fails(&engine_budget)) return GJ_ERR_NOMEM;
+    return __real_gj_pairlist_filter(L, margin, lx, ly, out);
+}
+
+gj_status __wrap_gj_active_reserve(gj_active *a, size_t ngrains, size_t nitems)
+{
+    if (allocation_fails(&engine_budget)) return GJ_ERR_NOMEM;
+    return __real_gj_active_reserve(a, ngrains, nitems);
+}
+
+gj_status __wrap_gj_active_build(gj_active *a, size_t ngrains, const void *base, size_t stride,
+                                 size_t nitems, uint32_t first)
+{
+    if (allocation_fails(&engine_budget)) return GJ_ERR_NOMEM;
+    return __real_gj_active_build(a, ngrains, base, stride, nitems, first);
+}
+
+gj_status __wrap_gj_separate_accel_reserve(gj_separate_accel *a, size_t n, size_t npairs,
+                                           size_t nwall)
+{
+    if (allocation_fails(&engine_budget)) return GJ_ERR_NOMEM;
+    return __real_gj_separate_accel_reserve(a, n, npairs, nwall);
 }
 
 static void cone_create_fails(void **state)
@@ -1120,6 +1198,148 @@ static void step_allocations_fail(void **state)
     print_message("step: %d allocation failures injected into steps of 4 scenes\n", faults);
 }
 
+/* What a failed step must leave as it was: the grains' count, and for
+ * each its position, velocity, spin, radius, mass, inertia, id and flags. */
+typedef struct {
+    size_t n;
+    double *fields; /* GJ_FIELD_X .. GJ_FIELD_I, n each */
+    uint64_t *ids;
+    uint32_t *flags;
+} grains_copy;
+
+static void grains_copy_take(gj_grains *g, grains_copy *c)
+{
+    assert_int_equal(gj_grains_count(g, &c->n), GJ_OK);
+    const size_t n = c->n > 0 ? c->n : 1;
+    c->fields = malloc(8 * n * sizeof *c->fields);
+    c->ids = malloc(n * sizeof *c->ids);
+    c->flags = malloc(n * sizeof *c->flags);
+    assert_true(c->fields != NULL && c->ids != NULL && c->flags != NULL);
+    grains_snapshot(g, c->fields, c->ids, c->flags, c->n);
+}
+
+static void grains_copy_free(grains_copy *c)
+{
+    free(c->fields);
+    free(c->ids);
+    free(c->flags);
+}
+
+/* The grains are those of `c`, bit for bit. */
+static void grains_copy_check(gj_grains *g, const grains_copy *c)
+{
+    grains_copy now;
+    grains_copy_take(g, &now);
+    assert_int_equal(now.n, c->n);
+    assert_memory_equal(now.fields, c->fields, 8 * c->n * sizeof *c->fields);
+    assert_memory_equal(now.ids, c->ids, c->n * sizeof *c->ids);
+    assert_memory_equal(now.flags, c->flags, c->n * sizeof *c->flags);
+    grains_copy_free(&now);
+}
+
+/* What a step_failures_change_nothing() run fails in turn. */
+enum { FAIL_ENGINE, FAIL_MALLOC, FAIL_REALLOC, FAIL_KINDS };
+
+static void fail_after(int what, int budget)
+{
+    injected = 0;
+    engine_budget = what == FAIL_ENGINE ? budget : -1;
+    malloc_budget = what == FAIL_MALLOC ? budget : -1;
+    realloc_budget = what == FAIL_REALLOC ? budget : -1;
+}
+
+/* One scene stepped `steps` times, the k-th fallible call of each step
+ * failing in turn (k = 0, 1, ... until a step makes fewer): returns the
+ * failures made. */
+static int step_with_failures(scene *sc, int kind, int what, int steps)
+{
+    gj_checkpoint *ck = step_state(sc);
+    int faults = 0;
+    for (int k = 0; k < steps; k++) {
+        for (int budget = 0;; budget++) {
+            grains_copy before;
+            grains_copy_take(sc->g, &before);
+            size_t n_before;
+            unsigned char *state_before = state_of(ck, &n_before);
+            fail_after(what, budget);
+            gj_status st = gj_stepper_advance(sc->s, sc->g, 1);
+            const int made = injected;
+            fail_after(-1, -1);
+            if (made == 0) { /* the step made fewer fallible calls: done */
+                assert_int_equal(st, GJ_OK);
+                grains_copy_free(&before);
+                free(state_before);
+                break;
+            }
+            /* A failure in the step: never swallowed, nothing changed. */
+            faults++;
+            gj_assert_fails(st, GJ_ERR_NOMEM, gj_stepper_errmsg(sc->s), "out of memory");
+            grains_copy_check(sc->g, &before);
+            size_t n_now;
+            unsigned char *state_now = state_of(ck, &n_now);
+            assert_bytes(state_before, n_before, state_now, n_now);
+            free(state_now);
+            free(state_before);
+            grains_copy_free(&before);
+            assert_true(budget < 1000);
+        }
+        if (kind >= 0) assert_int_equal(scene_after_advance(sc), GJ_OK);
+    }
+    gj_checkpoint_destroy(ck);
+    return faults;
+}
+
+/* Each fallible call of every step fails in turn, one at a time: the
+ * engine calls the step makes after the drift (the pair list's stage and
+ * filter, the active sets' reserve and build, the accelerated stage's
+ * reserve), then each malloc (calloc, aligned_alloc) and then each realloc.
+ * Every failure gives GJ_ERR_NOMEM with a message and leaves the grains
+ * (count, positions, velocities, spins, ids, flags) and the stepper bit for
+ * bit as before the step, and is never swallowed; after each the stepper
+ * goes on, and the run ends where a run that never failed does. The first
+ * steps of each scene grow every buffer from nothing, the jets' later ones
+ * grow them for more grains and contacts. */
+static void step_failures_change_nothing(void **state)
+{
+    (void)state;
+    const int kinds[4] = {SCENE_STICK, SCENE_SLIP, SCENE_GAS, -1};
+    enum { STEPS = 40 };
+    int faults[FAIL_KINDS] = {0, 0, 0};
+    for (int c = 0; c < 4; c++) {
+        scene ref;
+        step_scene(&ref, kinds[c]);
+        for (int k = 0; k < STEPS; k++) {
+            assert_int_equal(gj_stepper_advance(ref.s, ref.g, 1), GJ_OK);
+            if (kinds[c] >= 0) assert_int_equal(scene_after_advance(&ref), GJ_OK);
+        }
+        gj_checkpoint *ck_ref = step_state(&ref);
+        size_t n_ref;
+        unsigned char *want = state_of(ck_ref, &n_ref);
+        for (int what = 0; what < FAIL_KINDS; what++) {
+            scene sc;
+            step_scene(&sc, kinds[c]);
+            const int made = step_with_failures(&sc, kinds[c], what, STEPS);
+            /* Every step filters the pairs and reserves both active sets;
+             * the first grows every buffer from nothing. */
+            assert_true(what == FAIL_ENGINE ? made >= 3 * STEPS : made >= 1);
+            faults[what] += made;
+            gj_checkpoint *ck = step_state(&sc);
+            size_t n_got;
+            unsigned char *got = state_of(ck, &n_got);
+            assert_bytes(want, n_ref, got, n_got);
+            free(got);
+            gj_checkpoint_destroy(ck);
+            scene_free(&sc);
+        }
+        free(want);
+        gj_checkpoint_destroy(ck_ref);
+        scene_free(&ref);
+    }
+    print_message("step: %d engine-call, %d malloc and %d realloc failures injected one at a "
+                  "time into %d steps of 4 scenes\n",
+                  faults[FAIL_ENGINE], faults[FAIL_MALLOC], faults[FAIL_REALLOC], STEPS);
+}
+
 /* The engine's handles themselves: a failed create returns GJ_ERR_NOMEM
  * and leaves *out NULL. */
 static void engine_create_fails(void **state)
@@ -1140,7 +1360,8 @@ static void engine_create_fails(void **state)
 }
 
 static const struct CMUnitTest step_tests[] = {cmocka_unit_test(engine_create_fails),
-                                               cmocka_unit_test(step_allocations_fail)};
+                                               cmocka_unit_test(step_allocations_fail),
+                                               cmocka_unit_test(step_failures_change_nothing)};
 
 
 GJ_TEST_MAIN(GJ_GROUP("cone", cone_tests), GJ_GROUP("theory", theory_tests),
