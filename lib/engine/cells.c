@@ -32,8 +32,10 @@ void gj_cell_pairs_free(gj_cell_pairs *p)
     gj_cell_pairs_init(p);
 }
 
-/* Grows *buf to hold `need` elements of `size` bytes (doubling); 0 on
- * success, -1 (nothing changed) when out of memory or on overflow. */
+/* The grid's arrays and the pair lists grow with gj_grow() (base/grow.h):
+ * doubling, contents kept, nothing changed on failure; so a steady state
+ * stops allocating. */
+
 /* A cell count from a double: converting a double of 2^64 or more to
  * size_t is undefined (x86 gives 0, which made a grid of no cells), so
  * anything beyond 2^62, which no budget allows, comes back as 2^62 and the
