@@ -269,40 +269,37 @@ static void json_str(text *t, const char *s)
     tprintf(t, "\"");
 }
 
-gj_status gj_impact_json(gj_impact *imp, const char *out_dir, char **out, size_t *len)
+/* What the sections of the JSON are written from. */
+typedef struct {
+    const gj_impact *imp;
+    const results *r;
+    const char *out_dir; /* NULL: none */
+} json_ctx;
+
+/* Each section writes its "name": {...} (the caller the separators). */
+static void json_parameters(text *t, const json_ctx *c)
 {
-    *out = NULL;
-    *len = 0;
-    results r;
-    gj_status st = compute(imp, &r, LEVEL_ALL);
-    if (st != GJ_OK) return st;
-    const gj_impact_run_state *rs = &imp->rs;
-    const gj_impact_scene *sc = &r.sc;
-    const size_t nwin = (size_t)imp->windows;
-    text t = {0};
-    gj_c_numeric loc;
-    if (gj_c_numeric_enter(&loc) != 0) return gj_fail(&imp->base, GJ_ERR_NOMEM, "out of memory");
-    tprintf(&t, "{\n  \"experiment\": \"gj_impact\",\n  \"library_version\": ");
-    json_str(&t, gj_version_string());
-    tprintf(&t, ",\n  \"parameters\": {\n    \"dj_diameters\": ");
-    json_num(&t, imp->dj);
-    tprintf(&t, ", \"jet_width\": ");
-    json_num(&t, sc->dj);
-    tprintf(&t, ", \"chi\": ");
-    json_num(&t, imp->chi);
-    tprintf(&t, ", \"target\": \"%s\", \"target_width\": ", shape_names[(int)imp->target]);
-    json_num(&t, sc->dt_width);
-    tprintf(&t, ", \"target_height\": ");
-    json_num(&t, 2 * sc->hy);
-    tprintf(&t, ",\n    \"rule\": \"%s\", \"eps_t\": ", rule_names[(int)imp->rule]);
-    json_num(&t, imp->eps_t);
-    tprintf(&t, ", \"mu_t\": ");
-    json_num(&t, imp->mu_t);
-    tprintf(&t, ", \"mu\": ");
+    const gj_impact *imp = c->imp;
+    const gj_impact_scene *sc = &c->r->sc;
+    tprintf(t, "\"parameters\": {\n    \"dj_diameters\": ");
+    json_num(t, imp->dj);
+    tprintf(t, ", \"jet_width\": ");
+    json_num(t, sc->dj);
+    tprintf(t, ", \"chi\": ");
+    json_num(t, imp->chi);
+    tprintf(t, ", \"target\": \"%s\", \"target_width\": ", shape_names[(int)imp->target]);
+    json_num(t, sc->dt_width);
+    tprintf(t, ", \"target_height\": ");
+    json_num(t, 2 * sc->hy);
+    tprintf(t, ",\n    \"rule\": \"%s\", \"eps_t\": ", rule_names[(int)imp->rule]);
+    json_num(t, imp->eps_t);
+    tprintf(t, ", \"mu_t\": ");
+    json_num(t, imp->mu_t);
+    tprintf(t, ", \"mu\": ");
     if (isinf(imp->mu))
-        tprintf(&t, "\"inf\"");
+        tprintf(t, "\"inf\"");
     else
-        json_num(&t, imp->mu);
+        json_num(t, imp->mu);
     const char *kn[] = {"eps", "beta0", "p", "phi", "u0", "seed", "threads", "dt", "sweeps",
                         "tolerance", "passes", "nozzle", "upstream", "cut", "windows", "window",
                         "frame_every", "max_time"};
@@ -311,16 +308,22 @@ gj_status gj_impact_json(gj_impact *imp, const char *out_dir, char **out, size_t
                          imp->nozzle, imp->upstream, imp->cut, imp->windows, imp->window,
                          sc->frame_every, imp->max_time};
     for (size_t k = 0; k < sizeof kn / sizeof kn[0]; k++) {
-        tprintf(&t, k % 6 == 0 ? ",\n    \"%s\": " : ", \"%s\": ", kn[k]);
-        json_num(&t, kv[k]);
+        tprintf(t, k % 6 == 0 ? ",\n    \"%s\": " : ", \"%s\": ", kn[k]);
+        json_num(t, kv[k]);
     }
-    tprintf(&t, ",\n    \"out\": ");
-    if (out_dir != NULL)
-        json_str(&t, out_dir);
+    tprintf(t, ",\n    \"out\": ");
+    if (c->out_dir != NULL)
+        json_str(t, c->out_dir);
     else
-        tprintf(&t, "null");
-    tprintf(&t, "\n  },\n  \"scene\": {\n    \"y_inject\": ");
-    json_num(&t, sc->y_inject);
+        tprintf(t, "null");
+    tprintf(t, "\n  }");
+}
+
+static void json_scene(text *t, const json_ctx *c)
+{
+    const gj_impact_scene *sc = &c->r->sc;
+    tprintf(t, "\"scene\": {\n    \"y_inject\": ");
+    json_num(t, sc->y_inject);
     const char *sn[] = {"xmin", "xmax", "ymin", "ymax", "target_top_y", "cone_mode_lateral",
                         "cut_distance", "cut_y", "cut_dx", "measure_depth", "field_x_min",
                         "field_x_max", "field_y_min", "field_y_max", "field_nx", "field_ny",
@@ -331,102 +334,177 @@ gj_status gj_impact_json(gj_impact *imp, const char *out_dir, char **out, size_t
                          sc->fy0, sc->fy1, sc->fnx, sc->fny, sc->cx0, sc->cx1, sc->cy0,
                          sc->cy1, sc->r_max, sc->t_window, sc->t_cap};
     for (size_t k = 0; k < sizeof sn / sizeof sn[0]; k++) {
-        tprintf(&t, k % 5 == 4 ? ",\n    \"%s\": " : ", \"%s\": ", sn[k]);
-        json_num(&t, sv[k]);
+        tprintf(t, k % 5 == 4 ? ",\n    \"%s\": " : ", \"%s\": ", sn[k]);
+        json_num(t, sv[k]);
     }
-    tprintf(&t, "\n  },\n  \"steady_state\": {\n    \"reached\": %s, \"time\": ",
+    tprintf(t, "\n  }");
+}
+
+static void json_steady_state(text *t, const json_ctx *c)
+{
+    const gj_impact_run_state *rs = &c->imp->rs;
+    tprintf(t, "\"steady_state\": {\n    \"reached\": %s, \"time\": ",
             rs->steady ? "true" : "false");
-    json_num(&t, rs->t_steady);
-    tprintf(&t, ", \"time_in_transits\": ");
-    json_num(&t, rs->t_steady / sc->transit);
-    tprintf(&t, ",\n    \"probes\": [");
+    json_num(t, rs->t_steady);
+    tprintf(t, ", \"time_in_transits\": ");
+    json_num(t, rs->t_steady / c->r->sc.transit);
+    tprintf(t, ",\n    \"probes\": [");
     for (size_t k = 0; k < rs->nprobes; k++) {
-        tprintf(&t, "%s\n      {\"t_end\": ", k ? "," : "");
-        json_num(&t, rs->probes[k].t_end);
-        tprintf(&t, ", \"psi0_deg\": ");
-        json_num(&t, rs->probes[k].psi0 * DEG);
-        tprintf(&t, ", \"psi0_se_deg\": ");
-        json_num(&t, rs->probes[k].psi0_se * DEG);
-        tprintf(&t, ", \"grains\": ");
-        json_num(&t, rs->probes[k].grains);
-        tprintf(&t, "}");
+        tprintf(t, "%s\n      {\"t_end\": ", k ? "," : "");
+        json_num(t, rs->probes[k].t_end);
+        tprintf(t, ", \"psi0_deg\": ");
+        json_num(t, rs->probes[k].psi0 * DEG);
+        tprintf(t, ", \"psi0_se_deg\": ");
+        json_num(t, rs->probes[k].psi0_se * DEG);
+        tprintf(t, ", \"grains\": ");
+        json_num(t, rs->probes[k].grains);
+        tprintf(t, "}");
     }
-    tprintf(&t, "\n    ]\n  },\n  \"cone\": {\n    \"windows\": [");
+    tprintf(t, "\n    ]\n  }");
+}
+
+static void json_cone(text *t, const json_ctx *c)
+{
+    const gj_impact_run_state *rs = &c->imp->rs;
+    const results *r = c->r;
+    const size_t nwin = (size_t)c->imp->windows;
+    tprintf(t, "\"cone\": {\n    \"windows\": [");
     for (size_t k = 0; k < rs->win_done; k++) {
-        tprintf(&t, "%s\n      {\"t_start\": ", k ? "," : "");
-        json_num(&t, rs->win[2 * nwin + k]);
-        tprintf(&t, ", \"t_end\": ");
-        json_num(&t, rs->win[3 * nwin + k]);
-        tprintf(&t, ", \"psi0_deg\": ");
-        json_num(&t, rs->win[k] * DEG);
-        tprintf(&t, ", \"a_minus_b\": ");
-        json_num(&t, rs->win[nwin + k]);
-        tprintf(&t, "}");
+        tprintf(t, "%s\n      {\"t_start\": ", k ? "," : "");
+        json_num(t, rs->win[2 * nwin + k]);
+        tprintf(t, ", \"t_end\": ");
+        json_num(t, rs->win[3 * nwin + k]);
+        tprintf(t, ", \"psi0_deg\": ");
+        json_num(t, rs->win[k] * DEG);
+        tprintf(t, ", \"a_minus_b\": ");
+        json_num(t, rs->win[nwin + k]);
+        tprintf(t, "}");
     }
-    tprintf(&t, "\n    ],\n    \"psi0_deg_mean\": ");
-    json_num(&t, r.psi_m * DEG);
-    tprintf(&t, ", \"psi0_deg_std\": ");
-    json_num(&t, r.psi_sd * DEG);
-    tprintf(&t, ", \"a_minus_b_mean\": ");
-    json_num(&t, r.ab_m);
-    tprintf(&t, ", \"a_minus_b_std\": ");
-    json_num(&t, r.ab_sd);
-    tprintf(&t, ",\n    \"paper_a_minus_b\": 0.35, \"paper_psi0_deg\": ");
-    json_num(&t, r.psi_paper * DEG);
-    tprintf(&t, ",\n    \"ideal_fluid_psi0_deg\": ");
-    json_num(&t, r.theta_euler * DEG);
-    tprintf(&t, ", \"ideal_fluid_a\": ");
-    json_num(&t, r.a_euler);
-    tprintf(&t, "\n  },\n  \"deadzone\": {");
+    tprintf(t, "\n    ],\n    \"psi0_deg_mean\": ");
+    json_num(t, r->psi_m * DEG);
+    tprintf(t, ", \"psi0_deg_std\": ");
+    json_num(t, r->psi_sd * DEG);
+    tprintf(t, ", \"a_minus_b_mean\": ");
+    json_num(t, r->ab_m);
+    tprintf(t, ", \"a_minus_b_std\": ");
+    json_num(t, r->ab_sd);
+    tprintf(t, ",\n    \"paper_a_minus_b\": 0.35, \"paper_psi0_deg\": ");
+    json_num(t, r->psi_paper * DEG);
+    tprintf(t, ",\n    \"ideal_fluid_psi0_deg\": ");
+    json_num(t, r->theta_euler * DEG);
+    tprintf(t, ", \"ideal_fluid_a\": ");
+    json_num(t, r->a_euler);
+    tprintf(t, "\n  }");
+}
+
+static void json_deadzone(text *t, const json_ctx *c)
+{
+    tprintf(t, "\"deadzone\": {");
     for (size_t k = 0; k < NDZ; k++) {
-        tprintf(&t, k ? ", \"%s\": " : "\"%s\": ", dz_names[k]);
-        json_num(&t, r.dz[k]);
+        tprintf(t, k ? ", \"%s\": " : "\"%s\": ", dz_names[k]);
+        json_num(t, c->r->dz[k]);
     }
-    tprintf(&t, "},\n  \"corr\": {\"frames\": ");
-    json_num(&t, rs->frames_measured);
-    tprintf(&t, ", \"decay_length\": ");
-    json_num(&t, r.corr_ok ? r.ell : NAN);
-    tprintf(&t, ", \"decay_length_err\": ");
-    json_num(&t, r.corr_ok ? r.ell_err : NAN);
-    tprintf(&t, ", \"peaks_used\": %zu},\n  \"bhist\": {\"collisions\": %llu, \"lambda\": ",
-            r.ell_used, (unsigned long long)r.btotal);
-    json_num(&t, r.lambda);
-    tprintf(&t, ", \"chi2\": ");
-    json_num(&t, r.bh_ok ? r.chi2 : NAN);
-    tprintf(&t, ", \"dof\": ");
-    json_num(&t, r.bh_ok ? r.dof : NAN);
-    tprintf(&t, ", \"p_value\": ");
-    json_num(&t, r.bh_ok ? r.pval : NAN);
-    tprintf(&t,
-            "},\n  \"grains\": {\"injected\": %llu, \"in_domain\": %zu, \"deleted\": %.0f, "
-            "\"frozen\": %zu, \"bookkeeping_exact\": %s, \"max_in_domain\": %zu},\n",
-            (unsigned long long)r.injected, r.in_domain, r.deleted, r.frozen,
-            rs->book_ok && r.book_end ? "true" : "false", rs->max_grains);
-    /* the jet source's diagnostics: how often a packing was drawn again or loosened */
+    tprintf(t, "}");
+}
+
+static void json_corr(text *t, const json_ctx *c)
+{
+    const results *r = c->r;
+    tprintf(t, "\"corr\": {\"frames\": ");
+    json_num(t, c->imp->rs.frames_measured);
+    tprintf(t, ", \"decay_length\": ");
+    json_num(t, r->corr_ok ? r->ell : NAN);
+    tprintf(t, ", \"decay_length_err\": ");
+    json_num(t, r->corr_ok ? r->ell_err : NAN);
+    tprintf(t, ", \"peaks_used\": %zu}", r->ell_used);
+}
+
+static void json_bhist(text *t, const json_ctx *c)
+{
+    const results *r = c->r;
+    tprintf(t, "\"bhist\": {\"collisions\": %llu, \"lambda\": ", (unsigned long long)r->btotal);
+    json_num(t, r->lambda);
+    tprintf(t, ", \"chi2\": ");
+    json_num(t, r->bh_ok ? r->chi2 : NAN);
+    tprintf(t, ", \"dof\": ");
+    json_num(t, r->bh_ok ? r->dof : NAN);
+    tprintf(t, ", \"p_value\": ");
+    json_num(t, r->bh_ok ? r->pval : NAN);
+    tprintf(t, "}");
+}
+
+static void json_grains(text *t, const json_ctx *c)
+{
+    const results *r = c->r;
+    const gj_impact_run_state *rs = &c->imp->rs;
+    tprintf(t,
+            "\"grains\": {\"injected\": %llu, \"in_domain\": %zu, \"deleted\": %.0f, "
+            "\"frozen\": %zu, \"bookkeeping_exact\": %s, \"max_in_domain\": %zu}",
+            (unsigned long long)r->injected, r->in_domain, r->deleted, r->frozen,
+            rs->book_ok && r->book_end ? "true" : "false", rs->max_grains);
+}
+
+/* The jet source's diagnostics: how often a packing was drawn again or loosened. */
+static void json_jet_source(text *t, const json_ctx *c)
+{
     static const char *const jn[] = {"blocks", "redraws", "retopped", "dropped", "area_dropped",
                                      "max_overlap"};
     for (size_t k = 0; k < sizeof jn / sizeof jn[0]; k++) {
         double v = NAN;
-        gj_jet_diagnostic(imp->h.jet, jn[k], &v);
-        tprintf(&t, k ? ", \"%s\": " : "  \"jet_source\": {\"%s\": ", jn[k]);
-        json_num(&t, v);
+        gj_jet_diagnostic(c->imp->h.jet, jn[k], &v);
+        tprintf(t, k ? ", \"%s\": " : "\"jet_source\": {\"%s\": ", jn[k]);
+        json_num(t, v);
     }
-    tprintf(&t, "},\n");
-    tprintf(&t, "  \"run\": {\"time\": ");
-    json_num(&t, rs->t);
-    tprintf(&t, ", \"steps\": %.0f, \"collisions\": %.0f, \"max_overlap_end\": ", rs->steps,
+    tprintf(t, "}");
+}
+
+static void json_run(text *t, const json_ctx *c)
+{
+    const gj_impact_run_state *rs = &c->imp->rs;
+    tprintf(t, "\"run\": {\"time\": ");
+    json_num(t, rs->t);
+    tprintf(t, ", \"steps\": %.0f, \"collisions\": %.0f, \"max_overlap_end\": ", rs->steps,
             rs->collisions);
-    json_num(&t, rs->max_end);
-    tprintf(&t, ", \"max_overlap_end_measured\": ");
-    json_num(&t, rs->max_end_measure);
-    tprintf(&t, ", \"finished\": %s},\n", rs->finished ? "true" : "false");
-    tprintf(&t, "  \"timing\": {\"wall_time_s\": ");
-    json_num(&t, imp->wall);
-    tprintf(&t, ", \"steps_per_s\": ");
-    json_num(&t, (rs->steps - (isnan(imp->loaded_at) ? 0.0 : imp->loaded_at)) / imp->wall);
-    tprintf(&t, ", \"resumed_from_step\": ");
-    json_num(&t, imp->loaded_at);
-    tprintf(&t, "}\n}\n");
+    json_num(t, rs->max_end);
+    tprintf(t, ", \"max_overlap_end_measured\": ");
+    json_num(t, rs->max_end_measure);
+    tprintf(t, ", \"finished\": %s}", rs->finished ? "true" : "false");
+}
+
+static void json_timing(text *t, const json_ctx *c)
+{
+    const gj_impact *imp = c->imp;
+    tprintf(t, "\"timing\": {\"wall_time_s\": ");
+    json_num(t, imp->wall);
+    tprintf(t, ", \"steps_per_s\": ");
+    json_num(t, (imp->rs.steps - (isnan(imp->loaded_at) ? 0.0 : imp->loaded_at)) / imp->wall);
+    tprintf(t, ", \"resumed_from_step\": ");
+    json_num(t, imp->loaded_at);
+    tprintf(t, "}");
+}
+
+gj_status gj_impact_json(gj_impact *imp, const char *out_dir, char **out, size_t *len)
+{
+    *out = NULL;
+    *len = 0;
+    results r;
+    gj_status st = compute(imp, &r, LEVEL_ALL);
+    if (st != GJ_OK) return st;
+    /* In the order of the file. */
+    static void (*const sections[])(text *, const json_ctx *) = {
+        json_parameters, json_scene,  json_steady_state, json_cone, json_deadzone, json_corr,
+        json_bhist,      json_grains, json_jet_source,   json_run,  json_timing};
+    const json_ctx c = {imp, &r, out_dir};
+    text t = {0};
+    gj_c_numeric loc;
+    if (gj_c_numeric_enter(&loc) != 0) return gj_fail(&imp->base, GJ_ERR_NOMEM, "out of memory");
+    tprintf(&t, "{\n  \"experiment\": \"gj_impact\",\n  \"library_version\": ");
+    json_str(&t, gj_version_string());
+    for (size_t k = 0; k < sizeof sections / sizeof sections[0]; k++) {
+        tprintf(&t, ",\n  ");
+        sections[k](&t, &c);
+    }
+    tprintf(&t, "\n}\n");
     gj_c_numeric_leave(&loc);
     if (t.failed) {
         free(t.p);
