@@ -324,41 +324,63 @@ static int packed_above(const gj_jet *j, size_t n, size_t nfixed, double base, d
     return 1;
 }
 
-/* Makes block number `blocks`, which extends the column from E = made_to to
- * E + L_b. The pack's box is periodic across the jet with period D (the
- * sides are then cut open: pairs across the cut only move apart) and along
- * it with period P. Block 0 fills P = L_b alone. Block k > 0 takes the
- * column's top: with base = E - h_m - h_f, the fixed layer at local
- * y = s - base in [0, h_f), the movable top above it, and fresh grains
- * inserted at random over [h_f, P), P = h_f + h_m + L_b, where they clear
- * the discs already there (JET_FIT_*), then relaxed at full size (pack.h);
- * a jammed attempt is drawn again, then packed looser (JET_PACK_*; the
- * stream goes on, so the retries are part of the jet). Afterwards the
- * grains below E + L_b - h_m are final (merged into the queue) and the
- * grains above E + L_b - h_m - h_f are the next block's top. */
-static gj_status make_block(gj_jet *j)
+/* A block's geometry (make_block()): the pack box, the grain area to add
+ * and the room for its grains. */
+typedef struct {
+    double D, Lb, hm, hf; /* width, block length, depths of the movable top and the fixed layer */
+    double a, b;          /* radii uniform on [a, b] */
+    double P, y0;         /* the box's period along the jet; where the fresh grains start */
+    double base;          /* s at local y = 0 (block k > 0) */
+    double end;           /* the block's nominal end E + L_b */
+    double target;        /* grain area to add */
+    size_t cap_new, cap_all; /* room for the fresh grains; for them and the top */
+} jet_block;
+
+/* How a block's packing went: its grains (the top's nold first, then the
+ * fresh ones kept) and the attempts it took. */
+typedef struct {
+    size_t nold, nfresh, n; /* the top's grains, the fresh ones drawn, all kept */
+    double area;            /* of the fresh grains kept */
+    size_t attempt, dropped;
+    uint64_t rounds, steps;
+    gj_pack_stats ps;       /* of the attempt that relaxed */
+} jet_packing;
+
+static void block_geometry(const gj_jet *j, jet_block *k)
 {
-    const double D = j->width, Lb = j->block_length, hm = top_depth(j), hf = fixed_depth(j);
-    const double a = 1.0 - 0.5 * j->p, b = 1.0 + 0.5 * j->p;
+    k->D = j->width;
+    k->Lb = j->block_length;
+    k->hm = top_depth(j);
+    k->hf = fixed_depth(j);
+    k->a = 1.0 - 0.5 * j->p;
+    k->b = 1.0 + 0.5 * j->p;
     const int first = j->blocks == 0;
-    const double P = first ? Lb : hf + hm + Lb, y0 = first ? 0.0 : hf;
-    const double base = j->made_to - hm - hf; /* s at local y = 0 (block k > 0) */
-    const double end = j->made_to + Lb;
+    k->P = first ? k->Lb : k->hf + k->hm + k->Lb;
+    k->y0 = first ? 0.0 : k->hf;
+    k->base = j->made_to - k->hm - k->hf;
+    k->end = j->made_to + k->Lb;
     /* Grain area to add: the column up to E + L_b holds phi D (E + L_b) in
      * all, less what looser packings left out, to within half a grain,
      * whatever the earlier blocks drew. */
-    const double target = j->phi * D * end - j->area_made - j->area_dropped;
+    k->target = j->phi * k->D * k->end - j->area_made - j->area_dropped;
+    k->cap_new = k->cap_all = 0; /* block_room()'s, once the target is known to be in range */
+}
+
+/* Room for every grain of the block, and the random stream at the first
+ * block, before the first draw: a failure after the stream has moved would
+ * change the jet a retry makes. */
+static gj_status block_room(gj_jet *j, jet_block *k)
+{
     const double mean_area = GJ_PI * (1.0 + j->p * j->p / 12.0);
-    if (target / (GJ_PI * a * a) > JET_MAX_BLOCK_GRAINS)
+    if (k->target / (GJ_PI * k->a * k->a) > JET_MAX_BLOCK_GRAINS)
         return gj_fail(&j->base, GJ_ERR_SIZE,
                        "a block of width %s by block_length %s at phi %s would hold about %s "
                        "grains: more than %s; lower width or block_length",
-                       GJ_NUM(D), GJ_NUM(Lb), GJ_NUM(j->phi), GJ_NUM(floor(target / mean_area)),
-                       GJ_NUM(JET_MAX_BLOCK_GRAINS));
-    /* Room for every grain before the first draw: a failure after the
-     * stream has moved would change the jet a retry makes. */
-    const size_t cap_new = (size_t)(fmax(target, 0.0) / (GJ_PI * a * a)) + 2;
-    const size_t cap_all = cap_new + j->nslab;
+                       GJ_NUM(k->D), GJ_NUM(k->Lb), GJ_NUM(j->phi),
+                       GJ_NUM(floor(k->target / mean_area)), GJ_NUM(JET_MAX_BLOCK_GRAINS));
+    k->cap_new = (size_t)(fmax(k->target, 0.0) / (GJ_PI * k->a * k->a)) + 2;
+    k->cap_all = k->cap_new + j->nslab;
+    const size_t cap_all = k->cap_all;
     if (j->rng == NULL) {
         gsl_rng *r = gj_rng_new((uint64_t)j->seed), *saved = gj_rng_new((uint64_t)j->seed);
         if (r == NULL || saved == NULL) {
@@ -378,16 +400,18 @@ static gj_status make_block(gj_jet *j)
                 sizeof *j->queue) != 0 ||
         gj_grow((void **)&j->slab, &j->slab_cap, cap_all, sizeof *j->slab) != 0)
         return gj_fail(&j->base, GJ_ERR_NOMEM, "out of memory for a block of up to %zu grains",
-                       cap_new);
-    /* Keep the stream's state: restored if anything below fails. */
-    memcpy(j->rng_saved->state, j->rng->state, j->rng->type->size);
+                       k->cap_new);
+    return GJ_OK;
+}
 
-    /* Radii drawn (after the top's slots) until the area is closest to the
-     * target. */
-    const size_t nold = j->nslab;
-    size_t n = nold;
+/* Radii drawn (after the top's slots) until the area is closest to the
+ * target: pk->n and pk->area. */
+static void draw_radii(gj_jet *j, const jet_block *k, jet_packing *pk)
+{
+    const double a = k->a, b = k->b, target = k->target;
+    size_t n = pk->nold;
     double area = 0.0;
-    while (n < cap_all && target > 0.0) {
+    while (n < k->cap_all && target > 0.0) {
         double r = a + (b - a) * gsl_rng_uniform(j->rng);
         double next = area + GJ_PI * r * r;
         if (next > target) {
@@ -400,57 +424,86 @@ static gj_status make_block(gj_jet *j)
         j->pr[n++] = r;
         area = next;
     }
-    /* Fresh centres uniform over the box where they clear the discs there
-     * (pack.h, gj_pack_insert; JET_FIT_*), then the relaxation; an attempt
-     * that does not relax is drawn again, and then packed looser. */
-    const size_t nfresh = n - nold;
+    pk->n = n;
+    pk->area = area;
+}
+
+/* Undoes the block's draws: the stream as make_block() saved it. */
+static void rewind_stream(gj_jet *j)
+{
+    memcpy(j->rng->state, j->rng_saved->state, j->rng->type->size);
+}
+
+/* Fresh centres uniform over the box where they clear the discs there
+ * (pack.h, gj_pack_insert; JET_FIT_*), then the relaxation; an attempt
+ * that does not relax is drawn again, and then packed looser. A failure
+ * rewinds the stream (rewind_stream()). */
+static gj_status pack_block(gj_jet *j, const jet_block *k, jet_packing *pk)
+{
+    const size_t nold = pk->nold, nfresh = pk->nfresh;
+    size_t n = pk->n;
+    double area = pk->area;
     size_t attempt = 0, dropped = 0;
     uint64_t rounds = 0, steps = 0;
     gj_pack_stats ps;
     for (;; attempt++) {
         if (attempt >= 2 * JET_PACK_ATTEMPTS) {
-            const size_t k = attempt - 2 * JET_PACK_ATTEMPTS;
-            const size_t want = k < 63 && ((size_t)1 << k) < nfresh ? (size_t)1 << k : nfresh;
+            const size_t q = attempt - 2 * JET_PACK_ATTEMPTS;
+            const size_t want = q < 63 && ((size_t)1 << q) < nfresh ? (size_t)1 << q : nfresh;
             for (; dropped < want; dropped++, n--) area -= GJ_PI * j->pr[n - 1] * j->pr[n - 1];
         }
-        const size_t nfixed = load_top(j, base, P, hm, hf);
+        const size_t nfixed = load_top(j, k->base, k->P, k->hm, k->hf);
         /* From attempt JET_PACK_ATTEMPTS on, the movable top is drawn
          * again with the fresh grains. */
         const size_t keep = attempt < JET_PACK_ATTEMPTS ? nold : nfixed;
-        for (size_t k = keep; k < n; k++) j->pkind[k] = GJ_PACK_MOVES;
-        gj_status st = gj_pack_insert(n, keep, j->px, j->py, j->pr, j->pfit, JET_FIT_FRESH, D,
-                                      P, y0, JET_MAX_TRIES, jet_uniform, j->rng);
+        for (size_t q = keep; q < n; q++) j->pkind[q] = GJ_PACK_MOVES;
+        gj_status st = gj_pack_insert(n, keep, j->px, j->py, j->pr, j->pfit, JET_FIT_FRESH, k->D,
+                                      k->P, k->y0, JET_MAX_TRIES, jet_uniform, j->rng);
         if (st == GJ_ERR_NUMERIC) {
-            memcpy(j->rng->state, j->rng_saved->state, j->rng->type->size);
+            rewind_stream(j);
             return gj_fail(&j->base, st, "no room found for a grain of block %zu after %d draws",
                            j->blocks, 2 * JET_MAX_TRIES);
         }
         if (st == GJ_OK)
-            st = gj_pack_relax(n, j->px, j->py, j->pr, j->pkind, D, P, j->relax_tol,
+            st = gj_pack_relax(n, j->px, j->py, j->pr, j->pkind, k->D, k->P, j->relax_tol,
                                JET_PACK_MAX_STEPS, &ps);
         if (st != GJ_OK && st != GJ_ERR_NUMERIC) {
-            memcpy(j->rng->state, j->rng_saved->state, j->rng->type->size);
+            rewind_stream(j);
             return gj_fail(&j->base, st, "%s packing block %zu (%zu grains)",
                            st == GJ_ERR_NOMEM ? "out of memory" : gj_strerror(st), j->blocks,
                            n - nold);
         }
         rounds += ps.rounds;
         steps += ps.iterations;
-        if (st == GJ_OK && packed_above(j, n, nfixed, base, P, hf)) break;
+        if (st == GJ_OK && packed_above(j, n, nfixed, k->base, k->P, k->hf)) break;
         if (n == nold && keep == nfixed) { /* the top alone, drawn anew: cannot happen */
-            memcpy(j->rng->state, j->rng_saved->state, j->rng->type->size);
+            rewind_stream(j);
             return gj_fail(&j->base, GJ_ERR_NUMERIC,
                            "block %zu did not relax to relax_tol = %s even without fresh grains: "
                            "largest overlap %s",
                            j->blocks, GJ_NUM(j->relax_tol), GJ_NUM(ps.max_overlap));
         }
     }
+    pk->n = n;
+    pk->area = area;
+    pk->attempt = attempt;
+    pk->dropped = dropped;
+    pk->rounds = rounds;
+    pk->steps = steps;
+    pk->ps = ps;
+    return GJ_OK;
+}
 
-    /* Back to the jet frame (packed_s). */
+/* The n packed grains back in the jet frame (packed_s): those below
+ * E + L_b - h_m are final, merged into the queue; those above
+ * E + L_b - h_m - h_f are the next block's top. */
+static void emit_block(gj_jet *j, const jet_block *k, size_t n)
+{
     size_t nm = 0;
     for (size_t q = 0; q < n; q++) {
         if (j->pkind[q] == GJ_PACK_FIXED) continue;
-        j->made_scratch[nm++] = (jet_grain){packed_s(j, q, base, P, hf), j->px[q], j->pr[q], q};
+        j->made_scratch[nm++] =
+            (jet_grain){packed_s(j, q, k->base, k->P, k->hf), j->px[q], j->pr[q], q};
     }
     /* Sorted (ties by pack index), so that the final grains get their
      * sequence numbers, the queue's tie-break, in one deterministic order.
@@ -461,13 +514,13 @@ static gj_status make_block(gj_jet *j)
         memmove(j->queue, j->queue + j->head, j->pending * sizeof *j->queue);
         j->head = 0;
     }
-    const double final_to = end - hm, top_from = end - hm - hf;
+    const double final_to = k->end - k->hm, top_from = k->end - k->hm - k->hf;
     size_t nfinal = 0, ns = 0;
     /* The old fixed layer is final already and lies below top_from
      * (L_b >= h_f); the new top is taken from the moved and new grains.
      * The final ones, in order, move to the front of the scratch. */
-    for (size_t k = 0; k < nm; k++) {
-        jet_grain gr = j->made_scratch[k];
+    for (size_t q = 0; q < nm; q++) {
+        jet_grain gr = j->made_scratch[q];
         if (gr.s < final_to) {
             gr.seq = j->made + nfinal;
             j->made_scratch[nfinal++] = gr;
@@ -476,23 +529,52 @@ static gj_status make_block(gj_jet *j)
     }
     /* Both the queue and the final grains are sorted: merged from the end
      * (the order of a sort of all, since no two grains compare equal). */
-    for (size_t q = j->pending, k = nfinal, out = j->pending + nfinal; k > 0;)
-        j->queue[--out] = q > 0 && cmp_grain(&j->queue[q - 1], &j->made_scratch[k - 1]) > 0
+    for (size_t q = j->pending, f = nfinal, out = j->pending + nfinal; f > 0;)
+        j->queue[--out] = q > 0 && cmp_grain(&j->queue[q - 1], &j->made_scratch[f - 1]) > 0
                               ? j->queue[--q]
-                              : j->made_scratch[--k];
+                              : j->made_scratch[--f];
     j->pending += nfinal;
     j->nslab = ns;
     j->made += nfinal;
-    j->area_made += area;
-    j->made_to = end;
+}
+
+/* Makes block number `blocks`, which extends the column from E = made_to to
+ * E + L_b. The pack's box is periodic across the jet with period D (the
+ * sides are then cut open: pairs across the cut only move apart) and along
+ * it with period P. Block 0 fills P = L_b alone. Block k > 0 takes the
+ * column's top: with base = E - h_m - h_f, the fixed layer at local
+ * y = s - base in [0, h_f), the movable top above it, and fresh grains
+ * inserted at random over [h_f, P), P = h_f + h_m + L_b, where they clear
+ * the discs already there (JET_FIT_*), then relaxed at full size (pack.h);
+ * a jammed attempt is drawn again, then packed looser (JET_PACK_*; the
+ * stream goes on, so the retries are part of the jet). Afterwards the
+ * grains below E + L_b - h_m are final (merged into the queue) and the
+ * grains above E + L_b - h_m - h_f are the next block's top. */
+static gj_status make_block(gj_jet *j)
+{
+    jet_block k;
+    block_geometry(j, &k);
+    gj_status st = block_room(j, &k);
+    if (st != GJ_OK) return st;
+    /* Keep the stream's state: restored if anything below fails. */
+    memcpy(j->rng_saved->state, j->rng->state, j->rng->type->size);
+    jet_packing pk = {.nold = j->nslab};
+    draw_radii(j, &k, &pk);
+    pk.nfresh = pk.n - pk.nold;
+    st = pack_block(j, &k, &pk);
+    if (st != GJ_OK) return st;
+    emit_block(j, &k, pk.n);
+    j->area_made += pk.area;
+    j->made_to = k.end;
     j->blocks++;
-    j->rounds += rounds;
-    j->steps += steps;
-    j->redraws += attempt;
-    j->retopped += attempt >= JET_PACK_ATTEMPTS;
-    j->dropped += dropped;
-    for (size_t k = n; k < nold + nfresh; k++) j->area_dropped += GJ_PI * j->pr[k] * j->pr[k];
-    j->max_overlap = fmax(j->max_overlap, ps.max_overlap);
+    j->rounds += pk.rounds;
+    j->steps += pk.steps;
+    j->redraws += pk.attempt;
+    j->retopped += pk.attempt >= JET_PACK_ATTEMPTS;
+    j->dropped += pk.dropped;
+    for (size_t q = pk.n; q < pk.nold + pk.nfresh; q++)
+        j->area_dropped += GJ_PI * j->pr[q] * j->pr[q];
+    j->max_overlap = fmax(j->max_overlap, pk.ps.max_overlap);
     return GJ_OK;
 }
 
