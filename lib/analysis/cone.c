@@ -10,6 +10,7 @@
 
 #include "analysis/ckpt_sections.h"
 #include "base/object.h"
+#include "base/grow.h"
 #include "base/mathconst.h"
 #include "engine/grains_internal.h"
 
@@ -325,17 +326,9 @@ GJ_API gj_status gj_cone_open_count(const gj_cone *cone, size_t *selected)
 /* Room for one more window, doubling the storage when full. */
 static gj_status reserve_window(gj_cone *h)
 {
-    if (h->nwindows < h->capacity) return GJ_OK;
-    size_t cap = h->capacity * 2;
-    if (cap / 2 != h->capacity || cap > SIZE_MAX / sizeof *h->windows)
-        return gj_fail(&h->base, GJ_ERR_NOMEM, "window storage cannot grow past %zu windows",
+    if (gj_grow((void **)&h->windows, &h->capacity, h->nwindows + 1, sizeof *h->windows) != 0)
+        return gj_fail(&h->base, GJ_ERR_NOMEM, "out of memory growing window storage past %zu windows",
                        h->capacity);
-    cone_window *w = realloc(h->windows, cap * sizeof *w);
-    if (w == NULL)
-        return gj_fail(&h->base, GJ_ERR_NOMEM, "out of memory growing window storage to %zu windows",
-                       cap);
-    h->windows = w;
-    h->capacity = cap;
     return GJ_OK;
 }
 
@@ -448,12 +441,8 @@ static gj_status load_state(gj_ckr *r, gj_cone *h)
     size_t n = 0;
     if (st == GJ_OK) st = gj_ckr_count(r, "windows", 16, &n);
     if (st != GJ_OK) return st;
-    if (n > h->capacity) {
-        cone_window *w = realloc(h->windows, n * sizeof *w);
-        if (w == NULL) return gj_ckr_nomem(r, "the cone's windows");
-        h->windows = w;
-        h->capacity = n;
-    }
+    if (gj_grow((void **)&h->windows, &h->capacity, n, sizeof *h->windows) != 0)
+        return gj_ckr_nomem(r, "the cone's windows");
     for (size_t k = 0; k < n; k++) {
         cone_window *w = &h->windows[k];
         st = gj_ckr_finite(r, "window psi0", &w->psi0);

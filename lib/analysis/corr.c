@@ -10,6 +10,7 @@
 
 #include "engine/cells.h"
 #include "engine/grains_internal.h"
+#include "base/grow.h"
 #include "base/mathconst.h"
 #include "analysis/ckpt_sections.h"
 #include "base/object.h"
@@ -118,9 +119,8 @@ static gj_status reserve_bins(gj_corr *h, size_t bins)
 static gj_status reserve_points(gj_corr *h, size_t n)
 {
     if (n <= h->pt_cap) return GJ_OK;
-    size_t cap = h->pt_cap ? h->pt_cap : 256;
-    while (cap < n) cap = cap > SIZE_MAX / 2 ? n : 2 * cap;
-    if (cap > SIZE_MAX / CORR_POINT_BYTES)
+    size_t cap;
+    if (gj_grow_capacity(h->pt_cap, n, CORR_POINT_BYTES, &cap) != 0)
         return gj_fail(&h->base, GJ_ERR_NOMEM, "scratch for %zu centres would overflow", n);
     void *block = malloc(cap * CORR_POINT_BYTES);
     if (block == NULL)

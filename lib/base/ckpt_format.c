@@ -1,6 +1,7 @@
 /* The checkpoint format's bytes: CRC-64, little-endian numbers, the
  * growing writer and the bounds-checked reader (base/ckpt_format.h). */
 #include "base/ckpt_format.h"
+#include "base/grow.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -99,16 +100,9 @@ unsigned char *gj_ckw_reserve(gj_ckw *w, size_t extra)
         return NULL;
     }
     size_t need = w->len + extra;
-    if (need > w->cap) {
-        size_t cap = w->cap < 4096 ? 4096 : w->cap;
-        while (cap < need) cap = cap > SIZE_MAX / 2 ? need : 2 * cap;
-        unsigned char *b = realloc(w->buf, cap);
-        if (b == NULL) {
-            w->nomem = 1;
-            return NULL;
-        }
-        w->buf = b;
-        w->cap = cap;
+    if (gj_grow((void **)&w->buf, &w->cap, need, 1) != 0) {
+        w->nomem = 1;
+        return NULL;
     }
     unsigned char *at = w->buf + w->len;
     w->len = need;

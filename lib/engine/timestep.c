@@ -60,23 +60,17 @@ void gj_step_free(gj_step *s)
 static int grow_scratch(gj_step *s, size_t need)
 {
     if (need <= s->cap_contacts) return 0;
-    size_t cap = s->cap_contacts > 64 ? s->cap_contacts : 64;
-    while (cap < need) {
-        if (cap > SIZE_MAX / 2 / sizeof(gj_contact)) return -1;
-        cap *= 2;
-    }
+    size_t cap;
+    if (gj_grow_capacity(s->cap_contacts, need, sizeof(gj_contact), &cap) != 0) return -1;
     /* Contents need not survive (rebuilt every step): a fresh aligned block. */
     gj_contact *c = aligned_alloc(GJ_CONTACT_ALIGN, cap * sizeof *c);
     if (c == NULL) return -1;
     free(s->contacts);
     s->contacts = c;
-    double *tau = realloc(s->tau, cap * sizeof *tau);
-    if (tau == NULL) return -1;
-    s->tau = tau;
-
-    double *bcol = realloc(s->bcol, cap * sizeof *bcol);
-    if (bcol == NULL) return -1;
-    s->bcol = bcol;
+    size_t cap_rest = s->cap_contacts;
+    const gj_grow_array rest[] = {{(void **)&s->tau, sizeof *s->tau},
+                                  {(void **)&s->bcol, sizeof *s->bcol}};
+    if (gj_grow_together(rest, 2, &cap_rest, cap) != 0) return -1;
     s->cap_contacts = cap;
     return 0;
 }
@@ -95,27 +89,10 @@ static int grow_per_grain(gj_step *s, size_t n)
  * rows for `grains` grains. All or nothing. */
 static int grow_memory(gj_step_memory *m, size_t entries, size_t grains)
 {
-    if (entries > m->capacity || m->entry == NULL) {
-        size_t cap = m->capacity > 64 ? m->capacity : 64;
-        while (cap < entries) {
-            if (cap > SIZE_MAX / 2 / sizeof(gj_step_entry)) return -1;
-            cap *= 2;
-        }
-        gj_step_entry *raw = realloc(m->raw, cap * sizeof *raw);
-        if (raw == NULL) return -1;
-        m->raw = raw;
-        gj_step_entry *entry = realloc(m->entry, cap * sizeof *entry);
-        if (entry == NULL) return -1; /* raw is larger, which is harmless */
-        m->entry = entry;
-        m->capacity = cap;
-    }
-    if (grains + 1 > m->cap_rows) {
-        size_t *row = realloc(m->row, (grains + 1) * sizeof *row);
-        if (row == NULL) return -1;
-        m->row = row;
-        m->cap_rows = grains + 1;
-    }
-    return 0;
+    const gj_grow_array both[] = {{(void **)&m->raw, sizeof *m->raw},
+                                  {(void **)&m->entry, sizeof *m->entry}};
+    if (gj_grow_together(both, 2, &m->capacity, entries) != 0) return -1;
+    return gj_grow((void **)&m->row, &m->cap_rows, grains + 1, sizeof *m->row);
 }
 
 /* Sorts the memory's raw entries into rows for `grains` grains: a stable
@@ -487,14 +464,8 @@ static gj_status stage_pairs(gj_step *s, const gj_grains *g, const step_work *w)
 /* The collision record's room for `contacts` more entries. */
 static int grow_log(gj_step *s, size_t contacts)
 {
-    if (!s->record || s->nlog + contacts <= s->cap_log) return 0;
-    size_t cap = s->cap_log ? s->cap_log : 256;
-    while (cap < s->nlog + contacts) cap *= 2;
-    gj_step_collision *log = realloc(s->log, cap * sizeof *log);
-    if (log == NULL) return -1;
-    s->log = log;
-    s->cap_log = cap;
-    return 0;
+    if (!s->record) return 0;
+    return gj_grow((void **)&s->log, &s->cap_log, s->nlog + contacts, sizeof *s->log);
 }
 
 /* Room for everything the phases write, for n grains and this step's

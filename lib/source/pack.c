@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/grow.h"
 #include "engine/cells.h"
 #include "engine/separate.h"
 
@@ -159,7 +160,7 @@ typedef struct {
     size_t npairs, cap_pairs;
     size_t *start, *order; /* the cells: grains order[start[c] .. start[c + 1]) in cell c */
     size_t *cell;          /* each grain's cell */
-    size_t cap_cells;
+    size_t cap_cells;      /* elements of the block start, order and cell share */
 } relax_work;
 
 static void relax_work_free(relax_work *w)
@@ -174,13 +175,9 @@ static void relax_work_free(relax_work *w)
 static int relax_push(relax_work *w, uint32_t i, uint32_t j, double sx, double sy)
 {
     if (w->npairs == w->cap_pairs) {
-        const size_t c = w->cap_pairs < 1024 ? 1024 : 2 * w->cap_pairs;
-        relax_pair *p = realloc(w->pair, c * sizeof *p);
-        if (p != NULL) w->pair = p;
-        relax_contact *q = p != NULL ? realloc(w->contact, c * sizeof *q) : NULL;
-        if (q == NULL) return -1;
-        w->contact = q;
-        w->cap_pairs = c;
+        const gj_grow_array both[] = {{(void **)&w->pair, sizeof *w->pair},
+                                      {(void **)&w->contact, sizeof *w->contact}};
+        if (gj_grow_together(both, 2, &w->cap_pairs, w->npairs + 1) != 0) return -1;
     }
     w->pair[w->npairs++] = (relax_pair){i, j, sx, sy};
     return 0;
@@ -201,12 +198,9 @@ static gj_status relax_list(relax_work *w, double lx, double ly, double rmax, do
     if (!(lx >= 3.0 * side) || !(ly >= 3.0 * side)) return GJ_ERR_INVALID;
     const size_t nx = (size_t)fmin(floor(lx / side), 4096.0), ny = (size_t)fmin(floor(ly / side), 4096.0);
     const size_t ncells = nx * ny;
-    if (ncells + 1 > w->cap_cells) {
-        size_t *c = realloc(w->start, (ncells + 1 + 2 * n) * sizeof *c);
-        if (c == NULL) return GJ_ERR_NOMEM;
-        w->start = c;
-        w->cap_cells = ncells + 1;
-    }
+    /* One block: the cell starts, then the order and the cell of each grain. */
+    if (gj_grow((void **)&w->start, &w->cap_cells, ncells + 1 + 2 * n, sizeof *w->start) != 0)
+        return GJ_ERR_NOMEM;
     w->order = w->start + ncells + 1;
     w->cell = w->order + n;
     size_t *start = w->start, *order = w->order, *cell = w->cell;

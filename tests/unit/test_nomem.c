@@ -204,7 +204,7 @@ static void cone_window_growth_fails(void **state)
     /* The 9th must grow the storage: refused, and nothing changes. */
     add_window(h, 1.2);
     gj_assert_fails(gj_cone_close_window(h), GJ_ERR_NOMEM, gj_cone_errmsg(h),
-                    "out of memory growing window storage to 16 windows");
+                    "out of memory growing window storage past 8 windows");
     size_t count = 0, open = 0;
     assert_int_equal(gj_cone_window_count(h, &count), GJ_OK);
     assert_int_equal(count, 8);
