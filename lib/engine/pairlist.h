@@ -25,6 +25,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "base/ckpt_format.h"
 #include "engine/cells.h"
 #include "engine/grains_internal.h"
 
@@ -95,5 +96,14 @@ void gj_pairlist_refilter(const gj_pairlist *L, double margin, double lx, double
 
 /* Forgets the list: the next step builds. */
 void gj_pairlist_forget(gj_pairlist *L);
+
+/* The list in the stepper's checkpoint section (base/ckpt_format.h):
+ * save writes it, load reads it into an empty (just initialised) list,
+ * whose slots get no grain index (SIZE_MAX): the next step finds each by
+ * id, or builds the list if one is missing. Ids must be distinct and
+ * candidates a < b < n; a failure leaves what was allocated for
+ * gj_pairlist_free(). */
+void gj_pairlist_ckpt_save(const gj_pairlist *L, gj_ckw *w);
+gj_status gj_pairlist_ckpt_load(gj_ckr *r, gj_pairlist *L);
 
 #endif

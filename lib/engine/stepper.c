@@ -365,27 +365,7 @@ void gj_stepper_ckpt_save(const gj_stepper *s, gj_ckw *w)
     gj_ckw_u64(w, d->rounds);
     gj_ckw_u64(w, d->accel_rows);
     gj_ckw_u64(w, d->accel_steps);
-    const gj_pairlist *L = &s->step.list;
-    /* Without a skin nothing is kept (valid stays 0): not saved. */
-    const int keep = L->valid;
-    gj_ckw_u64(w, keep ? 1 : 0);
-    if (!keep) return;
-    gj_ckw_f64(w, L->margin);
-    gj_ckw_f64(w, L->skin);
-    gj_ckw_f64(w, L->lx);
-    gj_ckw_f64(w, L->ly);
-    gj_ckw_u64(w, L->n);
-    for (size_t k = 0; k < L->n; k++) {
-        gj_ckw_u64(w, L->id[k]);
-        gj_ckw_f64(w, L->x0[k]);
-        gj_ckw_f64(w, L->y0[k]);
-        gj_ckw_f64(w, L->r[k]);
-    }
-    gj_ckw_u64(w, L->cand.count);
-    for (size_t k = 0; k < L->cand.count; k++) {
-        gj_ckw_u64(w, L->cand.pairs[k].i);
-        gj_ckw_u64(w, L->cand.pairs[k].j);
-    }
+    gj_pairlist_ckpt_save(&s->step.list, w);
 }
 
 static gj_status load_diag(gj_ckr *r, gj_step_diag *d)
@@ -453,87 +433,6 @@ static gj_status load_log(gj_ckr *r, gj_step *s)
     return GJ_OK;
 }
 
-static int compare_u64(const void *a, const void *b)
-{
-    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
-    return (x > y) - (x < y);
-}
-
-/* The pair list of a version-2 body. Slots get no grain index (SIZE_MAX):
- * the next step finds each by id, or builds if one is missing. Ids must be
- * distinct, candidates a < b < n. */
-static gj_status load_list(gj_ckr *r, gj_step *s)
-{
-    gj_pairlist *L = &s->list;
-    uint64_t valid;
-    gj_status st = gj_ckr_u64(r, "pair list flag", &valid);
-    if (st != GJ_OK) return st;
-    if (valid > 1) return gj_ckr_fail(r, GJ_ERR_PARSE, "pair list flag is %llu, not 0 or 1",
-                                      (unsigned long long)valid);
-    if (valid == 0) return GJ_OK;
-    double margin, skin, lx, ly;
-    st = gj_ckr_nonneg(r, "pair list margin", &margin);
-    if (st == GJ_OK) st = gj_ckr_nonneg(r, "pair list skin", &skin);
-    if (st == GJ_OK) st = gj_ckr_nonneg(r, "pair list period x", &lx);
-    if (st == GJ_OK) st = gj_ckr_nonneg(r, "pair list period y", &ly);
-    size_t n, m;
-    if (st == GJ_OK) st = gj_ckr_count(r, "pair list slots", 32, &n);
-    if (st != GJ_OK) return st;
-    size_t cap = n > 0 ? n : 1;
-    L->grain = malloc(cap * sizeof *L->grain);
-    L->id = malloc(cap * sizeof *L->id);
-    L->x0 = malloc(cap * sizeof *L->x0);
-    L->y0 = malloc(cap * sizeof *L->y0);
-    L->r = malloc(cap * sizeof *L->r);
-    L->pos = malloc(cap * sizeof *L->pos);
-    uint64_t *sorted = malloc(cap * sizeof *sorted);
-    if (!L->grain || !L->id || !L->x0 || !L->y0 || !L->r || !L->pos || !sorted) {
-        free(sorted);
-        return gj_ckr_nomem(r, "the pair list");
-    }
-    L->cap = cap;
-    for (size_t k = 0; k < n && st == GJ_OK; k++) {
-        L->grain[k] = SIZE_MAX;
-        st = gj_ckr_u64(r, "pair list id", &L->id[k]);
-        if (st == GJ_OK) st = gj_ckr_finite(r, "pair list x", &L->x0[k]);
-        if (st == GJ_OK) st = gj_ckr_finite(r, "pair list y", &L->y0[k]);
-        if (st == GJ_OK) st = gj_ckr_finite(r, "pair list radius", &L->r[k]);
-        sorted[k] = L->id[k];
-    }
-    if (st == GJ_OK && n > 1) {
-        qsort(sorted, n, sizeof *sorted, compare_u64);
-        for (size_t k = 1; k < n && st == GJ_OK; k++)
-            if (sorted[k] == sorted[k - 1])
-                st = gj_ckr_fail(r, GJ_ERR_PARSE, "pair list: id %llu is in two slots",
-                                 (unsigned long long)sorted[k]);
-    }
-    free(sorted);
-    if (st == GJ_OK) st = gj_ckr_count(r, "pair list candidates", 16, &m);
-    if (st != GJ_OK) return st;
-    L->cand.pairs = malloc((m > 0 ? m : 1) * sizeof *L->cand.pairs);
-    if (L->cand.pairs == NULL) return gj_ckr_nomem(r, "the pair list");
-    L->cand.capacity = m > 0 ? m : 1;
-    for (size_t k = 0; k < m; k++) {
-        size_t a, b;
-        st = gj_ckr_size(r, "pair list candidate a", &a);
-        if (st == GJ_OK) st = gj_ckr_size(r, "pair list candidate b", &b);
-        if (st != GJ_OK) return st;
-        if (!(a < b && b < n))
-            return gj_ckr_fail(r, GJ_ERR_PARSE,
-                               "pair list candidate %zu: slots %zu, %zu are not a < b < %zu", k, a,
-                               b, n);
-        L->cand.pairs[k] = (gj_cell_pair){a, b, 0.0, 0.0};
-        L->cand.count = k + 1;
-    }
-    L->n = n;
-    L->margin = margin;
-    L->skin = skin;
-    L->lx = lx;
-    L->ly = ly;
-    L->valid = 1;
-    return GJ_OK;
-}
-
 gj_status gj_stepper_ckpt_load(gj_ckr *r, gj_stepper **out)
 {
     *out = NULL;
@@ -569,7 +468,7 @@ gj_status gj_stepper_ckpt_load(gj_ckr *r, gj_stepper **out)
          * wrote it. */
         s->accelerate_after = 0.0;
     }
-    if (st == GJ_OK && r->version >= 2) st = load_list(r, &s->step);
+    if (st == GJ_OK && r->version >= 2) st = gj_pairlist_ckpt_load(r, &s->step.list);
     if (st == GJ_OK) st = gj_ckr_end(r);
     if (st != GJ_OK) {
         gj_stepper_destroy(s);
