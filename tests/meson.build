@@ -220,9 +220,10 @@ if get_option('default_library') != 'static'
     depends : [libgranjet], suite : 'install', timeout : 120, is_parallel : false)
 endif
 
-# The layers of lib/: no include from a folder to a later one.
-test('layers', python3, args : [files('install/check_layers.py'), meson.project_source_root()],
-  suite : 'install')
+# The layers of lib/: no include or call from a folder to a later one.
+test('layers', python3,
+  args : [files('install/check_layers.py'), meson.project_source_root(), meson.project_build_root()],
+  depends : [libgranjet], suite : 'install')
 
 # Only gj_ symbols may be exported (a static archive exports nothing).
 if get_option('default_library') != 'static'

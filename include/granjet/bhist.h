@@ -127,7 +127,7 @@ GJ_API gj_status gj_bhist_reset(gj_bhist *h);
  * bin edges k / bins), "centres" (bins values), "count" (bins counts, exact
  * below 2^53) or "density" (bins values, count / (total / bins), integrating
  * to 1).
- * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_INVALID for an unknown name;
+ * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_UNKNOWN_PARAM for an unknown name;
  *         #GJ_ERR_SIZE if n is too small (the message says how many are
  *         needed); #GJ_ERR_STATE for "density" with no values, or after a
  *         change of bins. out is unchanged on error.

@@ -47,11 +47,12 @@
  * twice gives the same bytes.
  *
  * **Saving is atomic.** The file is written to a temporary file in the same
- * directory, flushed to disk (fsync, unless "sync" is 0), closed, and
+ * directory, flushed to disk (fsync, unless "fsync" is 0), closed, and
  * renamed over `path`; the directory is then synced. Any failure removes the
  * temporary file and leaves an existing file at `path` untouched, so a crash
- * during a save leaves the previous checkpoint intact. The whole file is
- * built in memory first (about 80 bytes per grain).
+ * during a save leaves the previous checkpoint intact, and at worst a
+ * temporary, which the next successful save removes (file.h). The whole
+ * file is built in memory first (about 80 bytes per grain).
  *
  * **Loading is all or nothing.** The whole file is read, its checksum
  * verified, and every section parsed and validated against the invariants
@@ -66,7 +67,7 @@
  * **Parameters** (by name, see common.h):
  * | name | meaning                                                        | default | bounds |
  * |------|----------------------------------------------------------------|---------|--------|
- * | sync | 1: fsync the file before the rename and the directory after it | 1       | [0, 1] |
+ * | fsync | 1: fsync the file before the rename and the directory after it | 1      | [0, 1] |
  * | partial | 1: a load skips the file's sections that no registered handle takes (loading part of a file: the experiment of granjet-jet's checkpoint, say); 0: the file must hold exactly the registered handles | 0 | [0, 1] |
  *
  * **Limits.** At most 64 handles per checkpoint; names up to 63 bytes.
@@ -211,7 +212,7 @@ GJ_API gj_status gj_checkpoint_user_data(const gj_checkpoint *ck, void *buf, siz
  *         syncing the directory after the rename fails (the new file is in
  *         place, not known to be durable).
  */
-GJ_API gj_status gj_checkpoint_save(gj_checkpoint *ck, const char *path);
+GJ_API gj_status gj_checkpoint_save(const gj_checkpoint *ck, const char *path);
 /**
  * Restores the registered handles and the user bytes from `path`, all or
  * nothing (see above).

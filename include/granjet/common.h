@@ -22,11 +22,12 @@
  *   its string outputs NULL, unless its documentation says what they hold
  *   then (a count of the work done before the failure, a needed size).
  *   Caller arrays of a given length are left as they were.
- * - One verb per concept: `_accumulate` adds samples to an analysis
- *   (`_accumulate_arrays` from caller arrays where a handle of grains is
- *   the other input), `_result` reads what it has accumulated, `_count`
- *   suffixes give numbers of things, `_diagnostic` reads a quantity of the
- *   last call by name.
+ * - One verb per concept: `_accumulate` adds samples to an analysis,
+ *   `_result` reads what it has accumulated, `_count` suffixes give numbers
+ *   of things, `_diagnostic` reads a quantity of the last call by name, and
+ *   an `_array` suffix marks the variant that takes caller arrays
+ *   (`gj_cone_accumulate_array` beside the one that takes a grains handle,
+ *   `gj_target_distance_array` beside the one for a point).
  * - One handle is used by one thread at a time; distinct handles are
  *   independent. The library has no mutable global state.
  * - Lengths are in units of the mean grain radius (mean radius = 1).
@@ -59,7 +60,7 @@ enum {
     GJ_ERR_INVALID = -2,       /**< an argument is outside its domain (NaN, out of bounds, ...) */
     GJ_ERR_NOMEM = -3,         /**< memory allocation failed */
     GJ_ERR_SIZE = -4,          /**< a count is zero, too large, or an output buffer is too small */
-    GJ_ERR_UNKNOWN_PARAM = -5, /**< no parameter of that name on this handle */
+    GJ_ERR_UNKNOWN_PARAM = -5, /**< no parameter, result or diagnostic of that name on this handle */
     GJ_ERR_STATE = -6,         /**< the call is not valid in the handle's current state */
     GJ_ERR_NUMERIC = -7,       /**< a numerical method did not reach its tolerance */
     GJ_ERR_RANGE = -8,         /**< an index is past the end (also ends enumerations) */

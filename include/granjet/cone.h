@@ -158,7 +158,7 @@ GJ_API gj_status gj_cone_accumulate(gj_cone *cone, const gj_grains *grains);
  * The same for n grains given as caller arrays (same arrays and checks as
  * gj_cone_estimate()). On error nothing is added.
  */
-GJ_API gj_status gj_cone_accumulate_arrays(gj_cone *cone, size_t n, const double *x,
+GJ_API gj_status gj_cone_accumulate_array(gj_cone *cone, size_t n, const double *x,
                                            const double *y, const double *vx, const double *vy,
                                            const double *m);
 /** Number of grains accumulated in the open window so far. */

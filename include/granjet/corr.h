@@ -162,7 +162,7 @@ GJ_API gj_status gj_corr_accumulate(gj_corr *corr, const gj_grains *grains);
  * the array and index). n = 0 is an empty frame; x and y must still be
  * non-NULL.
  */
-GJ_API gj_status gj_corr_accumulate_arrays(gj_corr *corr, size_t n, const double *x,
+GJ_API gj_status gj_corr_accumulate_array(gj_corr *corr, size_t n, const double *x,
                                            const double *y);
 
 /**
@@ -183,7 +183,7 @@ GJ_API gj_status gj_corr_reset(gj_corr *corr);
  * H_k, exact below 2^53), "C" (C(r_k), per first centre, 1 / area) or "g"
  * (g(r_k), dimensionless). "r" and "count" are available before any frame
  * (from the current parameters; counts are 0).
- * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_INVALID for an unknown name;
+ * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_UNKNOWN_PARAM for an unknown name;
  *         #GJ_ERR_SIZE if n < bins (the message gives bins); #GJ_ERR_STATE
  *         for "C" or "g" before any first centre was accumulated, or if the
  *         geometry changed (see above). out is unchanged on error.

@@ -23,9 +23,11 @@
  * it to the disc (unless "fsync" is 0), closes it and renames it over
  * `path`, then syncs the directory: a crash at any point leaves the previous
  * file at `path` or the complete new one, never a truncated file, and at
- * worst a stray temporary, which gj_file_remove_stale() (and
- * gj_impact_write_results() in its directory) removes once the process
- * that left it is gone. Any failure (a full
+ * worst a stray temporary, which gj_file_remove_stale() removes once the
+ * process that left it is gone; the library's own writers do it
+ * themselves: gj_checkpoint_save() for its file after each save,
+ * gj_pvd_open() / gj_pvd_reopen() and gj_impact_write_results() for their
+ * directory. Any failure (a full
  * disc, an unwritable directory, a file size limit) removes the temporary,
  * leaves `path` untouched and returns #GJ_ERR_IO with a message naming the
  * path, the step and the system's reason; the one failure after the
@@ -139,7 +141,7 @@ GJ_API gj_status gj_file_abort(gj_file *file);
  * @param removed receives the number of files removed (NULL: not wanted)
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_IO if `dir` cannot be read.
  */
-GJ_API gj_status gj_file_remove_stale(gj_file *file, const char *dir, size_t *removed);
+GJ_API gj_status gj_file_remove_stale(const gj_file *file, const char *dir, size_t *removed);
 
 #ifdef __cplusplus
 }

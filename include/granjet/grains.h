@@ -232,7 +232,7 @@ GJ_API gj_status gj_grains_id_at(const gj_grains *g, size_t index, uint64_t *id)
 GJ_API gj_status gj_grains_get_ids(const gj_grains *g, size_t n, uint64_t *out);
 /** @} */
 
-/** @name Bulk access by field (caller arrays in index order)
+/** @name Bulk access by column (caller arrays in index order)
  *  @{ */
 /**
  * Writes one quantity of all grains in index order into out[0 .. count - 1].
@@ -240,12 +240,12 @@ GJ_API gj_status gj_grains_get_ids(const gj_grains *g, size_t n, uint64_t *out);
  * and inertia (its effective ones are infinite), #GJ_COLUMN_VX, VY and W give
  * 0.
  * @param g     the handle
- * @param field one of ::gj_grains_column (#GJ_ERR_INVALID otherwise)
+ * @param column one of ::gj_grains_column (#GJ_ERR_INVALID otherwise)
  * @param n     room in out: must be >= count (#GJ_ERR_SIZE otherwise)
  * @param out   caller array of at least n doubles
  * @return #GJ_OK, #GJ_ERR_NULL, #GJ_ERR_INVALID, #GJ_ERR_SIZE.
  */
-GJ_API gj_status gj_grains_get_column(const gj_grains *g, int field, size_t n, double *out);
+GJ_API gj_status gj_grains_get_column(const gj_grains *g, int column, size_t n, double *out);
 /**
  * Overwrites one quantity of all grains from in[0 .. count - 1] (index
  * order). Every entry is checked first; on error nothing changes.
@@ -261,13 +261,13 @@ GJ_API gj_status gj_grains_get_column(const gj_grains *g, int field, size_t n, d
  *   frozen grain it sets the value it has again once unfrozen.
  *
  * @param g     the handle
- * @param field one of ::gj_grains_column (#GJ_ERR_INVALID otherwise)
+ * @param column one of ::gj_grains_column (#GJ_ERR_INVALID otherwise)
  * @param n     number of values in `in`: must equal count (#GJ_ERR_SIZE otherwise)
  * @param in    caller array of n doubles
  * @return #GJ_OK, #GJ_ERR_NULL, #GJ_ERR_INVALID (a bad entry: the message
  *         names its index and value), #GJ_ERR_SIZE, #GJ_ERR_STATE.
  */
-GJ_API gj_status gj_grains_set_column(gj_grains *g, int field, size_t n, const double *in);
+GJ_API gj_status gj_grains_set_column(gj_grains *g, int column, size_t n, const double *in);
 /**
  * Writes the flags of all grains in index order into out[0 .. count - 1].
  * @param g   the handle

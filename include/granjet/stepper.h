@@ -203,7 +203,7 @@ GJ_API gj_status gj_stepper_diagnostic(const gj_stepper *stepper, const char *na
  * stick: a grain touching the target is moved back to where it touched and
  * frozen (diagnostic "frozen"); frictional: a wall with eps_t and mu_t.
  */
-GJ_API gj_status gj_stepper_attach(gj_stepper *stepper, gj_target *target, gj_boundary *boundary);
+GJ_API gj_status gj_stepper_attach(gj_stepper *stepper, const gj_target *target, const gj_boundary *boundary);
 
 /** Number of collisions recorded by the last gj_stepper_advance call (0
  *  unless "record_collisions" is 1). */

@@ -218,7 +218,7 @@ GJ_API gj_status gj_vtk_write_grains(gj_vtk *vtk, const gj_grains *grains, const
  *         output is impossible on this host); #GJ_ERR_IO (the message names `path`);
  *         #GJ_ERR_NOMEM if the 2 nx ny doubles cannot be allocated.
  */
-GJ_API gj_status gj_vtk_write_field(gj_vtk *vtk, gj_field *field, const char *path);
+GJ_API gj_status gj_vtk_write_field(gj_vtk *vtk, const gj_field *field, const char *path);
 /** @} */
 
 /**
@@ -311,7 +311,7 @@ GJ_API gj_status gj_pvd_add(gj_pvd *pvd, double time, const char *file);
  *         (its message copied here); as gj_pvd_add(). Nothing is added if
  *         the snapshot cannot be written.
  */
-GJ_API gj_status gj_pvd_add_grains(gj_pvd *pvd, gj_vtk *vtk, gj_grains *grains, double time,
+GJ_API gj_status gj_pvd_add_grains(gj_pvd *pvd, gj_vtk *vtk, const gj_grains *grains, double time,
                                    const char *file);
 /** Number of entries of the open collection (0 if none is open), into *count. */
 GJ_API gj_status gj_pvd_count(const gj_pvd *pvd, size_t *count);

@@ -130,8 +130,8 @@ GJ_API gj_status gj_bhist_result(const gj_bhist *h, const char *name, size_t n, 
     else if (strcmp(name, "count") == 0) what = COUNT;
     else if (strcmp(name, "density") == 0) what = DENSITY;
     else
-        return gj_fail(&h->base, GJ_ERR_INVALID,
-                       "unknown result '%s' (known: edges, centres, count, density)", name);
+        return gj_fail(&h->base, GJ_ERR_UNKNOWN_PARAM,
+                       "no result named '%.64s' (edges, centres, count, density)", name);
     gj_status st = check_geometry(h);
     if (st != GJ_OK) return st;
     if (what == DENSITY && h->total == 0)

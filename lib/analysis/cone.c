@@ -302,7 +302,7 @@ GJ_API gj_status gj_cone_accumulate(gj_cone *cone, const gj_grains *grains)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_cone_accumulate_arrays(gj_cone *cone, size_t n, const double *x,
+GJ_API gj_status gj_cone_accumulate_array(gj_cone *cone, size_t n, const double *x,
                                            const double *y, const double *vx, const double *vy,
                                            const double *m)
 {

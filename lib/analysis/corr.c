@@ -268,7 +268,7 @@ GJ_API gj_status gj_corr_accumulate(gj_corr *corr, const gj_grains *grains)
     return accumulate(corr, grains->count, grains->x, grains->y);
 }
 
-GJ_API gj_status gj_corr_accumulate_arrays(gj_corr *corr, size_t n, const double *x,
+GJ_API gj_status gj_corr_accumulate_array(gj_corr *corr, size_t n, const double *x,
                                            const double *y)
 {
     GJ_CHECK_HANDLE(corr);
@@ -343,8 +343,8 @@ GJ_API gj_status gj_corr_result(const gj_corr *corr, const char *name, size_t n,
     else if (strcmp(name, "C") == 0) what = C;
     else if (strcmp(name, "g") == 0) what = G;
     else
-        return gj_fail(&corr->base, GJ_ERR_INVALID,
-                       "unknown result '%s' (known: r, count, C, g)", name);
+        return gj_fail(&corr->base, GJ_ERR_UNKNOWN_PARAM,
+                       "no result named '%.64s' (r, count, C, g)", name);
     gj_status st = check_geometry(corr);
     if (st == GJ_OK && (what == C || what == G)) st = check_data(corr);
     if (st != GJ_OK) return st;

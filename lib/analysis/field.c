@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -98,40 +99,15 @@ static int is_geometry(const char *name)
 /* GJ_OK if `name` may take `value` now; a no-op change is always allowed. */
 static gj_status check_frozen(gj_field *h, const char *name, double value)
 {
-    if (h->frames == 0 || !is_geometry(name)) return GJ_OK;
-    double current;
-    gj_status st = gj_object_get(&h->base, name, &current);
-    if (st != GJ_OK || value == current) return st;
-    return gj_fail(&h->base, GJ_ERR_STATE,
-                   "%s is grid geometry and %zu frames are accumulated on the current grid "
-                   "(%s = %s): call gj_field_reset() before changing it to %s",
-                   name, h->frames, name, GJ_NUM(current), GJ_NUM(value));
+    char state[120];
+    snprintf(state, sizeof state, "%zu frames are accumulated on this grid (it is grid geometry)",
+             h->frames);
+    return gj_object_check_frozen(&h->base, name, value,
+                                  h->frames > 0 && name != NULL && is_geometry(name), state,
+                                  "call gj_field_reset() before changing it to");
 }
 
-GJ_API gj_status gj_field_set(gj_field *h, const char *name, double value)
-{
-    GJ_CHECK_HANDLE(h);
-    /* NaN and unknown names get the generic messages. */
-    if (name != NULL && !isnan(value)) {
-        gj_status st = check_frozen(h, name, value);
-        if (st != GJ_OK) return st;
-    }
-    return gj_object_set(&h->base, name, value);
-}
-
-GJ_API gj_status gj_field_set_text(gj_field *h, const char *name, const char *text)
-{
-    GJ_CHECK_HANDLE(h);
-    double value;
-    /* Geometry is real or integer: text that does not parse gets the
-     * generic parse error. */
-    if (name != NULL && text != NULL && is_geometry(name) && gj_parse_real(text, &value) == 0) {
-        gj_status st = check_frozen(h, name, value);
-        if (st != GJ_OK) return st;
-    }
-    return gj_object_set_text(&h->base, name, text);
-}
-
+GJ_DEFINE_FROZEN_SETTERS(gj_field, gj_field, check_frozen)
 GJ_DEFINE_OBJECT_QUERIES(gj_field, gj_field)
 
 /* ---- Grid ---------------------------------------------------------------- */

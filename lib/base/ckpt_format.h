@@ -16,8 +16,8 @@
  * read with gj_ckr_count(), which refuses any count whose elements could
  * not fit in the bytes left: nothing is allocated for data the file does
  * not hold. */
-#ifndef GJ_LIB_CKPT_H
-#define GJ_LIB_CKPT_H
+#ifndef GJ_LIB_CKPT_FORMAT_H
+#define GJ_LIB_CKPT_FORMAT_H
 
 #include <stddef.h>
 #include <stdint.h>
@@ -137,8 +137,9 @@ gj_status gj_ckr_end(gj_ckr *r);
 
 /* ---- Per-module entry points --------------------------------------------
  * Each layer declares its modules' entry points with this macro in its own
- * ckpt_sections.h (engine, source, analysis; the pvd in io/checkpoint_internal.h),
- * so that the format knows no module.
+ * ckpt_sections.h (engine, source, analysis, io; the experiment's in
+ * experiment/impact_internal.h), so that the format knows only the section
+ * tags above, never a module's type or code.
  * save: appends the handle's body (its version is the kind's, below).
  * load: a new handle holding the body's state, validated against every
  *       invariant of the module; nothing is changed anywhere on failure.

@@ -8,7 +8,7 @@ GJ_API const char *gj_strerror(gj_status status)
     case GJ_ERR_INVALID: return "an argument is outside its valid domain";
     case GJ_ERR_NOMEM: return "out of memory";
     case GJ_ERR_SIZE: return "a count is zero or too large, or a buffer is too small";
-    case GJ_ERR_UNKNOWN_PARAM: return "no parameter of that name";
+    case GJ_ERR_UNKNOWN_PARAM: return "no parameter, result or diagnostic of that name";
     case GJ_ERR_STATE: return "call not valid in the current state";
     case GJ_ERR_NUMERIC: return "a numerical method did not reach its tolerance";
     case GJ_ERR_RANGE: return "index out of range";

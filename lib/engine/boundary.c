@@ -5,12 +5,12 @@
 #include <math.h>
 #include <stdlib.h>
 
-static const char *const rule_choices[] = {"slip", "stick", "frictional", NULL};
+const char *const gj_boundary_rule_names[] = {"slip", "stick", "frictional", NULL};
 
 static const gj_param_desc boundary_params[] = {
     {"rule", "at the target: slip (normal velocity reversed), stick (frozen on touching) or "
              "frictional (eps_t, mu_t)",
-     GJ_PARAM_CHOICE, 0, 0, 0, 0, GJ_RULE_STICK, offsetof(gj_boundary, rule), rule_choices},
+     GJ_PARAM_CHOICE, 0, 0, 0, 0, GJ_RULE_STICK, offsetof(gj_boundary, rule), gj_boundary_rule_names},
     {"eps_t", "restitution against the target (frictional rule)", GJ_PARAM_REAL, 0.0, 1.0, 0, 0,
      0.9, offsetof(gj_boundary, eps_t), NULL},
     {"mu_t", "friction against the target (frictional rule)", GJ_PARAM_REAL, 0.0, INFINITY, 0, 0,

@@ -12,4 +12,8 @@ struct gj_boundary {
     double wall_xmin, wall_xmax, wall_ymin, wall_ymax; /* reflecting walls (inf: none) */
 };
 
+/* The names of the GJ_RULE_* rules, in their order, NULL-terminated: the
+ * boundary's "rule" choices, and the experiment's "rule". */
+extern const char *const gj_boundary_rule_names[];
+
 #endif

@@ -448,13 +448,13 @@ GJ_API gj_status gj_grains_get_ids(const gj_grains *g, size_t n, uint64_t *out)
     return GJ_OK;
 }
 
-/* ---- Bulk access by field ------------------------------------------------ */
+/* ---- Bulk access by column ----------------------------------------------- */
 
-static const char *const field_names[] = {"x", "y", "vx", "vy", "w", "r", "m", "I"};
+static const char *const column_names[] = {"x", "y", "vx", "vy", "w", "r", "m", "I"};
 
-static double *field_array(const gj_grains *g, int field)
+static double *column_array(const gj_grains *g, int column)
 {
-    switch (field) {
+    switch (column) {
     case GJ_COLUMN_X: return g->x;
     case GJ_COLUMN_Y: return g->y;
     case GJ_COLUMN_VX: return g->vx;
@@ -467,33 +467,33 @@ static double *field_array(const gj_grains *g, int field)
     }
 }
 
-static gj_status check_field(const gj_grains *g, int field)
+static gj_status check_column(const gj_grains *g, int column)
 {
-    if (field < GJ_COLUMN_X || field > GJ_COLUMN_I)
+    if (column < GJ_COLUMN_X || column > GJ_COLUMN_I)
         return gj_fail(&g->base, GJ_ERR_INVALID,
-                       "field %d is not a gj_grains_column (GJ_COLUMN_X = 0 .. GJ_COLUMN_I = 7)", field);
+                       "column %d is not a gj_grains_column (GJ_COLUMN_X = 0 .. GJ_COLUMN_I = 7)", column);
     return GJ_OK;
 }
 
-GJ_API gj_status gj_grains_get_column(const gj_grains *g, int field, size_t n, double *out)
+GJ_API gj_status gj_grains_get_column(const gj_grains *g, int column, size_t n, double *out)
 {
     GJ_CHECK_HANDLE(g);
     GJ_CHECK_PTR(&g->base, out);
-    gj_status st = check_field(g, field);
+    gj_status st = check_column(g, column);
     if (st == GJ_OK) st = check_room(g, n);
     if (st != GJ_OK) return st;
-    if (g->count > 0) memcpy(out, field_array(g, field), g->count * sizeof *out);
+    if (g->count > 0) memcpy(out, column_array(g, column), g->count * sizeof *out);
     return GJ_OK;
 }
 
-/* Checks every entry of a bulk write to `field` before anything changes. */
-static gj_status check_field_values(gj_grains *g, int field, const double *in)
+/* Checks every entry of a bulk write to `column` before anything changes. */
+static gj_status check_column_values(gj_grains *g, int column, const double *in)
 {
-    const char *name = field_names[field];
+    const char *name = column_names[column];
     const size_t n = g->count;
     gj_status st = check_finite(g, name, n, in);
     if (st != GJ_OK) return st;
-    switch (field) {
+    switch (column) {
     case GJ_COLUMN_VX:
     case GJ_COLUMN_VY:
     case GJ_COLUMN_W:
@@ -524,21 +524,21 @@ static gj_status check_field_values(gj_grains *g, int field, const double *in)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_grains_set_column(gj_grains *g, int field, size_t n, const double *in)
+GJ_API gj_status gj_grains_set_column(gj_grains *g, int column, size_t n, const double *in)
 {
     GJ_CHECK_HANDLE(g);
     GJ_CHECK_PTR(&g->base, in);
-    gj_status st = check_field(g, field);
+    gj_status st = check_column(g, column);
     if (st == GJ_OK) st = check_exact(g, n);
-    if (st == GJ_OK) st = check_field_values(g, field, in);
+    if (st == GJ_OK) st = check_column_values(g, column, in);
     if (st != GJ_OK) return st;
     const size_t count = g->count;
-    switch (field) {
+    switch (column) {
     case GJ_COLUMN_VX:
     case GJ_COLUMN_VY:
     case GJ_COLUMN_W: {
         /* Frozen grains were checked to receive 0; store +0 exactly. */
-        double *a = field_array(g, field);
+        double *a = column_array(g, column);
         for (size_t i = 0; i < count; i++) a[i] = (g->flags[i] & GJ_GRAIN_FROZEN) ? 0.0 : in[i];
         break;
     }
@@ -567,7 +567,7 @@ GJ_API gj_status gj_grains_set_column(gj_grains *g, int field, size_t n, const d
         }
         break;
     default:
-        if (count > 0) memcpy(field_array(g, field), in, count * sizeof *in);
+        if (count > 0) memcpy(column_array(g, column), in, count * sizeof *in);
         break;
     }
     return GJ_OK;

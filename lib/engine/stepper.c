@@ -19,8 +19,8 @@ struct gj_stepper {
     double record_collisions, warm_start, margin, skin, accelerate_after, accelerate_steps;
     double last_dt;
     gj_step step;
-    gj_target *target;     /* borrowed, may be NULL */
-    gj_boundary *boundary; /* borrowed, may be NULL */
+    const gj_target *target;     /* borrowed (read only), may be NULL */
+    const gj_boundary *boundary; /* borrowed (read only), may be NULL */
     double time;
     uint64_t steps;
     uint64_t deleted;      /* grains that left the domain since creation or reset */
@@ -214,8 +214,7 @@ GJ_API gj_status gj_stepper_run(gj_stepper *stepper, gj_grains *grains, uint64_t
     return GJ_OK;
 }
 
-GJ_API gj_status gj_stepper_attach(gj_stepper *stepper, gj_target *target,
-                                   gj_boundary *boundary)
+GJ_API gj_status gj_stepper_attach(gj_stepper *stepper, const gj_target *target, const gj_boundary *boundary)
 {
     GJ_CHECK_HANDLE(stepper);
     if (target != NULL && boundary == NULL)

@@ -8,11 +8,11 @@
 #include <stdint.h>
 #include <stdlib.h>
 
-static const char *const target_shapes[] = {"square", "rectangle", "disc", NULL};
+const char *const gj_target_shape_names[] = {"square", "rectangle", "disc", NULL};
 
 static const gj_param_desc target_params[] = {
     {"shape", "target shape: square (side width), rectangle (width x height) or disc (radius)",
-     GJ_PARAM_CHOICE, 0.0, 2.0, 0, 0, GJ_TARGET_SQUARE, offsetof(gj_target, shape), target_shapes},
+     GJ_PARAM_CHOICE, 0.0, 2.0, 0, 0, GJ_TARGET_SQUARE, offsetof(gj_target, shape), gj_target_shape_names},
     {"cx", "x of the target's centre (mean radii)",
      GJ_PARAM_REAL, -INFINITY, INFINITY, 1, 1, 0.0, offsetof(gj_target, cx), NULL},
     {"cy", "y of the target's centre (mean radii)",

@@ -96,4 +96,8 @@ static inline double gj_target_geom_distance(const gj_target_geom *g, double x, 
                    : gj_target_box_distance(g->hx, g->hy, u, v, nx, ny);
 }
 
+/* The names of the GJ_TARGET_* shapes, in their order, NULL-terminated:
+ * the target's "shape" choices, and the experiment's "target". */
+extern const char *const gj_target_shape_names[];
+
 #endif

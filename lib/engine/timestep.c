@@ -324,7 +324,7 @@ static size_t target_contacts(gj_step *s, gj_grains *g, double rmax, size_t nc,
         }
         double rel = (r - d) / r;
         s->diag.max_overlap = fmax(s->diag.max_overlap, rel);
-        if (s->rule == GJ_STEP_STICK) {
+        if (s->rule == GJ_RULE_STICK) {
             g->x[i] -= g->vx[i] * tau;
             g->y[i] -= g->vy[i] * tau;
             gj_grains_freeze_at(g, i);
@@ -333,7 +333,7 @@ static size_t target_contacts(gj_step *s, gj_grains *g, double rmax, size_t nc,
             continue;
         }
         *overlap_sum += rel;
-        int slip = s->rule == GJ_STEP_SLIP;
+        int slip = s->rule == GJ_RULE_SLIP;
         /* Lever arm: r at the touching instant, the centre's distance to the
          * surface for an enduring contact. */
         double lever = tau > 0.0 ? r : fmin(fmax(d, 0.0), r);
@@ -569,7 +569,7 @@ static void pair_contact(gj_step *s, const gj_cell_pair *p, double d2, size_t nc
         s->bcol[nc] = collision_parameter(bi->vx - bj->vx, bi->vy - bj->vy, dx / dn, dy / dn);
 }
 
-/* Phase, steps 2 and 3: the contacts, every overlapping pair with
+/* Phase, steps 2 to 4: the contacts, every overlapping pair with
  * something movable, then the grains at the target. The pairs keep (in
  * place) those with something movable, for the position correction. */
 static void find_contacts(gj_step *s, gj_grains *g, step_work *w)
@@ -600,7 +600,7 @@ static void fill_active_sets(gj_step *s, const step_work *w)
     gj_active_fill(&s->correct_set, w->n, s->pairs.pairs, sizeof *s->pairs.pairs, w->np, 2);
 }
 
-/* Phase, step 4: the collision solve, its velocities back into the grains.
+/* Phase, step 5: the collision solve, its velocities back into the grains.
  * A solve that added kinetic energy (beyond the rounding of the energy it
  * moved) is done again from cold, where only unconverged restitution kicks
  * can add any; if they did, once more with the kicks cut to the budget,
@@ -628,7 +628,7 @@ static void solve_collisions(gj_step *s, gj_grains *g, const step_work *w)
     s->diag.residual = stats.residual;
 }
 
-/* Phase, step 5: each grain of a new collision moves by its velocity
+/* Phase, step 6: each grain of a new collision moves by its velocity
  * change times tau, which puts an isolated pair on its continuous-time
  * trajectory; every contact goes into the diagnostics, and each new
  * collision into the record. The moves are summed per grain in the sort
@@ -714,7 +714,7 @@ static int next_round_pairs(gj_step *s, const gj_grains *g, step_work *w)
     return 1;
 }
 
-/* Phase, step 6: what overlap remains is pushed out, velocities untouched,
+/* Phase, step 7: what overlap remains is pushed out, velocities untouched,
  * over the pairs within the margin, no grain farther than half the margin
  * from where they were found (separate.h): so the correction cannot push a
  * grain into a pair it does not watch. Where that bound stopped a push,
@@ -781,7 +781,7 @@ static size_t remember_target(gj_step *s, const gj_grains *g, const step_work *w
     return count;
 }
 
-/* Phase: the contact memory for the next step, the pairs (and grains at
+/* Phase, step 8: the contact memory for the next step, the pairs (and grains at
  * the target) that end this step overlapping, within the slop the
  * correction leaves. If they still overlap after the next drift, that is
  * the same contact going on (no new restitution), which keeps a pressed

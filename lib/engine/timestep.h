@@ -5,33 +5,40 @@
  * boundary: periodic or open boxes, reflecting walls, and a target with the
  * slip, stick or frictional rule.
  *
- * One step of length dt:
+ * One step of length dt, in the eight steps of doc/method.md ("The
+ * timestep, step by step"), each a phase of timestep.c:
  *  1. drift: every grain moves ballistically, x += v dt (frozen grains have
  *     v = 0), a grain that crossed a reflecting wall is mirrored back with
  *     its normal velocity reversed; periodic coordinates are wrapped into
  *     [0, L);
- *  2. contacts: the pairs that now overlap (cell grid); a pair that did not
- *     overlap at the end of the previous step is a new collision;
- *  3. for a new collision the touching instant is found by backtracking the
- *     straight relative motion (time tau before the end of the step), and
- *     its normal and lever arms are taken there, so that an isolated binary
- *     collision gets exactly the analytic impulse;
- *  4. the collision solve (restitution once per collision, Coulomb
+ *  2. pair search: the pairs within the margin (cell grid or pair list);
+ *  3. new or lasting: a pair that did not overlap at the end of the
+ *     previous step is a new collision, whose touching instant is found by
+ *     backtracking the straight relative motion (time tau before the end of
+ *     the step), with its normal and lever arms taken there, so that an
+ *     isolated binary collision gets exactly the analytic impulse;
+ *  4. target: the grains touching the target, under its rule;
+ *  5. the collision solve (restitution once per collision, Coulomb
  *     friction);
- *  5. for new collisions, each grain moves by its velocity change times
- *     tau (summed over its new contacts): an isolated pair ends exactly
- *     where the continuous-time trajectory puts it;
- *  6. what overlap remains (enduring contacts, many-body clusters) is
- *     pushed out at the position level, which never changes velocities.
+ *  6. collision shift: each grain of a new collision moves by its velocity
+ *     change times tau (summed over its new contacts): an isolated pair
+ *     ends exactly where the continuous-time trajectory puts it;
+ *  7. position correction: what overlap remains (enduring contacts,
+ *     many-body clusters) is pushed out at the position level, which never
+ *     changes velocities;
+ *  8. the contact memory for the next step, and the diagnostics.
+ * Everything that can fail (growing the scratch) happens in the preparation,
+ * which undoes the drift on a failure; the phases after it cannot fail.
  * Deterministic: the same input gives the same bits. Allocates only to grow
  * its scratch. */
-#ifndef GJ_LIB_STEP_H
-#define GJ_LIB_STEP_H
+#ifndef GJ_LIB_TIMESTEP_H
+#define GJ_LIB_TIMESTEP_H
 
 #include <stddef.h>
 #include <stdint.h>
 
 #include "engine/active.h"
+#include "granjet/boundary.h"
 #include "engine/cells.h"
 #include "engine/pairlist.h"
 #include "engine/collide.h"
@@ -94,9 +101,6 @@ typedef struct {
 /* Correction rounds per step at most (timestep.c). */
 #define GJ_STEP_ROUNDS 4
 
-/* Rules at the target, as in boundary.h. */
-enum { GJ_STEP_SLIP = 0, GJ_STEP_STICK = 1, GJ_STEP_FRICTIONAL = 2 };
-
 typedef struct {
     double dt, eps, mu, beta0;
     double lx, ly;        /* periodic box (0: open) */
@@ -104,7 +108,7 @@ typedef struct {
     double margin;        /* gap (over the smallest radius) of the pairs the correction watches */
     double skin;          /* extra gap (over the smallest radius) of the reused pair list; 0: none */
     const gj_target *target; /* NULL: none */
-    int rule;             /* GJ_STEP_SLIP / STICK / FRICTIONAL */
+    int rule;             /* GJ_RULE_SLIP / STICK / FRICTIONAL (boundary.h) */
     double eps_t, mu_t;   /* frictional rule */
     double wall[4];       /* reflecting walls xmin, xmax, ymin, ymax (+-inf: none) */
     int walls;            /* nonzero: some wall is finite */

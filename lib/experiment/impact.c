@@ -21,8 +21,6 @@
 
 /* ---- Parameters ------------------------------------------------------------ */
 
-static const char *const shape_names[] = {"square", "rectangle", "disc", NULL};
-static const char *const rule_names[] = {"slip", "stick", "frictional", NULL};
 
 #define P_REAL(name, doc, lo, hi, lo_open, hi_open, def, field)                             \
     {name, doc, GJ_PARAM_REAL, lo, hi, lo_open, hi_open, def, offsetof(gj_impact, field), NULL}
@@ -33,11 +31,11 @@ static const gj_param_desc impact_params[] = {
     P_REAL("dj", "jet width D_j in grain diameters", 8.0, 1e5, 0, 0, 40.0, dj),
     P_REAL("chi", "target width / jet width", 0.0, 10.0, 1, 0, 0.5, chi),
     {"target", "target shape (width or diameter chi D_j)", GJ_PARAM_CHOICE, 0, 2, 0, 0,
-     GJ_TARGET_SQUARE, offsetof(gj_impact, target), shape_names},
+     GJ_TARGET_SQUARE, offsetof(gj_impact, target), gj_target_shape_names},
     P_REAL("aspect", "rectangle height / width (target rectangle only)", 0.0, 100.0, 1, 0, 0.25,
            aspect),
     {"rule", "what a grain touching the target does (gj_boundary's rule)", GJ_PARAM_CHOICE, 0, 2,
-     0, 0, GJ_RULE_STICK, offsetof(gj_impact, rule), rule_names},
+     0, 0, GJ_RULE_STICK, offsetof(gj_impact, rule), gj_boundary_rule_names},
     P_REAL("eps_t", "restitution of a frictional target (rule frictional only)", 0.0, 1.0, 0, 0,
            0.9, eps_t),
     P_REAL("mu_t", "friction of a frictional target (rule frictional only)", 0.0, INFINITY, 0, 0,
@@ -238,11 +236,11 @@ gj_status gj_impact_check(gj_impact *imp, const gj_impact_scene *s)
         return gj_fail(&imp->base, GJ_ERR_INVALID,
                        "eps_t and mu_t only apply to rule frictional (rule %s, eps_t = %s, "
                        "mu_t = %s)",
-                       rule_names[(int)imp->rule], GJ_NUM(imp->eps_t), GJ_NUM(imp->mu_t));
+                       gj_boundary_rule_names[(int)imp->rule], GJ_NUM(imp->eps_t), GJ_NUM(imp->mu_t));
     if (imp->target != GJ_TARGET_RECTANGLE && imp->aspect != 0.25)
         return gj_fail(&imp->base, GJ_ERR_INVALID,
                        "aspect only applies to target rectangle (target %s, aspect = %s)",
-                       shape_names[(int)imp->target], GJ_NUM(imp->aspect));
+                       gj_target_shape_names[(int)imp->target], GJ_NUM(imp->aspect));
     /* Derived from accepted but extreme u0 and dt it can exceed what
      * frame_every accepts (and what a step counter holds). */
     if (s->frame_every > 1e9)

@@ -10,6 +10,8 @@
 #include "granjet/impact.h"
 #include "base/ckpt_format.h"
 #include "base/object.h"
+#include "engine/boundary_internal.h"
+#include "engine/target_internal.h"
 
 /* Every length and time the run needs, derived from the parameters
  * (gj_impact_layout()): lengths in radii, the target centred at the origin. */

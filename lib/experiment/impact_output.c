@@ -15,8 +15,6 @@
 
 #define DEG (180.0 / GJ_PI)
 
-static const char *const shape_names[] = {"square", "rectangle", "disc"};
-static const char *const rule_names[] = {"slip", "stick", "frictional"};
 static const char *const dz_names[] = {"height", "fit_height", "fit_points", "ell", "ell_err",
                                        "amplitude", "amplitude_err", "slope", "slope_err",
                                        "rms_exponential", "rms_linear", "law"};
@@ -101,7 +99,6 @@ enum { ANY, STEADY, MEASURED, CORR_FIT, BHIST_FIT };
 GJ_API gj_status gj_impact_result(const gj_impact *imp, const char *name, double *value)
 {
     GJ_OUT_NAN(value);
-    if (value != NULL) *value = NAN;
     GJ_CHECK_HANDLE(imp);
     GJ_CHECK_PTR(&imp->base, value);
     GJ_CHECK_PTR(&imp->base, name);
@@ -288,11 +285,11 @@ static void json_parameters(text *t, const json_ctx *c)
     json_num(t, sc->dj);
     tprintf(t, ", \"chi\": ");
     json_num(t, imp->chi);
-    tprintf(t, ", \"target\": \"%s\", \"target_width\": ", shape_names[(int)imp->target]);
+    tprintf(t, ", \"target\": \"%s\", \"target_width\": ", gj_target_shape_names[(int)imp->target]);
     json_num(t, sc->dt_width);
     tprintf(t, ", \"target_height\": ");
     json_num(t, 2 * sc->hy);
-    tprintf(t, ",\n    \"rule\": \"%s\", \"eps_t\": ", rule_names[(int)imp->rule]);
+    tprintf(t, ",\n    \"rule\": \"%s\", \"eps_t\": ", gj_boundary_rule_names[(int)imp->rule]);
     json_num(t, imp->eps_t);
     tprintf(t, ", \"mu_t\": ");
     json_num(t, imp->mu_t);

@@ -213,17 +213,21 @@ static int temp_pid(const char *name, long *pid)
     return 1;
 }
 
-long gj_afile_remove_stale(const char *dir)
+/* The stale temporaries in `dir`; with `base`, only those of the file
+ * of that name (<base>.<pid>-<k>.tmp). */
+static long remove_stale(const char *dir, const char *base)
 {
     DIR *d = opendir(dir);
     if (d == NULL) return -1;
     long removed = 0;
     const long self = (long)getpid();
-    const size_t dlen = strlen(dir);
+    const size_t dlen = strlen(dir), blen = base != NULL ? strlen(base) : 0;
     struct dirent *e;
     while ((e = readdir(d)) != NULL) {
         long pid;
         if (!temp_pid(e->d_name, &pid) || pid == self) continue;
+        if (base != NULL && (strncmp(e->d_name, base, blen) != 0 || e->d_name[blen] != '.'))
+            continue;
         if (kill((pid_t)pid, 0) == 0 || errno != ESRCH) continue; /* alive, or not ours to judge */
         size_t n = dlen + strlen(e->d_name) + 2;
         char *path = malloc(n);
@@ -233,5 +237,25 @@ long gj_afile_remove_stale(const char *dir)
         free(path);
     }
     closedir(d);
+    return removed;
+}
+
+long gj_afile_remove_stale(const char *dir)
+{
+    return remove_stale(dir, NULL);
+}
+
+long gj_afile_remove_stale_of(const char *path, int beside)
+{
+    const char *slash = strrchr(path, '/');
+    if (slash == NULL) return remove_stale(".", beside ? NULL : path);
+    size_t n = (size_t)(slash - path);
+    char *dir = malloc(n + 2);
+    if (dir == NULL) return -1;
+    if (n == 0) dir[n++] = '/'; /* a file in the root */
+    else memcpy(dir, path, n);
+    dir[n] = '\0';
+    long removed = remove_stale(dir, beside ? NULL : slash + 1);
+    free(dir);
     return removed;
 }

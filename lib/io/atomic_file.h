@@ -13,8 +13,8 @@
  * temporary and leaves `path` untouched; the first error is reported on the
  * handle's object as GJ_ERR_IO, naming the path, the step and the system's
  * reason. */
-#ifndef GJ_LIB_AFILE_H
-#define GJ_LIB_AFILE_H
+#ifndef GJ_LIB_ATOMIC_FILE_H
+#define GJ_LIB_ATOMIC_FILE_H
 
 #include <stddef.h>
 #include <stdio.h>
@@ -63,6 +63,12 @@ void gj_afile_abort(gj_afile *a);
  * afterwards the directory holds what it would had no write been cut short.
  * Returns the number removed, or -1 (errno set) if `dir` cannot be read. */
 long gj_afile_remove_stale(const char *dir);
+
+/* The same for the temporaries of the one file `path` (beside = 0: the
+ * checkpoint calls it after each save), or of every file in its directory
+ * (beside = 1: a VTK collection when it starts), so that a run cut short
+ * leaves nothing behind once it has written again. */
+long gj_afile_remove_stale_of(const char *path, int beside);
 
 /* The system's text for errno e, thread-safely, into buf. */
 const char *gj_afile_reason(int e, char *buf, size_t size);

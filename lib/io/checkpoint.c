@@ -65,7 +65,7 @@ typedef struct {
 
 struct gj_checkpoint {
     gj_object base;
-    double sync, partial;
+    double fsync, partial;
     size_t count;
     ck_entry entry[CK_MAX_HANDLES];
     unsigned char *user;
@@ -73,8 +73,8 @@ struct gj_checkpoint {
 };
 
 static const gj_param_desc checkpoint_params[] = {
-    {"sync", "1: fsync the file before the rename and its directory after (0: faster, not durable)",
-     GJ_PARAM_INT, 0.0, 1.0, 0, 0, 1.0, offsetof(gj_checkpoint, sync), NULL},
+    {"fsync", "1: fsync the file before the rename and its directory after (0: faster, not durable)",
+     GJ_PARAM_INT, 0.0, 1.0, 0, 0, 1.0, offsetof(gj_checkpoint, fsync), NULL},
     {"partial", "1: a load skips the sections of handles not registered (part of a file); 0: "
                 "the file must hold exactly the registered handles",
      GJ_PARAM_INT, 0.0, 1.0, 0, 0, 0.0, offsetof(gj_checkpoint, partial), NULL},
@@ -284,7 +284,7 @@ static void section_end(gj_ckw *w, size_t at, const char *name)
     gj_put_u64(w->buf + at, (uint64_t)(w->len - at - 8 - strlen(name)));
 }
 
-gj_status gj_checkpoint_build(gj_checkpoint *ck, gj_ckw *w)
+gj_status gj_checkpoint_build(const gj_checkpoint *ck, gj_ckw *w)
 {
     gj_ckw_init(w);
     unsigned char *h = gj_ckw_reserve(w, GJ_CKPT_HEADER_SIZE);
@@ -335,7 +335,7 @@ gj_status gj_checkpoint_build(gj_checkpoint *ck, gj_ckw *w)
 
 /* ---- Saving -------------------------------------------------------------- */
 
-GJ_API gj_status gj_checkpoint_save(gj_checkpoint *ck, const char *path)
+GJ_API gj_status gj_checkpoint_save(const gj_checkpoint *ck, const char *path)
 {
     GJ_CHECK_HANDLE(ck);
     GJ_CHECK_PTR(&ck->base, path);
@@ -347,9 +347,10 @@ GJ_API gj_status gj_checkpoint_save(gj_checkpoint *ck, const char *path)
     st = gj_afile_open(&out, &ck->base, path);
     if (st == GJ_OK) {
         gj_afile_write(&out, w.buf, w.len);
-        st = gj_afile_commit(&out, ck->sync != 0.0);
+        st = gj_afile_commit(&out, ck->fsync != 0.0);
     }
     gj_ckw_free(&w);
+    if (st == GJ_OK) gj_afile_remove_stale_of(path, 0); /* a crashed save's temporaries */
     return st;
 }
 

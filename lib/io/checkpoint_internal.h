@@ -53,7 +53,7 @@ gj_status gj_checkpoint_add_kind(gj_checkpoint *ck, const gj_ckpt_kind *kind, vo
 
 /* The file gj_checkpoint_save() would write, built into w (freed by the
  * caller with gj_ckw_free(); nothing to free on failure). */
-gj_status gj_checkpoint_build(gj_checkpoint *ck, gj_ckw *w);
+gj_status gj_checkpoint_build(const gj_checkpoint *ck, gj_ckw *w);
 
 /* gj_checkpoint_load() from the `size` bytes at `data`; `origin` names
  * them in messages ("'run.gjk'"). */

@@ -92,7 +92,7 @@ GJ_API gj_status gj_file_abort(gj_file *f)
     return GJ_OK;
 }
 
-GJ_API gj_status gj_file_remove_stale(gj_file *f, const char *dir, size_t *removed)
+GJ_API gj_status gj_file_remove_stale(const gj_file *f, const char *dir, size_t *removed)
 {
     GJ_OUT_ZERO(removed);
     GJ_CHECK_HANDLE(f);

@@ -164,7 +164,7 @@ typedef struct {
     gj_vtk *w;
     gj_afile *o;
     int ascii, base64;
-    gj_field *field; /* for SRC_FIELD* */
+    const gj_field *field; /* for SRC_FIELD* */
     double *fbuf;    /* 2 ncells doubles for SRC_FIELD* */
     /* base64: the 0-2 bytes not yet encoded (a quad needs 3) and the text
      * staged in w->b64 */
@@ -172,7 +172,7 @@ typedef struct {
     size_t npend, used;
 } writer;
 
-static writer writer_make(gj_vtk *w, gj_afile *o, gj_field *field, double *fbuf)
+static writer writer_make(gj_vtk *w, gj_afile *o, const gj_field *field, double *fbuf)
 {
     writer wr;
     memset(&wr, 0, sizeof wr);
@@ -475,7 +475,7 @@ GJ_API gj_status gj_vtk_write_grains(gj_vtk *vtk, const gj_grains *grains, const
 
 /* ---- Fields: ImageData ---------------------------------------------------------- */
 
-GJ_API gj_status gj_vtk_write_field(gj_vtk *vtk, gj_field *field, const char *path)
+GJ_API gj_status gj_vtk_write_field(gj_vtk *vtk, const gj_field *field, const char *path)
 {
     GJ_CHECK_HANDLE(vtk);
     if (field == NULL) return gj_fail(&vtk->base, GJ_ERR_NULL, "field must not be NULL");
@@ -636,6 +636,7 @@ static gj_status pvd_start(gj_pvd *pvd, const char *path, int keep)
     }
     free(pvd->path);
     pvd->path = copy;
+    gj_afile_remove_stale_of(copy, 1); /* the snapshots' of a run cut short */
     if (!keep) {
         pvd->len = 0;
         pvd->count = 0;
@@ -799,7 +800,7 @@ GJ_API gj_status gj_pvd_add(gj_pvd *pvd, double time, const char *file)
     return st;
 }
 
-GJ_API gj_status gj_pvd_add_grains(gj_pvd *pvd, gj_vtk *vtk, gj_grains *grains, double time,
+GJ_API gj_status gj_pvd_add_grains(gj_pvd *pvd, gj_vtk *vtk, const gj_grains *grains, double time,
                                    const char *file)
 {
     GJ_CHECK_HANDLE(pvd);

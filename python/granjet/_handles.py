@@ -358,10 +358,10 @@ class Cone(Handle):
         """Adds every grain of a Grains handle (one frame) to the open window."""
         self._call("accumulate", grains._handle())
 
-    def accumulate_arrays(self, x, y, vx, vy, m=None):
+    def accumulate_array(self, x, y, vx, vy, m=None):
         """Adds one frame given as arrays (m None: equal masses)."""
         n, a = self._frame(x, y, vx, vy, m)
-        self._call("accumulate_arrays", n, *(_ptr(v) for v in a))
+        self._call("accumulate_array", n, *(_ptr(v) for v in a))
 
     def open_count(self):
         return self._size("open_count")
@@ -450,11 +450,11 @@ class Corr(Handle):
     def accumulate(self, grains):
         self._call("accumulate", grains._handle())
 
-    def accumulate_arrays(self, x, y):
+    def accumulate_array(self, x, y):
         """Adds one frame of points given as arrays."""
         ax, ay = _In(x), _In(y)
         n = _same_length([("x", ax), ("y", ay)])
-        self._call("accumulate_arrays", n, ax.ptr, ay.ptr)
+        self._call("accumulate_array", n, ax.ptr, ay.ptr)
 
     def frame_count(self):
         """(frames, centres)."""

@@ -139,7 +139,7 @@ SIGNATURES = {
     "gj_cone_ab_from_psi0_small": (gj_status, [_CO, c_double, c_double, _d]),
     "gj_cone_estimate": (gj_status, [_CO, c_size_t, _d, _d, _d, _d, _d, _d, _sz]),
     "gj_cone_accumulate": (gj_status, [_CO, _G]),
-    "gj_cone_accumulate_arrays": (gj_status, [_CO, c_size_t, _d, _d, _d, _d, _d]),
+    "gj_cone_accumulate_array": (gj_status, [_CO, c_size_t, _d, _d, _d, _d, _d]),
     "gj_cone_open_count": (gj_status, [_CO, _sz]),
     "gj_cone_close_window": (gj_status, [_CO]),
     "gj_cone_window_count": (gj_status, [_CO, _sz]),
@@ -157,7 +157,7 @@ SIGNATURES = {
     "gj_field_deadzone": (gj_status, [_FI, c_char_p, _d]),
     # corr.h
     "gj_corr_accumulate": (gj_status, [_CR, _G]),
-    "gj_corr_accumulate_arrays": (gj_status, [_CR, c_size_t, _d, _d]),
+    "gj_corr_accumulate_array": (gj_status, [_CR, c_size_t, _d, _d]),
     "gj_corr_frame_count": (gj_status, [_CR, _sz, _u64]),
     "gj_corr_reset": (gj_status, [_CR]),
     "gj_corr_result": (gj_status, [_CR, c_char_p, c_size_t, _d]),

@@ -4,9 +4,14 @@ may include private headers of its own layer and of the layers before it, and
 public headers of the modules of those layers, never anything of a later
 layer. Also checks that every private include names its layer's folder
 ("engine/cells.h", not "cells.h"), so that the rule can be read off each line.
+Given a build directory, it checks the calls too: every gj_ symbol an object
+of lib/<layer> uses (nm) must be defined in its layer or an earlier one.
+
+usage: check_layers.py SOURCE_ROOT [BUILD_DIR]
 Exit 0 when the tree obeys, 1 with one line per violation."""
 import pathlib
 import re
+import subprocess
 import sys
 
 LAYERS = ["base", "theory", "engine", "source", "analysis", "io", "experiment"]
@@ -23,7 +28,35 @@ PUBLIC = {
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
 
 
-def main(root):
+def check_calls(build, bad):
+    """Undefined gj_ symbols of each layer's objects against their definers."""
+    objs = sorted(pathlib.Path(build, "lib").glob("libgranjet.so*.p/*.c.o"))
+    if not objs:
+        bad.append(f"no objects of the shared library under {build}/lib")
+        return 0
+    defined, used = {}, []
+    for o in objs:
+        layer = o.name.split("_", 1)[0]
+        if layer not in LAYERS:
+            bad.append(f"{o.name}: an object outside the layer folders")
+            continue
+        out = subprocess.run(["nm", str(o)], capture_output=True, text=True, check=True).stdout
+        for line in out.splitlines():
+            parts = line.split()
+            if len(parts) < 2 or not parts[-1].startswith("gj_"):
+                continue
+            kind, sym = parts[-2], parts[-1]
+            if kind == "U":
+                used.append((o.name, layer, sym))
+            elif kind in "TDRBC":
+                defined[sym] = layer
+    for name, layer, sym in used:
+        if sym in defined and LAYERS.index(defined[sym]) > LAYERS.index(layer):
+            bad.append(f"{name}: {layer} calls {sym} of the later layer {defined[sym]}")
+    return len(objs)
+
+
+def main(root, build=None):
     lib = pathlib.Path(root) / "lib"
     bad = []
     files = sorted(p for p in lib.rglob("*") if p.suffix in (".c", ".h"))
@@ -55,11 +88,14 @@ def main(root):
                 continue
             if LAYERS.index(layer) > own:
                 bad.append(f"{rel}:{no}: {rel.parts[0]} includes {name} of the later layer {layer}")
+    nobj = check_calls(build, bad) if build else 0
     for line in bad:
         print(line)
-    print(f"{len(files)} files in {len(LAYERS)} layers: {len(bad)} violations")
+    print(f"{len(files)} files in {len(LAYERS)} layers"
+          + (f", calls of {nobj} objects" if build else "") + f": {len(bad)} violations")
     return 1 if bad else 0
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1] if len(sys.argv) > 1 else "."))
+    sys.exit(main(sys.argv[1] if len(sys.argv) > 1 else ".",
+                  sys.argv[2] if len(sys.argv) > 2 else None))

@@ -494,7 +494,7 @@ elif GROUP == "analysis":
     f.reset()
     c = granjet.Corr(r_max=8, bins=40, x_min=-22, x_max=22, y_min=60, y_max=96)
     c.accumulate(g)
-    c.accumulate_arrays(xs, ys)
+    c.accumulate_array(xs, ys)
     frames, centres = c.frame_count()
     check(frames == 2 and centres > 0, "corr frames %r" % ((frames, centres),))
     gr = c.result("g")
@@ -526,7 +526,7 @@ elif GROUP == "analysis":
     psi, sel = co.estimate([1.0, -1.0], [-1.0, -1.0], [1.0, -1.0], [-1.0, -1.0])
     check(abs(psi - math.pi / 4) < 1e-15 and sel == 2, "cone estimate %r" % psi)
     for k in range(2):
-        co.accumulate_arrays([1.0, -1.0], [-1.0, -1.0], [1.0, -1.0], [-1.0, -1.0], m=[1.0, 1.0])
+        co.accumulate_array([1.0, -1.0], [-1.0, -1.0], [1.0, -1.0], [-1.0, -1.0], m=[1.0, 1.0])
         check(co.open_count() == 2, "open count")
         co.close_window()
     check(co.window_count() == 2 and co.window(1)[0] == psi, "windows")
@@ -589,7 +589,7 @@ elif GROUP == "checkpoint":
 
     def register(objs):
         gr, jet, tg, bd, st, cone = objs
-        return granjet.Checkpoint(sync=0).add(gr).add(jet).add(tg).add(bd).add(st) \
+        return granjet.Checkpoint(fsync=0).add(gr).add(jet).add(tg).add(bd).add(st) \
             .add(cone, "measure")
 
     def run(objs, steps):

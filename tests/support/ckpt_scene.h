@@ -177,11 +177,11 @@ static inline gj_status scene_cones(scene *sc)
     const int f[5] = {GJ_COLUMN_X, GJ_COLUMN_Y, GJ_COLUMN_VX, GJ_COLUMN_VY, GJ_COLUMN_M};
     gj_status st = GJ_OK;
     for (int k = 0; k < 5 && st == GJ_OK; k++) st = gj_grains_get_column(sc->g, f[k], n, a + k * n);
-    if (st == GJ_OK) st = gj_cone_accumulate_arrays(sc->cone, n, a, a + n, a + 2 * n, a + 3 * n, a + 4 * n);
+    if (st == GJ_OK) st = gj_cone_accumulate_array(sc->cone, n, a, a + n, a + 2 * n, a + 3 * n, a + 4 * n);
     if (st == GJ_OK) {
         /* The lateral probe may select nothing yet: then it accumulates an
          * empty frame, which is no error. */
-        st = gj_cone_accumulate_arrays(sc->probe, n, a, a + n, a + 2 * n, a + 3 * n, a + 4 * n);
+        st = gj_cone_accumulate_array(sc->probe, n, a, a + n, a + 2 * n, a + 3 * n, a + 4 * n);
     }
     free(a);
     return st;

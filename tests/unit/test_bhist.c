@@ -299,8 +299,8 @@ static void errors(void **state)
                     gj_bhist_errmsg(h), "no values");
     gj_assert_fails(gj_bhist_result(h, "edges", 20, out), GJ_ERR_SIZE, gj_bhist_errmsg(h),
                     "n must be >= 21 for 'edges' (bins = 20), got 20");
-    gj_assert_fails(gj_bhist_result(h, "Density", 20, out), GJ_ERR_INVALID, gj_bhist_errmsg(h),
-                    "unknown result 'Density'");
+    gj_assert_fails(gj_bhist_result(h, "Density", 20, out), GJ_ERR_UNKNOWN_PARAM,
+                    gj_bhist_errmsg(h), "no result named 'Density'");
     gj_assert_fails(gj_bhist_result(h, "count", 20, NULL), GJ_ERR_NULL, gj_bhist_errmsg(h),
                     "out");
 

@@ -128,28 +128,6 @@ static uint64_t crc64_bitwise(const unsigned char *p, size_t n)
     return ~crc;
 }
 
-static uint64_t le64(const unsigned char *p)
-{
-    uint64_t v = 0;
-    for (int k = 0; k < 8; k++) v |= (uint64_t)p[k] << (8 * k);
-    return v;
-}
-
-static uint32_t le32(const unsigned char *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
-static void put64(unsigned char *p, uint64_t v)
-{
-    for (int k = 0; k < 8; k++) p[k] = (unsigned char)(v >> (8 * k));
-}
-
-static void put32(unsigned char *p, uint32_t v)
-{
-    for (int k = 0; k < 4; k++) p[k] = (unsigned char)(v >> (8 * k));
-}
-
 /* Makes a file of n bytes (header + sections + trailer) consistent again:
  * payload length and CRC. */
 static uint64_t crc64(const unsigned char *p, size_t n)
@@ -162,8 +140,8 @@ static uint64_t crc64(const unsigned char *p, size_t n)
 
 static void fix_up(unsigned char *b, size_t n)
 {
-    put64(b + 16, n - 48);
-    put64(b + n - 8, crc64(b, n - 8));
+    gj_put_u64(b + 16, n - 48);
+    gj_put_u64(b + n - 8, crc64(b, n - 8));
 }
 
 /* Offset of the body of the first section with this tag (and its size). */
@@ -171,8 +149,8 @@ static size_t find_section(const unsigned char *b, size_t n, uint32_t tag, size_
 {
     size_t pos = 40;
     while (pos + 24 <= n - 8) {
-        uint32_t t = le32(b + pos), nlen = le32(b + pos + 8);
-        uint64_t blen = le64(b + pos + 16);
+        uint32_t t = gj_get_u32(b + pos), nlen = gj_get_u32(b + pos + 8);
+        uint64_t blen = gj_get_u64(b + pos + 16);
         size_t body = pos + 24 + nlen;
         if (t == tag) {
             if (size) *size = (size_t)blen;
@@ -187,9 +165,9 @@ static size_t find_section(const unsigned char *b, size_t n, uint32_t tag, size_
 /* Offset just past a parameter block at pos. */
 static size_t skip_params(const unsigned char *b, size_t pos)
 {
-    uint32_t n = le32(b + pos);
+    uint32_t n = gj_get_u32(b + pos);
     pos += 4;
-    for (uint32_t k = 0; k < n; k++) pos += 4 + le32(b + pos) + 8;
+    for (uint32_t k = 0; k < n; k++) pos += 4 + gj_get_u32(b + pos) + 8;
     return pos;
 }
 
@@ -197,7 +175,7 @@ static void put_double(unsigned char *p, double v)
 {
     uint64_t u;
     memcpy(&u, &v, 8);
-    put64(p, u);
+    gj_put_u64(p, u);
 }
 
 /* ---- restart: the same bits ---------------------------------------------- */
@@ -348,7 +326,7 @@ static void restart_matches(int kind, uint64_t split, uint64_t total)
     assert_int_equal(gj_checkpoint_create(&ck), GJ_OK);
     assert_int_equal(scene_register(ck, &run), GJ_OK);
     assert_int_equal(scene_put_step(ck, &run), GJ_OK);
-    assert_int_equal(gj_checkpoint_set(ck, "sync", 0), GJ_OK); /* durability is not tested here */
+    assert_int_equal(gj_checkpoint_set(ck, "fsync", 0), GJ_OK); /* durability is not tested here */
     if (gj_checkpoint_save(ck, path) != GJ_OK) fail_msg("%s", gj_checkpoint_errmsg(ck));
     gj_checkpoint_destroy(ck);
     size_t saved_size;
@@ -425,12 +403,12 @@ static void crc_and_header(void **state)
     assert_int_equal(gj_checkpoint_build(ck, &w), GJ_OK);
     assert_int_equal(w.len, 48);
     assert_memory_equal(w.buf, "\x89GJK\r\n\x1a\n", 8);
-    assert_int_equal(le32(w.buf + 8), 1);  /* format version */
-    assert_int_equal(le32(w.buf + 12), 0); /* flags */
-    assert_int_equal(le64(w.buf + 16), 0); /* payload */
-    assert_int_equal(le64(w.buf + 24), 0); /* sections */
-    assert_int_equal(le32(w.buf + 32), (uint32_t)gj_version_number());
-    assert_true(le64(w.buf + 40) == crc64_bitwise(w.buf, 40));
+    assert_int_equal(gj_get_u32(w.buf + 8), 1);  /* format version */
+    assert_int_equal(gj_get_u32(w.buf + 12), 0); /* flags */
+    assert_int_equal(gj_get_u64(w.buf + 16), 0); /* payload */
+    assert_int_equal(gj_get_u64(w.buf + 24), 0); /* sections */
+    assert_int_equal(gj_get_u32(w.buf + 32), (uint32_t)gj_version_number());
+    assert_true(gj_get_u64(w.buf + 40) == crc64_bitwise(w.buf, 40));
     assert_int_equal(gj_checkpoint_load_buffer(ck, w.buf, w.len, "empty"), GJ_OK);
     gj_ckw_free(&w);
 
@@ -441,20 +419,20 @@ static void crc_and_header(void **state)
     assert_int_equal(gj_checkpoint_add_target(ck, t, "plate"), GJ_OK);
     assert_int_equal(gj_checkpoint_build(ck, &w), GJ_OK);
     const unsigned char *s = w.buf + 40;
-    assert_int_equal(le32(s), 3);      /* tag: target */
-    assert_int_equal(le32(s + 4), 1);  /* section version */
-    assert_int_equal(le32(s + 8), 5);  /* name length */
-    assert_int_equal(le32(s + 12), 0); /* reserved */
+    assert_int_equal(gj_get_u32(s), 3);      /* tag: target */
+    assert_int_equal(gj_get_u32(s + 4), 1);  /* section version */
+    assert_int_equal(gj_get_u32(s + 8), 5);  /* name length */
+    assert_int_equal(gj_get_u32(s + 12), 0); /* reserved */
     assert_memory_equal(s + 24, "plate", 5);
     const unsigned char *body = s + 29;
-    assert_int_equal(le32(body), 6); /* six parameters, in the table's order */
-    assert_int_equal(le32(body + 4), 5);
+    assert_int_equal(gj_get_u32(body), 6); /* six parameters, in the table's order */
+    assert_int_equal(gj_get_u32(body + 4), 5);
     assert_memory_equal(body + 8, "shape", 5);
     size_t p = skip_params(body, 0);
-    assert_int_equal(le64(s + 16), p); /* the body is exactly the parameters */
+    assert_int_equal(gj_get_u64(s + 16), p); /* the body is exactly the parameters */
     assert_int_equal(w.len, 40 + 24 + 5 + p + 8);
-    assert_int_equal(le64(w.buf + 16), 24 + 5 + p);
-    assert_int_equal(le64(w.buf + 24), 1);
+    assert_int_equal(gj_get_u64(w.buf + 16), 24 + 5 + p);
+    assert_int_equal(gj_get_u64(w.buf + 24), 1);
     /* cx = 2.5 little-endian: 0x4004000000000000. */
     const unsigned char *cx = body + 4 + 4 + 5 + 8 + 4 + 2;
     assert_memory_equal(cx, "\0\0\0\0\0\0\x04\x40", 8);
@@ -504,9 +482,9 @@ static void registration(void **state)
     assert_int_equal(n, 0);
     /* Parameters and NULLs. */
     double v;
-    assert_int_equal(gj_checkpoint_get(ck, "sync", &v), GJ_OK);
+    assert_int_equal(gj_checkpoint_get(ck, "fsync", &v), GJ_OK);
     assert_true(v == 1.0);
-    gj_assert_fails(gj_checkpoint_set(ck, "sync", 0.5), GJ_ERR_INVALID, gj_checkpoint_errmsg(ck),
+    gj_assert_fails(gj_checkpoint_set(ck, "fsync", 0.5), GJ_ERR_INVALID, gj_checkpoint_errmsg(ck),
                     "integer");
     gj_assert_fails(gj_checkpoint_save(ck, NULL), GJ_ERR_NULL, gj_checkpoint_errmsg(ck), "path");
     gj_assert_fails(gj_checkpoint_save(ck, ""), GJ_ERR_INVALID, gj_checkpoint_errmsg(ck), "empty");
@@ -637,18 +615,18 @@ static void older_stepper_sections(void **state)
     /* Version 2: the same body without the four counts after list_built. */
     size_t size, body = find_section(file, n, 2, &size);
     const size_t head = body - 24; /* the stepper's name is empty */
-    assert_int_equal(le32(file + head + 4), 3);
-    assert_true(le64(file + body + size - 8) == 0); /* no pair list kept */
+    assert_int_equal(gj_get_u32(file + head + 4), 3);
+    assert_true(gj_get_u64(file + body + size - 8) == 0); /* no pair list kept */
     unsigned char *old = malloc(n - 32);
     assert_non_null(old);
     memcpy(old, file, body + size - 40);
     memcpy(old + body + size - 40, file + body + size - 8, n - (body + size - 8));
-    put64(old + head + 16, size - 32);
-    put32(old + head + 4, 3);
+    gj_put_u64(old + head + 16, size - 32);
+    gj_put_u32(old + head + 4, 3);
     fix_up(old, n - 32);
     gj_assert_fails(gj_checkpoint_load_buffer(ck, old, n - 32, "'cut'"), GJ_ERR_PARSE,
                     gj_checkpoint_errmsg(ck), "stepper");
-    put32(old + head + 4, 2);
+    gj_put_u32(old + head + 4, 2);
     fix_up(old, n - 32);
     assert_int_equal(gj_checkpoint_load_buffer(ck, old, n - 32, "'v2'"), GJ_OK);
     assert_int_equal(gj_stepper_get(b.s, "accelerate_after", &v), GJ_OK);
@@ -723,7 +701,7 @@ static void attachments_and_parameters(void **state)
 
 /* ---- atomic ------------------------------------------------------------------- */
 
-/* A scene's checkpoint at `path` (with sync on: the real path). */
+/* A scene's checkpoint at `path` (with fsync on: the real path). */
 static gj_checkpoint *tiny_checkpoint(scene *sc, uint64_t steps)
 {
     assert_int_equal(scene_create(sc, SCENE_TINY, 1), GJ_OK);
@@ -936,7 +914,7 @@ static void every_prefix_and_flip(void **state)
         for (size_t i = 0; i < n - 8; i++) {
             memcpy(buf, file, n);
             buf[i] ^= masks[m];
-            put64(buf + n - 8, crc64(buf, n - 8));
+            gj_put_u64(buf + n - 8, crc64(buf, n - 8));
             gj_status st = gj_checkpoint_load_buffer(ts.ck, buf, n, "'flip'");
             if (st == GJ_OK) {
                 accepted++;
@@ -989,23 +967,23 @@ static void hostile_files(void **state)
     gj_assert_fails(gj_checkpoint_load_buffer(ts.ck, b, n, "'h'"), GJ_ERR_PARSE,
                     gj_checkpoint_errmsg(ts.ck), "not a libgranjet checkpoint");
     FRESH();
-    put32(b + 8, 2);
+    gj_put_u32(b + 8, 2);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "format version 2; this library reads version 1 "
                                              "(written by a newer library?)");
     FRESH();
-    put32(b + 8, 0);
+    gj_put_u32(b + 8, 0);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "format version 0");
     FRESH();
-    put32(b + 12, 4);
+    gj_put_u32(b + 12, 4);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "unknown header flags 0x4");
     FRESH();
-    put64(b + 24, UINT64_C(1) << 62); /* sections: absurd */
+    gj_put_u64(b + 24, UINT64_C(1) << 62); /* sections: absurd */
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "sections cannot fit in");
     FRESH();
-    put64(b + 24, le64(file + 24) + 1);
+    gj_put_u64(b + 24, gj_get_u64(file + 24) + 1);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "its header needs 24 bytes");
     FRESH();
-    put64(b + n - 8, le64(b + n - 8) ^ 1);
+    gj_put_u64(b + n - 8, gj_get_u64(b + n - 8) ^ 1);
     gj_assert_fails(gj_checkpoint_load_buffer(ts.ck, b, n, "'h'"), GJ_ERR_PARSE,
                     gj_checkpoint_errmsg(ts.ck), "'h' is corrupted: its CRC-64 is 0x");
     FRESH();
@@ -1019,32 +997,32 @@ static void hostile_files(void **state)
 
     /* Sections. */
     size_t gs, grains = find_section(file, n, 1, &gs);
-    size_t ghead = grains - 24 - le32(file + grains - 24 + 8); /* "" has length 0 */
+    size_t ghead = grains - 24 - gj_get_u32(file + grains - 24 + 8); /* "" has length 0 */
     FRESH();
-    put32(b + ghead, 77);
+    gj_put_u32(b + ghead, 77);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "has unknown type 77");
     FRESH();
-    put32(b + ghead + 4, 9);
+    gj_put_u32(b + ghead + 4, 9);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "(grains '') has version 9; this library reads "
                                              "version 1");
     FRESH();
-    put64(b + ghead + 16, UINT64_C(1) << 40);
+    gj_put_u64(b + ghead + 16, UINT64_C(1) << 40);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "body of 1099511627776 bytes");
     FRESH();
-    put32(b + ghead + 8, 200);
+    gj_put_u32(b + ghead + 8, 200);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "name length 200 is over 63");
 
     /* The grains body: count, next_id, then the eight arrays. */
     const size_t gp = skip_params(file, grains);
-    const size_t count = (size_t)le64(file + gp), arr = gp + 16;
+    const size_t count = (size_t)gj_get_u64(file + gp), arr = gp + 16;
     assert_true(count >= 20);
 #define GRAIN(field, i) (arr + ((size_t)(field) * count + (i)) * 8)
     FRESH();
-    put64(b + gp, UINT64_C(1) << 61);
+    gj_put_u64(b + gp, UINT64_C(1) << 61);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "count = 2305843009213693952 entries of 76 bytes "
                                              "cannot fit");
     FRESH();
-    put64(b + gp, count + 1);
+    gj_put_u64(b + gp, count + 1);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "grains '':");
     FRESH();
     put_double(b + GRAIN(GJ_COLUMN_X, 3), NAN);
@@ -1063,14 +1041,14 @@ static void hostile_files(void **state)
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "with finite inverses");
     const size_t flags = arr + 8 * 8 * count, ids = flags + 4 * count;
     FRESH();
-    put32(b + flags + 4 * 4, 2);
+    gj_put_u32(b + flags + 4 * 4, 2);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "grain 4: flags 0x2 use reserved bits");
     size_t moving = 0; /* a grain that is not frozen and moves */
-    while (le32(file + flags + 4 * moving) != 0 || le64(file + GRAIN(GJ_COLUMN_VY, moving)) == 0)
+    while (gj_get_u32(file + flags + 4 * moving) != 0 || gj_get_u64(file + GRAIN(GJ_COLUMN_VY, moving)) == 0)
         moving++;
     assert_true(moving < count);
     FRESH();
-    put32(b + flags + 4 * moving, 1);
+    gj_put_u32(b + flags + 4 * moving, 1);
     char needle[64];
     snprintf(needle, sizeof needle, "grain %zu: frozen but moving", moving);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, needle);
@@ -1079,7 +1057,7 @@ static void hostile_files(void **state)
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "grain 9: id");
     assert_non_null(strstr(gj_checkpoint_errmsg(ts.ck), "is also grain 2's"));
     FRESH();
-    put64(b + gp + 8, 0); /* next_id 0: every id is past it */
+    gj_put_u64(b + gp + 8, 0); /* next_id 0: every id is past it */
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "is not below next_id 0");
     /* A parameter out of its bounds, an unknown one. */
     FRESH();
@@ -1093,9 +1071,9 @@ static void hostile_files(void **state)
     /* The stepper's contact memory and record. */
     size_t ss, stepper = find_section(file, n, 2, &ss);
     size_t mem = skip_params(file, stepper) + 5 * 8 + 10 * 8;
-    assert_true(le64(file + mem) > 0); /* the tiny jet has contacts after 40 steps */
+    assert_true(gj_get_u64(file + mem) > 0); /* the tiny jet has contacts after 40 steps */
     FRESH();
-    put64(b + mem, UINT64_C(1) << 59);
+    gj_put_u64(b + mem, UINT64_C(1) << 59);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "contact memory count = 576460752303423488 "
                                              "entries of 32 bytes cannot fit");
     FRESH();
@@ -1111,7 +1089,7 @@ static void hostile_files(void **state)
     /* The jet. */
     size_t js, jet = find_section(file, n, 5, &js);
     size_t jq = skip_params(file, jet) + 8 * 8; /* the queue's count */
-    size_t pending = (size_t)le64(file + jq);
+    size_t pending = (size_t)gj_get_u64(file + jq);
     assert_true(pending > 2);
     const size_t jp = skip_params(file, jet); /* time, injected, blocks, made, made_to, area */
     FRESH();
@@ -1125,7 +1103,7 @@ static void hostile_files(void **state)
     put_double(b + jp, 1e6); /* time: far past the grains made */
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "the jet's travel u0 * time = 1000000 is past");
     FRESH();
-    put64(b + jq, pending + 1);
+    gj_put_u64(b + jq, pending + 1);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "grains queued, but made - injected");
     FRESH();
     put_double(b + jq + 8, 1e300); /* first queued grain's s: out of order */
@@ -1133,8 +1111,8 @@ static void hostile_files(void **state)
     FRESH();
     put_double(b + jq + 8 + 16, 0.0); /* its radius */
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "queued grain 0: radius must be > 0, got 0");
-    size_t slab = jq + 8 + 32 * pending, nslab = (size_t)le64(file + slab);
-    size_t noz = slab + 8 + 32 * nslab, nnoz = (size_t)le64(file + noz);
+    size_t slab = jq + 8 + 32 * pending, nslab = (size_t)gj_get_u64(file + slab);
+    size_t noz = slab + 8 + 32 * nslab, nnoz = (size_t)gj_get_u64(file + noz);
     size_t rng = noz + 8 + 24 * nnoz;
     /* the nozzle's record (version 2): grains in the top quarter jet width */
     assert_true(nnoz >= 2);
@@ -1142,21 +1120,21 @@ static void hostile_files(void **state)
     put_double(b + noz + 8 + 8, NAN); /* entry 0's x */
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "nozzle grain x must be finite, got nan");
     FRESH();
-    put64(b + noz + 8 + 24, le64(file + noz + 8)); /* entry 1's id: entry 0's */
+    gj_put_u64(b + noz + 8 + 24, gj_get_u64(file + noz + 8)); /* entry 1's id: entry 0's */
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "nozzle grain 1: id");
-    assert_int_equal(le32(file + rng), 1);
+    assert_int_equal(gj_get_u32(file + rng), 1);
     FRESH();
-    put32(b + rng + 4, 625);
+    gj_put_u32(b + rng + 4, 625);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "random stream position 625 is past 624");
     FRESH();
-    put32(b + rng, 2);
+    gj_put_u32(b + rng, 2);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "random stream flag must be 0 or 1, got 2");
 
     /* Field, corr, bhist: counts that do not add up or cannot fit. */
     size_t fs, field = find_section(file, n, 6, &fs);
     size_t fp = skip_params(file, field);
     FRESH();
-    put64(b + fp + 8, 17); /* cells: the grid is 4 x 4 */
+    gj_put_u64(b + fp + 8, 17); /* cells: the grid is 4 x 4 */
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "sums of 17 cells in 4 rows, but nx * ny = 4 * 4");
     FRESH();
     put_double(b + fp + 24 + 8 * 16 * 5 + 8 * 3, -1.0); /* a sample count */
@@ -1164,16 +1142,16 @@ static void hostile_files(void **state)
     size_t bs, bh = find_section(file, n, 8, &bs);
     size_t bp = skip_params(file, bh);
     FRESH();
-    put64(b + bp, le64(file + bp) + 1);
+    gj_put_u64(b + bp, gj_get_u64(file + bp) + 1);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "the counts add up to");
     FRESH();
-    put64(b + bp + 8, 2000000);
+    gj_put_u64(b + bp + 8, 2000000);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "bins of the counts = 2000000 entries of 8 bytes "
                                              "cannot fit");
     size_t cs, corr = find_section(file, n, 7, &cs);
     size_t cp = skip_params(file, corr);
     FRESH();
-    put64(b + cp + 8, 0);
+    gj_put_u64(b + cp + 8, 0);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "bins of the counts must be in [1, 1e6], got 0");
     FRESH();
     put_double(b + cp + 16, -4.0);
@@ -1182,13 +1160,74 @@ static void hostile_files(void **state)
     /* The user section. */
     size_t us, user = find_section(file, n, 10, &us);
     FRESH();
-    put64(b + user, 9);
+    gj_put_u64(b + user, 9);
     expect_rejected(&ts, b, n, GJ_ERR_PARSE, "the user section: user bytes = 9 entries");
 #undef GRAIN
 #undef FRESH
     free(b);
     free(file);
     target_close(&ts);
+}
+
+/* A pid that no process has: a child that has exited and been reaped. */
+static long dead_pid(void)
+{
+    pid_t c = fork();
+    assert_true(c >= 0);
+    if (c == 0) _exit(0);
+    assert_int_equal(waitpid(c, NULL, 0), c);
+    return (long)c;
+}
+
+static void touch(const char *dir, const char *name)
+{
+    char p[600];
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    FILE *f = fopen(p, "w");
+    assert_non_null(f);
+    fputs("a temporary left by a crash", f);
+    fclose(f);
+}
+
+static int exists(const char *dir, const char *name)
+{
+    char p[600];
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    return access(p, F_OK) == 0;
+}
+
+/* A save removes its file's temporaries that a dead process left, and
+ * nothing else; a VTK collection removes those of its whole directory when
+ * it starts. Temporaries of a living process (pid 1) stay. */
+static void saves_remove_stale_temporaries(void **state)
+{
+    (void)state;
+    scene sc;
+    gj_checkpoint *ck = tiny_checkpoint(&sc, 5);
+    char dir[300], path[320], dead_ck[80], live_ck[80], dead_vtp[80], pvd_path[320];
+    snprintf(dir, sizeof dir, "%s/stale", tmpdir);
+    assert_int_equal(mkdir(dir, 0755), 0);
+    const long dead = dead_pid();
+    snprintf(dead_ck, sizeof dead_ck, "ck.gjk.%ld-3.tmp", dead);
+    snprintf(live_ck, sizeof live_ck, "ck.gjk.1-0.tmp");
+    snprintf(dead_vtp, sizeof dead_vtp, "grains_1.vtp.%ld-0.tmp", dead);
+    touch(dir, dead_ck);
+    touch(dir, live_ck);
+    touch(dir, dead_vtp);
+    snprintf(path, sizeof path, "%s/ck.gjk", dir);
+    assert_int_equal(gj_checkpoint_save(ck, path), GJ_OK);
+    assert_false(exists(dir, dead_ck));
+    assert_true(exists(dir, live_ck));
+    assert_true(exists(dir, dead_vtp)); /* another file's: not the checkpoint's to judge */
+    gj_pvd *pvd;
+    assert_int_equal(gj_pvd_create(&pvd), GJ_OK);
+    snprintf(pvd_path, sizeof pvd_path, "%s/series.pvd", dir);
+    assert_int_equal(gj_pvd_open(pvd, pvd_path), GJ_OK);
+    assert_false(exists(dir, dead_vtp));
+    assert_true(exists(dir, live_ck));
+    gj_pvd_destroy(pvd);
+    gj_checkpoint_destroy(ck);
+    scene_free(&sc);
 }
 
 static int setup(void **state)
@@ -1219,6 +1258,7 @@ static const struct CMUnitTest format_tests[] = {
 };
 static const struct CMUnitTest atomic_tests[] = {
     cmocka_unit_test_setup_teardown(failed_saves_keep_the_old_file, setup, teardown),
+    cmocka_unit_test_setup_teardown(saves_remove_stale_temporaries, setup, teardown),
 };
 static const struct CMUnitTest corrupt_tests[] = {
     cmocka_unit_test(every_prefix_and_flip),

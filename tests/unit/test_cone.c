@@ -368,7 +368,7 @@ static void four_windows(void **state)
             add_sheet(f, &r, 800, +1, angles[w], 0.0, 0.0, 1.0, 500.0, -700.0, -200.0, -1.0);
             add_sheet(f, &r, 1200, -1, angles[w], 0.0, 0.0, 1.0, 500.0, -700.0, -200.0, -1.0);
             add_distractors(f, &r, 1000, -300.0, 300.0, -150.0, 400.0);
-            assert_int_equal(gj_cone_accumulate_arrays(h, f->n, f->x, f->y, f->vx, f->vy, f->m), GJ_OK);
+            assert_int_equal(gj_cone_accumulate_array(h, f->n, f->x, f->y, f->vx, f->vy, f->m), GJ_OK);
         }
         size_t open = 0;
         assert_int_equal(gj_cone_open_count(h, &open), GJ_OK);
@@ -423,7 +423,7 @@ static void windows_grow(void **state)
         double psi = (10.0 + w) * DEG;
         double x[] = {5.0, -5.0}, y[] = {-300.0, -300.0};
         double vx[] = {sin(psi), -sin(psi)}, vy[] = {-cos(psi), -cos(psi)};
-        assert_int_equal(gj_cone_accumulate_arrays(h, 2, x, y, vx, vy, NULL), GJ_OK);
+        assert_int_equal(gj_cone_accumulate_array(h, 2, x, y, vx, vy, NULL), GJ_OK);
         assert_int_equal(gj_cone_close_window(h), GJ_OK);
     }
     size_t count = 0;
@@ -471,7 +471,7 @@ static void grains_frame(void **state)
     gj_cone *a = new_cone(), *b = new_cone();
     for (int w = 0; w < 2; w++) {
         assert_int_equal(gj_cone_accumulate(a, g), GJ_OK);
-        assert_int_equal(gj_cone_accumulate_arrays(b, f->n, f->x, f->y, f->vx, f->vy, f->m), GJ_OK);
+        assert_int_equal(gj_cone_accumulate_array(b, f->n, f->x, f->y, f->vx, f->vy, f->m), GJ_OK);
         size_t na, nb;
         assert_int_equal(gj_cone_open_count(a, &na), GJ_OK);
         assert_int_equal(gj_cone_open_count(b, &nb), GJ_OK);
@@ -510,20 +510,20 @@ static void window_errors(void **state)
     double pm, ps, am, as;
     gj_assert_fails(gj_cone_close_window(h), GJ_ERR_STATE, gj_cone_errmsg(h), "no grain passed");
     /* A frame with nothing past the cut is fine, but leaves the window empty. */
-    assert_int_equal(gj_cone_accumulate_arrays(h, 1, x + 2, y + 2, vx + 2, vy + 2, NULL), GJ_OK);
+    assert_int_equal(gj_cone_accumulate_array(h, 1, x + 2, y + 2, vx + 2, vy + 2, NULL), GJ_OK);
     gj_assert_fails(gj_cone_close_window(h), GJ_ERR_STATE, gj_cone_errmsg(h),
                     "no grain passed the cut (downstream mode: y <= -200)");
-    assert_int_equal(gj_cone_accumulate_arrays(h, 3, x, y, vx, vy, NULL), GJ_OK);
+    assert_int_equal(gj_cone_accumulate_array(h, 3, x, y, vx, vy, NULL), GJ_OK);
     /* A bad frame adds nothing. */
     double bad_vx[] = {0.5, NAN, 0.0};
-    gj_assert_fails(gj_cone_accumulate_arrays(h, 3, x, y, bad_vx, vy, NULL), GJ_ERR_INVALID,
+    gj_assert_fails(gj_cone_accumulate_array(h, 3, x, y, bad_vx, vy, NULL), GJ_ERR_INVALID,
                     gj_cone_errmsg(h), "vx[1] must be finite, got nan");
     double bad_m[] = {1.0, 1.0, -0.5};
-    gj_assert_fails(gj_cone_accumulate_arrays(h, 3, x, y, vx, vy, bad_m), GJ_ERR_INVALID,
+    gj_assert_fails(gj_cone_accumulate_array(h, 3, x, y, vx, vy, bad_m), GJ_ERR_INVALID,
                     gj_cone_errmsg(h), "m[2] must be finite and >= 0, got -0.5");
-    gj_assert_fails(gj_cone_accumulate_arrays(h, 0, x, y, vx, vy, NULL), GJ_ERR_SIZE, gj_cone_errmsg(h),
+    gj_assert_fails(gj_cone_accumulate_array(h, 0, x, y, vx, vy, NULL), GJ_ERR_SIZE, gj_cone_errmsg(h),
                     "n must be >= 1");
-    gj_assert_fails(gj_cone_accumulate_arrays(h, 3, x, NULL, vx, vy, NULL), GJ_ERR_NULL,
+    gj_assert_fails(gj_cone_accumulate_array(h, 3, x, NULL, vx, vy, NULL), GJ_ERR_NULL,
                     gj_cone_errmsg(h), "y must not be NULL");
     size_t open = 0;
     assert_int_equal(gj_cone_open_count(h, &open), GJ_OK);
@@ -536,10 +536,10 @@ static void window_errors(void **state)
                     "at least 2 closed windows for a standard deviation, have 1");
     /* Zero mass or zero velocity: no angle, window kept open and unchanged. */
     double zero_m[] = {0.0, 0.0, 0.0};
-    assert_int_equal(gj_cone_accumulate_arrays(h, 3, x, y, vx, vy, zero_m), GJ_OK);
+    assert_int_equal(gj_cone_accumulate_array(h, 3, x, y, vx, vy, zero_m), GJ_OK);
     gj_assert_fails(gj_cone_close_window(h), GJ_ERR_STATE, gj_cone_errmsg(h), "zero total mass");
     double still[] = {0.0, 0.0, 0.0};
-    assert_int_equal(gj_cone_accumulate_arrays(h, 3, x, y, still, still, NULL), GJ_OK);
+    assert_int_equal(gj_cone_accumulate_array(h, 3, x, y, still, still, NULL), GJ_OK);
     gj_assert_fails(gj_cone_close_window(h), GJ_ERR_STATE, gj_cone_errmsg(h), "zero mean velocity");
     size_t count = 0;
     assert_int_equal(gj_cone_window_count(h, &count), GJ_OK);
@@ -558,7 +558,7 @@ static void window_errors(void **state)
     gj_assert_fails(gj_cone_result(h, &pm, &ps, &am, NULL), GJ_ERR_NULL, gj_cone_errmsg(h),
                     "ab_std");
     /* NULL handles. */
-    assert_int_equal(gj_cone_accumulate_arrays(NULL, 3, x, y, vx, vy, NULL), GJ_ERR_NULL);
+    assert_int_equal(gj_cone_accumulate_array(NULL, 3, x, y, vx, vy, NULL), GJ_ERR_NULL);
     assert_int_equal(gj_cone_open_count(NULL, &open), GJ_ERR_NULL);
     assert_int_equal(gj_cone_close_window(NULL), GJ_ERR_NULL);
     assert_int_equal(gj_cone_window_count(NULL, &count), GJ_ERR_NULL);

@@ -86,7 +86,7 @@ static void lattice_counts_and_peaks(void **state)
     gj_corr *c = new_corr(LAT_RMAX, LAT_BINS, -LAT_HALF, LAT_HALF, -LAT_HALF, LAT_HALF);
     gj_corr *c2 = new_corr(LAT_RMAX, LAT_BINS, -LAT_HALF, LAT_HALF, -LAT_HALF, LAT_HALF);
     assert_int_equal(gj_corr_accumulate(c, g), GJ_OK);
-    assert_int_equal(gj_corr_accumulate_arrays(c2, n, x, y), GJ_OK);
+    assert_int_equal(gj_corr_accumulate_array(c2, n, x, y), GJ_OK);
 
     size_t frames = 0;
     uint64_t centres = 0;
@@ -167,7 +167,7 @@ static void ideal_gas(void **state)
             x[k] = L * uniform(&s);
             y[k] = L * uniform(&s);
         }
-        assert_int_equal(gj_corr_accumulate_arrays(c, N, x, y), GJ_OK);
+        assert_int_equal(gj_corr_accumulate_array(c, N, x, y), GJ_OK);
     }
     double g[BINS], count[BINS], C[BINS];
     assert_int_equal(gj_corr_result(c, "g", BINS, g), GJ_OK);
@@ -311,7 +311,7 @@ static void errors(void **state)
     size_t np;
     assert_int_equal(gj_corr_accumulate(NULL, NULL), GJ_ERR_NULL);
     gj_assert_fails(gj_corr_accumulate(c, NULL), GJ_ERR_NULL, gj_corr_errmsg(c), "grains");
-    gj_assert_fails(gj_corr_accumulate_arrays(c, 4, NULL, y), GJ_ERR_NULL, gj_corr_errmsg(c), "x");
+    gj_assert_fails(gj_corr_accumulate_array(c, 4, NULL, y), GJ_ERR_NULL, gj_corr_errmsg(c), "x");
     gj_assert_fails(gj_corr_result(c, "r", 200, NULL), GJ_ERR_NULL, gj_corr_errmsg(c), "out");
     gj_assert_fails(gj_corr_peaks(c, 0, NULL, NULL, NULL), GJ_ERR_NULL, gj_corr_errmsg(c),
                     "npeaks");
@@ -323,24 +323,24 @@ static void errors(void **state)
     /* Region too small for the guard, in either direction. */
     assert_int_equal(gj_corr_set(c, "x_min", 0.0), GJ_OK);
     assert_int_equal(gj_corr_set(c, "x_max", 30.0), GJ_OK);
-    gj_assert_fails(gj_corr_accumulate_arrays(c, 4, x, y), GJ_ERR_INVALID, gj_corr_errmsg(c),
+    gj_assert_fails(gj_corr_accumulate_array(c, 4, x, y), GJ_ERR_INVALID, gj_corr_errmsg(c),
                     "region width x_max - x_min = 30 - 0 must be finite and > 2 r_max = 40");
     assert_int_equal(gj_corr_set(c, "x_max", -10.0), GJ_OK);
-    gj_assert_fails(gj_corr_accumulate_arrays(c, 4, x, y), GJ_ERR_INVALID, gj_corr_errmsg(c),
+    gj_assert_fails(gj_corr_accumulate_array(c, 4, x, y), GJ_ERR_INVALID, gj_corr_errmsg(c),
                     "region width");
     assert_int_equal(gj_corr_set(c, "x_max", 100.0), GJ_OK);
     assert_int_equal(gj_corr_set(c, "y_min", 0.0), GJ_OK);
     assert_int_equal(gj_corr_set(c, "y_max", 40.0), GJ_OK);
-    gj_assert_fails(gj_corr_accumulate_arrays(c, 4, x, y), GJ_ERR_INVALID, gj_corr_errmsg(c),
+    gj_assert_fails(gj_corr_accumulate_array(c, 4, x, y), GJ_ERR_INVALID, gj_corr_errmsg(c),
                     "region height");
     assert_int_equal(gj_corr_set(c, "y_max", 1e308), GJ_OK);
     assert_int_equal(gj_corr_set(c, "y_min", -1e308), GJ_OK);
-    gj_assert_fails(gj_corr_accumulate_arrays(c, 4, x, y), GJ_ERR_INVALID, gj_corr_errmsg(c),
+    gj_assert_fails(gj_corr_accumulate_array(c, 4, x, y), GJ_ERR_INVALID, gj_corr_errmsg(c),
                     "must be finite");
     assert_int_equal(gj_corr_set(c, "y_max", 1e200), GJ_OK);
     assert_int_equal(gj_corr_set(c, "y_min", 0.0), GJ_OK);
     assert_int_equal(gj_corr_set(c, "x_max", 1e200), GJ_OK);
-    gj_assert_fails(gj_corr_accumulate_arrays(c, 4, x, y), GJ_ERR_INVALID, gj_corr_errmsg(c),
+    gj_assert_fails(gj_corr_accumulate_array(c, 4, x, y), GJ_ERR_INVALID, gj_corr_errmsg(c),
                     "region area 1e+200 x 1e+200 overflows");
     assert_int_equal(gj_corr_set(c, "x_max", 100.0), GJ_OK);
     assert_int_equal(gj_corr_set(c, "y_max", 100.0), GJ_OK);
@@ -350,17 +350,17 @@ static void errors(void **state)
 
     /* Bad coordinates: the message names the entry; nothing is added. */
     x[2] = NAN;
-    gj_assert_fails(gj_corr_accumulate_arrays(c, 4, x, y), GJ_ERR_INVALID, gj_corr_errmsg(c),
+    gj_assert_fails(gj_corr_accumulate_array(c, 4, x, y), GJ_ERR_INVALID, gj_corr_errmsg(c),
                     "x[2] must be finite, got nan");
     x[2] = 3.0;
     y[3] = -INFINITY;
-    gj_assert_fails(gj_corr_accumulate_arrays(c, 4, x, y), GJ_ERR_INVALID, gj_corr_errmsg(c),
+    gj_assert_fails(gj_corr_accumulate_array(c, 4, x, y), GJ_ERR_INVALID, gj_corr_errmsg(c),
                     "y[3]");
     y[3] = 4.0;
 
     /* Results: names, sizes, state. */
-    gj_assert_fails(gj_corr_result(c, "G", 200, out), GJ_ERR_INVALID, gj_corr_errmsg(c),
-                    "unknown result 'G'");
+    gj_assert_fails(gj_corr_result(c, "G", 200, out), GJ_ERR_UNKNOWN_PARAM, gj_corr_errmsg(c),
+                    "no result named 'G'");
     gj_assert_fails(gj_corr_result(c, "r", 199, out), GJ_ERR_SIZE, gj_corr_errmsg(c),
                     "n must be >= bins = 200, got 199");
     assert_int_equal(gj_corr_result(c, "r", 200, out), GJ_OK); /* before any frame */
@@ -374,22 +374,22 @@ static void errors(void **state)
     assert_true(isnan(ell)); /* a failure's output is NaN */
     /* A frame whose points all miss the inner region counts, but gives no
      * statistics. */
-    assert_int_equal(gj_corr_accumulate_arrays(c, 4, x, y), GJ_OK);
+    assert_int_equal(gj_corr_accumulate_array(c, 4, x, y), GJ_OK);
     gj_assert_fails(gj_corr_result(c, "C", 200, out), GJ_ERR_STATE, gj_corr_errmsg(c),
                     "1 frames with 0 first centres");
 
     /* The histogram geometry is fixed by the first frame. */
     assert_int_equal(gj_corr_set(c, "bins", 100), GJ_OK);
-    gj_assert_fails(gj_corr_accumulate_arrays(c, 4, x, y), GJ_ERR_STATE, gj_corr_errmsg(c),
+    gj_assert_fails(gj_corr_accumulate_array(c, 4, x, y), GJ_ERR_STATE, gj_corr_errmsg(c),
                     "gj_corr_reset");
     gj_assert_fails(gj_corr_result(c, "r", 200, out), GJ_ERR_STATE, gj_corr_errmsg(c),
                     "changed");
     assert_int_equal(gj_corr_set(c, "bins", 200), GJ_OK);
     assert_int_equal(gj_corr_set(c, "r_max", 10), GJ_OK);
-    gj_assert_fails(gj_corr_accumulate_arrays(c, 4, x, y), GJ_ERR_STATE, gj_corr_errmsg(c),
+    gj_assert_fails(gj_corr_accumulate_array(c, 4, x, y), GJ_ERR_STATE, gj_corr_errmsg(c),
                     "r_max or bins changed");
     assert_int_equal(gj_corr_reset(c), GJ_OK);
-    assert_int_equal(gj_corr_accumulate_arrays(c, 4, x, y), GJ_OK);
+    assert_int_equal(gj_corr_accumulate_array(c, 4, x, y), GJ_OK);
     assert_int_equal(gj_corr_result(c, "r", 200, out), GJ_OK);
     gj_assert_close(out[0], 0.025, 1e-15); /* the new geometry: 10 / 200 / 2 */
 

@@ -387,7 +387,7 @@ static void joint_pulls(void **state)
     int g[N];
     const double c0[2] = {0.55, 0.45}, c1 = 0.9;
     for (int i = 0; i < N; i++) {
-        g[i] = i < 6 ? 0 : 1;
+        g[i] = i < 6 ? GJ_FIT_STICK : GJ_FIT_SLIP;
         x[i] = g[i] == 0 ? 0.1 + 0.12 * i : 0.3 + 0.1 * (i - 6); /* overlapping ranges */
         s[i] = 0.02 + 0.005 * (i % 3);
     }
@@ -587,7 +587,7 @@ static void slope_test_rejects_different_slopes(void **state)
     double x[N], y[N], s[N];
     int g[N];
     for (int i = 0; i < N; i++) {
-        g[i] = i < 6 ? 0 : 1;
+        g[i] = i < 6 ? GJ_FIT_STICK : GJ_FIT_SLIP;
         x[i] = 0.1 + 0.16 * (i % 6);
         s[i] = 0.01;
     }

@@ -403,9 +403,9 @@ static void bulk_bad_input_changes_nothing(void **state)
     gj_assert_fails(gj_grains_get_column(g, GJ_COLUMN_X, 3, out), GJ_ERR_SIZE, gj_grains_errmsg(g),
                     "n = 3 is less than the grain count 4");
     gj_assert_fails(gj_grains_get_column(g, 8, 4, out), GJ_ERR_INVALID, gj_grains_errmsg(g),
-                    "field 8");
+                    "column 8");
     gj_assert_fails(gj_grains_set_column(g, -1, 4, good), GJ_ERR_INVALID, gj_grains_errmsg(g),
-                    "field -1");
+                    "column -1");
     gj_assert_fails(gj_grains_get_column(g, GJ_COLUMN_X, 4, NULL), GJ_ERR_NULL, gj_grains_errmsg(g),
                     "out");
     gj_assert_fails(gj_grains_set_column(g, GJ_COLUMN_X, 4, NULL), GJ_ERR_NULL, gj_grains_errmsg(g),

@@ -185,7 +185,7 @@ static void add_window(gj_cone *h, double psi)
 {
     double x[] = {5.0, -5.0}, y[] = {-300.0, -300.0};
     double vx[] = {sin(psi), -sin(psi)}, vy[] = {-cos(psi), -cos(psi)};
-    assert_int_equal(gj_cone_accumulate_arrays(h, 2, x, y, vx, vy, NULL), GJ_OK);
+    assert_int_equal(gj_cone_accumulate_array(h, 2, x, y, vx, vy, NULL), GJ_OK);
 }
 
 static void cone_window_growth_fails(void **state)
@@ -627,7 +627,7 @@ static void corr_allocations_fail(void **state)
     static double x[1600], y[1600], want[50], got[50];
     corr_frame(x, y);
     gj_corr *ref = corr_handle();
-    assert_int_equal(gj_corr_accumulate_arrays(ref, 1600, x, y), GJ_OK);
+    assert_int_equal(gj_corr_accumulate_array(ref, 1600, x, y), GJ_OK);
     assert_int_equal(gj_corr_result(ref, "count", 50, want), GJ_OK);
     gj_corr_destroy(ref);
 
@@ -635,7 +635,7 @@ static void corr_allocations_fail(void **state)
     size_t frames = 9;
     for (int budget = 0; budget < 2; budget++) {
         malloc_budget = budget;
-        gj_assert_fails(gj_corr_accumulate_arrays(c, 1600, x, y), GJ_ERR_NOMEM, gj_corr_errmsg(c),
+        gj_assert_fails(gj_corr_accumulate_array(c, 1600, x, y), GJ_ERR_NOMEM, gj_corr_errmsg(c),
                         "out of memory");
         malloc_budget = -1;
         assert_int_equal(gj_corr_frame_count(c, &frames, NULL), GJ_OK);
@@ -646,7 +646,7 @@ static void corr_allocations_fail(void **state)
     gj_status st = GJ_ERR_NOMEM;
     for (int budget = 0; budget < 3 && st != GJ_OK; budget++) {
         realloc_budget = budget;
-        st = gj_corr_accumulate_arrays(c, 1600, x, y);
+        st = gj_corr_accumulate_array(c, 1600, x, y);
         realloc_budget = -1;
         assert_int_equal(gj_corr_frame_count(c, &frames, NULL), GJ_OK);
         if (st == GJ_OK) break;
@@ -654,12 +654,12 @@ static void corr_allocations_fail(void **state)
         assert_non_null(strstr(gj_corr_errmsg(c), "out of memory for the cell grid of 1600"));
         assert_int_equal(frames, 0);
     }
-    if (st != GJ_OK) assert_int_equal(gj_corr_accumulate_arrays(c, 1600, x, y), GJ_OK);
+    if (st != GJ_OK) assert_int_equal(gj_corr_accumulate_array(c, 1600, x, y), GJ_OK);
     assert_int_equal(gj_corr_result(c, "count", 50, got), GJ_OK);
     assert_memory_equal(got, want, sizeof want);
     /* Steady state: results, peaks, fits and further frames allocate nothing. */
     malloc_budget = realloc_budget = 0;
-    assert_int_equal(gj_corr_accumulate_arrays(c, 1600, x, y), GJ_OK);
+    assert_int_equal(gj_corr_accumulate_array(c, 1600, x, y), GJ_OK);
     size_t np;
     assert_int_equal(gj_corr_peaks(c, 0, NULL, NULL, &np), GJ_OK);
     assert_int_equal(gj_corr_result(c, "g", 50, got), GJ_OK);

@@ -364,9 +364,7 @@ static void million_step_jet(void **state)
     assert_int_equal(gj_stepper_set(s, "tolerance", 1e-3), GJ_OK);
     assert_int_equal(gj_jet_fill(jet, g, 8.0), GJ_OK);
     stress_stats st = {0, -INFINITY, 0};
-    uint64_t steps = 1000000;
-    const char *env = getenv("GJ_STRESS_JET_STEPS"); /* shorter by hand */
-    if (env != NULL) steps = strtoull(env, NULL, 10);
+    const uint64_t steps = 1000000;
     run_checked(s, g, jet, steps, 0.05, &st);
     uint64_t injected;
     double deleted;
