@@ -109,7 +109,7 @@ GJ_API gj_status gj_pb_bin_polydisperse(const gj_pb *pb, double b_lo, double b_h
  * histogrammed on nbins equal bins of [0, 1]: counts[i] is the number of
  * samples with |b| in bin i (the last bin includes b = 1). The same seed
  * gives the same counts on every platform with the same GSL. The paper's
- * 5e7 samples take about 4 s on one core (doc/performance.md); at most 1e12
+ * 5e7 samples take about 3 s on one core (doc/performance.md); at most 1e12
  * samples per call (#GJ_ERR_SIZE beyond: about a day).
  */
 GJ_API gj_status gj_pb_sample(const gj_pb *pb, uint64_t seed, uint64_t nsamples, size_t nbins,
