@@ -40,6 +40,7 @@
  * | skin      | extra gap (over the smallest radius) of a pair list kept across steps; 0: a cell search every step | 0 | [0, 10] |
  * | accelerate_after | correction passes after which a correction still above the slop is solved by an accelerated gradient over its active pairs (0: never) | 10 | [0, 1e6] |
  * | accelerate_steps | maximum gradient steps of that accelerated stage | 200 | [1, 1e6] |
+ * | profile   | 1: time the parts of each step (the seconds_ diagnostics; results unchanged; off: no cost) | 0 | [0, 1] |
  *
  * The position correction moves no grain farther than half the margin
  * from where the step found its pairs, so it never pushes a grain into a
@@ -190,6 +191,13 @@ GJ_API gj_status gj_stepper_run(gj_stepper *stepper, gj_grains *grains, uint64_t
  * step searched the cells for its pairs, 0 when it filtered the kept list),
  * "dt" (the last step's length), and
  * cumulative "time" and "steps" since creation or reset.
+ * With "profile" on, "seconds_<part>" is the wall time spent in each part
+ * of the steps since creation, reset or load (doc/method.md's steps):
+ * "seconds_drift" (1), "seconds_pairs" (2: cell search or pair list),
+ * "seconds_room" (growth of scratch), "seconds_contacts" (3, 4),
+ * "seconds_active" (the active sets), "seconds_solve" (5),
+ * "seconds_shifts" (6), "seconds_correction" (7), "seconds_memory" (8),
+ * and "seconds_step" their sum; all 0 with it off.
  */
 GJ_API gj_status gj_stepper_diagnostic(const gj_stepper *stepper, const char *name, double *value);
 

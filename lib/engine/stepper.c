@@ -17,6 +17,7 @@ struct gj_stepper {
     gj_object base;
     double dt, max_displacement, eps, mu, beta0, box_x, box_y, sweeps, tolerance, slop, passes;
     double record_collisions, warm_start, margin, skin, accelerate_after, accelerate_steps;
+    double profile;
     double last_dt;
     gj_step step;
     const gj_target *target;     /* borrowed (read only), may be NULL */
@@ -63,6 +64,8 @@ static const gj_param_desc stepper_params[] = {
      GJ_PARAM_INT, 0.0, 1e6, 0, 0, 10.0, offsetof(gj_stepper, accelerate_after), NULL},
     {"accelerate_steps", "maximum gradient steps of that accelerated stage", GJ_PARAM_INT, 1.0,
      1e6, 0, 0, 200.0, offsetof(gj_stepper, accelerate_steps), NULL},
+    {"profile", "1: time the parts of each step (diagnostics seconds_<part>; no effect on results)",
+     GJ_PARAM_INT, 0.0, 1.0, 0, 0, 0.0, offsetof(gj_stepper, profile), NULL},
 };
 static const gj_param_table stepper_table = {stepper_params,
                                              sizeof stepper_params / sizeof stepper_params[0]};
@@ -160,6 +163,7 @@ GJ_API gj_status gj_stepper_run(gj_stepper *stepper, gj_grains *grains, uint64_t
     st->passes = (size_t)stepper->passes;
     st->target = stepper->target;
     st->record = stepper->record_collisions != 0.0;
+    st->profile = stepper->profile != 0.0;
     st->warm = stepper->warm_start != 0.0;
     st->margin = stepper->margin;
     st->skin = stepper->skin;
@@ -257,6 +261,21 @@ GJ_API gj_status gj_stepper_diagnostic(const gj_stepper *stepper, const char *na
             *value = table[k].value;
             return GJ_OK;
         }
+    /* the profile: seconds_<part>, and seconds_step their sum */
+    if (strncmp(name, "seconds_", 8) == 0) {
+        double sum = 0.0;
+        for (int k = 0; k < GJ_PHASE_COUNT; k++) {
+            sum += stepper->step.seconds[k];
+            if (strcmp(name + 8, gj_step_phase_names[k]) == 0) {
+                *value = stepper->step.seconds[k];
+                return GJ_OK;
+            }
+        }
+        if (strcmp(name + 8, "step") == 0) {
+            *value = sum;
+            return GJ_OK;
+        }
+    }
     return gj_fail(&stepper->base, GJ_ERR_UNKNOWN_PARAM, "no diagnostic named '%.64s'", name);
 }
 
@@ -293,6 +312,7 @@ GJ_API gj_status gj_stepper_reset(gj_stepper *stepper)
     GJ_CHECK_HANDLE(stepper);
     gj_step_forget(&stepper->step);
     memset(&stepper->step.diag, 0, sizeof stepper->step.diag);
+    memset(stepper->step.seconds, 0, sizeof stepper->step.seconds);
     stepper->time = 0.0;
     stepper->last_dt = 0.0;
     stepper->steps = 0;

@@ -4,9 +4,30 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "base/grow.h"
 #include "engine/separate.h"
+
+const char *const gj_step_phase_names[GJ_PHASE_COUNT] = {
+    "drift", "pairs", "room", "contacts", "active", "solve", "shifts", "correction", "memory"};
+
+/* The profile's clock: wall time, read only when profiling. */
+static double clock_now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* Adds the time since *mark to phase k and moves the mark (profiling only). */
+static void lap(gj_step *s, int k, double *mark)
+{
+    if (!s->profile) return;
+    const double t = clock_now();
+    s->seconds[k] += t - *mark;
+    *mark = t;
+}
 
 void gj_step_init(gj_step *s)
 {
@@ -497,17 +518,20 @@ static gj_status reserve_room(gj_step *s, size_t n)
  * drifted grains for (their lengths, the pairs) and every allocation. Any
  * failure undoes the drift, so the grains, the contact memory and the
  * diagnostics are as before the step. */
-static gj_status prepare(gj_step *s, gj_grains *g, step_work *w)
+static gj_status prepare(gj_step *s, gj_grains *g, step_work *w, double *mark)
 {
     const gj_step_diag before = s->diag;
     memset(&s->diag, 0, sizeof s->diag);
     memset(w, 0, sizeof *w);
     w->n = g->count;
     drift(s, g);
+    lap(s, GJ_PHASE_DRIFT, mark);
     if (w->n == 0) return GJ_OK;
     gj_status st = measure(s, g, w);
     if (st == GJ_OK) st = stage_pairs(s, g, w);
+    lap(s, GJ_PHASE_PAIRS, mark);
     if (st == GJ_OK) st = reserve_room(s, w->n);
+    lap(s, GJ_PHASE_ROOM, mark);
     if (st != GJ_OK) undo_drift(s, g, &before);
     return st;
 }
@@ -819,23 +843,31 @@ static void remember_contacts(gj_step *s, const gj_grains *g, const step_work *w
 }
 
 /* The phases, in the room prepare() made: none can fail. */
-static void execute(gj_step *s, gj_grains *g, step_work *w)
+static void execute(gj_step *s, gj_grains *g, step_work *w, double *mark)
 {
     if (s->target != NULL) gj_target_geom_of(s->target, &w->geom);
     adopt_pairs(s, g, w);
+    lap(s, GJ_PHASE_PAIRS, mark);
     find_contacts(s, g, w);
+    lap(s, GJ_PHASE_CONTACTS, mark);
     fill_active_sets(s, w);
+    lap(s, GJ_PHASE_ACTIVE, mark);
     solve_collisions(s, g, w);
+    lap(s, GJ_PHASE_SOLVE, mark);
     collision_shifts(s, g, w);
+    lap(s, GJ_PHASE_SHIFTS, mark);
     correct_positions(s, g, w);
+    lap(s, GJ_PHASE_CORRECTION, mark);
     remember_contacts(s, g, w);
+    lap(s, GJ_PHASE_MEMORY, mark);
 }
 
 gj_status gj_step_run(gj_step *s, gj_grains *g)
 {
     step_work w;
-    gj_status st = prepare(s, g, &w);
+    double mark = s->profile ? clock_now() : 0.0;
+    gj_status st = prepare(s, g, &w, &mark);
     if (st != GJ_OK) return st;
-    if (w.n > 0) execute(s, g, &w);
+    if (w.n > 0) execute(s, g, &w, &mark);
     return GJ_OK;
 }

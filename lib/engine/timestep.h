@@ -101,6 +101,23 @@ typedef struct {
 /* Correction rounds per step at most (timestep.c). */
 #define GJ_STEP_ROUNDS 4
 
+/* The parts of a step timed when `profile` is on (wall seconds, summed over
+ * the steps since the stepper's creation, reset or load; never in a checkpoint,
+ * never read by the step). */
+enum {
+    GJ_PHASE_DRIFT,      /* step 1 */
+    GJ_PHASE_PAIRS,      /* step 2: the cell grid or the pair list, its filter */
+    GJ_PHASE_ROOM,       /* growth of the scratch (nothing once steady) */
+    GJ_PHASE_CONTACTS,   /* steps 3 and 4 */
+    GJ_PHASE_ACTIVE,     /* the active sets of the solve and the correction */
+    GJ_PHASE_SOLVE,      /* step 5 */
+    GJ_PHASE_SHIFTS,     /* step 6 */
+    GJ_PHASE_CORRECTION, /* step 7 */
+    GJ_PHASE_MEMORY,     /* step 8 */
+    GJ_PHASE_COUNT
+};
+extern const char *const gj_step_phase_names[GJ_PHASE_COUNT];
+
 typedef struct {
     double dt, eps, mu, beta0;
     double lx, ly;        /* periodic box (0: open) */
@@ -132,6 +149,8 @@ typedef struct {
     gj_separate_accel accel; /* the correction's accelerated stage; accel.after = 0: none */
     int record;           /* nonzero: append each new collision to `log` */
     int warm;             /* nonzero: enduring contacts start from last step's impulses */
+    int profile;          /* nonzero: time the phases into `seconds` */
+    double seconds[GJ_PHASE_COUNT];
     gj_step_collision *log;
     size_t nlog, cap_log;
     size_t cap_grains;

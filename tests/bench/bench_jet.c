@@ -21,7 +21,10 @@
  * usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] [--passes P]
  *                  [--slop S] [--skin S] [--margin M] [--tolerance T]
  *                  [--accelerate-after K] [--accelerate-steps K] [--no-gas]
- *                  [--report-every T] [--variant V]
+ *                  [--report-every T] [--variant V] [--profile]
+ * --profile prints, on stderr after each row, the time of each part of a
+ * step (the stepper's "profile"; doc/method.md's steps) in ms per step and
+ * as a share of the step.
  * --report-every T also prints, on stderr, a CSV line per T time units of
  * the run (its ms per step, simulated time per second, largest end-of-step
  * overlap over all pairs, mean contacts and correction passes): the
@@ -162,6 +165,7 @@ static double tolerance = 1e-3; /* the solve's relative tolerance */
 static double accelerate_after = -1.0; /* < 0: the stepper's default */
 static double accelerate_steps = -1.0; /* < 0: the stepper's default */
 static double report_every = 0.0; /* > 0: a line per interval of this many time units on stderr */
+static int profile = 0;            /* --profile: the parts of a step, a line each on stderr */
 static double margin = -1.0;           /* < 0: the stepper's default */
 static double slop = 5e-3;  /* overlap the correction leaves (the stepper's default) */
 static double skin = -1.0;  /* pair-list skin; < 0: the stepper's default */
@@ -228,6 +232,7 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
     CHECK(gj_stepper_set(s, "passes", passes));
     CHECK(gj_stepper_set(s, "slop", slop));
     if (skin >= 0.0) CHECK(gj_stepper_set(s, "skin", skin));
+    if (profile) CHECK(gj_stepper_set(s, "profile", 1));
     if (!no_target) CHECK(gj_stepper_attach(s, t, b));
 
     long steps = lround(t_end / dt);
@@ -298,6 +303,22 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
     res->ms_per_step = 1e3 * wall / (double)steps;
     res->grain_steps_per_s = (double)n * (double)steps / wall;
     res->time_per_wall_s = dt * (double)steps / wall;
+    if (profile) {
+        static const char *const parts[] = {"drift", "pairs", "room", "contacts", "active",
+                                            "solve", "shifts", "correction", "memory"};
+        double total, v;
+        CHECK(gj_stepper_diagnostic(s, "seconds_step", &total));
+        fprintf(stderr, "profile,N,variant,dt,part,ms_per_step,share\n");
+        for (size_t k = 0; k < sizeof parts / sizeof parts[0]; k++) {
+            char name[32];
+            snprintf(name, sizeof name, "seconds_%s", parts[k]);
+            CHECK(gj_stepper_diagnostic(s, name, &v));
+            fprintf(stderr, "profile,%zu,%s,%g,%s,%.3f,%.3f\n", n, variant, dt, parts[k],
+                    1e3 * v / (double)steps, total > 0.0 ? v / total : 0.0);
+        }
+        fprintf(stderr, "profile,%zu,%s,%g,step,%.3f,1\n", n, variant, dt,
+                1e3 * total / (double)steps);
+    }
     gj_stepper_destroy(s);
     gj_boundary_destroy(b);
     gj_target_destroy(t);
@@ -442,13 +463,14 @@ int main(int argc, char **argv)
             accelerate_steps = atof(argv[++k]);
         else if (k + 1 < argc && strcmp(argv[k], "--skin") == 0) skin = atof(argv[++k]);
         else if (strcmp(argv[k], "--no-gas") == 0) gas = 0;
+        else if (strcmp(argv[k], "--profile") == 0) profile = 1;
         else if (k + 1 < argc && strcmp(argv[k], "--report-every") == 0)
             report_every = atof(argv[++k]);
         else {
             fprintf(stderr, "usage: bench_jet [--quick] [--n N] [--time T] [--dt DT] [--sweeps K] "
                             "[--passes P] [--slop S] [--skin S] [--margin M] [--tolerance T] "
                             "[--accelerate-after K] [--accelerate-steps K] [--no-gas] [--report-every T] "
-                            "[--variant full|frictionless|no_target]\n");
+                            "[--variant full|frictionless|no_target] [--profile]\n");
             return 2;
         }
     }

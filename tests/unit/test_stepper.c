@@ -4,6 +4,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <granjet/granjet.h>
+#include <string.h>
+
+#include "gj_gas.h"
 
 static void head_on_collision(void **state)
 {
@@ -549,6 +552,88 @@ static void attach_errors(void **state)
     gj_stepper_destroy(s);
 }
 
+/* A dense frictional gas with a target, stepped twice from the same
+ * start, once with the profile on: the same bits, and the times add up. */
+static gj_grains *profile_gas(gj_stepper **s, gj_target **t, gj_boundary **b, double profile)
+{
+    rng R = {5};
+    gj_gas_options o = {.n = 900, .phi = 0.6, .r_min = 0.8, .r_max = 1.2,
+                        .velocities = GJ_GAS_UNIFORM, .speed = 1.0,
+                        .momentum = GJ_GAS_ZERO_MASS};
+    gj_gas shape;
+    gj_grains *g;
+    assert_int_equal(gj_gas_make(&o, &R, &g, &shape), GJ_OK);
+    assert_int_equal(gj_stepper_create(s), GJ_OK);
+    assert_int_equal(gj_stepper_set(*s, "box_x", shape.box_x), GJ_OK);
+    assert_int_equal(gj_stepper_set(*s, "box_y", shape.box_y), GJ_OK);
+    assert_int_equal(gj_stepper_set(*s, "dt", 0.02), GJ_OK);
+    assert_int_equal(gj_stepper_set(*s, "skin", 0.5), GJ_OK);
+    assert_int_equal(gj_stepper_set(*s, "profile", profile), GJ_OK);
+    assert_int_equal(gj_target_create(t), GJ_OK);
+    assert_int_equal(gj_target_set(*t, "width", 6.0), GJ_OK);
+    assert_int_equal(gj_target_set(*t, "cx", 0.5 * shape.box_x), GJ_OK);
+    assert_int_equal(gj_target_set(*t, "cy", 0.5 * shape.box_y), GJ_OK);
+    assert_int_equal(gj_boundary_create(b), GJ_OK);
+    assert_int_equal(gj_boundary_set(*b, "rule", GJ_RULE_SLIP), GJ_OK);
+    assert_int_equal(gj_stepper_attach(*s, *t, *b), GJ_OK);
+    return g;
+}
+
+static void profile_times_parts_without_changing_results(void **state)
+{
+    (void)state;
+    static const char *const parts[] = {"drift", "pairs", "room", "contacts", "active",
+                                        "solve", "shifts", "correction", "memory"};
+    gj_stepper *s[2];
+    gj_target *t[2];
+    gj_boundary *b[2];
+    gj_grains *g[2];
+    for (int k = 0; k < 2; k++) {
+        g[k] = profile_gas(&s[k], &t[k], &b[k], k);
+        assert_int_equal(gj_stepper_advance(s[k], g[k], 60), GJ_OK);
+    }
+    size_t n0, n1;
+    assert_int_equal(gj_grains_count(g[0], &n0), GJ_OK);
+    assert_int_equal(gj_grains_count(g[1], &n1), GJ_OK);
+    assert_int_equal(n0, n1);
+    double *a = malloc(n0 * sizeof *a), *c = malloc(n0 * sizeof *c);
+    assert_true(a && c);
+    for (int col = GJ_COLUMN_X; col <= GJ_COLUMN_I; col++) {
+        assert_int_equal(gj_grains_get_column(g[0], col, n0, a), GJ_OK);
+        assert_int_equal(gj_grains_get_column(g[1], col, n0, c), GJ_OK);
+        assert_memory_equal(a, c, n0 * sizeof *a);
+    }
+    double sum = 0.0, step = 0.0, v;
+    for (size_t p = 0; p < sizeof parts / sizeof parts[0]; p++) {
+        char name[32];
+        snprintf(name, sizeof name, "seconds_%s", parts[p]);
+        assert_int_equal(gj_stepper_diagnostic(s[0], name, &v), GJ_OK);
+        assert_true(v == 0.0); /* off: nothing timed */
+        assert_int_equal(gj_stepper_diagnostic(s[1], name, &v), GJ_OK);
+        assert_true(v >= 0.0 && v < 60.0);
+        sum += v;
+        if (strcmp(parts[p], "solve") == 0 || strcmp(parts[p], "contacts") == 0)
+            assert_true(v > 0.0);
+    }
+    assert_int_equal(gj_stepper_diagnostic(s[1], "seconds_step", &step), GJ_OK);
+    assert_true(step > 0.0);
+    gj_assert_close(sum, step, 1e-12);
+    gj_assert_fails(gj_stepper_diagnostic(s[1], "seconds_nothing", &v), GJ_ERR_UNKNOWN_PARAM,
+                    gj_stepper_errmsg(s[1]), "seconds_nothing");
+    assert_true(isnan(v));
+    assert_int_equal(gj_stepper_reset(s[1]), GJ_OK);
+    assert_int_equal(gj_stepper_diagnostic(s[1], "seconds_step", &step), GJ_OK);
+    assert_true(step == 0.0);
+    for (int k = 0; k < 2; k++) {
+        gj_stepper_destroy(s[k]);
+        gj_target_destroy(t[k]);
+        gj_boundary_destroy(b[k]);
+        gj_grains_destroy(g[k]);
+    }
+    free(a);
+    free(c);
+}
+
 static const struct CMUnitTest stepper_tests[] = {
     cmocka_unit_test(slip_target_reverses_the_normal_velocity),
     cmocka_unit_test(stick_target_freezes_then_grains_meet_it),
@@ -563,6 +648,7 @@ static const struct CMUnitTest stepper_tests[] = {
     cmocka_unit_test(contact_memory_follows_ids_and_reset),
     cmocka_unit_test(run_with_progress),
     cmocka_unit_test(bad_input),
+    cmocka_unit_test(profile_times_parts_without_changing_results),
 };
 
 GJ_TEST_MAIN(GJ_GROUP("api", stepper_tests))
