@@ -115,6 +115,8 @@ fuzz_make_corpus = executable('fuzz_make_corpus', files('fuzz/make_corpus.c'),
   build_by_default : true)
 test('fuzz-seeds', fuzz_make_corpus,
   args : ['check', meson.current_source_dir() / 'fuzz' / 'corpus'], suite : 'unit')
+test('fuzz-seeds-current', find_program('install/corpus_current.sh'),
+  args : [fuzz_make_corpus, meson.current_source_dir() / 'fuzz' / 'corpus'], suite : 'unit')
 
 # The example program's command line: outputs and errors.
 python3 = find_program('/usr/bin/python3', 'python3')

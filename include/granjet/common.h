@@ -28,8 +28,12 @@
  *   an `_array` suffix marks the variant that takes caller arrays
  *   (`gj_cone_accumulate_array` beside the one that takes a grains handle,
  *   `gj_target_distance_array` beside the one for a point).
- * - One handle is used by one thread at a time; distinct handles are
- *   independent. The library has no mutable global state.
+ * - One handle is used by one thread at a time, const calls included (a
+ *   failing call writes the handle's message); distinct handles may be
+ *   used from different threads at once, as long as no thread changes a
+ *   handle that another's call reads meanwhile (the grains an analysis
+ *   accumulates, the target and boundary a stepper steps against). The
+ *   library has no mutable global state.
  * - Lengths are in units of the mean grain radius (mean radius = 1).
  */
 #ifndef GRANJET_COMMON_H
