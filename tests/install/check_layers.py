@@ -29,10 +29,12 @@ INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
 
 
 def check_calls(build, bad):
-    """Undefined gj_ symbols of each layer's objects against their definers."""
-    objs = sorted(pathlib.Path(build, "lib").glob("libgranjet.so*.p/*.c.o"))
+    """Undefined gj_ symbols of each layer's objects (the shared library's, or
+    the static one's in a static build) against their definers."""
+    lib = pathlib.Path(build, "lib")
+    objs = sorted(lib.glob("libgranjet.so*.p/*.c.o")) or sorted(lib.glob("libgranjet.a.p/*.c.o"))
     if not objs:
-        bad.append(f"no objects of the shared library under {build}/lib")
+        bad.append(f"no objects of the library (shared or static) under {lib}")
         return 0
     defined, used = {}, []
     for o in objs:
