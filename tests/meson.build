@@ -115,8 +115,10 @@ fuzz_make_corpus = executable('fuzz_make_corpus', files('fuzz/make_corpus.c'),
   build_by_default : true)
 test('fuzz-seeds', fuzz_make_corpus,
   args : ['check', meson.current_source_dir() / 'fuzz' / 'corpus'], suite : 'unit')
+# (suite install: a shell script, which valgrind's run of the unit suite
+# would wrap and blame for the shell's own leaks)
 test('fuzz-seeds-current', find_program('install/corpus_current.sh'),
-  args : [fuzz_make_corpus, meson.current_source_dir() / 'fuzz' / 'corpus'], suite : 'unit')
+  args : [fuzz_make_corpus, meson.current_source_dir() / 'fuzz' / 'corpus'], suite : 'install')
 
 # The example program's command line: outputs and errors.
 python3 = find_program('/usr/bin/python3', 'python3')
