@@ -194,7 +194,9 @@ GJ_API gj_status gj_stepper_run(gj_stepper *stepper, gj_grains *grains, uint64_t
  * With "profile" on, "seconds_<part>" is the wall time spent in each part
  * of the steps since creation, reset or load (doc/method.md's steps):
  * "seconds_drift" (1), "seconds_pairs" (2: cell search or pair list),
- * "seconds_room" (growth of scratch), "seconds_contacts" (3, 4),
+ * "seconds_room" (growth of scratch), "seconds_adopt" (the pairs' slots,
+ * the contact memory and the solve's copy follow the grains),
+ * "seconds_contacts" (3, 4),
  * "seconds_active" (the active sets), "seconds_solve" (5),
  * "seconds_shifts" (6), "seconds_correction" (7), "seconds_memory" (8),
  * and "seconds_step" their sum; all 0 with it off.

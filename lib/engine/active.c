@@ -43,12 +43,12 @@ gj_status gj_active_build(gj_active *a, size_t ngrains, const void *base, size_t
 {
     gj_status st = gj_active_reserve(a, ngrains, nitems);
     if (st != GJ_OK) return st;
-    gj_active_fill(a, ngrains, base, stride, nitems, first);
+    gj_active_fill(a, ngrains, base, stride, nitems);
+    gj_active_reset(a, first);
     return GJ_OK;
 }
 
-void gj_active_fill(gj_active *a, size_t ngrains, const void *base, size_t stride, size_t nitems,
-                    uint32_t first)
+void gj_active_fill(gj_active *a, size_t ngrains, const void *base, size_t stride, size_t nitems)
 {
     a->ngrains = ngrains;
     a->nitems = nitems;
@@ -70,7 +70,6 @@ void gj_active_fill(gj_active *a, size_t ngrains, const void *base, size_t strid
     /* The fill advanced each start to the next grain's: shift back. */
     for (size_t g = ngrains; g > 0; g--) a->start[g] = a->start[g - 1];
     a->start[0] = 0;
-    gj_active_reset(a, first);
 }
 
 void gj_active_reset(gj_active *a, uint32_t first)

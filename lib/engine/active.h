@@ -49,11 +49,12 @@ gj_status gj_active_build(gj_active *a, size_t ngrains, const void *base, size_t
  * reserves first. GJ_ERR_NOMEM keeps what was there. */
 gj_status gj_active_reserve(gj_active *a, size_t ngrains, size_t nitems);
 
-/* gj_active_build() in room that gj_active_reserve() made for at least
- * ngrains grains and nitems items: it cannot fail (a step's phases that
- * must not fail build their sets with it). */
-void gj_active_fill(gj_active *a, size_t ngrains, const void *base, size_t stride, size_t nitems,
-                    uint32_t first);
+/* The adjacency of gj_active_build(), without the stamps, in room that
+ * gj_active_reserve() made for at least ngrains grains and nitems items: it
+ * cannot fail (a step's phases that must not fail build their sets with
+ * it). The stamps are left for gj_active_reset(), which the solve and the
+ * correction call before their first pass. */
+void gj_active_fill(gj_active *a, size_t ngrains, const void *base, size_t stride, size_t nitems);
 
 /* Stamps every item of every grain again (a new phase's first pass). */
 void gj_active_reset(gj_active *a, uint32_t first);

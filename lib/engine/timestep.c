@@ -10,7 +10,8 @@
 #include "engine/separate.h"
 
 const char *const gj_step_phase_names[GJ_PHASE_COUNT] = {
-    "drift", "pairs", "room", "contacts", "active", "solve", "shifts", "correction", "memory"};
+    "drift", "pairs", "room", "adopt", "contacts", "active", "solve", "shifts", "correction",
+    "memory"};
 
 /* The profile's clock: wall time, read only when profiling. */
 static double clock_now(void)
@@ -107,7 +108,8 @@ static int grow_per_grain(gj_step *s, size_t n)
 }
 
 /* Makes the memory hold up to `entries` entries (keeping those it has) and
- * rows for `grains` grains. All or nothing. */
+ * rows for `grains` grains. On failure the arrays that grew keep their room
+ * (harmless: the capacities say what is usable). */
 static int grow_memory(gj_step_memory *m, size_t entries, size_t grains)
 {
     const gj_grow_array both[] = {{(void **)&m->raw, sizeof *m->raw},
@@ -325,14 +327,12 @@ static int near_target(const gj_target_geom *t, double x, double y, double rmax)
 /* Grains touching the target after the drift. Slip and frictional: a wall
  * contact (normal into the surface, at the touching instant for a new
  * one). Stick: the grain is moved back to where it touched and frozen. */
-static size_t target_contacts(gj_step *s, gj_grains *g, double rmax, size_t nc,
-                              double *overlap_sum)
+static size_t target_contacts(gj_step *s, gj_grains *g, const gj_target_geom *geom,
+                              double rmax, size_t nc, double *overlap_sum)
 {
-    gj_target_geom geom;
-    gj_target_geom_of(s->target, &geom);
     for (size_t i = 0; i < g->count; i++) {
-        if (g->inv_m[i] == 0.0 || !near_target(&geom, g->x[i], g->y[i], rmax)) continue;
-        double nx, ny, d = gj_target_geom_distance(&geom, g->x[i], g->y[i], &nx, &ny);
+        if (g->inv_m[i] == 0.0 || !near_target(geom, g->x[i], g->y[i], rmax)) continue;
+        double nx, ny, d = gj_target_geom_distance(geom, g->x[i], g->y[i], &nx, &ny);
         double r = g->r[i];
         if (d >= r) continue;
         double vn = -(g->vx[i] * nx + g->vy[i] * ny); /* speed into the surface */
@@ -341,7 +341,7 @@ static size_t target_contacts(gj_step *s, gj_grains *g, double rmax, size_t nc,
         double tau = fresh && vn > 0.0 ? fmin((r - d) / vn, s->dt) : 0.0;
         if (tau > 0.0) { /* the normal where it touched (matters at corners) */
             double bx = g->x[i] - g->vx[i] * tau, by = g->y[i] - g->vy[i] * tau;
-            gj_target_geom_distance(&geom, bx, by, &nx, &ny);
+            gj_target_geom_distance(geom, bx, by, &nx, &ny);
         }
         double rel = (r - d) / r;
         s->diag.max_overlap = fmax(s->diag.max_overlap, rel);
@@ -609,7 +609,7 @@ static void find_contacts(gj_step *s, gj_grains *g, step_work *w)
         if (d2 >= sigma * sigma) continue; /* watched, not touching: no sqrt */
         pair_contact(s, p, d2, nc++, &overlap_sum);
     }
-    if (s->target != NULL) nc = target_contacts(s, g, w->rmax, nc, &overlap_sum);
+    if (s->target != NULL) nc = target_contacts(s, g, &w->geom, w->rmax, nc, &overlap_sum);
     s->diag.contacts = nc;
     s->diag.mean_overlap = nc ? overlap_sum / (double)nc : 0.0;
     w->nc = nc;
@@ -620,8 +620,8 @@ static void find_contacts(gj_step *s, gj_grains *g, step_work *w)
  * reserve_room() made. */
 static void fill_active_sets(gj_step *s, const step_work *w)
 {
-    gj_active_fill(&s->solve_set, w->n, s->contacts, sizeof *s->contacts, w->nc, 2);
-    gj_active_fill(&s->correct_set, w->n, s->pairs.pairs, sizeof *s->pairs.pairs, w->np, 2);
+    gj_active_fill(&s->solve_set, w->n, s->contacts, sizeof *s->contacts, w->nc);
+    gj_active_fill(&s->correct_set, w->n, s->pairs.pairs, sizeof *s->pairs.pairs, w->np);
 }
 
 /* Phase, step 5: the collision solve, its velocities back into the grains.
@@ -733,7 +733,7 @@ static int next_round_pairs(gj_step *s, const gj_grains *g, step_work *w)
         const gj_cell_pair *p = &s->pairs.pairs[k];
         if (movable(s->body, p)) s->pairs.pairs[np++] = *p;
     }
-    gj_active_fill(&s->correct_set, w->n, s->pairs.pairs, sizeof *s->pairs.pairs, np, 2);
+    gj_active_fill(&s->correct_set, w->n, s->pairs.pairs, sizeof *s->pairs.pairs, np);
     w->np = np;
     return 1;
 }
@@ -847,7 +847,7 @@ static void execute(gj_step *s, gj_grains *g, step_work *w, double *mark)
 {
     if (s->target != NULL) gj_target_geom_of(s->target, &w->geom);
     adopt_pairs(s, g, w);
-    lap(s, GJ_PHASE_PAIRS, mark);
+    lap(s, GJ_PHASE_ADOPT, mark);
     find_contacts(s, g, w);
     lap(s, GJ_PHASE_CONTACTS, mark);
     fill_active_sets(s, w);

@@ -108,6 +108,7 @@ enum {
     GJ_PHASE_DRIFT,      /* step 1 */
     GJ_PHASE_PAIRS,      /* step 2: the cell grid or the pair list, its filter */
     GJ_PHASE_ROOM,       /* growth of the scratch (nothing once steady) */
+    GJ_PHASE_ADOPT,      /* the pairs' slots, the memory and the solve's copy follow the grains */
     GJ_PHASE_CONTACTS,   /* steps 3 and 4 */
     GJ_PHASE_ACTIVE,     /* the active sets of the solve and the correction */
     GJ_PHASE_SOLVE,      /* step 5 */

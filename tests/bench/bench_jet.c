@@ -46,6 +46,7 @@
 
 #include "bench_util.h"
 #include "engine/cells.h"
+#include "engine/timestep.h"
 #include "gj_gas.h"
 #include "gj_rng.h"
 #include "source/pack.h"
@@ -304,16 +305,14 @@ static void run_jet(size_t n, double dt, int sweeps, const char *variant, double
     res->grain_steps_per_s = (double)n * (double)steps / wall;
     res->time_per_wall_s = dt * (double)steps / wall;
     if (profile) {
-        static const char *const parts[] = {"drift", "pairs", "room", "contacts", "active",
-                                            "solve", "shifts", "correction", "memory"};
         double total, v;
         CHECK(gj_stepper_diagnostic(s, "seconds_step", &total));
         fprintf(stderr, "profile,N,variant,dt,part,ms_per_step,share\n");
-        for (size_t k = 0; k < sizeof parts / sizeof parts[0]; k++) {
+        for (int k = 0; k < GJ_PHASE_COUNT; k++) {
             char name[32];
-            snprintf(name, sizeof name, "seconds_%s", parts[k]);
+            snprintf(name, sizeof name, "seconds_%s", gj_step_phase_names[k]);
             CHECK(gj_stepper_diagnostic(s, name, &v));
-            fprintf(stderr, "profile,%zu,%s,%g,%s,%.3f,%.3f\n", n, variant, dt, parts[k],
+            fprintf(stderr, "profile,%zu,%s,%g,%s,%.3f,%.3f\n", n, variant, dt, gj_step_phase_names[k],
                     1e3 * v / (double)steps, total > 0.0 ? v / total : 0.0);
         }
         fprintf(stderr, "profile,%zu,%s,%g,step,%.3f,1\n", n, variant, dt,

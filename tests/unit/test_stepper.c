@@ -582,7 +582,7 @@ static gj_grains *profile_gas(gj_stepper **s, gj_target **t, gj_boundary **b, do
 static void profile_times_parts_without_changing_results(void **state)
 {
     (void)state;
-    static const char *const parts[] = {"drift", "pairs", "room", "contacts", "active",
+    static const char *const parts[] = {"drift", "pairs", "room", "adopt", "contacts", "active",
                                         "solve", "shifts", "correction", "memory"};
     gj_stepper *s[2];
     gj_target *t[2];
