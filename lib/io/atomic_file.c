@@ -112,21 +112,28 @@ void gj_afile_abort(gj_afile *a)
     errno = e;
 }
 
+/* The directory holding path into dir (room for strlen(path) + 2 bytes):
+ * "." for a bare name, "/" for a file in the root. */
+static void dir_of(const char *path, char *dir)
+{
+    const char *slash = strrchr(path, '/');
+    if (slash == NULL) {
+        strcpy(dir, ".");
+    } else if (slash == path) {
+        strcpy(dir, "/");
+    } else {
+        memcpy(dir, path, (size_t)(slash - path));
+        dir[slash - path] = '\0';
+    }
+}
+
 /* Syncs the directory holding path, so that the rename itself is durable.
  * Where the directory cannot be opened for reading, or the file system
  * cannot sync directories, there is nothing more to do. */
 static gj_status sync_directory(gj_afile *a)
 {
-    const char *slash = strrchr(a->path, '/');
-    char *dir = a->tmp; /* as long as path, so room for its directory */
-    if (slash == NULL) {
-        strcpy(dir, ".");
-    } else if (slash == a->path) {
-        strcpy(dir, "/");
-    } else {
-        memcpy(dir, a->path, (size_t)(slash - a->path));
-        dir[slash - a->path] = '\0';
-    }
+    char *dir = a->tmp; /* longer than path, so room for its directory */
+    dir_of(a->path, dir);
     int fd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (fd < 0) return GJ_OK;
     int rc = fsync(fd), e = errno;
@@ -193,8 +200,9 @@ static int digits(const char *s, size_t *i, long *v)
 }
 
 /* Whether `name` (a file name without directory) is a temporary of this
- * writer, <base>.<pid>-<k>.tmp with a non-empty base; *pid receives pid. */
-static int temp_pid(const char *name, long *pid)
+ * writer, <base>.<pid>-<k>.tmp with a non-empty base: the length of base
+ * (0: not one); *pid receives pid. */
+static size_t temp_pid(const char *name, long *pid)
 {
     const size_t len = strlen(name);
     static const char ext[] = ".tmp";
@@ -210,7 +218,7 @@ static int temp_pid(const char *name, long *pid)
     i++;
     if (!digits(name, &i, &k) || i != stem || p <= 0) return 0;
     *pid = p;
-    return 1;
+    return dot - 1;
 }
 
 /* The stale temporaries in `dir`; with `base`, only those of the file
@@ -225,9 +233,9 @@ static long remove_stale(const char *dir, const char *base)
     struct dirent *e;
     while ((e = readdir(d)) != NULL) {
         long pid;
-        if (!temp_pid(e->d_name, &pid) || pid == self) continue;
-        if (base != NULL && (strncmp(e->d_name, base, blen) != 0 || e->d_name[blen] != '.'))
-            continue;
+        const size_t of = temp_pid(e->d_name, &pid);
+        if (of == 0 || pid == self) continue;
+        if (base != NULL && (of != blen || strncmp(e->d_name, base, blen) != 0)) continue;
         if (kill((pid_t)pid, 0) == 0 || errno != ESRCH) continue; /* alive, or not ours to judge */
         size_t n = dlen + strlen(e->d_name) + 2;
         char *path = malloc(n);
@@ -245,17 +253,23 @@ long gj_afile_remove_stale(const char *dir)
     return remove_stale(dir, NULL);
 }
 
-long gj_afile_remove_stale_of(const char *path, int beside)
+long gj_afile_remove_stale_of(const char *path)
 {
-    const char *slash = strrchr(path, '/');
-    if (slash == NULL) return remove_stale(".", beside ? NULL : path);
-    size_t n = (size_t)(slash - path);
-    char *dir = malloc(n + 2);
+    char *dir = malloc(strlen(path) + 2);
     if (dir == NULL) return -1;
-    if (n == 0) dir[n++] = '/'; /* a file in the root */
-    else memcpy(dir, path, n);
-    dir[n] = '\0';
-    long removed = remove_stale(dir, beside ? NULL : slash + 1);
+    const char *slash = strrchr(path, '/');
+    dir_of(path, dir);
+    long removed = remove_stale(dir, slash != NULL ? slash + 1 : path);
+    free(dir);
+    return removed;
+}
+
+long gj_afile_remove_stale_beside(const char *path)
+{
+    char *dir = malloc(strlen(path) + 2);
+    if (dir == NULL) return -1;
+    dir_of(path, dir);
+    long removed = remove_stale(dir, NULL);
     free(dir);
     return removed;
 }

@@ -64,11 +64,12 @@ void gj_afile_abort(gj_afile *a);
  * Returns the number removed, or -1 (errno set) if `dir` cannot be read. */
 long gj_afile_remove_stale(const char *dir);
 
-/* The same for the temporaries of the one file `path` (beside = 0: the
- * checkpoint calls it after each save), or of every file in its directory
- * (beside = 1: a VTK collection when it starts), so that a run cut short
+/* The same for the temporaries of the one file `path` (the checkpoint
+ * calls it after each save), and for those of every file in path's
+ * directory (a VTK collection when it starts), so that a run cut short
  * leaves nothing behind once it has written again. */
-long gj_afile_remove_stale_of(const char *path, int beside);
+long gj_afile_remove_stale_of(const char *path);
+long gj_afile_remove_stale_beside(const char *path);
 
 /* The system's text for errno e, thread-safely, into buf. */
 const char *gj_afile_reason(int e, char *buf, size_t size);

@@ -350,7 +350,7 @@ GJ_API gj_status gj_checkpoint_save(const gj_checkpoint *ck, const char *path)
         st = gj_afile_commit(&out, ck->fsync != 0.0);
     }
     gj_ckw_free(&w);
-    if (st == GJ_OK) gj_afile_remove_stale_of(path, 0); /* a crashed save's temporaries */
+    if (st == GJ_OK) gj_afile_remove_stale_of(path); /* a crashed save's temporaries */
     return st;
 }
 

@@ -636,7 +636,7 @@ static gj_status pvd_start(gj_pvd *pvd, const char *path, int keep)
     }
     free(pvd->path);
     pvd->path = copy;
-    gj_afile_remove_stale_of(copy, 1); /* the snapshots' of a run cut short */
+    gj_afile_remove_stale_beside(copy); /* the snapshots' of a run cut short */
     if (!keep) {
         pvd->len = 0;
         pvd->count = 0;

@@ -1204,13 +1204,15 @@ static void saves_remove_stale_temporaries(void **state)
     (void)state;
     scene sc;
     gj_checkpoint *ck = tiny_checkpoint(&sc, 5);
-    char dir[300], path[320], dead_ck[80], live_ck[80], dead_vtp[80], pvd_path[320];
+    char dir[300], path[320], dead_ck[80], live_ck[80], dead_vtp[80], dead_old[80], pvd_path[320];
     snprintf(dir, sizeof dir, "%s/stale", tmpdir);
     assert_int_equal(mkdir(dir, 0755), 0);
     const long dead = dead_pid();
     snprintf(dead_ck, sizeof dead_ck, "ck.gjk.%ld-3.tmp", dead);
     snprintf(live_ck, sizeof live_ck, "ck.gjk.1-0.tmp");
     snprintf(dead_vtp, sizeof dead_vtp, "grains_1.vtp.%ld-0.tmp", dead);
+    snprintf(dead_old, sizeof dead_old, "ck.gjk.old.%ld-0.tmp", dead); /* ck.gjk.old's */
+    touch(dir, dead_old);
     touch(dir, dead_ck);
     touch(dir, live_ck);
     touch(dir, dead_vtp);
@@ -1219,11 +1221,13 @@ static void saves_remove_stale_temporaries(void **state)
     assert_false(exists(dir, dead_ck));
     assert_true(exists(dir, live_ck));
     assert_true(exists(dir, dead_vtp)); /* another file's: not the checkpoint's to judge */
+    assert_true(exists(dir, dead_old));
     gj_pvd *pvd;
     assert_int_equal(gj_pvd_create(&pvd), GJ_OK);
     snprintf(pvd_path, sizeof pvd_path, "%s/series.pvd", dir);
     assert_int_equal(gj_pvd_open(pvd, pvd_path), GJ_OK);
     assert_false(exists(dir, dead_vtp));
+    assert_false(exists(dir, dead_old));
     assert_true(exists(dir, live_ck));
     gj_pvd_destroy(pvd);
     gj_checkpoint_destroy(ck);
