@@ -87,7 +87,9 @@ grep -q '\.debug_info' <<< "$sections" ||
 # 2. The ABI dump of the build. The translation units' paths depend on where
 # the build directory sits; keep them relative to the source root.
 abidw "${abidw_opts[@]}" --out-file "$tmp/raw.abi" "$lib" || die "abidw failed on $lib"
-sed -E "s#(<abi-instr [^>]*path=')[^']*/(lib/([^'/]+/)?[^'/]*')#\1\2#" "$tmp/raw.abi" > "$tmp/current.abi"
+sed -E "s#(<abi-instr [^>]*path=')[^']*/(lib/[^']*')#\1\2#" "$tmp/raw.abi" > "$tmp/current.abi"
+! grep -q "<abi-instr [^>]*path='[/.]" "$tmp/current.abi" ||
+  die "a translation unit's path outside lib/ is left in the dump (the baseline would hold it)"
 grep -q '<function-decl' "$tmp/current.abi" ||
   die "abidw found no function declarations in $lib (debug information unusable?)"
 

@@ -88,9 +88,9 @@ for enc in ("binary", "ascii", "base64"):
     g.write_vtp("%s/grains_%s.vtp" % (sys.argv[1], enc), encoding=enc)
     f.write_vti("%s/field_%s.vti" % (sys.argv[1], enc), encoding=enc)
 # What the library holds, for ParaView's numbers to be compared with (JSON floats are exact).
-ref = {k: list(g.get_field(k)) for k in ("x", "y", "r", "vx", "vy", "w", "m")}
+ref = {k: list(g.get_column(k)) for k in ("x", "y", "r", "vx", "vy", "w", "m")}
 ref.update(id=[int(i) for i in g.ids()], flags=[int(i) for i in g.flags()],
-           field={k: list(f.data(k).ravel()) for k in
+           field={k: list(f.result(k).ravel()) for k in
                   ("vx", "vy", "speed_l1", "grain_speed_l1", "phi", "samples")})
 json.dump(ref, open(sys.argv[1] + "/reference.json", "w"), default=float)
 EOF

@@ -223,7 +223,7 @@ GJ_API gj_status gj_corr_find_peaks(const gj_corr *corr, size_t nr, const double
  * @return #GJ_OK; #GJ_ERR_NULL; #GJ_ERR_STATE before any first centre,
  *         after a geometry change, with fewer than 2 usable peaks, or if the
  *         fitted heights do not decay (slope >= 0); #GJ_ERR_NUMERIC if the
- *         fit overflows. Outputs are unchanged on error.
+ *         fit overflows. On any failure the outputs are NaN and 0 (common.h, "Outputs").
  */
 GJ_API gj_status gj_corr_decay(const gj_corr *corr, double *ell, double *ell_err, double *amplitude,
                                size_t *used);

@@ -618,7 +618,7 @@ static void probes_rows(const gj_impact *imp, const void *ctx, gj_afile *f)
 }
 
 /* The files of a steady run: fields, profiles, C(r), the b histogram. buf
- * holds 8 ncell + 3 ny + 3 bins doubles. */
+ * holds 8 ncell + 3 ny doubles (C(r) has its own). */
 static gj_status write_measured(const gj_impact *imp, const char *dir, double *buf)
 {
     const gj_impact_scene *sc = &imp->sc;

@@ -166,25 +166,12 @@ static inline gj_status scene_start(scene *sc)
     return gj_grains_add(sc->g, SIDE * SIDE, x, y, vx, vy, w, r, NULL);
 }
 
-/* A frame for the cones: the grains' arrays. */
+/* A frame for the cones: the grains themselves (the lateral probe may
+ * select nothing yet: an empty frame is no error). */
 static inline gj_status scene_cones(scene *sc)
 {
-    size_t n;
-    SCENE_TRY(gj_grains_count(sc->g, &n));
-    if (n == 0) return GJ_OK;
-    double *a = malloc(5 * n * sizeof *a);
-    if (a == NULL) return GJ_ERR_NOMEM;
-    const int f[5] = {GJ_COLUMN_X, GJ_COLUMN_Y, GJ_COLUMN_VX, GJ_COLUMN_VY, GJ_COLUMN_M};
-    gj_status st = GJ_OK;
-    for (int k = 0; k < 5 && st == GJ_OK; k++) st = gj_grains_get_column(sc->g, f[k], n, a + k * n);
-    if (st == GJ_OK) st = gj_cone_accumulate_array(sc->cone, n, a, a + n, a + 2 * n, a + 3 * n, a + 4 * n);
-    if (st == GJ_OK) {
-        /* The lateral probe may select nothing yet: then it accumulates an
-         * empty frame, which is no error. */
-        st = gj_cone_accumulate_array(sc->probe, n, a, a + n, a + 2 * n, a + 3 * n, a + 4 * n);
-    }
-    free(a);
-    return st;
+    SCENE_TRY(gj_cone_accumulate(sc->cone, sc->g));
+    return gj_cone_accumulate(sc->probe, sc->g);
 }
 
 /* The grain-grain collisions of the last advance call into bhist. */
